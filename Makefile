@@ -1,0 +1,26 @@
+# dynatrack: `make demo` and `make test` on a fresh machine do all the set-up (MuJoCo included).
+CARGO ?= cargo
+BIN := target/release/dynatrack
+
+.PHONY: all build demo test bench mujoco clean
+
+all: build
+
+# Installs MuJoCo's shared library into third_party/mujoco/lib (once; idempotent).
+mujoco:
+	@bash scripts/install-mujoco.sh
+
+build: mujoco
+	$(CARGO) build --release --bin dynatrack
+
+demo: build
+	$(BIN) figure
+
+test: mujoco
+	$(CARGO) test --workspace
+
+bench: mujoco
+	$(CARGO) bench --workspace
+
+clean:
+	$(CARGO) clean

@@ -1,0 +1,244 @@
+//! The figure: a person's dimensions and joint limits, and everything derived from them (joint
+//! offsets, markers, shapes, mass properties). Figure files are JSON holding
+//! `{"dimensions": {...}, "limits": {"spine_y": [lo, hi], ...}}`; the rest is rebuilt on load.
+
+use crate::dimensions::Dimensions;
+use crate::limits::JointLimits;
+use crate::markers::{markers, Marker};
+use crate::mass::{mass_properties, MassProperties};
+use crate::shapes::{collision_shapes, visual_shapes, Attached, CollisionShape, VisualShape};
+use crate::skeleton::{Segment, DOF_COUNT, SEGMENT_COUNT};
+use crate::BodyError;
+use nalgebra::Vector3;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The articulated figure of one person.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Figure {
+    dimensions: Dimensions,
+    limits: JointLimits,
+    joint_offsets: [Vector3<f64>; SEGMENT_COUNT],
+    markers: Vec<Marker>,
+    collision: Vec<Attached<CollisionShape>>,
+    visual: Vec<Attached<VisualShape>>,
+    mass: [MassProperties; SEGMENT_COUNT],
+}
+
+/// The stored form of a figure.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FigureFile {
+    /// The person's dimensions.
+    pub dimensions: Dimensions,
+    /// Joint DOF name → `[lower, upper]`, rad.
+    pub limits: BTreeMap<String, [f64; 2]>,
+}
+
+impl Default for Figure {
+    fn default() -> Self {
+        Figure::from_parts(Dimensions::default(), JointLimits::default())
+    }
+}
+
+impl Figure {
+    /// A figure of these dimensions with the default joint limits.
+    pub fn new(dimensions: Dimensions) -> Result<Self, BodyError> {
+        dimensions.validate()?;
+        Ok(Figure::from_parts(dimensions, JointLimits::default()))
+    }
+
+    fn from_parts(dimensions: Dimensions, limits: JointLimits) -> Self {
+        Figure {
+            joint_offsets: joint_offsets(&dimensions),
+            markers: markers(&dimensions),
+            collision: collision_shapes(&dimensions),
+            visual: visual_shapes(&dimensions),
+            mass: mass_properties(&dimensions),
+            dimensions,
+            limits,
+        }
+    }
+
+    /// This figure with other joint limits (for example, learned from training data).
+    pub fn with_limits(mut self, limits: JointLimits) -> Self {
+        self.limits = limits;
+        self
+    }
+
+    /// The person's dimensions.
+    pub fn dimensions(&self) -> &Dimensions {
+        &self.dimensions
+    }
+
+    /// The joint limits.
+    pub fn limits(&self) -> &JointLimits {
+        &self.limits
+    }
+
+    /// Standing height, m.
+    pub fn height_m(&self) -> f64 {
+        self.dimensions.height_m()
+    }
+
+    /// Total mass, kg.
+    pub fn mass_kg(&self) -> f64 {
+        self.dimensions.mass_kg
+    }
+
+    /// Position of each segment's joint in its parent's frame (zero for the root), m.
+    pub fn joint_offset(&self, segment: Segment) -> Vector3<f64> {
+        self.joint_offsets[segment.index()]
+    }
+
+    /// All markers: the 15 evaluation markers, then `ltoe, lheel, rtoe, rheel`.
+    pub fn markers(&self) -> &[Marker] {
+        &self.markers
+    }
+
+    /// The collision shapes.
+    pub fn collision_shapes(&self) -> &[Attached<CollisionShape>] {
+        &self.collision
+    }
+
+    /// The visual shapes.
+    pub fn visual_shapes(&self) -> &[Attached<VisualShape>] {
+        &self.visual
+    }
+
+    /// Mass properties of a segment.
+    pub fn mass_properties(&self, segment: Segment) -> &MassProperties {
+        &self.mass[segment.index()]
+    }
+
+    /// The zero pose standing on z = 0: all joint angles zero, facing +x.
+    pub fn neutral_pose(&self) -> [f64; DOF_COUNT] {
+        let mut q = [0.0; DOF_COUNT];
+        q[2] = self.dimensions.standing_root_height_m();
+        q
+    }
+
+    /// The stored form.
+    pub fn to_file(&self) -> FigureFile {
+        FigureFile { dimensions: self.dimensions.clone(), limits: self.limits.to_map() }
+    }
+
+    /// A figure from its stored form, validated.
+    pub fn from_file(file: FigureFile) -> Result<Self, BodyError> {
+        file.dimensions.validate().map_err(|e| prefix_field("dimensions", e))?;
+        let limits = JointLimits::from_map(&file.limits)?;
+        Ok(Figure::from_parts(file.dimensions, limits))
+    }
+
+    /// Parses a figure from JSON text; errors name the field and the line.
+    pub fn from_json(text: &str) -> Result<Self, BodyError> {
+        let deserializer = &mut serde_json::Deserializer::from_str(text);
+        let file: FigureFile = serde_path_to_error::deserialize(deserializer).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            if path.is_empty() || path == "." {
+                BodyError::field("figure", inner.to_string())
+            } else {
+                BodyError::field(path, inner.to_string())
+            }
+        })?;
+        Figure::from_file(file)
+    }
+
+    /// The figure as pretty JSON.
+    pub fn to_json(&self) -> String {
+        // A map of strings to numbers and a struct of numbers always serialize.
+        serde_json::to_string_pretty(&self.to_file()).unwrap_or_default()
+    }
+
+    /// Reads a figure file; the error names the file and the field.
+    pub fn load(path: &Path) -> Result<Self, BodyError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| BodyError::File { path: path.display().to_string(), message: e.to_string() })?;
+        Figure::from_json(&text).map_err(|e| BodyError::File { path: path.display().to_string(), message: e.to_string() })
+    }
+}
+
+fn prefix_field(prefix: &str, error: BodyError) -> BodyError {
+    match error {
+        BodyError::Field { field, message } => BodyError::Field { field: format!("{prefix}.{field}"), message },
+        other => other,
+    }
+}
+
+fn joint_offsets(d: &Dimensions) -> [Vector3<f64>; SEGMENT_COUNT] {
+    use Segment::*;
+    Segment::ALL.map(|segment| match segment {
+        Pelvis => Vector3::zeros(),
+        Torso => Vector3::new(0.0, 0.0, d.pelvis_length_m),
+        Head => Vector3::new(0.0, 0.0, d.torso_length_m),
+        LClavicle | RClavicle => {
+            let side = if segment == LClavicle { 1.0 } else { -1.0 };
+            Vector3::new(0.0, side * d.sternoclavicular_half_width_m, d.torso_length_m - d.shoulder_drop_m)
+        }
+        LUpperArm => Vector3::new(0.0, d.clavicle_length_m, 0.0),
+        RUpperArm => Vector3::new(0.0, -d.clavicle_length_m, 0.0),
+        LForearm | RForearm => Vector3::new(0.0, 0.0, -d.upper_arm_length_m),
+        LThigh => Vector3::new(0.0, d.hip_half_width_m, 0.0),
+        RThigh => Vector3::new(0.0, -d.hip_half_width_m, 0.0),
+        LShank | RShank => Vector3::new(0.0, 0.0, -d.thigh_length_m),
+    })
+}
+
+/// Whether two segments are exempt from self-collision: segments joined by a joint, and
+/// segments one segment apart (the upper arm and the torso across the clavicle, the head and
+/// the clavicles on the torso), whose shapes meet at the joints by construction. The two thighs
+/// are the exception: one segment (the pelvis) apart, they still collide, since legs crossing
+/// through each other is a common invalid pose.
+pub fn collision_exempt(a: Segment, b: Segment) -> bool {
+    let thighs = matches!((a, b), (Segment::LThigh, Segment::RThigh) | (Segment::RThigh, Segment::LThigh));
+    let distance = a.tree_distance(b);
+    distance == 1 || (distance == 2 && !thighs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn json_round_trip_is_exact() {
+        let figure = Figure::new(Dimensions::for_person(1.62, 58.0).unwrap()).unwrap();
+        let back = Figure::from_json(&figure.to_json()).unwrap();
+        assert_eq!(back, figure);
+    }
+
+    #[test]
+    fn malformed_files_name_the_field() {
+        let good: serde_json::Value = serde_json::from_str(&Figure::default().to_json()).unwrap();
+        let mut wrong_type = good.clone();
+        wrong_type["dimensions"]["thigh_length_m"] = serde_json::json!("long");
+        let err = Figure::from_json(&wrong_type.to_string()).unwrap_err().to_string();
+        assert!(err.contains("dimensions.thigh_length_m"), "{err}");
+
+        let mut negative = good.clone();
+        negative["dimensions"]["widths"]["neck_radius_m"] = serde_json::json!(-0.1);
+        let err = Figure::from_json(&negative.to_string()).unwrap_err().to_string();
+        assert!(err.contains("dimensions.widths.neck_radius_m"), "{err}");
+
+        let mut missing = good.clone();
+        missing["limits"].as_object_mut().unwrap().remove("lknee_y");
+        let err = Figure::from_json(&missing.to_string()).unwrap_err().to_string();
+        assert!(err.contains("limits.lknee_y"), "{err}");
+
+        let mut unknown = good;
+        unknown["dimensions"]["tail_length_m"] = serde_json::json!(1.0);
+        let err = Figure::from_json(&unknown.to_string()).unwrap_err().to_string();
+        assert!(err.contains("tail_length_m"), "{err}");
+
+        assert!(Figure::from_json("{\"dimensions\": ").is_err());
+    }
+
+    #[test]
+    fn collision_exemptions() {
+        assert!(collision_exempt(Segment::LThigh, Segment::LShank));
+        assert!(collision_exempt(Segment::Torso, Segment::LUpperArm));
+        assert!(!collision_exempt(Segment::LThigh, Segment::RThigh));
+        assert!(!collision_exempt(Segment::LForearm, Segment::Torso));
+        assert!(!collision_exempt(Segment::LShank, Segment::RShank));
+    }
+}

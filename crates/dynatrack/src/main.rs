@@ -1,0 +1,32 @@
+//! `dynatrack`: the command line. Every command is a thin call into the library crates; errors
+//! come out as one line naming the file, frame or field, with a non-zero exit.
+
+mod commands;
+mod output;
+
+use clap::{Parser, Subcommand};
+
+/// Physically plausible 3D human motion from calibrated video.
+#[derive(Parser)]
+#[command(name = "dynatrack", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Build the 31-DOF figure for a person, print its summary and write it as JSON.
+    Figure(commands::figure::FigureArgs),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Figure(args) => commands::figure::run(args),
+    };
+    if let Err(error) = result {
+        eprintln!("error: {}", output::one_line(&error));
+        std::process::exit(1);
+    }
+}
