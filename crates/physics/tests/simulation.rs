@@ -1,0 +1,210 @@
+//! The figure in MuJoCo: state in and out, falls, landings, servos, limits, validity, divergence.
+
+use body::skeleton::dof_index;
+use body::{Figure, Segment, DOF_COUNT};
+use physics::{ContactPart, Controller, Passive, PhysicsConfig, PhysicsModel, Scene, ServoTarget, Simulator, State};
+use rayon::prelude::*;
+
+fn model(scene: Scene) -> PhysicsModel {
+    PhysicsModel::new(&Figure::default(), &scene, &PhysicsConfig::default()).unwrap()
+}
+
+fn dof(name: &str) -> usize {
+    dof_index(name).unwrap()
+}
+
+/// Holds constant desired coordinate velocities.
+struct ConstantVelocity(ServoTarget);
+
+impl Controller for ConstantVelocity {
+    fn control(&mut self, _: &State, target: &mut ServoTarget) -> bool {
+        *target = self.0;
+        true
+    }
+}
+
+#[test]
+fn set_then_get_is_exact() {
+    let model = model(Scene::flat());
+    let mut sim = Simulator::new(&model).unwrap();
+    let mut state = State::at_rest(model.figure().neutral_pose());
+    for (i, (q, v)) in state.q.iter_mut().zip(state.qdot.iter_mut()).enumerate() {
+        *q += 0.05 * (i as f64 * 1.3).sin();
+        *v = 0.7 * (i as f64 * 0.9).cos();
+    }
+    sim.set_state(&state);
+    let back = sim.state();
+    for i in 0..DOF_COUNT {
+        assert!((back.q[i] - state.q[i]).abs() < 1e-12, "q[{i}]");
+        assert!((back.qdot[i] - state.qdot[i]).abs() < 1e-12, "qdot[{i}]");
+    }
+}
+
+#[test]
+fn passive_drop_lands_with_an_impact_and_comes_to_rest() {
+    let model = model(Scene::flat());
+    let figure = model.figure();
+    let mut sim = Simulator::new(&model).unwrap();
+    let mut q = figure.neutral_pose();
+    q[2] += 0.5;
+    sim.set_state(&State::at_rest(q));
+    let limits = figure.limits();
+    let (mut impacts, mut max_penetration) = (0, 0.0f64);
+    let mut worst_limit_excess = 0.0f64;
+    let frame = 1.0 / 60.0;
+    for _ in 0..(4.0 / frame) as usize {
+        let report = sim.step(frame, &mut Passive).unwrap();
+        impacts += report.impact as usize;
+        if report.max_penetration_m > 0.006 { eprintln!("t {:.3} pen {:.4} contacts {:?}", sim.state().q[2], report.max_penetration_m, sim.scene_contacts().iter().map(|c| (c.segment, (c.depth_m*1000.0).round(), (c.approach_speed_m_s*10.0).round()/10.0)).collect::<Vec<_>>()); }
+        max_penetration = max_penetration.max(report.max_penetration_m);
+        let state = sim.state();
+        for d in body::ROOT_DOF_COUNT..DOF_COUNT {
+            let excess = (limits.lower[d] - state.q[d]).max(state.q[d] - limits.upper[d]);
+            worst_limit_excess = worst_limit_excess.max(excess);
+        }
+    }
+    assert!(impacts > 0, "no impact event");
+    assert!(max_penetration < 0.010, "penetrated {max_penetration} m");
+    assert!(worst_limit_excess < 0.02, "joint limits exceeded by {worst_limit_excess} rad");
+    let rest = sim.state();
+    let speed = rest.qdot.iter().map(|v| v * v).sum::<f64>().sqrt();
+    assert!(speed < 0.1, "still moving at |q̇| = {speed}");
+    let lowest = figure.marker_positions(&rest.q).iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+    assert!(lowest.abs() < 0.05, "lowest marker at {lowest} m");
+}
+
+#[test]
+fn same_inputs_give_identical_outputs_on_one_and_two_threads() {
+    let model = model(Scene::flat());
+    let starts: Vec<State> = (0..8)
+        .map(|i| {
+            let mut q = model.figure().neutral_pose();
+            q[2] += 0.1 + 0.02 * i as f64;
+            q[dof("lhip_y")] = -0.05 * i as f64;
+            State::at_rest(q)
+        })
+        .collect();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            starts
+                .par_iter()
+                .map_init(
+                    || Simulator::new(&model).unwrap(),
+                    |sim, start| {
+                        sim.set_state(start);
+                        for _ in 0..30 {
+                            sim.step(1.0 / 60.0, &mut Passive).unwrap();
+                        }
+                        sim.state()
+                    },
+                )
+                .collect::<Vec<_>>()
+        })
+    };
+    let one = run(1);
+    let two = run(2);
+    for (a, b) in one.iter().zip(&two) {
+        assert_eq!(a.q.map(f64::to_bits), b.q.map(f64::to_bits));
+        assert_eq!(a.qdot.map(f64::to_bits), b.qdot.map(f64::to_bits));
+    }
+}
+
+#[test]
+fn velocity_servo_in_the_air_reaches_its_target() {
+    let model = model(Scene::flat());
+    let mut sim = Simulator::new(&model).unwrap();
+    let mut q = model.figure().neutral_pose();
+    q[2] += 20.0;
+    sim.set_state(&State::at_rest(q));
+    let mut target = ServoTarget { qdot: [0.0; DOF_COUNT] };
+    target.qdot[dof("lelb_y")] = -1.0;
+    target.qdot[dof("rknee_y")] = 1.5;
+    let mut controller = ConstantVelocity(target);
+    sim.step(0.1, &mut controller).unwrap();
+    let state = sim.state();
+    assert!((state.qdot[dof("lelb_y")] + 1.0).abs() < 0.05, "elbow at {}", state.qdot[dof("lelb_y")]);
+    assert!((state.qdot[dof("rknee_y")] - 1.5).abs() < 0.05, "knee at {}", state.qdot[dof("rknee_y")]);
+}
+
+#[test]
+fn a_figure_over_a_ledge_falls_to_the_ground() {
+    let height = 0.5;
+    let model = model(Scene::ledge(height));
+    let mut sim = Simulator::new(&model).unwrap();
+    let mut q = model.figure().neutral_pose();
+    q[0] = 0.15;
+    q[2] += height;
+    // Walking off the edge at 1 m/s.
+    let mut qdot = [0.0; DOF_COUNT];
+    qdot[0] = 1.0;
+    sim.set_state(&State { q, qdot });
+    for _ in 0..(4.0 * 60.0) as usize {
+        sim.step(1.0 / 60.0, &mut Passive).unwrap();
+    }
+    let end = sim.state();
+    let markers = model.figure().marker_positions(&end.q);
+    assert!(end.q[0] > 0.0, "pelvis stayed over the ledge at x = {}", end.q[0]);
+    assert!(end.q[2] < height, "pelvis at {} m", end.q[2]);
+    let highest = markers.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
+    assert!(highest < height, "a marker is still {highest} m high");
+}
+
+#[test]
+fn validity_names_the_penetrating_segments() {
+    let model = model(Scene::flat());
+    let mut sim = Simulator::new(&model).unwrap();
+    let neutral = model.figure().neutral_pose();
+    assert_eq!(sim.penetrations(&neutral, 0.005), vec![]);
+
+    let mut sunk = neutral;
+    sunk[2] -= 0.05;
+    let found = sim.penetrations(&sunk, 0.005);
+    let names: Vec<String> = found.iter().map(|p| p.to_string()).collect();
+    for shank in [Segment::LShank, Segment::RShank] {
+        assert!(
+            found.iter().any(|p| [&p.first, &p.second].contains(&&ContactPart::Segment(shank))
+                && [&p.first, &p.second].contains(&&ContactPart::Scene("ground".into()))),
+            "{names:?}"
+        );
+    }
+
+    let mut crossed = neutral;
+    crossed[dof("lsho_z")] = -1.5;
+    crossed[dof("lelb_y")] = -2.0;
+    let found = sim.penetrations(&crossed, 0.005);
+    assert!(
+        found.iter().any(|p| [&p.first, &p.second].contains(&&ContactPart::Segment(Segment::LForearm))
+            && [&p.first, &p.second].contains(&&ContactPart::Segment(Segment::Torso))),
+        "{:?}",
+        found.iter().map(|p| p.to_string()).collect::<Vec<_>>()
+    );
+}
+
+#[test]
+fn a_diverging_setup_is_an_error_not_a_panic() {
+    let config = PhysicsConfig {
+        servo_gain_s: 1e6,
+        strength: physics::JointStrength {
+            spine_nm: 1e12,
+            neck_nm: 1e12,
+            clavicle_nm: 1e12,
+            shoulder_nm: 1e12,
+            elbow_nm: 1e12,
+            hip_nm: 1e12,
+            knee_nm: 1e12,
+            balance_nm: 1e12,
+        },
+        ..PhysicsConfig::default()
+    };
+    let model = PhysicsModel::new(&Figure::default(), &Scene::flat(), &config).unwrap();
+    let mut sim = Simulator::new(&model).unwrap();
+    sim.set_state(&State::at_rest(model.figure().neutral_pose()));
+    let mut target = ServoTarget { qdot: [0.0; DOF_COUNT] };
+    for (i, v) in target.qdot.iter_mut().enumerate().skip(3) {
+        *v = if i % 2 == 0 { 5.0 } else { -5.0 };
+    }
+    let mut controller = ConstantVelocity(target);
+    let result = (0..60).try_for_each(|_| sim.step(1.0 / 60.0, &mut controller).map(|_| ()));
+    assert!(matches!(result, Err(physics::PhysicsError::Diverged { .. })), "{result:?}");
+}
