@@ -18,12 +18,15 @@ struct Cli {
 enum Command {
     /// Build the 31-DOF figure for a person, print its summary and write it as JSON.
     Figure(commands::figure::FigureArgs),
+    /// Simulate the figure in a scene from a starting pose and write the motion.
+    Simulate(commands::simulate::SimulateArgs),
 }
 
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Figure(args) => commands::figure::run(args),
+        Command::Simulate(args) => commands::simulate::run(args),
     };
     if let Err(error) = result {
         eprintln!("error: {}", output::one_line(&error));

@@ -6,10 +6,12 @@
 //! a pose's validity (self- and scene penetration).
 
 mod model;
+mod rollout;
 mod scene;
 mod simulation;
 
 pub use model::{mjcf, JointStrength, PhysicsConfig};
+pub use rollout::{rollout, Rollout};
 pub use scene::{Ground, Scene, SceneBox, DEFAULT_FRICTION};
 pub use simulation::{
     ContactPart, Controller, Passive, Penetration, PhysicsModel, SceneContact, ServoTarget, Simulator, State, StepReport,

@@ -177,6 +177,15 @@ impl Scene {
         self.boxes.iter().filter(|b| b.covers(x, y)).map(SceneBox::top_m).fold(self.ground.height_m, f64::max)
     }
 
+    /// `figure` standing still in its zero pose on the surface under (x, y), facing +x.
+    pub fn standing_pose(&self, figure: &body::Figure, x: f64, y: f64) -> body::Q {
+        let mut q = figure.neutral_pose();
+        q[0] = x;
+        q[1] = y;
+        q[2] += self.support_height_m(x, y);
+        q
+    }
+
     /// The scene as pretty JSON.
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).unwrap_or_default()

@@ -17,6 +17,12 @@ pub struct FigureArgs {
     /// Write the figure as JSON to this file.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Write the MuJoCo model (MJCF) of the figure on this scene, for MuJoCo's own viewer.
+    #[arg(long)]
+    mjcf: Option<PathBuf>,
+    /// Scene of the MJCF model: `flat`, `stairs[:COUNT:RISE:RUN]`, `ledge[:HEIGHT]` or a JSON file.
+    #[arg(long, default_value = "flat")]
+    scene: String,
     /// Print the summary as one JSON object on stdout.
     #[arg(long)]
     json: bool,
@@ -44,6 +50,11 @@ pub fn run(args: FigureArgs) -> Result<()> {
     if let Some(path) = &args.out {
         write_atomically(path, figure.to_json().as_bytes())?;
     }
+    if let Some(path) = &args.mjcf {
+        let scene = physics::Scene::resolve(&args.scene)?;
+        let model = physics::PhysicsModel::new(&figure, &scene, &physics::PhysicsConfig::default())?;
+        write_atomically(path, model.mjcf().as_bytes())?;
+    }
     let summary = FigureSummary {
         segments: SEGMENT_COUNT,
         dofs: DOF_COUNT,
@@ -68,7 +79,7 @@ pub fn run(args: FigureArgs) -> Result<()> {
         println!("  {:<12} {:>5.2} kg  {:<7} {}", segment.name(), figure.mass_properties(segment).mass_kg, joint.name, names.join(" "));
     }
     println!("markers: {}", summary.markers.join(" "));
-    if let Some(path) = &args.out {
+    for path in args.out.iter().chain(&args.mjcf) {
         println!("wrote {}", path.display());
     }
     Ok(())

@@ -1,0 +1,126 @@
+//! `dynatrack simulate`: the figure simulated in a scene from a starting pose.
+
+use crate::output::{progress, write_atomically};
+use anyhow::{bail, Context, Result};
+use body::Figure;
+use mocap::Motion;
+use physics::{rollout, Passive, PhysicsConfig, PhysicsModel, Scene, Simulator, State};
+use std::path::{Path, PathBuf};
+
+/// The control policy to simulate.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum Policy {
+    /// No motor forces at all (the paper's passive policy P).
+    Passive,
+}
+
+/// Options of `dynatrack simulate`.
+#[derive(clap::Args)]
+pub struct SimulateArgs {
+    /// Scene: `flat`, `stairs[:COUNT:RISE:RUN]`, `ledge[:HEIGHT]` or a scene JSON file.
+    #[arg(long, default_value = "flat")]
+    scene: String,
+    /// Starting pose: `standing` (the default figure at rest at the origin) or
+    /// `MOTION.motion.json[:FRAME]` (that frame's pose and velocity, frame 0 by default).
+    #[arg(long, default_value = "standing")]
+    init: String,
+    /// Raise the starting pose by this much, metres.
+    #[arg(long, default_value_t = 0.0)]
+    drop: f64,
+    /// Simulated duration, seconds.
+    #[arg(long)]
+    seconds: f64,
+    /// Control policy.
+    #[arg(long, value_enum, default_value = "passive")]
+    policy: Policy,
+    /// Frame rate of the output motion, frames per second.
+    #[arg(long, default_value_t = 60.0)]
+    fps: f64,
+    /// The output motion (`*.motion.json`).
+    #[arg(long)]
+    out: PathBuf,
+    /// Print the summary as one JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(serde::Serialize)]
+struct SimulateSummary {
+    frames: usize,
+    seconds: f64,
+    impacts: usize,
+    max_penetration_mm: f64,
+    min_root_height_m: f64,
+    final_root_height_m: f64,
+    wall_seconds: f64,
+    us_per_frame: f64,
+}
+
+/// The figure and starting state named by `--init`.
+fn initial_state(init: &str, scene: &Scene) -> Result<(Figure, State)> {
+    if init == "standing" {
+        let figure = Figure::default();
+        let q = scene.standing_pose(&figure, 0.0, 0.0);
+        return Ok((figure, State::at_rest(q)));
+    }
+    let (path, frame) = match init.rsplit_once(':') {
+        Some((path, frame)) if frame.chars().all(|c| c.is_ascii_digit()) && !frame.is_empty() => {
+            (path, frame.parse::<usize>().context("frame number")?)
+        }
+        _ => (init, 0),
+    };
+    let motion = Motion::load(Path::new(path))?;
+    if frame >= motion.len() {
+        bail!("{path}: frame {frame} is past the last frame ({})", motion.len() - 1);
+    }
+    let state = State { q: motion.frames()[frame], qdot: motion.velocity(frame) };
+    Ok((motion.figure().clone(), state))
+}
+
+/// Runs the command.
+pub fn run(args: SimulateArgs) -> Result<()> {
+    if !(args.seconds > 0.0 && args.seconds.is_finite()) {
+        bail!("--seconds {} must be a positive number", args.seconds);
+    }
+    if !(args.fps > 0.0 && args.fps.is_finite()) {
+        bail!("--fps {} must be a positive number", args.fps);
+    }
+    let scene = Scene::resolve(&args.scene)?;
+    let (figure, mut start) = initial_state(&args.init, &scene)?;
+    start.q[2] += args.drop;
+    let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default())?;
+    let mut simulator = Simulator::new(&model)?;
+    let frames = (args.seconds * args.fps).round().max(1.0) as usize;
+    let bar = progress(frames as u64, "simulating", args.json);
+    let started = std::time::Instant::now();
+    let mut controller = match args.policy {
+        Policy::Passive => Passive,
+    };
+    let result = rollout(&mut simulator, &start, frames, 1.0 / args.fps, &mut controller, |f| bar.set_position(f as u64))
+        .with_context(|| format!("simulating from {}", args.init))?;
+    bar.finish_and_clear();
+    let wall = started.elapsed().as_secs_f64();
+    let motion = Motion::new(figure, args.fps, result.states.iter().map(|s| s.q).collect())?;
+    write_atomically(&args.out, motion.to_json().as_bytes())?;
+    let summary = SimulateSummary {
+        frames: motion.len(),
+        seconds: motion.duration_s(),
+        impacts: result.impacts,
+        max_penetration_mm: result.max_penetration_m * 1000.0,
+        min_root_height_m: result.min_root_height_m(),
+        final_root_height_m: result.final_root_height_m(),
+        wall_seconds: wall,
+        us_per_frame: wall * 1e6 / frames as f64,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string(&summary)?);
+    } else {
+        println!(
+            "simulated {:.2} s ({} frames) in {:.2} s ({:.0} µs/frame): {} impact frames, deepest penetration {:.1} mm, root height min {:.3} m, final {:.3} m",
+            summary.seconds, summary.frames, wall, summary.us_per_frame, summary.impacts, summary.max_penetration_mm,
+            summary.min_root_height_m, summary.final_root_height_m
+        );
+        println!("wrote {}", args.out.display());
+    }
+    Ok(())
+}
