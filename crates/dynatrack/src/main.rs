@@ -18,6 +18,10 @@ struct Cli {
 enum Command {
     /// Build the 31-DOF figure for a person, print its summary and write it as JSON.
     Figure(commands::figure::FigureArgs),
+    /// Fit the figure to motion capture (BVH, ASF/AMC or joint-track CSV) and write the motion.
+    Import(commands::import::ImportArgs),
+    /// Write a motion as BVH or as joint-track CSV.
+    Export(commands::export::ExportArgs),
     /// Simulate the figure in a scene from a starting pose and write the motion.
     Simulate(commands::simulate::SimulateArgs),
 }
@@ -27,6 +31,8 @@ fn main() {
     let result = match cli.command {
         Command::Figure(args) => commands::figure::run(args),
         Command::Simulate(args) => commands::simulate::run(args),
+        Command::Import(args) => commands::import::run(args),
+        Command::Export(args) => commands::export::run(args),
     };
     if let Err(error) = result {
         eprintln!("error: {}", output::one_line(&error));

@@ -1,8 +1,20 @@
-//! Motion capture in and out: [`Motion`] (the figure's poses over time, `*.motion.json`), and
-//! the readers, fitting and writers of BVH, ASF/AMC and joint-track CSV.
+//! Motion capture in and out: [`Motion`] (the figure's poses over time, `*.motion.json`); readers
+//! of BVH, ASF/AMC and joint-track CSV into a [`SourceMotion`]; fitting the figure's dimensions
+//! and poses to them ([`import`]); and writers of BVH and joint-track CSV.
 
+mod asf;
+mod bvh;
 mod error;
+pub mod fit;
+mod import;
 mod motion;
+mod source;
+mod tracks;
 
+pub use asf::read_asf_amc;
+pub use bvh::{read_bvh, write_bvh};
 pub use error::MocapError;
+pub use import::{import, FitError, ImportOptions, Imported, CMU_AMC_FPS};
 pub use motion::{interpolate_pose, Motion};
+pub use source::{LengthUnit, SourceMotion, UpAxis};
+pub use tracks::{read_tracks, write_tracks, Tracks};

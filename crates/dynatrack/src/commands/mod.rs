@@ -1,3 +1,5 @@
 //! One module per subcommand.
+pub mod export;
 pub mod figure;
+pub mod import;
 pub mod simulate;

@@ -1,0 +1,113 @@
+//! `dynatrack import`: motion capture (BVH, ASF/AMC, joint-track CSV) fitted to the figure.
+
+use crate::output::{progress, write_atomically};
+use anyhow::{bail, Result};
+use mocap::{import, FitError, ImportOptions, LengthUnit, UpAxis};
+use std::path::PathBuf;
+
+/// Options of `dynatrack import`.
+#[derive(clap::Args)]
+pub struct ImportArgs {
+    /// The motion-capture file: `.bvh`, `.amc` or `.csv` (joint tracks).
+    input: PathBuf,
+    /// The ASF skeleton of an `.amc` motion [default: `<subject>.asf` beside `<subject>_<take>.amc`].
+    #[arg(long)]
+    asf: Option<PathBuf>,
+    /// Resample the fitted motion to this many frames per second.
+    #[arg(long)]
+    fps: Option<f64>,
+    /// The file's up axis [default: y for BVH and ASF/AMC, z for CSV].
+    #[arg(long, value_parser = ["y", "z"])]
+    up: Option<String>,
+    /// The file's length unit: m, cm, mm, in or cmu [default: detected from the skeleton's height].
+    #[arg(long)]
+    units: Option<String>,
+    /// A JSON mapping from fitting targets (`lhip`, `lkne`, …, `neck`, `head_top`) to the file's joint names.
+    #[arg(long)]
+    map: Option<PathBuf>,
+    /// The fitted motion (`*.motion.json`).
+    #[arg(long)]
+    out: PathBuf,
+    /// Print the summary as one JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(serde::Serialize)]
+struct FigureSummary {
+    height_m: f64,
+    mass_kg: f64,
+}
+
+#[derive(serde::Serialize)]
+struct ImportSummary {
+    frames: usize,
+    fps: f64,
+    duration_s: f64,
+    fit_error_mm: FitError,
+    mean_speed_m_s: f64,
+    figure: FigureSummary,
+    source_height_m: f64,
+    metres_per_unit: f64,
+    warnings: Vec<String>,
+    frames_per_s: f64,
+}
+
+/// Runs the command.
+pub fn run(args: ImportArgs) -> Result<()> {
+    let unit = match &args.units {
+        None => None,
+        Some(name) => match LengthUnit::parse(name) {
+            Some(unit) => Some(unit),
+            None => bail!("--units `{name}` is not one of m, cm, mm, in, cmu"),
+        },
+    };
+    let up = args.up.as_deref().map(|u| if u == "z" { UpAxis::Z } else { UpAxis::Y });
+    let options = ImportOptions { asf: args.asf.clone(), fps: args.fps, up, unit, mapping: args.map.clone() };
+    let bar = progress(0, "fitting", args.json);
+    let started = std::time::Instant::now();
+    let imported = import(&args.input, &options, |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })?;
+    bar.finish_and_clear();
+    let seconds = started.elapsed().as_secs_f64();
+    let motion = &imported.motion;
+    write_atomically(&args.out, motion.to_json().as_bytes())?;
+    let summary = ImportSummary {
+        frames: motion.len(),
+        fps: motion.fps(),
+        duration_s: motion.duration_s(),
+        fit_error_mm: imported.fit_error,
+        mean_speed_m_s: motion.mean_horizontal_speed_m_s(),
+        figure: FigureSummary { height_m: motion.figure().height_m(), mass_kg: motion.figure().mass_kg() },
+        source_height_m: imported.source_height_m,
+        metres_per_unit: imported.metres_per_unit,
+        warnings: imported.warnings.clone(),
+        frames_per_s: motion.len() as f64 / seconds.max(1e-9),
+    };
+    if args.json {
+        println!("{}", serde_json::to_string(&summary)?);
+        return Ok(());
+    }
+    for warning in &summary.warnings {
+        eprintln!("warning: {}: {warning}", args.input.display());
+    }
+    println!(
+        "{}: {} frames at {} fps ({:.2} s), figure {:.2} m / {:.0} kg (skeleton {:.2} m), fit error mean {:.1} mm, p95 {:.1} mm, max {:.1} mm, mean speed {:.2} m/s; fitted {:.0} frames/s",
+        args.input.display(),
+        summary.frames,
+        summary.fps,
+        summary.duration_s,
+        summary.figure.height_m,
+        summary.figure.mass_kg,
+        summary.source_height_m,
+        summary.fit_error_mm.mean,
+        summary.fit_error_mm.p95,
+        summary.fit_error_mm.max,
+        summary.mean_speed_m_s,
+        summary.frames_per_s
+    );
+    println!("wrote {}", args.out.display());
+    Ok(())
+}

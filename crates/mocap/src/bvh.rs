@@ -1,0 +1,421 @@
+//! BVH: reading any hierarchy (any channel layout and rotation order per joint, position
+//! channels on any joint) into a [`SourceMotion`], and writing a fitted [`Motion`] as BVH.
+//!
+//! Reading: a joint's local transform is its `OFFSET` plus its position channels, then its
+//! rotation channels composed in the order listed (each about the axis as moved by the previous
+//! ones, the BVH convention); angles in degrees. End sites become points named `<joint>_end`.
+//!
+//! Writing: y up (as Blender's importer expects by default: Forward −Z, Up Y), metres. The
+//! hierarchy is the figure's segments plus `l_foot`/`r_foot` at the ankles and `l_hand`/`r_hand`
+//! at the wrists (zero rotations: the figure's feet and hands are rigid), with end sites at the
+//! toe tips, hand tips and the top of the head. Each joint's channels are the figure's Euler
+//! angles in the figure's order, renamed for y up (x stays x, the figure's y is BVH −Z, its z is
+//! BVH Y), so a BVH reader composes exactly the figure's rotations.
+
+use crate::source::{choose_unit, LengthUnit, SourceMotion, UpAxis};
+use crate::{MocapError, Motion};
+use body::euler::axis_rotation;
+use body::skeleton::Segment;
+use body::Axis;
+use nalgebra::{Matrix3, Vector3};
+use std::fmt::Write;
+use std::path::Path;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Channel {
+    Position(usize),
+    Rotation(Axis),
+}
+
+#[derive(Debug)]
+struct Joint {
+    name: String,
+    parent: Option<usize>,
+    offset: Vector3<f64>,
+    channels: Vec<Channel>,
+    first_channel: usize,
+    end_site: Option<Vector3<f64>>,
+}
+
+struct Tokens<'a> {
+    items: Vec<(usize, &'a str)>,
+    next: usize,
+    path: &'a Path,
+}
+
+impl<'a> Tokens<'a> {
+    fn new(text: &'a str, path: &'a Path) -> Self {
+        let items = text.lines().enumerate().flat_map(|(n, line)| line.split_whitespace().map(move |t| (n + 1, t))).collect();
+        Tokens { items, next: 0, path }
+    }
+
+    fn line(&self) -> usize {
+        self.items.get(self.next.min(self.items.len().saturating_sub(1))).map_or(0, |t| t.0)
+    }
+
+    fn error(&self, message: impl std::fmt::Display) -> MocapError {
+        MocapError::format(self.path, format!("line {}: {message}", self.line()))
+    }
+
+    fn word(&mut self) -> Result<&'a str, MocapError> {
+        let token = self.items.get(self.next).map(|t| t.1).ok_or_else(|| self.error("unexpected end of file"))?;
+        self.next += 1;
+        Ok(token)
+    }
+
+    fn expect(&mut self, expected: &str) -> Result<(), MocapError> {
+        let word = self.word()?;
+        if word.eq_ignore_ascii_case(expected) {
+            Ok(())
+        } else {
+            self.next -= 1;
+            Err(self.error(format!("expected `{expected}`, found `{word}`")))
+        }
+    }
+
+    fn number(&mut self) -> Result<f64, MocapError> {
+        let word = self.word()?;
+        word.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+            self.next -= 1;
+            self.error(format!("`{word}` is not a number"))
+        })
+    }
+
+    fn vector(&mut self) -> Result<Vector3<f64>, MocapError> {
+        Ok(Vector3::new(self.number()?, self.number()?, self.number()?))
+    }
+}
+
+fn parse_channel(name: &str) -> Option<Channel> {
+    Some(match name.to_ascii_lowercase().as_str() {
+        "xposition" => Channel::Position(0),
+        "yposition" => Channel::Position(1),
+        "zposition" => Channel::Position(2),
+        "xrotation" => Channel::Rotation(Axis::X),
+        "yrotation" => Channel::Rotation(Axis::Y),
+        "zrotation" => Channel::Rotation(Axis::Z),
+        _ => return None,
+    })
+}
+
+fn parse_joint(tokens: &mut Tokens, joints: &mut Vec<Joint>, parent: Option<usize>, channel_count: &mut usize) -> Result<(), MocapError> {
+    let name = tokens.word()?.to_string();
+    tokens.expect("{")?;
+    tokens.expect("OFFSET")?;
+    let offset = tokens.vector()?;
+    tokens.expect("CHANNELS")?;
+    let count = tokens.number()?;
+    if count.fract() != 0.0 || !(0.0..=6.0).contains(&count) {
+        return Err(tokens.error(format!("joint `{name}` declares {count} channels (0-6 allowed)")));
+    }
+    let mut channels = Vec::new();
+    for _ in 0..count as usize {
+        let word = tokens.word()?;
+        channels.push(parse_channel(word).ok_or_else(|| tokens.error(format!("`{word}` is not a BVH channel")))?);
+    }
+    let index = joints.len();
+    joints.push(Joint { name, parent, offset, channels, first_channel: *channel_count, end_site: None });
+    *channel_count += count as usize;
+    loop {
+        let word = tokens.word()?;
+        match word.to_ascii_uppercase().as_str() {
+            "JOINT" => parse_joint(tokens, joints, Some(index), channel_count)?,
+            "END" => {
+                tokens.expect("Site")?;
+                tokens.expect("{")?;
+                tokens.expect("OFFSET")?;
+                joints[index].end_site = Some(tokens.vector()?);
+                tokens.expect("}")?;
+            }
+            "}" => return Ok(()),
+            _ => {
+                tokens.next -= 1;
+                return Err(tokens.error(format!("expected JOINT, End Site or `}}`, found `{word}`")));
+            }
+        }
+    }
+}
+
+/// A parsed BVH file: its hierarchy, frame time and channel values.
+struct BvhFile {
+    joints: Vec<Joint>,
+    frame_time_s: f64,
+    rows: Vec<Vec<f64>>,
+    warnings: Vec<String>,
+}
+
+fn parse(text: &str, path: &Path) -> Result<BvhFile, MocapError> {
+    let mut tokens = Tokens::new(text, path);
+    tokens.expect("HIERARCHY")?;
+    tokens.expect("ROOT")?;
+    let mut joints = Vec::new();
+    let mut channel_count = 0;
+    parse_joint(&mut tokens, &mut joints, None, &mut channel_count)?;
+    tokens.expect("MOTION")?;
+    tokens.expect("Frames:")?;
+    let frames = tokens.number()?;
+    if frames.fract() != 0.0 || frames < 1.0 {
+        return Err(tokens.error(format!("`Frames: {frames}` must be a positive whole number")));
+    }
+    tokens.expect("Frame")?;
+    tokens.expect("Time:")?;
+    let frame_time_s = tokens.number()?;
+    if frame_time_s <= 0.0 {
+        return Err(tokens.error("the frame time must be positive"));
+    }
+    let mut rows: Vec<Vec<f64>> = Vec::with_capacity(frames as usize);
+    let mut warnings = Vec::new();
+    let mut by_line: Vec<(usize, Vec<&str>)> = Vec::new();
+    for &(line, token) in &tokens.items[tokens.next..] {
+        match by_line.last_mut() {
+            Some((l, values)) if *l == line => values.push(token),
+            _ => by_line.push((line, vec![token])),
+        }
+    }
+    for (line, values) in &by_line {
+        if values.len() != channel_count {
+            return Err(MocapError::format(
+                path,
+                format!("line {line}: frame {} has {} values, the hierarchy declares {channel_count} channels", rows.len(), values.len()),
+            ));
+        }
+        let row = values
+            .iter()
+            .map(|v| v.parse::<f64>().ok().filter(|x| x.is_finite()))
+            .collect::<Option<Vec<f64>>>()
+            .ok_or_else(|| MocapError::format(path, format!("line {line}: a value of frame {} is not a number", rows.len())))?;
+        rows.push(row);
+    }
+    let declared = frames as usize;
+    if rows.len() < declared {
+        return Err(MocapError::format(path, format!("truncated: `Frames: {declared}` but only {} frame rows", rows.len())));
+    }
+    if rows.len() > declared {
+        warnings.push(format!("{} frame rows beyond the declared {declared} ignored", rows.len() - declared));
+        rows.truncate(declared);
+    }
+    Ok(BvhFile { joints, frame_time_s, rows, warnings })
+}
+
+/// World positions of every joint and end site for one row of channel values (file units).
+fn pose_points(joints: &[Joint], row: Option<&[f64]>, points: &mut Vec<Vector3<f64>>) {
+    points.clear();
+    let mut world: Vec<(Matrix3<f64>, Vector3<f64>)> = Vec::with_capacity(joints.len());
+    let mut ends = Vec::new();
+    for joint in joints {
+        let mut translation = joint.offset;
+        let mut rotation = Matrix3::identity();
+        if let Some(row) = row {
+            for (k, channel) in joint.channels.iter().enumerate() {
+                let value = row[joint.first_channel + k];
+                match *channel {
+                    Channel::Position(axis) => translation[axis] += value,
+                    Channel::Rotation(axis) => rotation *= axis_rotation(axis, value.to_radians()),
+                }
+            }
+        }
+        let (parent_rotation, parent_origin) = joint.parent.map_or((Matrix3::identity(), Vector3::zeros()), |p| world[p]);
+        let origin = parent_origin + parent_rotation * translation;
+        let orientation = parent_rotation * rotation;
+        world.push((orientation, origin));
+        points.push(origin);
+        if let Some(end) = joint.end_site {
+            ends.push(origin + orientation * end);
+        }
+    }
+    points.extend(ends);
+}
+
+/// Reads a BVH file: lengths in `unit` (detected from the rest height when `None`), with `up`
+/// the file's up axis.
+pub fn read_bvh(path: &Path, unit: Option<LengthUnit>, up: UpAxis) -> Result<SourceMotion, MocapError> {
+    let text = std::fs::read_to_string(path).map_err(|e| MocapError::io(path, e))?;
+    let file = parse(&text, path)?;
+    let mut names: Vec<String> = file.joints.iter().map(|j| j.name.clone()).collect();
+    names.extend(file.joints.iter().filter(|j| j.end_site.is_some()).map(|j| format!("{}_end", j.name)));
+    let mut points = Vec::new();
+    pose_points(&file.joints, None, &mut points);
+    let rest_file: Vec<Vector3<f64>> = points.iter().map(|p| up.to_z_up(*p)).collect();
+    let (low, high) = rest_file.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| (l.min(p.z), h.max(p.z)));
+    let mut warnings = file.warnings;
+    let unit = choose_unit(unit, high - low, path, &mut warnings)?;
+    let scale = unit.metres();
+    let frames = file
+        .rows
+        .iter()
+        .map(|row| {
+            pose_points(&file.joints, Some(row), &mut points);
+            points.iter().map(|p| up.to_z_up(*p) * scale).collect()
+        })
+        .collect();
+    Ok(SourceMotion {
+        names,
+        rest: rest_file.iter().map(|p| p * scale).collect(),
+        fps: nice_rate(1.0 / file.frame_time_s),
+        frames,
+        metres_per_unit: scale,
+        warnings,
+    })
+}
+
+/// A frame rate from a rounded frame time (`.0083333` s is 120 fps): the nearest whole rate when
+/// within 0.01 of it.
+fn nice_rate(fps: f64) -> f64 {
+    if (fps - fps.round()).abs() < 0.01 {
+        fps.round()
+    } else {
+        fps
+    }
+}
+
+/// A z-up vector in the y-up frame of written BVH.
+fn to_y_up(v: Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(v.x, v.z, -v.y)
+}
+
+/// The written channel of one of the figure's rotation axes, and the sign of its angle.
+fn y_up_channel(axis: Axis) -> (&'static str, f64) {
+    match axis {
+        Axis::X => ("Xrotation", 1.0),
+        Axis::Y => ("Zrotation", -1.0),
+        Axis::Z => ("Yrotation", 1.0),
+    }
+}
+
+struct WrittenJoint {
+    name: String,
+    parent: Option<usize>,
+    offset: Vector3<f64>,
+    /// The figure's DOFs written as channels (root translations first for the root).
+    dofs: Vec<usize>,
+    end_site: Option<Vector3<f64>>,
+}
+
+fn written_hierarchy(motion: &Motion) -> Vec<WrittenJoint> {
+    use Segment::*;
+    let figure = motion.figure();
+    let d = figure.dimensions();
+    let mut joints: Vec<WrittenJoint> = Vec::new();
+    let mut index_of = std::collections::HashMap::new();
+    for segment in Segment::ALL {
+        let joint = segment.joint();
+        let first = joint.first_dof;
+        joints.push(WrittenJoint {
+            name: segment.name().to_string(),
+            parent: segment.parent().map(|p| index_of[&p]),
+            offset: if segment == Pelvis { Vector3::zeros() } else { figure.joint_offset(segment) },
+            dofs: (first..first + joint.dof_count()).collect(),
+            end_site: (segment == Head).then(|| Vector3::new(0.0, 0.0, d.head_length_m)),
+        });
+        index_of.insert(segment, joints.len() - 1);
+        let (extra, offset, end) = match segment {
+            LShank | RShank => (
+                if segment == LShank { "l_foot" } else { "r_foot" },
+                Vector3::new(0.0, 0.0, -d.shank_length_m),
+                Vector3::new(d.foot_length_m - d.heel_length_m, 0.0, -d.ankle_height_m),
+            ),
+            LForearm | RForearm => (
+                if segment == LForearm { "l_hand" } else { "r_hand" },
+                Vector3::new(0.0, 0.0, -d.forearm_length_m),
+                Vector3::new(0.0, 0.0, -d.hand_length_m),
+            ),
+            _ => continue,
+        };
+        joints.push(WrittenJoint { name: extra.to_string(), parent: Some(joints.len() - 1), offset, dofs: Vec::new(), end_site: Some(end) });
+    }
+    joints
+}
+
+/// The motion as BVH text (y up, metres, degrees).
+pub fn write_bvh(motion: &Motion) -> String {
+    let joints = written_hierarchy(motion);
+    let mut text = String::from("HIERARCHY\n");
+    fn write_joint(text: &mut String, joints: &[WrittenJoint], index: usize, depth: usize) {
+        let indent = "\t".repeat(depth);
+        let joint = &joints[index];
+        let keyword = if joint.parent.is_none() { "ROOT" } else { "JOINT" };
+        let o = to_y_up(joint.offset);
+        let _ = writeln!(text, "{indent}{keyword} {}\n{indent}{{\n{indent}\tOFFSET {:.6} {:.6} {:.6}", joint.name, o.x, o.y, o.z);
+        let mut channels: Vec<&str> = Vec::new();
+        for &dof in &joint.dofs {
+            channels.push(match dof {
+                0 => "Xposition",
+                1 => "Zposition",
+                2 => "Yposition",
+                _ => y_up_channel(dof_axis(dof)).0,
+            });
+        }
+        if joint.dofs.is_empty() {
+            channels.extend(["Zrotation", "Xrotation", "Yrotation"]);
+        }
+        let _ = writeln!(text, "{indent}\tCHANNELS {} {}", channels.len(), channels.join(" "));
+        for child in (0..joints.len()).filter(|&c| joints[c].parent == Some(index)) {
+            write_joint(text, joints, child, depth + 1);
+        }
+        if let Some(end) = joint.end_site {
+            let e = to_y_up(end);
+            let _ = writeln!(text, "{indent}\tEnd Site\n{indent}\t{{\n{indent}\t\tOFFSET {:.6} {:.6} {:.6}\n{indent}\t}}", e.x, e.y, e.z);
+        }
+        let _ = writeln!(text, "{indent}}}");
+    }
+    write_joint(&mut text, &joints, 0, 0);
+    let _ = writeln!(text, "MOTION\nFrames: {}\nFrame Time: {:.8}", motion.len(), 1.0 / motion.fps());
+    for q in motion.frames() {
+        let mut values: Vec<String> = Vec::new();
+        for joint in &joints {
+            for &dof in &joint.dofs {
+                let value = match dof {
+                    0 => q[0],
+                    1 => -q[1],
+                    2 => q[2],
+                    _ => y_up_channel(dof_axis(dof)).1 * q[dof].to_degrees(),
+                };
+                values.push(format!("{value:.6}"));
+            }
+            if joint.dofs.is_empty() {
+                values.extend(["0".to_string(), "0".to_string(), "0".to_string()]);
+            }
+        }
+        let _ = writeln!(text, "{}", values.join(" "));
+    }
+    text
+}
+
+/// Rotation axis of a rotational DOF.
+fn dof_axis(dof: usize) -> Axis {
+    let segment = body::skeleton::dof_segment(dof);
+    let joint = segment.joint();
+    joint.axes[dof - joint.first_rotation_dof()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use body::Figure;
+
+    #[test]
+    fn written_bvh_reads_back_to_the_figure_markers() {
+        let figure = Figure::default();
+        let mut q = figure.neutral_pose();
+        for (dof, v) in q.iter_mut().enumerate().skip(3) {
+            *v += 0.2 * ((dof as f64) * 1.7).sin();
+        }
+        q[0] = 0.3;
+        q[1] = -0.2;
+        let motion = Motion::new(figure.clone(), 30.0, vec![q]).unwrap();
+        let text = write_bvh(&motion);
+        let path = std::env::temp_dir().join(format!("dynatrack-bvh-{}.bvh", std::process::id()));
+        std::fs::write(&path, &text).unwrap();
+        let source = read_bvh(&path, Some(LengthUnit::Metres), UpAxis::Y).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        let frames = figure.forward(&q);
+        let at = |name: &str| source.frames[0][source.index(name).unwrap()];
+        let check = |name: &str, expected: Vector3<f64>| assert!((at(name) - expected).norm() < 1e-5, "{name}: {} vs {expected}", at(name));
+        for segment in Segment::ALL {
+            check(segment.name(), frames.origin[segment.index()]);
+        }
+        let markers = figure.marker_positions(&q);
+        check("l_foot_end", markers[body::markers::LEFT_TOE]);
+        check("r_hand", markers[body::markers::marker_index("rwri").unwrap()]);
+    }
+}

@@ -1,0 +1,421 @@
+//! Fitting the figure to motion capture: which source point corresponds to which point of the
+//! figure (built-in CMU mappings, or a mapping file), the figure's dimensions from the source
+//! skeleton, and inverse kinematics per frame.
+//!
+//! IK: damped least squares (Levenberg–Marquardt) on the figure's analytic point Jacobians,
+//! minimizing the squared distances between the figure's points and the source positions plus a
+//! small pull towards the previous frame (1e-4 per DOF, which keeps unobservable DOFs such as
+//! the head's twist still), warm-started from the previous frame, with every joint DOF kept
+//! within the figure's limits (projected steps). Euler angles stay continuous because every
+//! frame starts from the last.
+
+use crate::source::SourceMotion;
+use crate::MocapError;
+use body::euler::unwrap_near;
+use body::markers::LEFT_TOE;
+use body::{Dimensions, Figure, Segment, DOF_COUNT, Q};
+use nalgebra::{SMatrix, SVector, Vector3};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// A point of the figure that fitting matches to a source point, named as in mapping files.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Target {
+    /// Hip centre (`lhip`, `rhip`).
+    Hip(Side),
+    /// Knee centre (`lkne`, `rkne`).
+    Knee(Side),
+    /// Ankle centre (`lank`, `rank`).
+    Ankle(Side),
+    /// Tip of the toes (`ltoe`, `rtoe`).
+    ToeTip(Side),
+    /// Sternoclavicular joint (`lclav`, `rclav`).
+    Clavicle(Side),
+    /// Shoulder centre (`lsho`, `rsho`).
+    Shoulder(Side),
+    /// Elbow centre (`lelb`, `relb`).
+    Elbow(Side),
+    /// Wrist centre (`lwri`, `rwri`).
+    Wrist(Side),
+    /// Lumbar joint (`lumbar`).
+    Lumbar,
+    /// Base of the neck (`neck`).
+    Neck,
+    /// Top of the head (`head_top`).
+    HeadTop,
+}
+
+/// Left or right.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Side {
+    /// Left (+y).
+    Left,
+    /// Right.
+    Right,
+}
+
+impl Target {
+    /// Every target, in a fixed order.
+    pub fn all() -> Vec<Target> {
+        let mut all = Vec::new();
+        for side in [Side::Left, Side::Right] {
+            all.extend([
+                Target::Hip(side),
+                Target::Knee(side),
+                Target::Ankle(side),
+                Target::ToeTip(side),
+                Target::Clavicle(side),
+                Target::Shoulder(side),
+                Target::Elbow(side),
+                Target::Wrist(side),
+            ]);
+        }
+        all.extend([Target::Lumbar, Target::Neck, Target::HeadTop]);
+        all
+    }
+
+    /// The name used in mapping files.
+    pub fn name(self) -> String {
+        let sided = |side: Side, stem: &str| format!("{}{stem}", if side == Side::Left { 'l' } else { 'r' });
+        match self {
+            Target::Hip(s) => sided(s, "hip"),
+            Target::Knee(s) => sided(s, "kne"),
+            Target::Ankle(s) => sided(s, "ank"),
+            Target::ToeTip(s) => sided(s, "toe"),
+            Target::Clavicle(s) => sided(s, "clav"),
+            Target::Shoulder(s) => sided(s, "sho"),
+            Target::Elbow(s) => sided(s, "elb"),
+            Target::Wrist(s) => sided(s, "wri"),
+            Target::Lumbar => "lumbar".into(),
+            Target::Neck => "neck".into(),
+            Target::HeadTop => "head_top".into(),
+        }
+    }
+
+    /// Whether fitting needs this target (the others refine it when present).
+    fn required(self) -> bool {
+        !matches!(self, Target::ToeTip(_) | Target::Clavicle(_) | Target::Lumbar)
+    }
+
+    /// Source names tried in order: the figure's own BVH, CMU ASF bones, CMU-derived BVH
+    /// conversions (two naming schemes) and common BVH names.
+    fn aliases(self) -> Vec<String> {
+        let sided = |side: Side, ours: &str, asf: &str, bvh: &[&str]| {
+            let (l, word) = if side == Side::Left { ("l", "Left") } else { ("r", "Right") };
+            let mut names = vec![format!("{l}_{ours}"), format!("{l}{asf}")];
+            names.extend(bvh.iter().map(|b| format!("{word}{b}")));
+            names
+        };
+        match self {
+            Target::Hip(s) => sided(s, "thigh", "femur", &["UpLeg", "Hip", "UpperLeg", "Thigh"]),
+            Target::Knee(s) => sided(s, "shank", "tibia", &["Leg", "Knee", "LowerLeg", "Shin"]),
+            Target::Ankle(s) => sided(s, "foot", "foot", &["Foot", "Ankle"]),
+            Target::ToeTip(s) => sided(s, "foot_end", "toes_end", &["ToeBase_end", "Toe_end", "Toes_end"]),
+            Target::Clavicle(s) => sided(s, "clavicle", "clavicle", &["Collar"]),
+            Target::Shoulder(s) => sided(s, "upper_arm", "humerus", &["Arm", "Shoulder", "UpperArm"]),
+            Target::Elbow(s) => sided(s, "forearm", "radius", &["ForeArm", "Elbow", "LowerArm"]),
+            Target::Wrist(s) => sided(s, "hand", "wrist", &["Hand", "Wrist"]),
+            Target::Lumbar => vec!["torso".into()],
+            Target::Neck => vec!["lowerneck".into(), "Neck".into(), "head".into()],
+            Target::HeadTop => vec!["head_end".into(), "Head_end".into()],
+        }
+    }
+
+    /// The figure's point: its segment and its position in that segment's frame.
+    pub fn figure_point(self, figure: &Figure) -> (Segment, Vector3<f64>) {
+        let d = figure.dimensions();
+        let z = |v: f64| Vector3::new(0.0, 0.0, v);
+        let pick = |side: Side, left: Segment, right: Segment| if side == Side::Left { left } else { right };
+        use Segment::*;
+        match self {
+            Target::Hip(s) => (pick(s, LThigh, RThigh), Vector3::zeros()),
+            Target::Knee(s) => (pick(s, LShank, RShank), Vector3::zeros()),
+            Target::Ankle(s) => (pick(s, LShank, RShank), z(-d.shank_length_m)),
+            Target::ToeTip(s) => (pick(s, LShank, RShank), figure.markers()[LEFT_TOE].offset),
+            Target::Clavicle(s) => (pick(s, LClavicle, RClavicle), Vector3::zeros()),
+            Target::Shoulder(s) => (pick(s, LUpperArm, RUpperArm), Vector3::zeros()),
+            Target::Elbow(s) => (pick(s, LForearm, RForearm), Vector3::zeros()),
+            Target::Wrist(s) => (pick(s, LForearm, RForearm), z(-d.forearm_length_m)),
+            Target::Lumbar => (Torso, Vector3::zeros()),
+            Target::Neck => (Head, Vector3::zeros()),
+            Target::HeadTop => (Head, z(d.head_length_m)),
+        }
+    }
+}
+
+/// Which source point each target reads.
+#[derive(Clone, Debug)]
+pub struct Mapping {
+    /// (target, index into the source's points).
+    pub pairs: Vec<(Target, usize)>,
+}
+
+impl Mapping {
+    /// The built-in mapping for `source`, or the one of a mapping file (a JSON object from target
+    /// names, e.g. `"lhip"`, to source joint names, e.g. `"LeftHip"`; end points as
+    /// `"<joint>_end"`), which replaces the built-in names of the targets it lists.
+    pub fn resolve(source: &SourceMotion, mapping_file: Option<&Path>) -> Result<Self, MocapError> {
+        let overrides: BTreeMap<String, String> = match mapping_file {
+            None => BTreeMap::new(),
+            Some(path) => {
+                let text = std::fs::read_to_string(path).map_err(|e| MocapError::io(path, e))?;
+                serde_json::from_str(&text).map_err(|e| MocapError::format(path, format!("a mapping is a JSON object of target names to joint names: {e}")))?
+            }
+        };
+        let known: Vec<String> = Target::all().iter().map(|t| t.name()).collect();
+        if let Some(unknown) = overrides.keys().find(|k| !known.contains(k)) {
+            return Err(MocapError::Invalid(format!("mapping: `{unknown}` is not a target (targets: {})", known.join(", "))));
+        }
+        let mut pairs = Vec::new();
+        for target in Target::all() {
+            let candidates = match overrides.get(&target.name()) {
+                Some(name) => vec![name.clone()],
+                None => target.aliases(),
+            };
+            match candidates.iter().find_map(|name| source.index(name)) {
+                Some(index) => pairs.push((target, index)),
+                None if target.required() => {
+                    return Err(MocapError::Invalid(format!(
+                        "no source joint for `{}` (tried {}); name it in a mapping file (--map)",
+                        target.name(),
+                        candidates.join(", ")
+                    )))
+                }
+                None => {}
+            }
+        }
+        Ok(Mapping { pairs })
+    }
+
+    fn point(&self, target: Target, positions: &[Vector3<f64>]) -> Option<Vector3<f64>> {
+        self.pairs.iter().find(|(t, _)| *t == target).map(|(_, i)| positions[*i])
+    }
+}
+
+/// Body mass assumed for a skeleton of known height: a body-mass index of 23 kg/m².
+pub fn mass_for_height_kg(height_m: f64) -> f64 {
+    23.0 * height_m * height_m
+}
+
+/// The figure's dimensions measured on the source skeleton's rest pose: limb lengths between
+/// joint centres, hip and shoulder geometry, head height, ankle height and foot length from the
+/// toe tip; the trunk is split at the lumbar joint when the source has one, else in de Leva's
+/// proportion; widths are the default adult's scaled to the height and a mass of
+/// [`mass_for_height_kg`].
+pub fn dimensions_from_rest(source: &SourceMotion, mapping: &Mapping) -> Result<Dimensions, MocapError> {
+    let rest = &source.rest;
+    let need = |t: Target| mapping.point(t, rest).ok_or_else(|| MocapError::Invalid(format!("no source joint for `{}`", t.name())));
+    let both = |f: &dyn Fn(Side) -> Result<f64, MocapError>| -> Result<f64, MocapError> { Ok(0.5 * (f(Side::Left)? + f(Side::Right)?)) };
+    let distance = |a: Target, b: Target| -> Result<f64, MocapError> { Ok((need(a)? - need(b)?).norm()) };
+    let hips = (need(Target::Hip(Side::Left))?, need(Target::Hip(Side::Right))?);
+    let pelvis = 0.5 * (hips.0 + hips.1);
+    let neck = need(Target::Neck)?;
+    let trunk = (neck - pelvis).norm();
+    let default = Dimensions::default();
+    let (pelvis_length, torso_length) = match mapping.point(Target::Lumbar, rest) {
+        Some(lumbar) if (lumbar - pelvis).norm() > 0.02 => ((lumbar - pelvis).norm(), (neck - lumbar).norm()),
+        _ => {
+            let share = default.pelvis_length_m / (default.pelvis_length_m + default.torso_length_m);
+            (trunk * share, trunk * (1.0 - share))
+        }
+    };
+    let thigh = both(&|s| distance(Target::Hip(s), Target::Knee(s)))?;
+    let shank = both(&|s| distance(Target::Knee(s), Target::Ankle(s)))?;
+    let upper_arm = both(&|s| distance(Target::Shoulder(s), Target::Elbow(s)))?;
+    let forearm = both(&|s| distance(Target::Elbow(s), Target::Wrist(s)))?;
+    let head_length = distance(Target::Neck, Target::HeadTop)?;
+    // Shoulders: how far below the base of the neck, and how far out.
+    let shoulder = |side: Side| -> Result<(f64, f64), MocapError> {
+        let offset = need(Target::Shoulder(side))? - neck;
+        Ok(((-offset.z).max(0.01), (offset.x.powi(2) + offset.y.powi(2)).sqrt()))
+    };
+    let (drop_l, out_l) = shoulder(Side::Left)?;
+    let (drop_r, out_r) = shoulder(Side::Right)?;
+    let (shoulder_drop, shoulder_out) = (0.5 * (drop_l + drop_r), 0.5 * (out_l + out_r));
+    let sc_share = default.sternoclavicular_half_width_m / (default.sternoclavicular_half_width_m + default.clavicle_length_m);
+    let sternoclavicular = match (mapping.point(Target::Clavicle(Side::Left), rest), mapping.point(Target::Clavicle(Side::Right), rest)) {
+        (Some(l), Some(r)) => (0.5 * ((l - r).xy().norm())).clamp(0.0, 0.8 * shoulder_out),
+        _ => shoulder_out * sc_share,
+    };
+    let ankle_to_toe = |side: Side| -> Option<(f64, f64)> {
+        let toe = mapping.point(Target::ToeTip(side), rest)?;
+        let ankle = mapping.point(Target::Ankle(side), rest)?;
+        let d = toe - ankle;
+        Some(((d.x.powi(2) + d.y.powi(2)).sqrt(), -d.z))
+    };
+    let standing = thigh + shank + pelvis_length + torso_length + head_length;
+    let scale = standing / (default.height_m() - default.ankle_height_m);
+    let (toe_reach, ankle_height) = match (ankle_to_toe(Side::Left), ankle_to_toe(Side::Right)) {
+        (Some(l), Some(r)) => (0.5 * (l.0 + r.0), (0.5 * (l.1 + r.1)).max(0.03 * scale)),
+        _ => (
+            (default.foot_length_m - default.heel_length_m) * scale,
+            default.ankle_height_m * scale,
+        ),
+    };
+    let heel_share = default.heel_length_m / (default.foot_length_m - default.heel_length_m);
+    let height = standing + ankle_height;
+    let base = Dimensions::for_person(height, mass_for_height_kg(height))
+        .map_err(|e| MocapError::Invalid(format!("the source skeleton is {height:.2} m tall: {e}")))?;
+    let dimensions = Dimensions {
+        hip_half_width_m: 0.5 * (hips.0 - hips.1).norm(),
+        pelvis_length_m: pelvis_length,
+        torso_length_m: torso_length,
+        shoulder_drop_m: shoulder_drop.min(0.5 * torso_length),
+        sternoclavicular_half_width_m: sternoclavicular.max(0.005),
+        clavicle_length_m: (shoulder_out - sternoclavicular).max(0.02),
+        head_length_m: head_length,
+        upper_arm_length_m: upper_arm,
+        forearm_length_m: forearm,
+        thigh_length_m: thigh,
+        shank_length_m: shank,
+        ankle_height_m: ankle_height,
+        heel_length_m: toe_reach * heel_share,
+        foot_length_m: toe_reach * (1.0 + heel_share),
+        ..base
+    };
+    let mut dimensions = dimensions;
+    dimensions.widths.head_half_height_m = dimensions.widths.head_half_height_m.min(0.45 * head_length);
+    dimensions.validate().map_err(|e| MocapError::Invalid(format!("dimensions measured on the source skeleton: {e}")))?;
+    Ok(dimensions)
+}
+
+/// Settings of the inverse kinematics.
+#[derive(Clone, Copy, Debug)]
+pub struct IkSettings {
+    /// Iterations for the first frame.
+    pub first_iterations: usize,
+    /// Iterations for every later frame (warm-started).
+    pub iterations: usize,
+    /// Pull towards the previous frame, per DOF.
+    pub smoothness: f64,
+}
+
+impl Default for IkSettings {
+    fn default() -> Self {
+        IkSettings { first_iterations: 200, iterations: 30, smoothness: 1e-4 }
+    }
+}
+
+/// A set of figure points matched to observed positions.
+pub struct IkProblem<'a> {
+    figure: &'a Figure,
+    points: Vec<(Segment, Vector3<f64>)>,
+}
+
+impl<'a> IkProblem<'a> {
+    /// A problem over these figure points (segment, offset in its frame).
+    pub fn new(figure: &'a Figure, points: Vec<(Segment, Vector3<f64>)>) -> Self {
+        IkProblem { figure, points }
+    }
+
+    fn cost(&self, q: &Q, observed: &[Option<Vector3<f64>>], previous: &Q, smoothness: f64) -> f64 {
+        let frames = self.figure.forward(q);
+        let data: f64 = self
+            .points
+            .iter()
+            .zip(observed)
+            .filter_map(|((segment, offset), o)| o.map(|o| (frames.point(*segment, offset) - o).norm_squared()))
+            .sum();
+        data + smoothness * (0..DOF_COUNT).map(|d| (q[d] - previous[d]).powi(2)).sum::<f64>()
+    }
+
+    /// Solves for the pose nearest the observations, starting from `q` (updated in place) and
+    /// pulled towards `previous`.
+    pub fn solve(&self, observed: &[Option<Vector3<f64>>], q: &mut Q, previous: &Q, iterations: usize, smoothness: f64) {
+        let limits = self.figure.limits();
+        let mut lambda = 1e-3;
+        let mut cost = self.cost(q, observed, previous, smoothness);
+        for _ in 0..iterations {
+            let frames = self.figure.forward(q);
+            let mut normal = SMatrix::<f64, DOF_COUNT, DOF_COUNT>::zeros();
+            let mut gradient = SVector::<f64, DOF_COUNT>::zeros();
+            for ((segment, offset), o) in self.points.iter().zip(observed) {
+                let Some(o) = o else { continue };
+                let p = frames.point(*segment, offset);
+                let jacobian = frames.point_jacobian(*segment, &p);
+                normal += jacobian.transpose() * jacobian;
+                gradient += jacobian.transpose() * (p - o);
+            }
+            for d in 0..DOF_COUNT {
+                normal[(d, d)] += smoothness;
+                gradient[d] += smoothness * (q[d] - previous[d]);
+            }
+            let mut improved = false;
+            for _ in 0..8 {
+                let mut damped = normal;
+                for d in 0..DOF_COUNT {
+                    damped[(d, d)] += lambda * (normal[(d, d)] + 1e-6);
+                }
+                let Some(step) = damped.cholesky().map(|c| c.solve(&(-gradient))) else {
+                    lambda *= 10.0;
+                    continue;
+                };
+                let mut candidate = *q;
+                for d in 0..DOF_COUNT {
+                    candidate[d] += step[d];
+                }
+                limits.clamp(&mut candidate);
+                let candidate_cost = self.cost(&candidate, observed, previous, smoothness);
+                if candidate_cost < cost {
+                    let moved = (0..DOF_COUNT).map(|d| (candidate[d] - q[d]).abs()).fold(0.0, f64::max);
+                    *q = candidate;
+                    cost = candidate_cost;
+                    lambda = (lambda / 3.0).max(1e-9);
+                    improved = moved > 1e-9;
+                    break;
+                }
+                lambda *= 4.0;
+            }
+            if !improved {
+                break;
+            }
+        }
+    }
+
+    /// Distances between the figure's points at `q` and the observed positions, m.
+    pub fn residuals(&self, q: &Q, observed: &[Option<Vector3<f64>>]) -> Vec<f64> {
+        let frames = self.figure.forward(q);
+        self.points
+            .iter()
+            .zip(observed)
+            .filter_map(|((segment, offset), o)| o.map(|o| (frames.point(*segment, offset) - o).norm()))
+            .collect()
+    }
+}
+
+/// A first guess for a frame: the zero pose at the observed pelvis, facing where the hips say.
+pub fn initial_pose(figure: &Figure, pelvis: Vector3<f64>, left_hip: Vector3<f64>, right_hip: Vector3<f64>) -> Q {
+    let mut q = figure.neutral_pose();
+    q[0] = pelvis.x;
+    q[1] = pelvis.y;
+    q[2] = pelvis.z;
+    let across = left_hip - right_hip;
+    q[3] = (-across.x).atan2(across.y);
+    q
+}
+
+/// Fits poses to every frame of observations: the first from `start`, each later one from the
+/// last; `progress(frame)` after each.
+pub fn fit_poses(
+    problem: &IkProblem,
+    observations: &[Vec<Option<Vector3<f64>>>],
+    start: Q,
+    settings: IkSettings,
+    mut progress: impl FnMut(usize),
+) -> Vec<Q> {
+    let mut poses: Vec<Q> = Vec::with_capacity(observations.len());
+    let mut q = start;
+    for (f, observed) in observations.iter().enumerate() {
+        let previous = q;
+        let iterations = if f == 0 { settings.first_iterations } else { settings.iterations };
+        problem.solve(observed, &mut q, &previous, iterations, if f == 0 { 0.0 } else { settings.smoothness });
+        if let Some(last) = poses.last() {
+            for d in 3..DOF_COUNT {
+                q[d] = unwrap_near(q[d], last[d]);
+            }
+        }
+        poses.push(q);
+        progress(f + 1);
+    }
+    poses
+}

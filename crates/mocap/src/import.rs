@@ -1,0 +1,138 @@
+//! Importing motion capture into a fitted [`Motion`]: read the source (BVH, ASF/AMC or
+//! joint-track CSV, by extension), measure the figure on it, solve every frame's pose, and
+//! report how well the figure fits.
+
+use crate::asf::read_asf_amc;
+use crate::bvh::read_bvh;
+use crate::fit::{dimensions_from_rest, fit_poses, initial_pose, IkProblem, IkSettings, Mapping, Side, Target};
+use crate::source::{LengthUnit, SourceMotion, UpAxis};
+use crate::tracks::{fit_tracks, read_tracks};
+use crate::{MocapError, Motion};
+use body::Figure;
+use nalgebra::Vector3;
+use std::path::{Path, PathBuf};
+
+/// Frame rate of CMU's AMC files, which do not state theirs.
+pub const CMU_AMC_FPS: f64 = 120.0;
+
+/// How to read a source file.
+#[derive(Clone, Debug, Default)]
+pub struct ImportOptions {
+    /// The ASF skeleton of an AMC motion (default: `<subject>.asf` beside `<subject>_<take>.amc`).
+    pub asf: Option<PathBuf>,
+    /// Resample the fitted motion to this rate, frames per second.
+    pub fps: Option<f64>,
+    /// The file's up axis (default: y for BVH and ASF/AMC, z for CSV).
+    pub up: Option<UpAxis>,
+    /// The file's length unit (default: detected from the skeleton's height, or the ASF's own).
+    pub unit: Option<LengthUnit>,
+    /// A mapping file from fitting targets to source joint names.
+    pub mapping: Option<PathBuf>,
+}
+
+/// Distances between the fitted figure's points and the source points they were fitted to.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct FitError {
+    /// Mean, mm.
+    pub mean: f64,
+    /// 95th percentile, mm.
+    pub p95: f64,
+    /// Largest, mm.
+    pub max: f64,
+}
+
+impl FitError {
+    /// Statistics of distances in metres, reported in millimetres.
+    pub fn from_distances_m(distances: &mut [f64]) -> Self {
+        if distances.is_empty() {
+            return FitError { mean: 0.0, p95: 0.0, max: 0.0 };
+        }
+        distances.sort_by(|a, b| a.total_cmp(b));
+        let n = distances.len();
+        let mean = distances.iter().sum::<f64>() / n as f64;
+        let p95 = distances[((0.95 * (n - 1) as f64).round() as usize).min(n - 1)];
+        FitError { mean: mean * 1000.0, p95: p95 * 1000.0, max: distances[n - 1] * 1000.0 }
+    }
+}
+
+/// A fitted motion and how it was made.
+#[derive(Clone, Debug)]
+pub struct Imported {
+    /// The fitted motion.
+    pub motion: Motion,
+    /// Fit error over all frames and fitted points.
+    pub fit_error: FitError,
+    /// Height of the source skeleton, m.
+    pub source_height_m: f64,
+    /// Metres per unit of the source file.
+    pub metres_per_unit: f64,
+    /// Notes for the user.
+    pub warnings: Vec<String>,
+}
+
+/// The ASF beside an AMC file: `02.asf` for `02_01.amc`.
+fn default_asf(amc: &Path) -> Result<PathBuf, MocapError> {
+    let stem = amc.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let subject = stem.split('_').next().unwrap_or(&stem);
+    let candidate = amc.with_file_name(format!("{subject}.asf"));
+    if candidate.exists() {
+        Ok(candidate)
+    } else {
+        Err(MocapError::Invalid(format!("{}: no skeleton; pass --asf SKELETON.asf ({} does not exist)", amc.display(), candidate.display())))
+    }
+}
+
+/// Reads and fits a motion-capture file; `progress(done, total)` reports fitted frames.
+pub fn import(path: &Path, options: &ImportOptions, mut progress: impl FnMut(usize, usize)) -> Result<Imported, MocapError> {
+    let extension = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    let imported = match extension.as_str() {
+        "bvh" => {
+            let source = read_bvh(path, options.unit, options.up.unwrap_or(UpAxis::Y))?;
+            fit_source(source, options, &mut progress)?
+        }
+        "amc" => {
+            let asf = match &options.asf {
+                Some(asf) => asf.clone(),
+                None => default_asf(path)?,
+            };
+            let source = read_asf_amc(&asf, path, CMU_AMC_FPS, options.unit, options.up.unwrap_or(UpAxis::Y))?;
+            fit_source(source, options, &mut progress)?
+        }
+        "csv" => {
+            let tracks = read_tracks(path, options.up.unwrap_or(UpAxis::Z), options.unit)?;
+            fit_tracks(&tracks, &mut progress)?
+        }
+        _ => {
+            return Err(MocapError::Invalid(format!("{}: unknown format `.{extension}` (expected .bvh, .amc or .csv)", path.display())))
+        }
+    };
+    match options.fps {
+        Some(fps) => Ok(Imported { motion: imported.motion.resampled(fps)?, ..imported }),
+        None => Ok(imported),
+    }
+}
+
+fn fit_source(source: SourceMotion, options: &ImportOptions, progress: &mut dyn FnMut(usize, usize)) -> Result<Imported, MocapError> {
+    let mapping = Mapping::resolve(&source, options.mapping.as_deref())?;
+    let dimensions = dimensions_from_rest(&source, &mapping)?;
+    let figure = Figure::new(dimensions).map_err(|e| MocapError::Invalid(e.to_string()))?;
+    let points: Vec<_> = mapping.pairs.iter().map(|(t, _)| t.figure_point(&figure)).collect();
+    let observations: Vec<Vec<Option<Vector3<f64>>>> =
+        source.frames.iter().map(|frame| mapping.pairs.iter().map(|(_, i)| Some(frame[*i])).collect()).collect();
+    let problem = IkProblem::new(&figure, points);
+    let first = &source.frames[0];
+    let point = |t: Target| mapping.pairs.iter().find(|(x, _)| *x == t).map(|(_, i)| first[*i]).unwrap_or_default();
+    let (left, right) = (point(Target::Hip(Side::Left)), point(Target::Hip(Side::Right)));
+    let start = initial_pose(&figure, 0.5 * (left + right), left, right);
+    let total = observations.len();
+    let poses = fit_poses(&problem, &observations, start, IkSettings::default(), |f| progress(f, total));
+    let mut distances: Vec<f64> = poses.iter().zip(&observations).flat_map(|(q, o)| problem.residuals(q, o)).collect();
+    let fit_error = FitError::from_distances_m(&mut distances);
+    Ok(Imported {
+        motion: Motion::new(figure, source.fps, poses)?,
+        fit_error,
+        source_height_m: source.rest_height_m(),
+        metres_per_unit: source.metres_per_unit,
+        warnings: source.warnings,
+    })
+}

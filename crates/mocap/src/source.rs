@@ -1,0 +1,134 @@
+//! A source skeleton and its motion as read from a file, before fitting: named points (joint
+//! centres and end points) with their rest positions, and their world positions in every frame,
+//! in metres with z up. Also the unit and up-axis conventions of the readers.
+
+use crate::MocapError;
+use nalgebra::Vector3;
+
+/// Which source axis points up.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UpAxis {
+    /// y up (BVH and ASF/AMC by default).
+    Y,
+    /// z up (joint-track CSV by default, and the figure's world).
+    Z,
+}
+
+impl UpAxis {
+    /// A source point in the figure's z-up world: y-up data is turned +90° about x, so
+    /// `(x, y, z)` becomes `(x, −z, y)` (a right-handed frame stays right-handed).
+    #[inline]
+    pub fn to_z_up(self, p: Vector3<f64>) -> Vector3<f64> {
+        match self {
+            UpAxis::Y => Vector3::new(p.x, -p.z, p.y),
+            UpAxis::Z => p,
+        }
+    }
+}
+
+/// Length unit of a source file.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LengthUnit {
+    /// Metres.
+    Metres,
+    /// Centimetres.
+    Centimetres,
+    /// Millimetres.
+    Millimetres,
+    /// Inches.
+    Inches,
+    /// CMU's units: 1/0.45 inch (5.644 cm), as in CMU's ASF files (`length 0.45`) and their BVH
+    /// conversions.
+    Cmu,
+}
+
+impl LengthUnit {
+    /// Metres per unit.
+    pub fn metres(self) -> f64 {
+        match self {
+            LengthUnit::Metres => 1.0,
+            LengthUnit::Centimetres => 0.01,
+            LengthUnit::Millimetres => 0.001,
+            LengthUnit::Inches => 0.0254,
+            LengthUnit::Cmu => 0.0254 / 0.45,
+        }
+    }
+
+    /// The unit by name (`m`, `cm`, `mm`, `in`, `cmu`).
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "m" | "metres" | "meters" => Some(LengthUnit::Metres),
+            "cm" => Some(LengthUnit::Centimetres),
+            "mm" => Some(LengthUnit::Millimetres),
+            "in" | "inches" => Some(LengthUnit::Inches),
+            "cmu" => Some(LengthUnit::Cmu),
+            _ => None,
+        }
+    }
+
+    /// The name used on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            LengthUnit::Metres => "m",
+            LengthUnit::Centimetres => "cm",
+            LengthUnit::Millimetres => "mm",
+            LengthUnit::Inches => "in",
+            LengthUnit::Cmu => "cmu",
+        }
+    }
+
+    /// The unit that makes a skeleton of `height` file units a standing adult (1.0-2.3 m), tried
+    /// in the order metres, CMU units, inches, centimetres, millimetres.
+    pub fn detect(height: f64) -> Option<Self> {
+        [LengthUnit::Metres, LengthUnit::Cmu, LengthUnit::Inches, LengthUnit::Centimetres, LengthUnit::Millimetres]
+            .into_iter()
+            .find(|unit| (1.0..=2.3).contains(&(height * unit.metres())))
+    }
+}
+
+/// A source skeleton's named points and their motion, metres, z up.
+#[derive(Clone, Debug)]
+pub struct SourceMotion {
+    /// Point names: joints by their file names, end points as `<joint>_end`.
+    pub names: Vec<String>,
+    /// Rest (all rotations zero) position of every point, m.
+    pub rest: Vec<Vector3<f64>>,
+    /// Frames per second.
+    pub fps: f64,
+    /// World position of every point in every frame, m.
+    pub frames: Vec<Vec<Vector3<f64>>>,
+    /// Metres per length unit of the file.
+    pub metres_per_unit: f64,
+    /// Notes for the user (a unit detected, an extra frame row ignored).
+    pub warnings: Vec<String>,
+}
+
+impl SourceMotion {
+    /// Index of a point by name.
+    pub fn index(&self, name: &str) -> Option<usize> {
+        self.names.iter().position(|n| n == name)
+    }
+
+    /// Standing height of the rest pose: the highest point above the lowest, m.
+    pub fn rest_height_m(&self) -> f64 {
+        let (low, high) = self.rest.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| (l.min(p.z), h.max(p.z)));
+        high - low
+    }
+}
+
+/// Picks the length unit: the one asked for, or one detected from the rest height in file
+/// units (with a warning saying so).
+pub fn choose_unit(asked: Option<LengthUnit>, rest_height_file_units: f64, source: &std::path::Path, warnings: &mut Vec<String>) -> Result<LengthUnit, MocapError> {
+    if let Some(unit) = asked {
+        return Ok(unit);
+    }
+    let unit = LengthUnit::detect(rest_height_file_units).ok_or_else(|| {
+        MocapError::format(source, format!("cannot tell the length unit from a skeleton {rest_height_file_units:.3} units tall; pass --units m|cm|mm|in|cmu"))
+    })?;
+    warnings.push(format!(
+        "length unit detected as `{}` (skeleton {:.2} m tall); pass --units to override",
+        unit.name(),
+        rest_height_file_units * unit.metres()
+    ));
+    Ok(unit)
+}

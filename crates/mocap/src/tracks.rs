@@ -1,0 +1,301 @@
+//! Joint tracks in CSV: reading, writing, and fitting both the figure's dimensions and its poses
+//! to them.
+//!
+//! Format: lines starting with `#` are comments; the header is `frame,time_s,` then
+//! `<marker>_x,<marker>_y,<marker>_z` for any subset of the figure's markers (the 15 evaluation
+//! markers `pelvis, thorax, …, rank`, and `ltoe, lheel, rtoe, rheel`) in any order; metres, world
+//! z up; an empty or `nan` cell means the marker was not observed in that frame.
+
+use crate::fit::{fit_poses, initial_pose, IkProblem, IkSettings};
+use crate::import::{FitError, Imported};
+use crate::source::{LengthUnit, UpAxis};
+use crate::{MocapError, Motion};
+use body::markers::{marker_index, EVAL_MARKER_COUNT, EVAL_MARKER_NAMES};
+use body::{Dimensions, Figure, Q};
+use nalgebra::Vector3;
+use std::fmt::Write;
+use std::path::Path;
+
+/// Marker tracks read from CSV.
+#[derive(Clone, Debug)]
+pub struct Tracks {
+    /// Index into the figure's markers of each tracked marker.
+    pub markers: Vec<usize>,
+    /// Time of every frame, s.
+    pub times_s: Vec<f64>,
+    /// Position of every tracked marker in every frame (None: not observed), m, z up.
+    pub frames: Vec<Vec<Option<Vector3<f64>>>>,
+}
+
+impl Tracks {
+    /// Frames per second, from the median time between frames.
+    pub fn fps(&self) -> f64 {
+        let mut steps: Vec<f64> = self.times_s.windows(2).map(|w| w[1] - w[0]).filter(|d| *d > 0.0).collect();
+        if steps.is_empty() {
+            return 30.0;
+        }
+        steps.sort_by(|a, b| a.total_cmp(b));
+        1.0 / steps[steps.len() / 2]
+    }
+
+    fn column(&self, name: &str) -> Option<usize> {
+        let marker = marker_index(name)?;
+        self.markers.iter().position(|&m| m == marker)
+    }
+
+    /// Median distance between two tracked markers over the frames where both are seen, m.
+    fn median_distance(&self, a: &str, b: &str) -> Option<f64> {
+        let (ia, ib) = (self.column(a)?, self.column(b)?);
+        let mut distances: Vec<f64> = self.frames.iter().filter_map(|f| Some((f[ia]? - f[ib]?).norm())).collect();
+        if distances.is_empty() {
+            return None;
+        }
+        distances.sort_by(|x, y| x.total_cmp(y));
+        Some(distances[distances.len() / 2])
+    }
+}
+
+/// Reads a joint-track CSV file (`up` and `unit` convert other conventions; default z up, m).
+pub fn read_tracks(path: &Path, up: UpAxis, unit: Option<LengthUnit>) -> Result<Tracks, MocapError> {
+    let text = std::fs::read_to_string(path).map_err(|e| MocapError::io(path, e))?;
+    let scale = unit.map_or(1.0, LengthUnit::metres);
+    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let (header_line, header) = lines.next().ok_or_else(|| MocapError::format(path, "no header line"))?;
+    let columns: Vec<&str> = header.split(',').map(str::trim).collect();
+    if columns.len() < 2 || columns[0] != "frame" || columns[1] != "time_s" {
+        return Err(MocapError::format(path, format!("line {}: the header must start with `frame,time_s`", header_line + 1)));
+    }
+    let mut markers: Vec<usize> = Vec::new();
+    let mut slots: Vec<(usize, usize)> = Vec::new();
+    for name in columns.iter().skip(2) {
+        let (marker, axis) = name
+            .rsplit_once('_')
+            .and_then(|(m, a)| Some((marker_index(m)?, ["x", "y", "z"].iter().position(|x| *x == a)?)))
+            .ok_or_else(|| MocapError::format(path, format!("line {}: column `{name}` is not `<marker>_x|y|z` of a figure marker", header_line + 1)))?;
+        let slot = match markers.iter().position(|&m| m == marker) {
+            Some(s) => s,
+            None => {
+                markers.push(marker);
+                markers.len() - 1
+            }
+        };
+        slots.push((slot, axis));
+    }
+    if markers.is_empty() {
+        return Err(MocapError::format(path, "no marker columns (expected e.g. `pelvis_x,pelvis_y,pelvis_z`)"));
+    }
+    let (mut times_s, mut frames) = (Vec::new(), Vec::new());
+    for (n, line) in lines {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cells.len() != columns.len() {
+            return Err(MocapError::format(path, format!("line {}: {} cells, the header has {}", n + 1, cells.len(), columns.len())));
+        }
+        let time = cells[1].parse::<f64>().ok().filter(|t| t.is_finite()).ok_or_else(|| MocapError::format(path, format!("line {}: time_s `{}` is not a number", n + 1, cells[1])))?;
+        let mut values = vec![[f64::NAN; 3]; markers.len()];
+        for (cell, &(slot, axis)) in cells[2..].iter().zip(&slots) {
+            values[slot][axis] = if cell.is_empty() || cell.eq_ignore_ascii_case("nan") {
+                f64::NAN
+            } else {
+                cell.parse::<f64>().map_err(|_| MocapError::format(path, format!("line {}: `{cell}` is not a number", n + 1)))?
+            };
+        }
+        frames.push(
+            values
+                .iter()
+                .map(|v| v.iter().all(|x| x.is_finite()).then(|| up.to_z_up(Vector3::new(v[0], v[1], v[2])) * scale))
+                .collect(),
+        );
+        times_s.push(time);
+    }
+    if frames.is_empty() {
+        return Err(MocapError::format(path, "no frame rows"));
+    }
+    Ok(Tracks { markers, times_s, frames })
+}
+
+/// The 15 evaluation markers of every frame of a motion as CSV text.
+pub fn write_tracks(motion: &Motion) -> String {
+    let mut text = String::from("frame,time_s");
+    for name in EVAL_MARKER_NAMES {
+        let _ = write!(text, ",{name}_x,{name}_y,{name}_z");
+    }
+    text.push('\n');
+    for (f, q) in motion.frames().iter().enumerate() {
+        let _ = write!(text, "{f},{:.6}", f as f64 / motion.fps());
+        for p in motion.figure().marker_positions(q).iter().take(EVAL_MARKER_COUNT) {
+            let _ = write!(text, ",{:.6},{:.6},{:.6}", p.x, p.y, p.z);
+        }
+        text.push('\n');
+    }
+    text
+}
+
+/// The dimensions that fitting to tracks adjusts, as (getter, setter) over [`Dimensions`].
+type Parameter = (fn(&Dimensions) -> f64, fn(&mut Dimensions, f64));
+
+const PARAMETERS: [Parameter; 11] = [
+    (|d| d.hip_half_width_m, |d, v| d.hip_half_width_m = v),
+    (|d| d.thigh_length_m, |d, v| d.thigh_length_m = v),
+    (|d| d.shank_length_m, |d, v| d.shank_length_m = v),
+    (|d| d.upper_arm_length_m, |d, v| d.upper_arm_length_m = v),
+    (|d| d.forearm_length_m, |d, v| d.forearm_length_m = v),
+    (|d| d.pelvis_length_m, |d, v| d.pelvis_length_m = v),
+    (|d| d.torso_length_m, |d, v| d.torso_length_m = v),
+    (|d| d.shoulder_drop_m, |d, v| d.shoulder_drop_m = v),
+    (|d| d.clavicle_length_m, |d, v| d.clavicle_length_m = v),
+    (|d| d.sternoclavicular_half_width_m, |d, v| d.sternoclavicular_half_width_m = v),
+    (|d| d.head_length_m, |d, v| d.head_length_m = v),
+];
+
+/// First estimate of the dimensions from median marker distances: the default adult scaled to
+/// the legs, then every length the tracks measure directly.
+fn initial_dimensions(tracks: &Tracks) -> Result<Dimensions, MocapError> {
+    let default = Dimensions::default();
+    let both = |a: [&str; 2], b: [&str; 2]| -> Option<f64> {
+        let values: Vec<f64> = (0..2).filter_map(|s| tracks.median_distance(a[s], b[s])).collect();
+        (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64)
+    };
+    let thigh = both(["lhip", "rhip"], ["lkne", "rkne"]);
+    let shank = both(["lkne", "rkne"], ["lank", "rank"]);
+    let leg_scale = match (thigh, shank) {
+        (Some(t), Some(s)) => (t + s) / (default.thigh_length_m + default.shank_length_m),
+        _ => 1.0,
+    };
+    let height = default.height_m() * leg_scale;
+    let mut d = Dimensions::for_person(height, crate::fit::mass_for_height_kg(height))
+        .map_err(|e| MocapError::Invalid(format!("the tracks measure a figure {height:.2} m tall: {e}")))?;
+    if let Some(v) = thigh {
+        d.thigh_length_m = v;
+    }
+    if let Some(v) = shank {
+        d.shank_length_m = v;
+    }
+    if let Some(v) = both(["lsho", "rsho"], ["lelb", "relb"]) {
+        d.upper_arm_length_m = v;
+    }
+    if let Some(v) = both(["lelb", "relb"], ["lwri", "rwri"]) {
+        d.forearm_length_m = v;
+    }
+    if let Some(v) = tracks.median_distance("lhip", "rhip") {
+        d.hip_half_width_m = 0.5 * v;
+    }
+    if let Some(v) = tracks.median_distance("lsho", "rsho") {
+        let share = d.clavicle_length_m / (d.clavicle_length_m + d.sternoclavicular_half_width_m);
+        d.clavicle_length_m = 0.5 * v * share;
+        d.sternoclavicular_half_width_m = 0.5 * v * (1.0 - share);
+    }
+    if let Some(v) = tracks.median_distance("pelvis", "thorax") {
+        let current = d.pelvis_length_m + d.torso_length_m - d.shoulder_drop_m;
+        d.pelvis_length_m *= v / current;
+        d.torso_length_m *= v / current;
+        d.shoulder_drop_m *= v / current;
+    }
+    if let Some(v) = tracks.median_distance("thorax", "head") {
+        let current = d.shoulder_drop_m + d.head_length_m - d.widths.head_half_height_m;
+        d.head_length_m = (d.head_length_m + v - current).max(2.0 * d.widths.head_half_height_m + 0.01);
+    }
+    Ok(d)
+}
+
+/// Frames used to refine the dimensions: at most this many, spread over the motion.
+const REFINE_FRAMES: usize = 40;
+/// Alternations of pose fitting and dimension refinement.
+const REFINE_ROUNDS: usize = 6;
+
+/// Fits the dimensions and the poses to marker tracks: an estimate from marker distances, then
+/// alternating rounds of pose fitting (IK) and a Gauss–Newton step on the dimensions over a
+/// spread of frames, then the poses of every frame.
+pub fn fit_tracks(tracks: &Tracks, progress: &mut dyn FnMut(usize, usize)) -> Result<Imported, MocapError> {
+    let mut dimensions = initial_dimensions(tracks)?;
+    let sample: Vec<usize> = {
+        let n = tracks.frames.len();
+        let count = n.min(REFINE_FRAMES);
+        (0..count).map(|k| k * n / count).collect()
+    };
+    let observed_sample: Vec<Vec<Option<Vector3<f64>>>> = sample.iter().map(|&f| tracks.frames[f].clone()).collect();
+    let start_for = |figure: &Figure, observed: &[Option<Vector3<f64>>]| -> Q {
+        let at = |name: &str| tracks.column(name).and_then(|c| observed[c]);
+        match (at("pelvis"), at("lhip"), at("rhip")) {
+            (Some(p), Some(l), Some(r)) => initial_pose(figure, p, l, r),
+            (_, Some(l), Some(r)) => initial_pose(figure, 0.5 * (l + r), l, r),
+            _ => figure.neutral_pose(),
+        }
+    };
+    let points = |figure: &Figure| -> Vec<_> { tracks.markers.iter().map(|&m| (figure.markers()[m].segment, figure.markers()[m].offset)).collect() };
+    let mut poses: Vec<Q> = Vec::new();
+    for _ in 0..REFINE_ROUNDS {
+        let figure = Figure::new(dimensions.clone()).map_err(|e| MocapError::Invalid(e.to_string()))?;
+        let problem = IkProblem::new(&figure, points(&figure));
+        poses = observed_sample
+            .iter()
+            .enumerate()
+            .map(|(k, observed)| {
+                let mut q = poses.get(k).copied().unwrap_or_else(|| start_for(&figure, observed));
+                let previous = q;
+                problem.solve(observed, &mut q, &previous, 100, 0.0);
+                q
+            })
+            .collect();
+        dimensions = refine_dimensions(&dimensions, &poses, &observed_sample, tracks)?;
+    }
+    let figure = Figure::new(dimensions).map_err(|e| MocapError::Invalid(e.to_string()))?;
+    let problem = IkProblem::new(&figure, points(&figure));
+    let total = tracks.frames.len();
+    let start = start_for(&figure, &tracks.frames[0]);
+    let poses = fit_poses(&problem, &tracks.frames, start, IkSettings::default(), |f| progress(f, total));
+    let mut distances: Vec<f64> = poses.iter().zip(&tracks.frames).flat_map(|(q, o)| problem.residuals(q, o)).collect();
+    let fit_error = FitError::from_distances_m(&mut distances);
+    let height = figure.height_m();
+    Ok(Imported {
+        motion: Motion::new(figure, tracks.fps(), poses)?,
+        fit_error,
+        source_height_m: height,
+        metres_per_unit: 1.0,
+        warnings: Vec::new(),
+    })
+}
+
+/// One Gauss–Newton step on the dimensions with the poses held, by finite differences.
+fn refine_dimensions(dimensions: &Dimensions, poses: &[Q], observed: &[Vec<Option<Vector3<f64>>>], tracks: &Tracks) -> Result<Dimensions, MocapError> {
+    let residuals = |d: &Dimensions| -> Option<Vec<f64>> {
+        let figure = Figure::new(d.clone()).ok()?;
+        let mut out = Vec::new();
+        for (q, obs) in poses.iter().zip(observed) {
+            let markers = figure.marker_positions(q);
+            for (slot, &m) in tracks.markers.iter().enumerate() {
+                if let Some(o) = obs[slot] {
+                    out.extend((markers[m] - o).iter());
+                }
+            }
+        }
+        Some(out)
+    };
+    let base = residuals(dimensions).ok_or_else(|| MocapError::Invalid("the fitted dimensions are not a valid figure".into()))?;
+    let h = 1e-5;
+    let columns: Vec<Vec<f64>> = PARAMETERS
+        .iter()
+        .map(|(get, set)| {
+            let mut d = dimensions.clone();
+            set(&mut d, get(dimensions) + h);
+            residuals(&d).map_or(vec![0.0; base.len()], |r| r.iter().zip(&base).map(|(a, b)| (a - b) / h).collect())
+        })
+        .collect();
+    let n = PARAMETERS.len();
+    let mut normal = nalgebra::DMatrix::<f64>::zeros(n, n);
+    let mut gradient = nalgebra::DVector::<f64>::zeros(n);
+    for i in 0..n {
+        for j in 0..n {
+            normal[(i, j)] = columns[i].iter().zip(&columns[j]).map(|(a, b)| a * b).sum();
+        }
+        gradient[i] = columns[i].iter().zip(&base).map(|(a, b)| a * b).sum();
+        // Dimensions the tracks cannot see stay where they are.
+        normal[(i, i)] += 1e-6;
+    }
+    let step = normal.cholesky().map(|c| c.solve(&(-gradient))).unwrap_or_else(|| nalgebra::DVector::zeros(n));
+    let mut refined = dimensions.clone();
+    for (k, (get, set)) in PARAMETERS.iter().enumerate() {
+        let value = get(dimensions);
+        set(&mut refined, (value + step[k]).clamp(0.5 * value, 1.5 * value));
+    }
+    Ok(if refined.validate().is_ok() { refined } else { dimensions.clone() })
+}
