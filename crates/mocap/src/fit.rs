@@ -322,7 +322,6 @@ impl<'a> IkProblem<'a> {
     /// Solves for the pose nearest the observations, starting from `q` (updated in place) and
     /// pulled towards `previous`.
     pub fn solve(&self, observed: &[Option<Vector3<f64>>], q: &mut Q, previous: &Q, iterations: usize, smoothness: f64) {
-        let limits = self.figure.limits();
         let mut lambda = 1e-3;
         let mut cost = self.cost(q, observed, previous, smoothness);
         for _ in 0..iterations {
@@ -342,26 +341,17 @@ impl<'a> IkProblem<'a> {
             }
             let mut improved = false;
             for _ in 0..8 {
-                let mut damped = normal;
-                for d in 0..DOF_COUNT {
-                    damped[(d, d)] += lambda * (normal[(d, d)] + 1e-6);
-                }
-                let Some(step) = damped.cholesky().map(|c| c.solve(&(-gradient))) else {
+                let Some(candidate) = self.bounded_step(q, &normal, &gradient, lambda) else {
                     lambda *= 10.0;
                     continue;
                 };
-                let mut candidate = *q;
-                for d in 0..DOF_COUNT {
-                    candidate[d] += step[d];
-                }
-                limits.clamp(&mut candidate);
                 let candidate_cost = self.cost(&candidate, observed, previous, smoothness);
                 if candidate_cost < cost {
                     let moved = (0..DOF_COUNT).map(|d| (candidate[d] - q[d]).abs()).fold(0.0, f64::max);
                     *q = candidate;
                     cost = candidate_cost;
                     lambda = (lambda / 3.0).max(1e-9);
-                    improved = moved > 1e-9;
+                    improved = moved > 1e-10;
                     break;
                 }
                 lambda *= 4.0;
@@ -370,6 +360,48 @@ impl<'a> IkProblem<'a> {
                 break;
             }
         }
+    }
+
+    /// A damped Gauss–Newton step from `q` that respects the joint limits: DOFs the step would
+    /// push through a limit are held at it and the step is solved again for the others (an
+    /// active set), so a DOF resting on its limit does not stall the rest.
+    fn bounded_step(&self, q: &Q, normal: &SMatrix<f64, DOF_COUNT, DOF_COUNT>, gradient: &SVector<f64, DOF_COUNT>, lambda: f64) -> Option<Q> {
+        let limits = self.figure.limits();
+        let mut held = [false; DOF_COUNT];
+        let mut last = *q;
+        for _ in 0..4 {
+            let mut damped = *normal;
+            let mut rhs = -gradient;
+            for d in 0..DOF_COUNT {
+                damped[(d, d)] += lambda * (normal[(d, d)] + 1e-6);
+                if held[d] {
+                    damped.row_mut(d).fill(0.0);
+                    damped.column_mut(d).fill(0.0);
+                    damped[(d, d)] = 1.0;
+                    rhs[d] = 0.0;
+                }
+            }
+            let step = damped.cholesky()?.solve(&rhs);
+            let mut candidate = *q;
+            let mut newly_held = false;
+            for d in 0..DOF_COUNT {
+                let value = q[d] + step[d];
+                if value < limits.lower[d] || value > limits.upper[d] {
+                    candidate[d] = value.clamp(limits.lower[d], limits.upper[d]);
+                    if !held[d] {
+                        held[d] = true;
+                        newly_held = true;
+                    }
+                } else {
+                    candidate[d] = value;
+                }
+            }
+            last = candidate;
+            if !newly_held {
+                break;
+            }
+        }
+        Some(last)
     }
 
     /// Distances between the figure's points at `q` and the observed positions, m.

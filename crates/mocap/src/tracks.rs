@@ -199,14 +199,15 @@ fn initial_dimensions(tracks: &Tracks) -> Result<Dimensions, MocapError> {
 
 /// Frames used to refine the dimensions: at most this many, spread over the motion.
 const REFINE_FRAMES: usize = 40;
-/// Alternations of pose fitting and dimension refinement.
-const REFINE_ROUNDS: usize = 6;
+/// Iterations of the joint adjustment of poses and dimensions.
+const ADJUST_ITERATIONS: usize = 50;
 
-/// Fits the dimensions and the poses to marker tracks: an estimate from marker distances, then
-/// alternating rounds of pose fitting (IK) and a Gauss–Newton step on the dimensions over a
-/// spread of frames, then the poses of every frame.
+/// Fits the dimensions and the poses to marker tracks: an estimate from marker distances, the
+/// poses of a spread of frames by IK, then a joint Levenberg–Marquardt adjustment of those poses
+/// and the dimensions together (the dimensions eliminated through the Schur complement, as in
+/// bundle adjustment), then the poses of every frame with the adjusted figure.
 pub fn fit_tracks(tracks: &Tracks, progress: &mut dyn FnMut(usize, usize)) -> Result<Imported, MocapError> {
-    let mut dimensions = initial_dimensions(tracks)?;
+    let initial = initial_dimensions(tracks)?;
     let sample: Vec<usize> = {
         let n = tracks.frames.len();
         let count = n.min(REFINE_FRAMES);
@@ -222,22 +223,18 @@ pub fn fit_tracks(tracks: &Tracks, progress: &mut dyn FnMut(usize, usize)) -> Re
         }
     };
     let points = |figure: &Figure| -> Vec<_> { tracks.markers.iter().map(|&m| (figure.markers()[m].segment, figure.markers()[m].offset)).collect() };
-    let mut poses: Vec<Q> = Vec::new();
-    for _ in 0..REFINE_ROUNDS {
-        let figure = Figure::new(dimensions.clone()).map_err(|e| MocapError::Invalid(e.to_string()))?;
-        let problem = IkProblem::new(&figure, points(&figure));
-        poses = observed_sample
-            .iter()
-            .enumerate()
-            .map(|(k, observed)| {
-                let mut q = poses.get(k).copied().unwrap_or_else(|| start_for(&figure, observed));
-                let previous = q;
-                problem.solve(observed, &mut q, &previous, 100, 0.0);
-                q
-            })
-            .collect();
-        dimensions = refine_dimensions(&dimensions, &poses, &observed_sample, tracks)?;
-    }
+    let figure = Figure::new(initial.clone()).map_err(|e| MocapError::Invalid(e.to_string()))?;
+    let problem = IkProblem::new(&figure, points(&figure));
+    let poses: Vec<Q> = observed_sample
+        .iter()
+        .map(|observed| {
+            let mut q = start_for(&figure, observed);
+            let previous = q;
+            problem.solve(observed, &mut q, &previous, 200, 0.0);
+            q
+        })
+        .collect();
+    let dimensions = adjust(initial, poses, &observed_sample, tracks)?;
     let figure = Figure::new(dimensions).map_err(|e| MocapError::Invalid(e.to_string()))?;
     let problem = IkProblem::new(&figure, points(&figure));
     let total = tracks.frames.len();
@@ -255,47 +252,125 @@ pub fn fit_tracks(tracks: &Tracks, progress: &mut dyn FnMut(usize, usize)) -> Re
     })
 }
 
-/// One Gauss–Newton step on the dimensions with the poses held, by finite differences.
-fn refine_dimensions(dimensions: &Dimensions, poses: &[Q], observed: &[Vec<Option<Vector3<f64>>>], tracks: &Tracks) -> Result<Dimensions, MocapError> {
-    let residuals = |d: &Dimensions| -> Option<Vec<f64>> {
-        let figure = Figure::new(d.clone()).ok()?;
-        let mut out = Vec::new();
-        for (q, obs) in poses.iter().zip(observed) {
-            let markers = figure.marker_positions(q);
-            for (slot, &m) in tracks.markers.iter().enumerate() {
-                if let Some(o) = obs[slot] {
-                    out.extend((markers[m] - o).iter());
-                }
-            }
-        }
-        Some(out)
-    };
-    let base = residuals(dimensions).ok_or_else(|| MocapError::Invalid("the fitted dimensions are not a valid figure".into()))?;
-    let h = 1e-5;
-    let columns: Vec<Vec<f64>> = PARAMETERS
+/// Squared marker residuals of poses on a figure of these dimensions.
+fn adjustment_cost(dimensions: &Dimensions, poses: &[Q], observed: &[Vec<Option<Vector3<f64>>>], tracks: &Tracks) -> f64 {
+    let Ok(figure) = Figure::new(dimensions.clone()) else { return f64::INFINITY };
+    poses
         .iter()
-        .map(|(get, set)| {
-            let mut d = dimensions.clone();
-            set(&mut d, get(dimensions) + h);
-            residuals(&d).map_or(vec![0.0; base.len()], |r| r.iter().zip(&base).map(|(a, b)| (a - b) / h).collect())
+        .zip(observed)
+        .map(|(q, obs)| {
+            let markers = figure.marker_positions(q);
+            tracks.markers.iter().zip(obs).filter_map(|(&m, o)| o.map(|o| (markers[m] - o).norm_squared())).sum::<f64>()
         })
-        .collect();
-    let n = PARAMETERS.len();
-    let mut normal = nalgebra::DMatrix::<f64>::zeros(n, n);
-    let mut gradient = nalgebra::DVector::<f64>::zeros(n);
-    for i in 0..n {
-        for j in 0..n {
-            normal[(i, j)] = columns[i].iter().zip(&columns[j]).map(|(a, b)| a * b).sum();
+        .sum()
+}
+
+/// Joint Levenberg–Marquardt over the poses of the sampled frames and the [`PARAMETERS`] of the
+/// dimensions; returns the adjusted dimensions.
+fn adjust(mut dimensions: Dimensions, mut poses: Vec<Q>, observed: &[Vec<Option<Vector3<f64>>>], tracks: &Tracks) -> Result<Dimensions, MocapError> {
+    use nalgebra::{DMatrix, DVector, SMatrix, SVector};
+    const P: usize = PARAMETERS.len();
+    let h = 1e-6;
+    let mut lambda = 1e-3;
+    let mut cost = adjustment_cost(&dimensions, &poses, observed, tracks);
+    for _ in 0..ADJUST_ITERATIONS {
+        let figure = Figure::new(dimensions.clone()).map_err(|e| MocapError::Invalid(e.to_string()))?;
+        let shifted: Vec<Figure> = PARAMETERS
+            .iter()
+            .map(|(get, set)| {
+                let mut d = dimensions.clone();
+                set(&mut d, get(&dimensions) + h);
+                Figure::new(d).unwrap_or_else(|_| figure.clone())
+            })
+            .collect();
+        let mut blocks = Vec::with_capacity(poses.len());
+        let mut dims_normal = DMatrix::<f64>::zeros(P, P);
+        let mut dims_gradient = DVector::<f64>::zeros(P);
+        for (q, obs) in poses.iter().zip(observed) {
+            let frames = figure.forward(q);
+            let markers = figure.marker_positions(q);
+            let shifted_markers: Vec<Vec<Vector3<f64>>> = shifted.iter().map(|f| f.marker_positions(q)).collect();
+            let mut a = SMatrix::<f64, 31, 31>::zeros();
+            let mut b = SMatrix::<f64, 31, P>::zeros();
+            let mut g = SVector::<f64, 31>::zeros();
+            for (slot, &m) in tracks.markers.iter().enumerate() {
+                let Some(o) = obs[slot] else { continue };
+                let r = markers[m] - o;
+                let jq = figure.marker_jacobian(&frames, m);
+                let mut jd = SMatrix::<f64, 3, P>::zeros();
+                for k in 0..P {
+                    jd.set_column(k, &((shifted_markers[k][m] - markers[m]) / h));
+                }
+                a += jq.transpose() * jq;
+                b += jq.transpose() * jd;
+                g += jq.transpose() * r;
+                let jd_dyn = DMatrix::from_column_slice(3, P, jd.as_slice());
+                dims_normal += jd_dyn.transpose() * &jd_dyn;
+                dims_gradient += jd_dyn.transpose() * DVector::from_column_slice(r.as_slice());
+            }
+            blocks.push((a, b, g));
         }
-        gradient[i] = columns[i].iter().zip(&base).map(|(a, b)| a * b).sum();
-        // Dimensions the tracks cannot see stay where they are.
-        normal[(i, i)] += 1e-6;
+        let mut accepted = false;
+        for _ in 0..8 {
+            let mut schur = dims_normal.clone();
+            let mut rhs = -dims_gradient.clone();
+            let mut solved = Vec::with_capacity(blocks.len());
+            for (a, b, g) in &blocks {
+                let mut damped = *a;
+                for d in 0..31 {
+                    damped[(d, d)] += lambda * (a[(d, d)] + 1e-6);
+                }
+                let Some(chol) = damped.cholesky() else { break };
+                let a_inv_b = chol.solve(b);
+                let a_inv_g = chol.solve(g);
+                let b_dyn = DMatrix::from_column_slice(31, P, b.as_slice());
+                schur -= b_dyn.transpose() * DMatrix::from_column_slice(31, P, a_inv_b.as_slice());
+                rhs += b_dyn.transpose() * DVector::from_column_slice(a_inv_g.as_slice());
+                solved.push((a_inv_b, a_inv_g));
+            }
+            if solved.len() != blocks.len() {
+                lambda *= 10.0;
+                continue;
+            }
+            for k in 0..P {
+                schur[(k, k)] += lambda * (dims_normal[(k, k)] + 1e-9) + 1e-12;
+            }
+            let Some(step) = schur.cholesky().map(|c| c.solve(&rhs)) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let mut candidate = dimensions.clone();
+            for (k, (get, set)) in PARAMETERS.iter().enumerate() {
+                let value = get(&dimensions);
+                set(&mut candidate, (value + step[k]).clamp(0.5 * value, 1.5 * value));
+            }
+            let step_d = SVector::<f64, P>::from_iterator(step.iter().copied());
+            let candidate_poses: Vec<Q> = poses
+                .iter()
+                .zip(&solved)
+                .map(|(q, (a_inv_b, a_inv_g))| {
+                    let dq = -(a_inv_g + a_inv_b * step_d);
+                    let mut next = *q;
+                    for d in 0..31 {
+                        next[d] += dq[d];
+                    }
+                    next
+                })
+                .collect();
+            let candidate_cost = if candidate.validate().is_ok() { adjustment_cost(&candidate, &candidate_poses, observed, tracks) } else { f64::INFINITY };
+            if candidate_cost < cost {
+                dimensions = candidate;
+                poses = candidate_poses;
+                cost = candidate_cost;
+                lambda = (lambda / 3.0).max(1e-12);
+                accepted = true;
+                break;
+            }
+            lambda *= 4.0;
+        }
+        if !accepted {
+            break;
+        }
     }
-    let step = normal.cholesky().map(|c| c.solve(&(-gradient))).unwrap_or_else(|| nalgebra::DVector::zeros(n));
-    let mut refined = dimensions.clone();
-    for (k, (get, set)) in PARAMETERS.iter().enumerate() {
-        let value = get(dimensions);
-        set(&mut refined, (value + step[k]).clamp(0.5 * value, 1.5 * value));
-    }
-    Ok(if refined.validate().is_ok() { refined } else { dimensions.clone() })
+    Ok(dimensions)
 }

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 /// Options of `dynatrack export`.
 #[derive(clap::Args)]
-#[group(required = true, multiple = false, args = ["bvh", "csv"])]
+#[command(group(clap::ArgGroup::new("format").required(true).args(["bvh", "csv"])))]
 pub struct ExportArgs {
     /// The motion (`*.motion.json`).
     motion: PathBuf,

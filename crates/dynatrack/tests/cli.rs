@@ -1,0 +1,85 @@
+//! The command line as a user runs it: summaries, outputs, and one-line errors that leave
+//! nothing behind.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn dynatrack(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dynatrack")).args(args).output().unwrap()
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("dynatrack-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn json(output: &Output) -> serde_json::Value {
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    serde_json::from_slice(&output.stdout).unwrap()
+}
+
+fn assert_one_line_error(output: &Output, needle: &str) {
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "{stderr}");
+    assert!(lines[0].starts_with("error: ") && lines[0].contains(needle), "{stderr}");
+}
+
+fn folder_is_empty(dir: &Path) -> bool {
+    std::fs::read_dir(dir).unwrap().next().is_none()
+}
+
+#[test]
+fn figure_summary() {
+    let dir = temp_dir("figure");
+    let out = dir.join("figure.json");
+    let summary = json(&dynatrack(&["figure", "--height", "1.62", "--mass", "55", "--out", out.to_str().unwrap(), "--json"]));
+    assert_eq!(summary["segments"], 13);
+    assert_eq!(summary["dofs"], 31);
+    assert_eq!(summary["dof_names"].as_array().unwrap().len(), 31);
+    assert!((summary["height_m"].as_f64().unwrap() - 1.62).abs() < 1e-9);
+    assert_eq!(summary["markers"].as_array().unwrap()[0], "pelvis");
+    let masses: f64 = summary["segment_masses_kg"].as_object().unwrap().values().map(|v| v.as_f64().unwrap()).sum();
+    assert!((masses - 55.0).abs() < 1e-9);
+    assert!(body::Figure::load(&out).is_ok());
+    assert_one_line_error(&dynatrack(&["figure", "--height", "4"]), "height_m");
+}
+
+#[test]
+fn simulate_then_export() {
+    let dir = temp_dir("simulate");
+    let motion = dir.join("ledge.motion.json");
+    let summary = json(&dynatrack(&["simulate", "--scene", "ledge", "--seconds", "2", "--out", motion.to_str().unwrap(), "--json"]));
+    assert_eq!(summary["frames"], 121);
+    assert!(summary["impacts"].as_u64().unwrap() > 0);
+    assert!(summary["final_root_height_m"].as_f64().unwrap() < 0.5);
+    let bvh = dir.join("ledge.bvh");
+    assert!(dynatrack(&["export", motion.to_str().unwrap(), "--bvh", bvh.to_str().unwrap()]).status.success());
+    assert!(std::fs::read_to_string(&bvh).unwrap().starts_with("HIERARCHY"));
+    let csv = dir.join("ledge.joints.csv");
+    assert!(dynatrack(&["export", motion.to_str().unwrap(), "--csv", csv.to_str().unwrap()]).status.success());
+    assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 122);
+}
+
+#[test]
+fn bad_imports_fail_cleanly() {
+    let inputs = temp_dir("bad-inputs");
+    let outputs = temp_dir("bad-outputs");
+    let out = outputs.join("out.motion.json");
+    let cases = [
+        ("truncated.bvh", "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 3 Xposition Yposition Zposition\nEnd Site\n{\nOFFSET 0 1 0\n}\n}\nMOTION\nFrames: 2\nFrame Time: 0.01\n0 0 0\n", "truncated"),
+        ("channels.bvh", "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 3 Xposition Yposition Zposition\nEnd Site\n{\nOFFSET 0 1 0\n}\n}\nMOTION\nFrames: 1\nFrame Time: 0.01\n0 0\n", "line 14"),
+        ("markers.csv", "frame,time_s,nose_x,nose_y,nose_z\n0,0,1,2,3\n", "nose_x"),
+        ("motion.xyz", "", "unknown format"),
+    ];
+    for (name, text, needle) in cases {
+        let path = inputs.join(name);
+        std::fs::write(&path, text).unwrap();
+        let output = dynatrack(&["import", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert_one_line_error(&output, needle);
+        assert!(String::from_utf8_lossy(&output.stderr).contains(name));
+        assert!(folder_is_empty(&outputs), "{name} left an output");
+    }
+}
