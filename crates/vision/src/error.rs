@@ -1,0 +1,37 @@
+//! The crate's error type.
+
+/// What can go wrong with cameras, images and sequences.
+#[derive(Debug, thiserror::Error)]
+pub enum VisionError {
+    /// A file could not be read or written.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What the system said.
+        message: String,
+    },
+    /// A file's content is wrong; the message names the line or field.
+    #[error("{path}: {message}")]
+    Format {
+        /// The file.
+        path: String,
+        /// What is wrong, where.
+        message: String,
+    },
+    /// Inputs that do not fit together.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+impl VisionError {
+    /// A format error in a file.
+    pub fn format(path: &std::path::Path, message: impl Into<String>) -> Self {
+        VisionError::Format { path: path.display().to_string(), message: message.into() }
+    }
+
+    /// An I/O error on a file.
+    pub fn io(path: &std::path::Path, error: impl std::fmt::Display) -> Self {
+        VisionError::Io { path: path.display().to_string(), message: error.to_string() }
+    }
+}

@@ -1,0 +1,148 @@
+//! The silhouette likelihood (§3.3 of the paper, after Balan et al. 2005/2007 and the HumanEva
+//! baseline trackers).
+//!
+//! Per view, with M the figure's silhouette and S the observed one at the working resolution,
+//! the bidirectional cost is `(1 − α) |M ∖ S| / |M| + α |S ∖ M| / |S|`: the share of the model
+//! the observation does not explain and the share of the observation the model does not cover,
+//! equally weighted (α = 0.5, as in Balan et al.). The observation is anti-aliased: downscaling
+//! keeps how much of each working pixel's block is foreground, as three masks (more than 1/4,
+//! 1/2, 3/4 of it), and the cost is the mean of the costs against them. A binary downscale
+//! would bias thin limbs and boundaries by up to half a working pixel, so that poses a few
+//! degrees off could score better than the truth. Over views,
+//! `log p(I | q) = −Σ_views cost / T` with temperature T ([`LikelihoodConfig::temperature`]).
+//! A dynamic pose is scored on two frames (eq. 10): `log p(I_f | q) + log p(I_f+1 | q + Δt·q̇)`,
+//! with Δt the actual time between those frames.
+
+use crate::camera::Camera;
+use crate::mask::Mask;
+use crate::raster::{render_silhouette, RasterScratch};
+use body::{Figure, Q};
+
+/// Settings of the likelihood.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LikelihoodConfig {
+    /// Weight α of the observation-not-covered term (1 − α for model-not-explained).
+    pub alpha: f64,
+    /// Temperature T of `log p = −Σ cost / T`. 0.05 makes a 1 % change of the summed cost change
+    /// the log-likelihood by 0.2.
+    pub temperature: f64,
+    /// Working resolution: images are downscaled by this factor along each side (2: 640×480
+    /// becomes 320×240, a quarter of the pixels). At 4 (160×120) a limb is 2-3 pixels wide and
+    /// the likelihood cannot tell a 5° twist of a shoulder from the truth in some views.
+    pub downscale: u32,
+}
+
+impl Default for LikelihoodConfig {
+    fn default() -> Self {
+        LikelihoodConfig { alpha: 0.5, temperature: 0.05, downscale: 2 }
+    }
+}
+
+/// Coverage levels of the anti-aliased observation.
+pub const COVERAGE_LEVELS: [f64; 3] = [0.25, 0.5, 0.75];
+
+/// The observed silhouettes of one frame at the working resolution: per view, one mask per
+/// [`COVERAGE_LEVELS`] entry.
+#[derive(Clone, Debug)]
+pub struct Observation {
+    levels: Vec<Vec<Mask>>,
+    counts: Vec<Vec<u32>>,
+}
+
+impl Observation {
+    /// An observation from full-resolution masks, one per view, downscaled by `factor`.
+    pub fn from_full_resolution(masks: &[Mask], factor: u32) -> Self {
+        let levels: Vec<Vec<Mask>> = masks.iter().map(|m| m.coverage_levels(factor, &COVERAGE_LEVELS)).collect();
+        let counts = levels.iter().map(|view| view.iter().map(Mask::count).collect()).collect();
+        Observation { levels, counts }
+    }
+
+    /// The half-coverage mask of every view.
+    pub fn masks(&self) -> Vec<&Mask> {
+        self.levels.iter().map(|view| &view[1]).collect()
+    }
+}
+
+/// The likelihood of poses given observations in calibrated views.
+#[derive(Clone, Debug)]
+pub struct SilhouetteLikelihood {
+    cameras: Vec<Camera>,
+    config: LikelihoodConfig,
+}
+
+/// Per-thread buffers of [`SilhouetteLikelihood`].
+pub struct LikelihoodScratch {
+    model: Vec<Mask>,
+    raster: RasterScratch,
+    costs: Vec<f64>,
+}
+
+impl SilhouetteLikelihood {
+    /// The likelihood for full-resolution `cameras`.
+    pub fn new(cameras: &[Camera], config: LikelihoodConfig) -> Self {
+        SilhouetteLikelihood { cameras: cameras.iter().map(|c| c.downscaled(config.downscale)).collect(), config }
+    }
+
+    /// The working-resolution cameras.
+    pub fn cameras(&self) -> &[Camera] {
+        &self.cameras
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &LikelihoodConfig {
+        &self.config
+    }
+
+    /// Buffers for one thread.
+    pub fn scratch(&self) -> LikelihoodScratch {
+        LikelihoodScratch {
+            model: self.cameras.iter().map(|c| Mask::new(c.width, c.height)).collect(),
+            raster: RasterScratch::default(),
+            costs: vec![0.0; self.cameras.len()],
+        }
+    }
+
+    /// The bidirectional cost of `q` in every view, written into `costs`.
+    pub fn view_costs(&self, figure: &Figure, q: &Q, observation: &Observation, scratch: &mut LikelihoodScratch, costs: &mut [f64]) {
+        let frames = figure.forward(q);
+        let alpha = self.config.alpha;
+        for (v, camera) in self.cameras.iter().enumerate() {
+            let model = &mut scratch.model[v];
+            render_silhouette(figure, &frames, camera, model, &mut scratch.raster);
+            let model_count = model.count();
+            let mut cost = 0.0;
+            for (level, &observed) in observation.levels[v].iter().zip(&observation.counts[v]) {
+                let both = model.overlap(level);
+                let unexplained = if model_count == 0 { 1.0 } else { (model_count - both) as f64 / model_count as f64 };
+                let uncovered = if observed == 0 { 0.0 } else { (observed - both) as f64 / observed as f64 };
+                cost += (1.0 - alpha) * unexplained + alpha * uncovered;
+            }
+            costs[v] = cost / COVERAGE_LEVELS.len() as f64;
+        }
+    }
+
+    /// `log p(I | q)` over all views.
+    pub fn log_likelihood(&self, figure: &Figure, q: &Q, observation: &Observation, scratch: &mut LikelihoodScratch) -> f64 {
+        let mut costs = std::mem::take(&mut scratch.costs);
+        self.view_costs(figure, q, observation, scratch, &mut costs);
+        let total: f64 = costs.iter().sum();
+        scratch.costs = costs;
+        -total / self.config.temperature
+    }
+
+    /// The coupled likelihood of a dynamic pose (eq. 10) on frames f and f+1, `dt_s` apart.
+    pub fn coupled_log_likelihood(
+        &self,
+        figure: &Figure,
+        q: &Q,
+        qdot: &Q,
+        dt_s: f64,
+        current: &Observation,
+        next: &Observation,
+        scratch: &mut LikelihoodScratch,
+    ) -> f64 {
+        let predicted: Q = std::array::from_fn(|d| q[d] + dt_s * qdot[d]);
+        self.log_likelihood(figure, q, current, scratch) + self.log_likelihood(figure, &predicted, next, scratch)
+    }
+}

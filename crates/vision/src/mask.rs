@@ -1,0 +1,163 @@
+//! Binary masks, bit-packed by rows (64 pixels a word), with the operations the likelihood needs
+//! (spans, counts, overlaps) and reading and writing as images (PNG or BMP, 8-bit; non-zero is
+//! foreground).
+
+use crate::VisionError;
+use std::path::Path;
+
+/// A binary image, one bit per pixel.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Mask {
+    width: u32,
+    height: u32,
+    words_per_row: usize,
+    bits: Vec<u64>,
+}
+
+impl Mask {
+    /// An empty mask.
+    pub fn new(width: u32, height: u32) -> Self {
+        let words_per_row = (width as usize).div_ceil(64);
+        Mask { width, height, words_per_row, bits: vec![0; words_per_row * height as usize] }
+    }
+
+    /// Width, px.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height, px.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// Clears every pixel.
+    pub fn clear(&mut self) {
+        self.bits.fill(0);
+    }
+
+    /// Whether a pixel is set.
+    pub fn get(&self, x: u32, y: u32) -> bool {
+        let word = self.bits[y as usize * self.words_per_row + (x as usize >> 6)];
+        word >> (x & 63) & 1 == 1
+    }
+
+    /// Sets one pixel.
+    pub fn set(&mut self, x: u32, y: u32) {
+        self.bits[y as usize * self.words_per_row + (x as usize >> 6)] |= 1 << (x & 63);
+    }
+
+    /// Sets pixels `x0..x1` (clipped to the image) of row `y`.
+    #[inline]
+    pub fn set_span(&mut self, y: u32, x0: i64, x1: i64) {
+        let x0 = x0.max(0) as usize;
+        let x1 = (x1.min(self.width as i64)).max(0) as usize;
+        if x0 >= x1 || y >= self.height {
+            return;
+        }
+        let row = &mut self.bits[y as usize * self.words_per_row..(y as usize + 1) * self.words_per_row];
+        let (first, last) = (x0 >> 6, (x1 - 1) >> 6);
+        let head = !0u64 << (x0 & 63);
+        let tail = !0u64 >> (63 - ((x1 - 1) & 63));
+        if first == last {
+            row[first] |= head & tail;
+        } else {
+            row[first] |= head;
+            for word in &mut row[first + 1..last] {
+                *word = !0;
+            }
+            row[last] |= tail;
+        }
+    }
+
+    /// Number of set pixels.
+    pub fn count(&self) -> u32 {
+        self.bits.iter().map(|w| w.count_ones()).sum()
+    }
+
+    /// Number of pixels set in both masks (same size).
+    pub fn overlap(&self, other: &Mask) -> u32 {
+        self.bits.iter().zip(&other.bits).map(|(a, b)| (a & b).count_ones()).sum()
+    }
+
+    /// Pixels set here or in `other`.
+    pub fn union_with(&mut self, other: &Mask) {
+        for (a, b) in self.bits.iter_mut().zip(&other.bits) {
+            *a |= b;
+        }
+    }
+
+    /// The mask at `1/factor` of the size: a pixel is set when at least half of its block is.
+    pub fn downscaled(&self, factor: u32) -> Mask {
+        self.coverage_levels(factor, &[0.5]).remove(0)
+    }
+
+    /// Masks at `1/factor` of the size, one per coverage level: in the mask of level `c`, a
+    /// pixel is set when more than `c` of its block is set (at least one pixel of it when
+    /// `factor` is 1).
+    pub fn coverage_levels(&self, factor: u32, levels: &[f64]) -> Vec<Mask> {
+        let factor = factor.max(1);
+        let (w, h) = (self.width.div_ceil(factor), self.height.div_ceil(factor));
+        let mut out = vec![Mask::new(w, h); levels.len()];
+        for by in 0..h {
+            for bx in 0..w {
+                let (mut on, mut all) = (0u32, 0u32);
+                for y in by * factor..((by + 1) * factor).min(self.height) {
+                    for x in bx * factor..((bx + 1) * factor).min(self.width) {
+                        all += 1;
+                        on += u32::from(self.get(x, y));
+                    }
+                }
+                let coverage = on as f64 / all as f64;
+                for (mask, &level) in out.iter_mut().zip(levels) {
+                    if on > 0 && (coverage > level || (coverage == level && level >= 0.5)) {
+                        mask.set(bx, by);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Reads a mask image (PNG or BMP, any bit depth; non-zero grey is foreground).
+    pub fn load(path: &Path) -> Result<Mask, VisionError> {
+        let image = image::open(path).map_err(|e| VisionError::io(path, e))?.to_luma8();
+        let mut mask = Mask::new(image.width(), image.height());
+        for (x, y, pixel) in image.enumerate_pixels() {
+            if pixel.0[0] != 0 {
+                mask.set(x, y);
+            }
+        }
+        Ok(mask)
+    }
+
+    /// The mask as an 8-bit grey image (255 foreground, 0 background).
+    pub fn to_image(&self) -> image::GrayImage {
+        image::GrayImage::from_fn(self.width, self.height, |x, y| image::Luma([if self.get(x, y) { 255 } else { 0 }]))
+    }
+
+    /// Writes the mask as a PNG.
+    pub fn save_png(&self, path: &Path) -> Result<(), VisionError> {
+        self.to_image().save_with_format(path, image::ImageFormat::Png).map_err(|e| VisionError::io(path, e))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spans_counts_and_downscaling() {
+        let mut m = Mask::new(130, 3);
+        m.set_span(1, 60, 70);
+        m.set_span(2, -5, 200);
+        assert_eq!(m.count(), 10 + 130);
+        assert!(m.get(60, 1) && m.get(69, 1) && !m.get(70, 1) && !m.get(59, 1));
+        let mut other = Mask::new(130, 3);
+        other.set_span(1, 65, 130);
+        assert_eq!(m.overlap(&other), 5);
+        let small = m.downscaled(2);
+        assert_eq!((small.width(), small.height()), (65, 2));
+        assert!(small.get(0, 1) && small.get(64, 1));
+    }
+}

@@ -1,0 +1,224 @@
+//! The figure's silhouette in a view: every visual shape of a pose projected into the camera and
+//! filled into a bit-packed mask.
+//!
+//! Each shape is convex, so its image is the convex hull of the image of its outline: a tapered
+//! elliptical cylinder's two end ellipses (sampled at [`CAP_POINTS`] points each, starting at
+//! the two points where the view grazes the side, so that the limb's projected width is exact
+//! and does not change when it twists about its axis), an
+//! ellipsoid's contour generator as seen from the camera centre (the circle `u · c' = 1` on the
+//! unit sphere of the ellipsoid's own coordinates, sampled at [`RIM_POINTS`] points). The hull is
+//! filled row by row at pixel centres: one pass per shape, spans written as whole words.
+
+use crate::camera::Camera;
+use crate::mask::Mask;
+use body::{Figure, Frames, VisualShape};
+use nalgebra::{Vector2, Vector3};
+
+/// Points per end cap of a tapered cylinder (even, so both grazing points are included).
+pub const CAP_POINTS: usize = 10;
+/// Points on the rim of an ellipsoid.
+pub const RIM_POINTS: usize = 20;
+
+/// Reusable buffers for rasterizing (no allocation per call once warmed up).
+#[derive(Default)]
+pub struct RasterScratch {
+    points: Vec<Vector2<f64>>,
+    hull: Vec<Vector2<f64>>,
+}
+
+/// Fills `mask` (the camera's size) with the silhouette of the figure at `frames`.
+pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask: &mut Mask, scratch: &mut RasterScratch) {
+    mask.clear();
+    for attached in figure.visual_shapes() {
+        let rotation = frames.rotation[attached.segment.index()];
+        let origin = frames.origin[attached.segment.index()];
+        scratch.points.clear();
+        let ok = match &attached.shape {
+            VisualShape::TaperedCylinder { start, end, start_radii, end_radii, major_direction } => {
+                let (s, e) = (origin + rotation * start, origin + rotation * end);
+                let axis = (e - s).normalize();
+                let major = rotation * major_direction;
+                let major = (major - axis * axis.dot(&major)).normalize();
+                let minor = axis.cross(&major);
+                let eye = camera.center();
+                let mut ok = true;
+                for (center, radii) in [(s, start_radii), (e, end_radii)] {
+                    // The side's normal (b cos φ, a sin φ) is square to the view at φ0 and φ0 + π.
+                    let view = center - eye;
+                    let phase = (-radii[1] * view.dot(&major)).atan2(radii[0] * view.dot(&minor));
+                    for k in 0..CAP_POINTS {
+                        let angle = phase + k as f64 * std::f64::consts::TAU / CAP_POINTS as f64;
+                        let p = center + major * (radii[0] * angle.cos()) + minor * (radii[1] * angle.sin());
+                        match camera.project(&p) {
+                            Some(pixel) => scratch.points.push(pixel),
+                            None => ok = false,
+                        }
+                    }
+                }
+                ok
+            }
+            VisualShape::Ellipsoid { center, semi_axes } => {
+                let c = origin + rotation * center;
+                // Camera centre in the ellipsoid's unit-sphere coordinates.
+                let eye = rotation.transpose() * (camera.center() - c);
+                let eye_unit = eye.component_div(semi_axes);
+                let distance_squared = eye_unit.norm_squared();
+                if distance_squared <= 1.0 {
+                    false
+                } else {
+                    let axis = eye_unit / distance_squared.sqrt();
+                    let rim_center = eye_unit / distance_squared;
+                    let rim_radius = (1.0 - 1.0 / distance_squared).sqrt();
+                    let helper = if axis.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+                    let u = axis.cross(&helper).normalize();
+                    let v = axis.cross(&u);
+                    let mut ok = true;
+                    for k in 0..RIM_POINTS {
+                        let angle = k as f64 * std::f64::consts::TAU / RIM_POINTS as f64;
+                        let on_sphere = rim_center + (u * angle.cos() + v * angle.sin()) * rim_radius;
+                        let p = c + rotation * on_sphere.component_mul(semi_axes);
+                        match camera.project(&p) {
+                            Some(pixel) => scratch.points.push(pixel),
+                            None => ok = false,
+                        }
+                    }
+                    ok
+                }
+            }
+        };
+        if ok {
+            convex_hull(&mut scratch.points, &mut scratch.hull);
+            fill_convex(&scratch.hull, mask);
+        }
+    }
+}
+
+fn cross(o: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
+    (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x)
+}
+
+/// Andrew's monotone chain: the hull of `points` (sorted in place) into `hull`, counter-clockwise.
+fn convex_hull(points: &mut [Vector2<f64>], hull: &mut Vec<Vector2<f64>>) {
+    hull.clear();
+    if points.len() < 3 {
+        hull.extend_from_slice(points);
+        return;
+    }
+    points.sort_unstable_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    for p in points.iter() {
+        while hull.len() >= 2 && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0 {
+            hull.pop();
+        }
+        hull.push(*p);
+    }
+    let lower = hull.len() + 1;
+    for p in points.iter().rev().skip(1) {
+        while hull.len() >= lower && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0 {
+            hull.pop();
+        }
+        hull.push(*p);
+    }
+    hull.pop();
+}
+
+/// Sets every pixel whose centre lies inside the convex polygon.
+fn fill_convex(polygon: &[Vector2<f64>], mask: &mut Mask) {
+    if polygon.len() < 3 {
+        return;
+    }
+    let (mut y_min, mut y_max) = (f64::INFINITY, f64::NEG_INFINITY);
+    for p in polygon {
+        y_min = y_min.min(p.y);
+        y_max = y_max.max(p.y);
+    }
+    let first_row = y_min.ceil().max(0.0) as i64;
+    let last_row = y_max.floor().min(mask.height() as f64 - 1.0) as i64;
+    for row in first_row..=last_row {
+        let y = row as f64;
+        let (mut x_left, mut x_right) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (i, a) in polygon.iter().enumerate() {
+            let b = &polygon[(i + 1) % polygon.len()];
+            if (a.y <= y && b.y >= y) || (b.y <= y && a.y >= y) {
+                let x = if (b.y - a.y).abs() < 1e-12 { a.x.min(b.x) } else { a.x + (y - a.y) * (b.x - a.x) / (b.y - a.y) };
+                let x_other = if (b.y - a.y).abs() < 1e-12 { a.x.max(b.x) } else { x };
+                x_left = x_left.min(x);
+                x_right = x_right.max(x_other);
+            }
+        }
+        if x_left <= x_right {
+            mask.set_span(row as u32, x_left.ceil() as i64, x_right.floor() as i64 + 1);
+        }
+    }
+}
+
+/// Whether a world point lies inside a visual shape placed by `rotation` and `origin`.
+fn inside(shape: &VisualShape, rotation: &nalgebra::Matrix3<f64>, origin: &Vector3<f64>, p: &Vector3<f64>) -> bool {
+    match shape {
+        VisualShape::TaperedCylinder { start, end, start_radii, end_radii, major_direction } => {
+            let (s, e) = (origin + rotation * start, origin + rotation * end);
+            let length = (e - s).norm();
+            let axis = (e - s) / length;
+            let major = rotation * major_direction;
+            let major = (major - axis * axis.dot(&major)).normalize();
+            let minor = axis.cross(&major);
+            let d = p - s;
+            let t = d.dot(&axis) / length;
+            if !(0.0..=1.0).contains(&t) {
+                return false;
+            }
+            let (a, b) = (start_radii[0] + t * (end_radii[0] - start_radii[0]), start_radii[1] + t * (end_radii[1] - start_radii[1]));
+            (d.dot(&major) / a).powi(2) + (d.dot(&minor) / b).powi(2) <= 1.0
+        }
+        VisualShape::Ellipsoid { center, semi_axes } => {
+            let local = rotation.transpose() * (p - (origin + rotation * center));
+            local.component_div(semi_axes).norm_squared() <= 1.0
+        }
+    }
+}
+
+/// A shape's bounding sphere in the world: centre and radius.
+fn bounding_sphere(shape: &VisualShape, rotation: &nalgebra::Matrix3<f64>, origin: &Vector3<f64>) -> (Vector3<f64>, f64) {
+    match shape {
+        VisualShape::TaperedCylinder { start, end, start_radii, end_radii, .. } => {
+            let radius = start_radii.iter().chain(end_radii).fold(0.0f64, |m, r| m.max(*r));
+            (origin + rotation * (0.5 * (start + end)), 0.5 * (end - start).norm() + radius)
+        }
+        VisualShape::Ellipsoid { center, semi_axes } => (origin + rotation * center, semi_axes.max()),
+    }
+}
+
+/// A reference silhouette by brute force, for tests of [`render_silhouette`]: for every pixel,
+/// the ray through its centre is marched in steps of `step_m` through each shape's bounding
+/// sphere and the pixel is set when a sample falls inside the shape.
+pub fn reference_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, step_m: f64) -> Mask {
+    let mut mask = Mask::new(camera.width, camera.height);
+    let eye = camera.center();
+    let placed: Vec<_> = figure
+        .visual_shapes()
+        .iter()
+        .map(|a| {
+            let (r, o) = (frames.rotation[a.segment.index()], frames.origin[a.segment.index()]);
+            let sphere = bounding_sphere(&a.shape, &r, &o);
+            (&a.shape, r, o, sphere)
+        })
+        .collect();
+    for y in 0..camera.height {
+        for x in 0..camera.width {
+            let ray = camera.ray(&Vector2::new(x as f64, y as f64));
+            let hit = placed.iter().any(|(shape, r, o, (center, radius))| {
+                let along = (center - eye).dot(&ray);
+                let miss_squared = (center - eye).norm_squared() - along * along;
+                if miss_squared > radius * radius || along <= 0.0 {
+                    return false;
+                }
+                let half = (radius * radius - miss_squared).sqrt();
+                let steps = (2.0 * half / step_m).ceil() as usize;
+                (0..=steps).any(|k| inside(shape, r, o, &(eye + ray * (along - half + k as f64 * step_m))))
+            });
+            if hit {
+                mask.set(x, y);
+            }
+        }
+    }
+    mask
+}

@@ -1,0 +1,159 @@
+//! Sequence folders: what the tracker reads. A folder holds `sequence.json`:
+//!
+//! ```json
+//! {
+//!   "cameras": [ {camera, as in the camera JSON}, ... ],
+//!   "views": [ {"camera": "C1", "masks": ["C1/000000.png", ...]}, ... ],
+//!   "times_s": [0.0, 0.0333, ...],
+//!   "scene": "flat",
+//!   "ground_truth": {"motion": "truth.motion.json", "joints": "truth.joints.csv"}
+//! }
+//! ```
+//!
+//! Paths are relative to the folder; every view has one mask per frame time (frames may be
+//! missing from the video, so times may be uneven); `scene` is a scene name or a scene JSON
+//! object, left to the caller; `ground_truth` is optional.
+
+use crate::camera::{cameras_from_json_value, cameras_to_json, Camera};
+use crate::likelihood::Observation;
+use crate::mask::Mask;
+use crate::VisionError;
+use std::path::{Path, PathBuf};
+
+/// One view of a sequence: a camera and its silhouettes.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SequenceView {
+    /// Name of the view's camera.
+    pub camera: String,
+    /// Mask files, one per frame, relative to the folder.
+    pub masks: Vec<PathBuf>,
+}
+
+/// Ground-truth files of a sequence, relative to the folder.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroundTruth {
+    /// A `*.motion.json`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motion: Option<PathBuf>,
+    /// A joint-track CSV of the 15 markers.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joints: Option<PathBuf>,
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SequenceFile {
+    cameras: serde_json::Value,
+    views: Vec<SequenceView>,
+    times_s: Vec<f64>,
+    #[serde(default)]
+    scene: Option<serde_json::Value>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    ground_truth: Option<GroundTruth>,
+}
+
+/// A sequence: cameras, views with their mask files, frame times, scene and ground truth.
+#[derive(Clone, Debug)]
+pub struct Sequence {
+    /// The folder.
+    pub dir: PathBuf,
+    /// The cameras, one per view, in view order.
+    pub cameras: Vec<Camera>,
+    /// The views.
+    pub views: Vec<SequenceView>,
+    /// Time of every frame, s (increasing).
+    pub times_s: Vec<f64>,
+    /// Scene name or scene JSON object.
+    pub scene: Option<serde_json::Value>,
+    /// Ground truth, if any.
+    pub ground_truth: Option<GroundTruth>,
+}
+
+impl Sequence {
+    /// Reads `dir/sequence.json` and checks that it holds together: every view's camera exists,
+    /// every view has one existing mask file per frame, times increase.
+    pub fn load(dir: &Path) -> Result<Sequence, VisionError> {
+        let path = dir.join("sequence.json");
+        let text = std::fs::read_to_string(&path).map_err(|e| VisionError::io(&path, e))?;
+        let deserializer = &mut serde_json::Deserializer::from_str(&text);
+        let file: SequenceFile = serde_path_to_error::deserialize(deserializer)
+            .map_err(|e| VisionError::format(&path, format!("field `{}`: {}", e.path(), e.inner())))?;
+        let all_cameras = cameras_from_json_value(serde_json::json!({ "cameras": file.cameras }), &path)?;
+        if file.views.is_empty() {
+            return Err(VisionError::format(&path, "no views"));
+        }
+        if all_cameras.len() != file.views.len() {
+            return Err(VisionError::format(&path, format!("{} cameras for {} views: each view needs its own camera", all_cameras.len(), file.views.len())));
+        }
+        let mut cameras = Vec::new();
+        for (v, view) in file.views.iter().enumerate() {
+            let camera = all_cameras
+                .iter()
+                .find(|c| c.name == view.camera)
+                .ok_or_else(|| VisionError::format(&path, format!("field `views[{v}].camera`: no camera named `{}`", view.camera)))?;
+            cameras.push(camera.clone());
+            if view.masks.len() != file.times_s.len() {
+                return Err(VisionError::format(&path, format!("field `views[{v}].masks`: {} masks for {} frame times", view.masks.len(), file.times_s.len())));
+            }
+            if let Some((f, missing)) = view.masks.iter().enumerate().find(|(_, m)| !dir.join(m).is_file()) {
+                return Err(VisionError::format(&dir.join(missing), format!("mask of view {} frame {f} is missing", view.camera)));
+            }
+        }
+        if file.times_s.is_empty() || file.times_s.windows(2).any(|w| !(w[1] > w[0])) {
+            return Err(VisionError::format(&path, "field `times_s` must be a non-empty increasing list"));
+        }
+        Ok(Sequence { dir: dir.to_path_buf(), cameras, views: file.views, times_s: file.times_s, scene: file.scene, ground_truth: file.ground_truth })
+    }
+
+    /// Number of frames.
+    pub fn len(&self) -> usize {
+        self.times_s.len()
+    }
+
+    /// Whether the sequence has no frames (never true for a loaded one).
+    pub fn is_empty(&self) -> bool {
+        self.times_s.is_empty()
+    }
+
+    /// A ground-truth file's full path.
+    pub fn path(&self, relative: &Path) -> PathBuf {
+        self.dir.join(relative)
+    }
+
+    /// The full-resolution masks of frame `f`, checked against the cameras' image sizes.
+    pub fn masks(&self, f: usize) -> Result<Vec<Mask>, VisionError> {
+        self.views
+            .iter()
+            .zip(&self.cameras)
+            .map(|(view, camera)| {
+                let path = self.dir.join(&view.masks[f]);
+                let mask = Mask::load(&path)?;
+                if (mask.width(), mask.height()) != (camera.width, camera.height) {
+                    return Err(VisionError::format(
+                        &path,
+                        format!("mask is {}x{}, camera {} is {}x{}", mask.width(), mask.height(), camera.name, camera.width, camera.height),
+                    ));
+                }
+                Ok(mask)
+            })
+            .collect()
+    }
+
+    /// The observation of frame `f` at `1/downscale` of the resolution.
+    pub fn observation(&self, f: usize, downscale: u32) -> Result<Observation, VisionError> {
+        Ok(Observation::from_full_resolution(&self.masks(f)?, downscale))
+    }
+
+    /// Writes `dir/sequence.json` (the masks are the caller's to write).
+    pub fn save(&self) -> Result<(), VisionError> {
+        let cameras: serde_json::Value = serde_json::from_str::<serde_json::Value>(&cameras_to_json(&self.cameras))
+            .map_err(|e| VisionError::Invalid(e.to_string()))?["cameras"]
+            .clone();
+        let file = SequenceFile { cameras, views: self.views.clone(), times_s: self.times_s.clone(), scene: self.scene.clone(), ground_truth: self.ground_truth.clone() };
+        let path = self.dir.join("sequence.json");
+        let text = serde_json::to_string_pretty(&file).map_err(|e| VisionError::Invalid(e.to_string()))?;
+        std::fs::write(&path, text).map_err(|e| VisionError::io(&path, e))
+    }
+}
