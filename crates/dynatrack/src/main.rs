@@ -22,6 +22,12 @@ enum Command {
     Import(commands::import::ImportArgs),
     /// Write a motion as BVH or as joint-track CSV.
     Export(commands::export::ExportArgs),
+    /// Convert calibration files (Bouguet .cal, OpenCV YAML) into the project's camera JSON.
+    Cameras(commands::cameras::CamerasArgs),
+    /// Foreground masks of raw frames by background subtraction.
+    Silhouettes(commands::silhouettes::SilhouettesArgs),
+    /// Render a synthetic benchmark sequence (silhouettes in calibrated views) from a motion.
+    Synth(commands::synth::SynthArgs),
     /// Simulate the figure in a scene from a starting pose and write the motion.
     Simulate(commands::simulate::SimulateArgs),
 }
@@ -32,6 +38,9 @@ fn main() {
         Command::Figure(args) => commands::figure::run(args),
         Command::Simulate(args) => commands::simulate::run(args),
         Command::Import(args) => commands::import::run(args),
+        Command::Cameras(args) => commands::cameras::run(args),
+        Command::Silhouettes(args) => commands::silhouettes::run(args),
+        Command::Synth(args) => commands::synth::run(args),
         Command::Export(args) => commands::export::run(args),
     };
     if let Err(error) = result {

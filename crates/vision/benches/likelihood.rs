@@ -1,1 +1,38 @@
-fn main(){}
+//! µs per silhouette likelihood evaluation of one pose over the 4 views of the `ring4` rig at
+//! the working resolution, and per coupled (two-frame) evaluation.
+use body::Figure;
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use vision::{rig, LikelihoodConfig, Mask, Observation, RasterScratch, SilhouetteLikelihood};
+
+fn likelihood(c: &mut Criterion) {
+    let figure = Figure::default();
+    let cameras = rig("ring4").unwrap();
+    let mut q = figure.neutral_pose();
+    for (dof, v) in q.iter_mut().enumerate().skip(6) {
+        *v += 0.15 * ((dof as f64) * 0.9).sin();
+    }
+    let frames = figure.forward(&q);
+    let mut raster = RasterScratch::default();
+    let masks: Vec<Mask> = cameras
+        .iter()
+        .map(|camera| {
+            let mut m = Mask::new(camera.width, camera.height);
+            vision::render_silhouette(&figure, &frames, camera, &mut m, &mut raster);
+            m
+        })
+        .collect();
+    let config = LikelihoodConfig::default();
+    let observation = Observation::from_full_resolution(&masks, config.downscale);
+    let likelihood = SilhouetteLikelihood::new(&cameras, config);
+    let mut scratch = likelihood.scratch();
+    let mut p = q;
+    p[0] += 0.02;
+    c.bench_function("likelihood_4_views", |b| b.iter(|| likelihood.log_likelihood(&figure, black_box(&p), &observation, &mut scratch)));
+    let qdot = [0.1; body::DOF_COUNT];
+    c.bench_function("coupled_likelihood_4_views", |b| {
+        b.iter(|| likelihood.coupled_log_likelihood(&figure, black_box(&p), &qdot, 1.0 / 30.0, &observation, &observation, &mut scratch))
+    });
+}
+
+criterion_group!(benches, likelihood);
+criterion_main!(benches);

@@ -41,6 +41,16 @@ fn load_rgb(path: &Path) -> Result<image::RgbImage, VisionError> {
     Ok(image::open(path).map_err(|e| VisionError::io(path, e))?.to_rgb8())
 }
 
+/// The mask grown by a square of radius `r`, px.
+pub fn dilate(mask: &Mask, r: u32) -> Mask {
+    morph(mask, r, true)
+}
+
+/// The mask shrunk by a square of radius `r`, px.
+pub fn erode(mask: &Mask, r: u32) -> Mask {
+    morph(mask, r, false)
+}
+
 /// Dilation (`grow = true`) or erosion by a square of radius `r`, separably.
 fn morph(mask: &Mask, r: u32, grow: bool) -> Mask {
     if r == 0 {
@@ -76,8 +86,8 @@ fn morph(mask: &Mask, r: u32, grow: bool) -> Mask {
 
 /// Opening then closing of a mask.
 pub fn clean_up(mask: &Mask, config: &SubtractionConfig) -> Mask {
-    let opened = morph(&morph(mask, config.open_radius, false), config.open_radius, true);
-    morph(&morph(&opened, config.close_radius, true), config.close_radius, false)
+    let opened = dilate(&erode(mask, config.open_radius), config.open_radius);
+    erode(&dilate(&opened, config.close_radius), config.close_radius)
 }
 
 /// Foreground masks of `frames` against a background.

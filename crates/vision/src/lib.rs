@@ -13,7 +13,7 @@ mod raster;
 mod rig;
 mod sequence;
 
-pub use background::{clean_up, subtract_background, BackgroundModel, SubtractionConfig};
+pub use background::{clean_up, dilate, erode, subtract_background, BackgroundModel, SubtractionConfig};
 pub use camera::{cameras_from_json_value, cameras_to_json, load_bouguet_cal, load_cameras_json, load_opencv_yaml, Camera};
 pub use error::VisionError;
 pub use likelihood::{LikelihoodConfig, LikelihoodScratch, Observation, SilhouetteLikelihood};

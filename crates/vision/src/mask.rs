@@ -87,6 +87,13 @@ impl Mask {
         }
     }
 
+    /// Pixels set in `other` cleared here.
+    pub fn subtract(&mut self, other: &Mask) {
+        for (a, b) in self.bits.iter_mut().zip(&other.bits) {
+            *a &= !b;
+        }
+    }
+
     /// The mask at `1/factor` of the size: a pixel is set when at least half of its block is.
     pub fn downscaled(&self, factor: u32) -> Mask {
         self.coverage_levels(factor, &[0.5]).remove(0)

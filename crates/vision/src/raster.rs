@@ -19,6 +19,34 @@ pub const CAP_POINTS: usize = 10;
 /// Points on the rim of an ellipsoid.
 pub const RIM_POINTS: usize = 20;
 
+/// `(cos, sin)` of `N` equally spaced angles from 0.
+const fn unit_circle<const N: usize>() -> [(f64, f64); N] {
+    // const fn cannot call sin/cos: a Taylor series to well below f64 precision at |x| ≤ π.
+    let mut out = [(0.0, 0.0); N];
+    let mut k = 0;
+    while k < N {
+        let mut x = 2.0 * std::f64::consts::PI * k as f64 / N as f64;
+        if x > std::f64::consts::PI {
+            x -= 2.0 * std::f64::consts::PI;
+        }
+        let (mut sin, mut cos, mut term_s, mut term_c) = (0.0, 0.0, x, 1.0);
+        let mut i = 1;
+        while i < 40 {
+            sin += term_s;
+            cos += term_c;
+            term_s *= -x * x / ((2 * i) as f64 * (2 * i + 1) as f64);
+            term_c *= -x * x / ((2 * i - 1) as f64 * (2 * i) as f64);
+            i += 1;
+        }
+        out[k] = (cos, sin);
+        k += 1;
+    }
+    out
+}
+
+const UNIT_CIRCLE_CAP: [(f64, f64); CAP_POINTS] = unit_circle::<CAP_POINTS>();
+const UNIT_CIRCLE_RIM: [(f64, f64); RIM_POINTS] = unit_circle::<RIM_POINTS>();
+
 /// Reusable buffers for rasterizing (no allocation per call once warmed up).
 #[derive(Default)]
 pub struct RasterScratch {
@@ -46,9 +74,11 @@ pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask
                     // The side's normal (b cos φ, a sin φ) is square to the view at φ0 and φ0 + π.
                     let view = center - eye;
                     let phase = (-radii[1] * view.dot(&major)).atan2(radii[0] * view.dot(&minor));
-                    for k in 0..CAP_POINTS {
-                        let angle = phase + k as f64 * std::f64::consts::TAU / CAP_POINTS as f64;
-                        let p = center + major * (radii[0] * angle.cos()) + minor * (radii[1] * angle.sin());
+                    let (sin_phase, cos_phase) = phase.sin_cos();
+                    let (major_scaled, minor_scaled) = (major * radii[0], minor * radii[1]);
+                    for &(cos_k, sin_k) in &UNIT_CIRCLE_CAP {
+                        let (cos_a, sin_a) = (cos_phase * cos_k - sin_phase * sin_k, sin_phase * cos_k + cos_phase * sin_k);
+                        let p = center + major_scaled * cos_a + minor_scaled * sin_a;
                         match camera.project(&p) {
                             Some(pixel) => scratch.points.push(pixel),
                             None => ok = false,
@@ -73,9 +103,8 @@ pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask
                     let u = axis.cross(&helper).normalize();
                     let v = axis.cross(&u);
                     let mut ok = true;
-                    for k in 0..RIM_POINTS {
-                        let angle = k as f64 * std::f64::consts::TAU / RIM_POINTS as f64;
-                        let on_sphere = rim_center + (u * angle.cos() + v * angle.sin()) * rim_radius;
+                    for &(cos_k, sin_k) in &UNIT_CIRCLE_RIM {
+                        let on_sphere = rim_center + (u * cos_k + v * sin_k) * rim_radius;
                         let p = c + rotation * on_sphere.component_mul(semi_axes);
                         match camera.project(&p) {
                             Some(pixel) => scratch.points.push(pixel),
@@ -121,33 +150,43 @@ fn convex_hull(points: &mut [Vector2<f64>], hull: &mut Vec<Vector2<f64>>) {
     hull.pop();
 }
 
-/// Sets every pixel whose centre lies inside the convex polygon.
+/// Sets every pixel whose centre lies inside the convex polygon (vertices in order): the two
+/// chains from the top vertex to the bottom one are walked down the rows together.
 fn fill_convex(polygon: &[Vector2<f64>], mask: &mut Mask) {
-    if polygon.len() < 3 {
+    let n = polygon.len();
+    if n < 3 {
         return;
     }
-    let (mut y_min, mut y_max) = (f64::INFINITY, f64::NEG_INFINITY);
-    for p in polygon {
-        y_min = y_min.min(p.y);
-        y_max = y_max.max(p.y);
+    let (mut top, mut bottom) = (0, 0);
+    for (i, p) in polygon.iter().enumerate() {
+        if p.y < polygon[top].y {
+            top = i;
+        }
+        if p.y > polygon[bottom].y {
+            bottom = i;
+        }
     }
-    let first_row = y_min.ceil().max(0.0) as i64;
-    let last_row = y_max.floor().min(mask.height() as f64 - 1.0) as i64;
+    let first_row = polygon[top].y.ceil().max(0.0) as i64;
+    let last_row = polygon[bottom].y.floor().min(mask.height() as f64 - 1.0) as i64;
+    if first_row > last_row {
+        return;
+    }
+    // Chain `step` = 1 walks forwards from the top, `n - 1` backwards; each keeps its edge (a, b).
+    let mut chains = [(top, (top + 1) % n, 1), (top, (top + n - 1) % n, n - 1)];
     for row in first_row..=last_row {
         let y = row as f64;
-        let (mut x_left, mut x_right) = (f64::INFINITY, f64::NEG_INFINITY);
-        for (i, a) in polygon.iter().enumerate() {
-            let b = &polygon[(i + 1) % polygon.len()];
-            if (a.y <= y && b.y >= y) || (b.y <= y && a.y >= y) {
-                let x = if (b.y - a.y).abs() < 1e-12 { a.x.min(b.x) } else { a.x + (y - a.y) * (b.x - a.x) / (b.y - a.y) };
-                let x_other = if (b.y - a.y).abs() < 1e-12 { a.x.max(b.x) } else { x };
-                x_left = x_left.min(x);
-                x_right = x_right.max(x_other);
+        let mut xs = [0.0; 2];
+        for (c, (a, b, step)) in chains.iter_mut().enumerate() {
+            while polygon[*b].y < y && *b != bottom {
+                *a = *b;
+                *b = (*b + *step) % n;
             }
+            let (pa, pb) = (&polygon[*a], &polygon[*b]);
+            let dy = pb.y - pa.y;
+            xs[c] = if dy.abs() < 1e-12 { pa.x } else { pa.x + (y - pa.y) * (pb.x - pa.x) / dy };
         }
-        if x_left <= x_right {
-            mask.set_span(row as u32, x_left.ceil() as i64, x_right.floor() as i64 + 1);
-        }
+        let (left, right) = if xs[0] < xs[1] { (xs[0], xs[1]) } else { (xs[1], xs[0]) };
+        mask.set_span(row as u32, left.ceil() as i64, right.floor() as i64 + 1);
     }
 }
 

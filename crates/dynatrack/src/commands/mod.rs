@@ -1,5 +1,8 @@
 //! One module per subcommand.
+pub mod cameras;
 pub mod export;
 pub mod figure;
 pub mod import;
+pub mod silhouettes;
 pub mod simulate;
+pub mod synth;

@@ -1,0 +1,74 @@
+//! `dynatrack synth`: a synthetic benchmark sequence rendered from a motion.
+
+use crate::output::progress;
+use anyhow::{bail, Result};
+use eval::synth::{synthesize, Noise, SynthOptions};
+use mocap::Motion;
+use std::path::PathBuf;
+use vision::{load_cameras_json, rig};
+
+/// Options of `dynatrack synth`.
+#[derive(clap::Args)]
+#[command(group(clap::ArgGroup::new("views").required(true).args(["cameras", "rig"])))]
+pub struct SynthArgs {
+    /// The motion to render (`*.motion.json`).
+    #[arg(long)]
+    motion: PathBuf,
+    /// Cameras (the project's camera JSON).
+    #[arg(long)]
+    cameras: Option<PathBuf>,
+    /// A built-in rig: `ring4` (4 cameras around a 3 m × 3 m area, 2.5 m high, 640×480) or `mono`.
+    #[arg(long)]
+    rig: Option<String>,
+    /// Scene: `flat`, `stairs[:…]`, `ledge[:…]` or a scene JSON file.
+    #[arg(long, default_value = "flat")]
+    scene: String,
+    /// Frame rate of the video, frames per second.
+    #[arg(long, default_value_t = 30.0)]
+    fps: f64,
+    /// Relative spread of the rendered person's segment lengths and breadths.
+    #[arg(long, default_value_t = 0.0)]
+    shape_jitter: f64,
+    /// Background-subtraction damage: none, low or high (high also drops frames).
+    #[arg(long, default_value = "none")]
+    noise: String,
+    /// Random seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// The sequence folder to write.
+    #[arg(long)]
+    out: PathBuf,
+    /// Print the summary as one JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs the command.
+pub fn run(args: SynthArgs) -> Result<()> {
+    let motion = Motion::load(&args.motion)?;
+    let cameras = match (&args.cameras, &args.rig) {
+        (Some(path), _) => load_cameras_json(path)?,
+        (None, Some(name)) => match rig(name) {
+            Some(cameras) => cameras,
+            None => bail!("--rig `{name}` is not ring4 or mono"),
+        },
+        (None, None) => bail!("give --cameras FILE or --rig ring4|mono"),
+    };
+    let Some(noise) = Noise::parse(&args.noise) else { bail!("--noise `{}` is not none, low or high", args.noise) };
+    let options = SynthOptions { fps: args.fps, shape_jitter: args.shape_jitter, noise, seed: args.seed, scene: args.scene.clone() };
+    let bar = progress(0, "rendering", args.json);
+    let summary = synthesize(&motion, &cameras, &options, &args.out, |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })?;
+    bar.finish_and_clear();
+    if args.json {
+        println!("{}", serde_json::to_string(&summary)?);
+    } else {
+        println!(
+            "rendered {} frames ({} dropped) in {} views, {:.2} s, person {:.2} m tall; wrote {}",
+            summary.frames, summary.dropped, summary.views, summary.duration_s, summary.height_m, args.out.display()
+        );
+    }
+    Ok(())
+}
