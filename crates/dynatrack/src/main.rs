@@ -28,6 +28,8 @@ enum Command {
     Silhouettes(commands::silhouettes::SilhouettesArgs),
     /// Render a synthetic benchmark sequence (silhouettes in calibrated views) from a motion.
     Synth(commands::synth::SynthArgs),
+    /// Simulate the active policy from a motion's first frame and compare with the motion.
+    Replay(commands::replay::ReplayArgs),
     /// Simulate the figure in a scene from a starting pose and write the motion.
     Simulate(commands::simulate::SimulateArgs),
 }
@@ -41,6 +43,7 @@ fn main() {
         Command::Cameras(args) => commands::cameras::run(args),
         Command::Silhouettes(args) => commands::silhouettes::run(args),
         Command::Synth(args) => commands::synth::run(args),
+        Command::Replay(args) => commands::replay::run(args),
         Command::Export(args) => commands::export::run(args),
     };
     if let Err(error) = result {

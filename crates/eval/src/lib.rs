@@ -1,6 +1,7 @@
 //! Evaluation: synthetic benchmark sequences rendered from motion capture ([`synth`]), and (as
 //! the tracking issue lands) error and plausibility metrics and the paper's experiments.
 
+pub mod metrics;
 pub mod synth;
 
 /// What can go wrong in an evaluation.

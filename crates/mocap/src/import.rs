@@ -88,7 +88,7 @@ pub fn import(path: &Path, options: &ImportOptions, mut progress: impl FnMut(usi
     let imported = match extension.as_str() {
         "bvh" => {
             let source = read_bvh(path, options.unit, options.up.unwrap_or(UpAxis::Y))?;
-            fit_source(source, options, &mut progress)?
+            on_the_floor(fit_source(source, options, &mut progress)?)?
         }
         "amc" => {
             let asf = match &options.asf {
@@ -96,7 +96,7 @@ pub fn import(path: &Path, options: &ImportOptions, mut progress: impl FnMut(usi
                 None => default_asf(path)?,
             };
             let source = read_asf_amc(&asf, path, CMU_AMC_FPS, options.unit, options.up.unwrap_or(UpAxis::Y))?;
-            fit_source(source, options, &mut progress)?
+            on_the_floor(fit_source(source, options, &mut progress)?)?
         }
         "csv" => {
             let tracks = read_tracks(path, options.up.unwrap_or(UpAxis::Z), options.unit)?;
@@ -110,6 +110,46 @@ pub fn import(path: &Path, options: &ImportOptions, mut progress: impl FnMut(usi
         Some(fps) => Ok(Imported { motion: imported.motion.resampled(fps)?, ..imported }),
         None => Ok(imported),
     }
+}
+
+/// Share of frames whose lowest sole point is taken as the floor height.
+const FLOOR_QUANTILE: f64 = 0.1;
+
+/// A floor closer to zero than this is left where it is, m.
+const FLOOR_TOLERANCE_M: f64 = 0.01;
+
+/// A fitted BVH or ASF/AMC motion moved up or down so that its floor is at z = 0: such floors
+/// are rarely at exactly zero, and a few centimetres of penetration or floating would start any
+/// simulation with a jolt. The floor is the 10th percentile over frames of the lowest toe or heel
+/// marker (the soles), robust to jumps and to frames with a raised foot; one within 1 cm of zero
+/// is left alone (so a motion exported by dynatrack reads back unchanged), and joint tracks are
+/// taken as they are (their coordinates are the world's).
+fn on_the_floor(imported: Imported) -> Result<Imported, MocapError> {
+    let motion = &imported.motion;
+    let figure = motion.figure();
+    let soles = [body::markers::LEFT_TOE, body::markers::RIGHT_TOE, body::markers::HEELS[0], body::markers::HEELS[1]];
+    let mut lowest: Vec<f64> = motion
+        .frames()
+        .iter()
+        .map(|q| {
+            let markers = figure.marker_positions(q);
+            soles.iter().map(|&m| markers[m].z).fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    lowest.sort_by(|a, b| a.total_cmp(b));
+    let floor = lowest[((lowest.len() - 1) as f64 * FLOOR_QUANTILE).round() as usize];
+    if floor.abs() < FLOOR_TOLERANCE_M {
+        return Ok(imported);
+    }
+    let frames = motion.frames().iter().map(|q| {
+        let mut q = *q;
+        q[2] -= floor;
+        q
+    });
+    let moved = Motion::new(figure.clone(), motion.fps(), frames.collect())?;
+    let mut warnings = imported.warnings;
+    warnings.push(format!("moved {:+.1} mm vertically to put the floor at z = 0", -floor * 1000.0));
+    Ok(Imported { motion: moved, warnings, ..imported })
 }
 
 fn fit_source(source: SourceMotion, options: &ImportOptions, progress: &mut dyn FnMut(usize, usize)) -> Result<Imported, MocapError> {
@@ -135,4 +175,40 @@ fn fit_source(source: SourceMotion, options: &ImportOptions, progress: &mut dyn 
         metres_per_unit: source.metres_per_unit,
         warnings: source.warnings,
     })
+}
+
+/// Motions from files and folders: `*.motion.json` read as they are, `.bvh` and `.amc` imported
+/// (AMC skeletons found as in [`import`], or `options.asf`); a folder contributes every such file
+/// in it, in name order.
+pub fn load_motions(paths: &[PathBuf], options: &ImportOptions) -> Result<Vec<Motion>, MocapError> {
+    let mut files = Vec::new();
+    for path in paths {
+        if path.is_dir() {
+            let mut inside: Vec<PathBuf> = std::fs::read_dir(path)
+                .map_err(|e| MocapError::io(path, e))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| {
+                    let name = p.to_string_lossy().to_ascii_lowercase();
+                    name.ends_with(".motion.json") || name.ends_with(".bvh") || name.ends_with(".amc")
+                })
+                .collect();
+            inside.sort();
+            files.extend(inside);
+        } else {
+            files.push(path.clone());
+        }
+    }
+    if files.is_empty() {
+        return Err(MocapError::Invalid("no training motions (give .motion.json, .bvh or .amc files, or folders of them)".into()));
+    }
+    files
+        .iter()
+        .map(|file| {
+            if file.to_string_lossy().to_ascii_lowercase().ends_with(".json") {
+                Motion::load(file)
+            } else {
+                import(file, &ImportOptions { fps: None, ..options.clone() }, |_, _| {}).map(|i| i.motion)
+            }
+        })
+        .collect()
 }

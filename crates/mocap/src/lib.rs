@@ -14,7 +14,7 @@ mod tracks;
 pub use asf::read_asf_amc;
 pub use bvh::{read_bvh, write_bvh};
 pub use error::MocapError;
-pub use import::{import, FitError, ImportOptions, Imported, CMU_AMC_FPS};
+pub use import::{import, load_motions, FitError, ImportOptions, Imported, CMU_AMC_FPS};
 pub use motion::{interpolate_pose, Motion};
 pub use source::{LengthUnit, SourceMotion, UpAxis};
 pub use tracks::{read_tracks, write_tracks, Tracks};

@@ -3,6 +3,7 @@ pub mod cameras;
 pub mod export;
 pub mod figure;
 pub mod import;
+pub mod replay;
 pub mod silhouettes;
 pub mod simulate;
 pub mod synth;

@@ -1,0 +1,228 @@
+//! Motion controllers (§3.2.2): the hybrid constraint-based controller of the paper (eq. 5-9,
+//! Fig. 6) and the traditional joint-angle tracker it is compared with (Fig. 5). Both are
+//! [`physics::Controller`]s, re-solved before every physics time step.
+//!
+//! Rates: the paper's c_α = 0.5 and c_β = 0.2 are read as the fractions of the remaining toe and
+//! joint errors to remove per control step of [`ControllerConfig::reference_step_s`] (1/360 s,
+//! the default physics step), that is rates of 180 and 72 s⁻¹, independent of the physics step
+//! actually used. At these rates the figure reaches about 90 % of a joint's desired change within
+//! a 1/30 s frame, which is what lets the controller replay training motion (footnote 3).
+//!
+//! The hybrid solve (first-order inverse dynamics): with the root's velocity held at its current
+//! value (eq. 7), the 25 joint rates x minimize
+//! `Σ_toes |J_toe,joints x + J_toe,root q̇_root − ż*|² + Σ_joints (x − q̇*)²`, where
+//! `ż* = −λ_α (z − z_d)` (eq. 5) and `q̇* = −λ_β (q − q_d)` (eq. 6), subject to the joint limits
+//! one control step ahead (eq. 8): `(q_min − q)/h ≤ x ≤ (q_max − q)/h`. The normal equations are
+//! solved by Cholesky, and limits enter by an active set (a rate that would cross a limit is fixed
+//! at the rate that reaches it and the rest re-solved). The solution is the servo target (eq. 9);
+//! the root's orientation is servoed towards q_d's ("simple balancing", footnote 2).
+
+use body::markers::{LEFT_TOE, RIGHT_TOE};
+use body::{Figure, DOF_COUNT, Q, ROOT_DOF_COUNT};
+use nalgebra::{SMatrix, SVector, Vector3};
+use physics::{Controller, Scene, ServoTarget, State};
+
+const JOINTS: usize = DOF_COUNT - ROOT_DOF_COUNT;
+
+/// Settings of the controllers.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerConfig {
+    /// Fraction of the toe-marker error removed per reference step (eq. 5).
+    pub c_alpha: f64,
+    /// Fraction of the joint-angle error removed per reference step (eq. 6).
+    pub c_beta: f64,
+    /// The control step the fractions refer to, s.
+    pub reference_step_s: f64,
+}
+
+impl Default for ControllerConfig {
+    fn default() -> Self {
+        ControllerConfig { c_alpha: 0.5, c_beta: 0.2, reference_step_s: 1.0 / 360.0 }
+    }
+}
+
+/// Which controller follows the desired pose.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerKind {
+    /// Joint angles and toe markers (the paper's).
+    Hybrid,
+    /// Joint angles only (the traditional one).
+    Joint,
+}
+
+/// A controller following a desired pose q_d through the servos.
+pub struct PoseController<'a> {
+    figure: &'a Figure,
+    scene: &'a Scene,
+    config: ControllerConfig,
+    kind: ControllerKind,
+    desired: Q,
+    toe_targets: [Vector3<f64>; 2],
+}
+
+impl<'a> PoseController<'a> {
+    /// A controller for `figure` in `scene`; set a target with [`PoseController::set_target`].
+    pub fn new(figure: &'a Figure, scene: &'a Scene, config: ControllerConfig, kind: ControllerKind) -> Self {
+        let neutral = figure.neutral_pose();
+        let mut controller = PoseController { figure, scene, config, kind, desired: neutral, toe_targets: [Vector3::zeros(); 2] };
+        controller.set_target(&neutral);
+        controller
+    }
+
+    /// Sets the desired pose q_d; the toe targets are its toe positions, raised out of the scene.
+    pub fn set_target(&mut self, desired: &Q) {
+        self.desired = *desired;
+        let markers = self.figure.marker_positions(desired);
+        for (slot, marker) in self.toe_targets.iter_mut().zip([LEFT_TOE, RIGHT_TOE]) {
+            let mut z = markers[marker];
+            z.z = z.z.max(self.scene.support_height_m(z.x, z.y));
+            *slot = z;
+        }
+    }
+
+    /// The desired pose.
+    pub fn target(&self) -> &Q {
+        &self.desired
+    }
+
+    /// The joint rates for `state`, solved as described in the module documentation.
+    pub fn joint_rates(&self, state: &State) -> [f64; JOINTS] {
+        let h = self.config.reference_step_s;
+        let (rate_alpha, rate_beta) = (self.config.c_alpha / h, self.config.c_beta / h);
+        let limits = self.figure.limits();
+        let q = &state.q;
+        let mut desired = [0.0; JOINTS];
+        let (mut lower, mut upper) = ([0.0; JOINTS], [0.0; JOINTS]);
+        for k in 0..JOINTS {
+            let d = ROOT_DOF_COUNT + k;
+            desired[k] = -rate_beta * (q[d] - self.desired[d]);
+            lower[k] = ((limits.lower[d] - q[d]) / h).min(0.0);
+            upper[k] = ((limits.upper[d] - q[d]) / h).max(0.0);
+        }
+        if self.kind == ControllerKind::Joint {
+            return std::array::from_fn(|k| desired[k].clamp(lower[k], upper[k]));
+        }
+        let frames = self.figure.forward(q);
+        let mut normal = SMatrix::<f64, JOINTS, JOINTS>::identity();
+        let mut rhs = SVector::<f64, JOINTS>::from_column_slice(&desired);
+        let root_rate = SVector::<f64, ROOT_DOF_COUNT>::from_column_slice(&state.qdot[..ROOT_DOF_COUNT]);
+        for (marker, target) in [LEFT_TOE, RIGHT_TOE].into_iter().zip(&self.toe_targets) {
+            let m = &self.figure.markers()[marker];
+            let z = frames.point(m.segment, &m.offset);
+            let jacobian = frames.point_jacobian(m.segment, &z);
+            let joint_part = jacobian.fixed_columns::<JOINTS>(ROOT_DOF_COUNT).into_owned();
+            let root_part = jacobian.fixed_columns::<ROOT_DOF_COUNT>(0).into_owned();
+            let wanted = -rate_alpha * (z - target) - root_part * root_rate;
+            normal += joint_part.transpose() * joint_part;
+            rhs += joint_part.transpose() * wanted;
+        }
+        solve_boxed(&normal, &rhs, &lower, &upper)
+    }
+}
+
+/// `argmin ½ xᵀ A x − bᵀ x` within `[lower, upper]` by an active set over Cholesky solves.
+fn solve_boxed(a: &SMatrix<f64, JOINTS, JOINTS>, b: &SVector<f64, JOINTS>, lower: &[f64; JOINTS], upper: &[f64; JOINTS]) -> [f64; JOINTS] {
+    let mut fixed: [Option<f64>; JOINTS] = [None; JOINTS];
+    let mut x = [0.0; JOINTS];
+    for _ in 0..6 {
+        let mut reduced = *a;
+        let mut rhs = *b;
+        for k in 0..JOINTS {
+            if let Some(value) = fixed[k] {
+                for i in 0..JOINTS {
+                    if fixed[i].is_none() {
+                        rhs[i] -= a[(i, k)] * value;
+                    }
+                }
+            }
+        }
+        for k in 0..JOINTS {
+            if let Some(value) = fixed[k] {
+                reduced.row_mut(k).fill(0.0);
+                reduced.column_mut(k).fill(0.0);
+                reduced[(k, k)] = 1.0;
+                rhs[k] = value;
+            }
+        }
+        let Some(solution) = reduced.cholesky().map(|c| c.solve(&rhs)) else {
+            return std::array::from_fn(|k| (b[k] / a[(k, k)]).clamp(lower[k], upper[k]));
+        };
+        let mut changed = false;
+        for k in 0..JOINTS {
+            x[k] = solution[k];
+            if fixed[k].is_none() && (x[k] < lower[k] || x[k] > upper[k]) {
+                fixed[k] = Some(x[k].clamp(lower[k], upper[k]));
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    std::array::from_fn(|k| x[k].clamp(lower[k], upper[k]))
+}
+
+impl Controller for PoseController<'_> {
+    fn control(&mut self, state: &State, target: &mut ServoTarget) -> bool {
+        let rates = self.joint_rates(state);
+        target.qdot[ROOT_DOF_COUNT..].copy_from_slice(&rates);
+        let rate_beta = self.config.c_beta / self.config.reference_step_s;
+        for d in 3..ROOT_DOF_COUNT {
+            let error = body::euler::unwrap_near(state.q[d], self.desired[d]) - self.desired[d];
+            target.qdot[d] = -rate_beta * error;
+        }
+        target.qdot[..3].fill(0.0);
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn feasible_objectives_are_met_and_limits_respected() {
+        let figure = Figure::default();
+        let scene = Scene::flat();
+        let mut q = figure.neutral_pose();
+        q[2] += 0.3;
+        let mut desired = q;
+        for (name, change) in [("lhip_y", -0.01), ("rknee_y", 0.01), ("lknee_y", 0.005), ("rhip_x", -0.004)] {
+            desired[body::skeleton::dof_index(name).unwrap()] += change;
+        }
+        // With equal rates and small errors the toe and joint objectives agree (toe targets come
+        // from q_d): the solution must meet both.
+        let config = ControllerConfig { c_alpha: 0.2, c_beta: 0.2, ..ControllerConfig::default() };
+        let mut controller = PoseController::new(&figure, &scene, config, ControllerKind::Hybrid);
+        controller.set_target(&desired);
+        let state = State::at_rest(q);
+        let rates = controller.joint_rates(&state);
+        let rate = config.c_beta / config.reference_step_s;
+        let mut qdot = [0.0; DOF_COUNT];
+        for k in 0..JOINTS {
+            let d = ROOT_DOF_COUNT + k;
+            let wanted = -rate * (q[d] - desired[d]);
+            assert!((rates[k] - wanted).abs() < 0.02 * 0.01 * rate, "{}: {} vs {}", body::DOF_NAMES[d], rates[k], wanted);
+            qdot[d] = rates[k];
+        }
+        let frames = figure.forward(&q);
+        let (now, goal) = (figure.marker_positions(&q), figure.marker_positions(&desired));
+        for toe in [LEFT_TOE, RIGHT_TOE] {
+            let velocity = figure.marker_jacobian(&frames, toe) * SVector::<f64, DOF_COUNT>::from_column_slice(&qdot);
+            let wanted = -rate * (now[toe] - goal[toe]);
+            assert!((velocity - wanted).norm() < 0.02 * wanted.norm() + 1e-6, "toe {toe}: {velocity} vs {wanted}");
+        }
+        // Against a limit, the rate stops at the limit.
+        let mut at_limit = q;
+        let knee = body::skeleton::dof_index("lknee_y").unwrap();
+        at_limit[knee] = figure.limits().upper[knee] - 1e-4;
+        let mut beyond = at_limit;
+        beyond[knee] = figure.limits().upper[knee] + 1.0;
+        controller.set_target(&beyond);
+        let rates = controller.joint_rates(&State::at_rest(at_limit));
+        let h = config.reference_step_s;
+        assert!(at_limit[knee] + h * rates[knee - ROOT_DOF_COUNT] <= figure.limits().upper[knee] + 1e-9);
+    }
+}

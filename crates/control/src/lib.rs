@@ -1,0 +1,24 @@
+//! What turns the simulation into a motion prior (§3.2.1-3.2.2): the [`ExemplarDatabase`] of the
+//! active policy (kNN kernel regression of the next desired pose), the hybrid and joint-only
+//! [`PoseController`]s that follow it through the servos, policy switching, and active rollouts.
+
+mod controller;
+mod exemplars;
+mod policy;
+mod rollout;
+
+pub use controller::{ControllerConfig, ControllerKind, PoseController};
+pub use exemplars::{ExemplarDatabase, QueryScratch, RegressionConfig, POSE_FEATURES, VELOCITY_FEATURES};
+pub use policy::{next_policy, Policy, SwitchingConfig};
+pub use rollout::active_rollout;
+
+/// What can go wrong building or running the prior.
+#[derive(Debug, thiserror::Error)]
+pub enum ControlError {
+    /// The training data cannot make a database.
+    #[error("training: {0}")]
+    Training(String),
+    /// The simulation failed.
+    #[error(transparent)]
+    Physics(#[from] physics::PhysicsError),
+}

@@ -1,0 +1,78 @@
+//! The exemplar prior: exact neighbours, exact recall of a training successor, and replay of a
+//! training walk in the physics.
+
+use body::{Figure, DOF_COUNT};
+use control::*;
+use mocap::Motion;
+use physics::{PhysicsConfig, PhysicsModel, Scene, Simulator, State};
+use std::path::{Path, PathBuf};
+
+fn swinging_motion() -> Motion {
+    let figure = Figure::default();
+    let frames = (0..120)
+        .map(|f| {
+            let t = f as f64 / 60.0;
+            let mut q = figure.neutral_pose();
+            q[1] = 0.9 * t;
+            q[3] = 1.2 + 0.1 * t;
+            for (dof, value) in q.iter_mut().enumerate().skip(6) {
+                *value = 0.3 * (3.0 * t + dof as f64).sin();
+            }
+            q
+        })
+        .collect();
+    Motion::new(figure, 60.0, frames).unwrap()
+}
+
+#[test]
+fn neighbour_search_is_exact() {
+    let database = ExemplarDatabase::build(&[swinging_motion()], 1.0 / 30.0, RegressionConfig::default()).unwrap();
+    let mut scratch = QueryScratch::default();
+    let mut q = swinging_motion().frames()[17];
+    q[7] += 0.05;
+    let qdot = [0.2; DOF_COUNT];
+    let found = database.neighbours(&q, &qdot, &mut scratch);
+    let mut all: Vec<(f64, usize)> = database.all_distances(&q, &qdot).into_iter().enumerate().map(|(i, d)| (d, i)).collect();
+    all.sort_by(|a, b| a.0.total_cmp(&b.0));
+    assert_eq!(found.len(), 8);
+    for (a, b) in found.iter().zip(&all) {
+        assert_eq!(a.1, b.1);
+        assert!((a.0 - b.0).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn a_narrow_kernel_recalls_the_exemplar_successor() {
+    let motion = swinging_motion().resampled(30.0).unwrap();
+    let config = RegressionConfig { kernel_scale: 1e-3, ..RegressionConfig::default() };
+    let database = ExemplarDatabase::build(&[motion.clone()], 1.0 / 30.0, config).unwrap();
+    let mut scratch = QueryScratch::default();
+    for f in [3, 20, 40] {
+        let (q, qdot) = (motion.frames()[f], motion.velocity(f));
+        let predicted = database.predict(&q, &qdot, &mut scratch);
+        let next = motion.frames()[f + 1];
+        for d in 0..DOF_COUNT {
+            assert!((predicted[d] - next[d]).abs() < 1e-9, "frame {f} dof {d}: {} vs {}", predicted[d], next[d]);
+        }
+    }
+}
+
+#[test]
+fn replay_of_a_training_walk_stays_up_for_5_seconds() {
+    let dir = std::env::var_os("DYNATRACK_DATA").map(PathBuf::from).unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"));
+    let walks = dir.join("mocap/cmu-asfamc/02");
+    if !walks.is_dir() {
+        eprintln!("SKIPPED: no shared data at {} (set DYNATRACK_DATA)", dir.display());
+        return;
+    }
+    let motions = mocap::load_motions(&[walks.join("02_01.amc"), walks.join("02_02.amc")], &mocap::ImportOptions::default()).unwrap();
+    let database = ExemplarDatabase::build(&motions, 1.0 / 30.0, RegressionConfig::default()).unwrap();
+    let figure = motions[0].figure().clone();
+    let scene = Scene::flat();
+    let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default()).unwrap();
+    let mut simulator = Simulator::new(&model).unwrap();
+    let mut controller = PoseController::new(&figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid);
+    let start = State { q: motions[0].frames()[0], qdot: motions[0].velocity(0) };
+    let rollout = active_rollout(&mut simulator, &database, &mut controller, &start, 150, |_| {}).unwrap();
+    assert!(rollout.min_root_height_m() > 0.5, "fell: pelvis down to {:.2} m", rollout.min_root_height_m());
+}

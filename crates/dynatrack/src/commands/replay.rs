@@ -1,0 +1,121 @@
+//! `dynatrack replay`: the active policy simulated from a motion's first frame and compared with
+//! the motion (does the prior replay what it was trained on?).
+
+use crate::output::progress;
+use anyhow::{bail, Result};
+use control::{active_rollout, ControllerConfig, ControllerKind, ExemplarDatabase, PoseController, RegressionConfig};
+use eval::metrics::{marker_errors_mm, mean_std};
+use mocap::{load_motions, ImportOptions, Motion};
+use physics::{PhysicsConfig, PhysicsModel, Scene, Simulator, State};
+use std::path::PathBuf;
+
+/// Options of `dynatrack replay`.
+#[derive(clap::Args)]
+pub struct ReplayArgs {
+    /// The motion to replay (`*.motion.json`, `.bvh` or `.amc`).
+    motion: PathBuf,
+    /// Training motions of the exemplar prior (files or folders).
+    #[arg(long, num_args = 1.., required = true)]
+    train: Vec<PathBuf>,
+    /// The ASF skeleton of `.amc` training files [default: beside each file].
+    #[arg(long)]
+    asf: Option<PathBuf>,
+    /// Simulated duration, seconds [default: the motion's duration].
+    #[arg(long)]
+    seconds: Option<f64>,
+    /// The controller: hybrid (joints and toes) or joint (joints only).
+    #[arg(long, default_value = "hybrid", value_parser = ["hybrid", "joint"])]
+    controller: String,
+    /// Frame rate of the prior, frames per second.
+    #[arg(long, default_value_t = 30.0)]
+    fps: f64,
+    /// Scene: `flat`, `stairs[:…]`, `ledge[:…]` or a scene JSON file.
+    #[arg(long, default_value = "flat")]
+    scene: String,
+    /// Print the summary as one JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(serde::Serialize)]
+struct ReplaySummary {
+    fell: bool,
+    seconds: f64,
+    frames: usize,
+    rel_error_mm: f64,
+    abs_error_mm: f64,
+    rel_error_std_mm: f64,
+    abs_error_std_mm: f64,
+    impacts: usize,
+    exemplars: usize,
+    us_per_frame: f64,
+}
+
+/// Height below which the pelvis counts as fallen, m.
+const FALLEN_PELVIS_M: f64 = 0.5;
+
+/// Runs the command.
+pub fn run(args: ReplayArgs) -> Result<()> {
+    let options = ImportOptions { asf: args.asf.clone(), ..ImportOptions::default() };
+    let motion: Motion = load_motions(std::slice::from_ref(&args.motion), &options)?.remove(0);
+    let training = load_motions(&args.train, &options)?;
+    if !(args.fps > 0.0) {
+        bail!("--fps {} must be positive", args.fps);
+    }
+    let frame_s = 1.0 / args.fps;
+    let database = ExemplarDatabase::build(&training, frame_s, RegressionConfig::default())?;
+    let scene = Scene::resolve(&args.scene)?;
+    let figure = motion.figure().clone();
+    let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default())?;
+    let mut simulator = Simulator::new(&model)?;
+    let kind = if args.controller == "joint" { ControllerKind::Joint } else { ControllerKind::Hybrid };
+    let mut controller = PoseController::new(&figure, &scene, ControllerConfig::default(), kind);
+    let seconds = args.seconds.unwrap_or(motion.duration_s());
+    let frames = (seconds / frame_s).round().max(1.0) as usize;
+    let start = State { q: motion.frames()[0], qdot: motion.velocity(0) };
+    let bar = progress(frames as u64, "replaying", args.json);
+    let started = std::time::Instant::now();
+    let rollout = active_rollout(&mut simulator, &database, &mut controller, &start, frames, |f| bar.set_position(f as u64))?;
+    bar.finish_and_clear();
+    let wall = started.elapsed().as_secs_f64();
+    // Errors against the motion where it exists.
+    let (mut absolute, mut relative) = (Vec::new(), Vec::new());
+    for (f, state) in rollout.states.iter().enumerate() {
+        let t = f as f64 * frame_s;
+        if t > motion.duration_s() + 1e-9 {
+            break;
+        }
+        let (a, r) = marker_errors_mm(&figure, &state.q, &figure, &motion.pose_at(t));
+        absolute.push(a);
+        relative.push(r);
+    }
+    let (abs_mean, abs_std) = mean_std(&absolute);
+    let (rel_mean, rel_std) = mean_std(&relative);
+    let summary = ReplaySummary {
+        fell: rollout.min_root_height_m() < FALLEN_PELVIS_M,
+        seconds: frames as f64 * frame_s,
+        frames,
+        rel_error_mm: rel_mean,
+        abs_error_mm: abs_mean,
+        rel_error_std_mm: rel_std,
+        abs_error_std_mm: abs_std,
+        impacts: rollout.impacts,
+        exemplars: database.len(),
+        us_per_frame: wall * 1e6 / frames as f64,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string(&summary)?);
+    } else {
+        println!(
+            "replayed {:.2} s ({} frames, {} exemplars, {:.0} µs/frame): {}, error vs the motion {:.1} mm absolute, {:.1} mm pelvis-relative",
+            summary.seconds,
+            frames,
+            summary.exemplars,
+            summary.us_per_frame,
+            if summary.fell { "FELL" } else { "stayed up" },
+            summary.abs_error_mm,
+            summary.rel_error_mm
+        );
+    }
+    Ok(())
+}
