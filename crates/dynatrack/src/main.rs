@@ -28,6 +28,8 @@ enum Command {
     Silhouettes(commands::silhouettes::SilhouettesArgs),
     /// Render a synthetic benchmark sequence (silhouettes in calibrated views) from a motion.
     Synth(commands::synth::SynthArgs),
+    /// Track a sequence with a motion prior and a particle filter.
+    Track(commands::track::TrackArgs),
     /// Simulate the active policy from a motion's first frame and compare with the motion.
     Replay(commands::replay::ReplayArgs),
     /// Simulate the figure in a scene from a starting pose and write the motion.
@@ -44,6 +46,7 @@ fn main() {
         Command::Silhouettes(args) => commands::silhouettes::run(args),
         Command::Synth(args) => commands::synth::run(args),
         Command::Replay(args) => commands::replay::run(args),
+        Command::Track(args) => commands::track::run(args),
         Command::Export(args) => commands::export::run(args),
     };
     if let Err(error) = result {

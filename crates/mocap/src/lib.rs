@@ -17,4 +17,4 @@ pub use error::MocapError;
 pub use import::{import, load_motions, FitError, ImportOptions, Imported, CMU_AMC_FPS};
 pub use motion::{interpolate_pose, Motion};
 pub use source::{LengthUnit, SourceMotion, UpAxis};
-pub use tracks::{read_tracks, write_tracks, Tracks};
+pub use tracks::{read_tracks, write_tracks, write_tracks_at, Tracks};

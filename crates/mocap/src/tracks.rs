@@ -115,14 +115,20 @@ pub fn read_tracks(path: &Path, up: UpAxis, unit: Option<LengthUnit>) -> Result<
 
 /// The 15 evaluation markers of every frame of a motion as CSV text.
 pub fn write_tracks(motion: &Motion) -> String {
+    let times: Vec<f64> = (0..motion.len()).map(|f| f as f64 / motion.fps()).collect();
+    write_tracks_at(motion.figure(), motion.frames(), &times)
+}
+
+/// The 15 evaluation markers of poses at given times as CSV text.
+pub fn write_tracks_at(figure: &Figure, poses: &[Q], times_s: &[f64]) -> String {
     let mut text = String::from("frame,time_s");
     for name in EVAL_MARKER_NAMES {
         let _ = write!(text, ",{name}_x,{name}_y,{name}_z");
     }
     text.push('\n');
-    for (f, q) in motion.frames().iter().enumerate() {
-        let _ = write!(text, "{f},{:.6}", f as f64 / motion.fps());
-        for p in motion.figure().marker_positions(q).iter().take(EVAL_MARKER_COUNT) {
+    for (f, (q, t)) in poses.iter().zip(times_s).enumerate() {
+        let _ = write!(text, "{f},{t:.6}");
+        for p in figure.marker_positions(q).iter().take(EVAL_MARKER_COUNT) {
             let _ = write!(text, ",{:.6},{:.6},{:.6}", p.x, p.y, p.z);
         }
         text.push('\n');

@@ -7,3 +7,4 @@ pub mod replay;
 pub mod silhouettes;
 pub mod simulate;
 pub mod synth;
+pub mod track;
