@@ -295,6 +295,15 @@ impl<'m> Simulator<'m> {
             options.disableflags &= !flag;
         } else {
             options.disableflags |= flag;
+            // The implicit integrator would still see the servos' damping −kv: zero the gains
+            // too, so that a passive step is passive and does not depend on earlier steps.
+            // SAFETY: only gain values of this simulator's own model copy change.
+            let model = unsafe { self.data.model_mut() };
+            for a in 0..self.model.actuator_force_limit.len() {
+                // SAFETY: as above.
+                unsafe { model.actuator_gainprm_mut()[a][0] = 0.0 };
+                model.actuator_biasprm_mut()[a][2] = 0.0;
+            }
         }
     }
 

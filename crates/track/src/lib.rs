@@ -19,6 +19,9 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use vision::{LikelihoodConfig, Observation, Sequence, SilhouetteLikelihood};
 
+/// Particles that share one worker (simulator, controller and buffers) in a frame.
+pub const PARTICLES_PER_WORKER: usize = 16;
+
 /// The motion model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -287,8 +290,10 @@ impl<'a> Tracker<'a> {
                 let clock = std::time::Instant::now();
                 let seed = self.config.seed;
                 let diffusion = if layer == 0 { None } else { Some(0.5f64.powi(layer as i32)) };
-                // One worker (simulator, controller, buffers) per chunk, a chunk per thread.
-                let chunk = n.div_ceil(rayon::current_num_threads()).max(1);
+                // One worker (simulator, controller, buffers) per chunk of a fixed size: a worker's
+                // particles run one after another, and fixing which particles share one keeps the
+                // track identical whatever the number of threads.
+                let chunk = PARTICLES_PER_WORKER;
                 let predicted: Vec<Particle> = particles
                     .par_chunks(chunk)
                     .enumerate()

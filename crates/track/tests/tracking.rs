@@ -1,0 +1,96 @@
+//! Tracking a short synthetic walk: the filters follow it, and a seed gives the same track on
+//! one and on two threads.
+
+use body::Figure;
+use control::{ExemplarDatabase, RegressionConfig};
+use eval::metrics::marker_errors_mm;
+use eval::synth::{synthesize, Noise, SynthOptions};
+use mocap::Motion;
+use physics::{Scene, State};
+use track::{sigma_from_training, Filter, Prior, TrackConfig, Tracker};
+use vision::{rig, Sequence};
+
+/// A stepping-in-place-and-forward motion of the default figure at 30 fps.
+fn walk(seconds: f64, speed: f64, phase: f64) -> Motion {
+    let figure = Figure::default();
+    let frames = (0..=(seconds * 30.0) as usize)
+        .map(|f| {
+            let t = f as f64 / 30.0;
+            let w = std::f64::consts::TAU * 0.9 * t + phase;
+            let dof = |n: &str| body::skeleton::dof_index(n).unwrap();
+            let mut q = figure.neutral_pose();
+            q[0] = speed * t;
+            q[2] += 0.01 * (2.0 * w).cos() - 0.01;
+            q[dof("lhip_y")] = -0.3 * w.sin() - 0.05;
+            q[dof("rhip_y")] = 0.3 * w.sin() - 0.05;
+            q[dof("lknee_y")] = 0.35 * (1.0 + (w + 1.0).sin()).max(0.0);
+            q[dof("rknee_y")] = 0.35 * (1.0 - (w + 1.0).sin()).max(0.0);
+            q[dof("lsho_y")] = 0.25 * w.sin();
+            q[dof("rsho_y")] = -0.25 * w.sin();
+            q[dof("lelb_y")] = -0.3;
+            q[dof("relb_y")] = -0.3;
+            q[dof("lsho_x")] = 0.1;
+            q[dof("rsho_x")] = -0.1;
+            q
+        })
+        .collect();
+    Motion::new(figure, 30.0, frames).unwrap()
+}
+
+fn sequence(name: &str) -> Sequence {
+    let out = std::env::temp_dir().join(format!("dynatrack-track-{}-{name}", std::process::id()));
+    let options = SynthOptions { fps: 30.0, shape_jitter: 0.0, noise: Noise::Low, seed: 2, scene: "flat".into() };
+    synthesize(&walk(0.5, 1.0, 0.3), &rig("ring4").unwrap(), &options, &out, |_, _| {}).unwrap();
+    Sequence::load(&out).unwrap()
+}
+
+fn start(sequence: &Sequence) -> State {
+    let truth = Motion::load(&sequence.path(sequence.ground_truth.as_ref().unwrap().motion.as_ref().unwrap())).unwrap();
+    State { q: truth.frames()[0], qdot: truth.velocity(0) }
+}
+
+fn mean_error_mm(sequence: &Sequence, figure: &Figure, poses: &[body::Q]) -> f64 {
+    let truth = Motion::load(&sequence.path(sequence.ground_truth.as_ref().unwrap().motion.as_ref().unwrap())).unwrap();
+    let errors: Vec<f64> = poses.iter().zip(&sequence.times_s).map(|(q, &t)| marker_errors_mm(figure, q, truth.figure(), &truth.pose_at(t)).0).collect();
+    errors.iter().sum::<f64>() / errors.len() as f64
+}
+
+#[test]
+fn same_seed_same_track_on_one_and_two_threads() {
+    let sequence = sequence("threads");
+    let figure = Figure::default();
+    let scene = Scene::flat();
+    let training = vec![walk(3.0, 1.1, 0.0)];
+    let database = ExemplarDatabase::build(&training, 1.0 / 30.0, RegressionConfig::default()).unwrap();
+    let sigma = sigma_from_training(Prior::Physics, &training, 1.0 / 30.0, Some(&database));
+    let mut config = TrackConfig::new(Prior::Physics, Filter::Pf, 4);
+    config.particles = 24;
+    let tracker = Tracker::new(&sequence, &figure, &scene, config, Some(&database), sigma).unwrap();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| tracker.run(start(&sequence), |_| {}).unwrap()).poses
+    };
+    let (one, two) = (run(1), run(2));
+    for (a, b) in one.iter().zip(&two) {
+        assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
+    }
+}
+
+#[test]
+fn the_filters_follow_a_synthetic_walk() {
+    let sequence = sequence("follow");
+    let figure = Figure::default();
+    let scene = Scene::flat();
+    let training = vec![walk(3.0, 1.1, 0.0)];
+    let database = ExemplarDatabase::build(&training, 1.0 / 30.0, RegressionConfig::default()).unwrap();
+    for prior in [Prior::Smooth, Prior::Mocap] {
+        let sigma = sigma_from_training(prior, &training, 1.0 / 30.0, Some(&database));
+        let mut config = TrackConfig::new(prior, Filter::Pf, 4);
+        config.particles = 60;
+        let tracker = Tracker::new(&sequence, &figure, &scene, config, Some(&database), sigma).unwrap();
+        let track = tracker.run(start(&sequence), |_| {}).unwrap();
+        let error = mean_error_mm(&sequence, &figure, &track.poses);
+        // A 0.5 s walk at 1 m/s: a tracker that stood still would be 250 mm off on average.
+        assert!(error < 80.0, "{prior:?}: mean error {error:.1} mm");
+    }
+}
