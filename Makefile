@@ -13,10 +13,8 @@ mujoco:
 build: mujoco
 	$(CARGO) build --release --bin dynatrack
 
-# Until the tracker lands, the demo builds the figure and drops it, passive, off a ledge.
 demo: build
-	$(BIN) figure
-	$(BIN) simulate --scene ledge --init standing --seconds 3 --out out/demo/ledge.motion.json
+	$(BIN) demo --out out/demo
 
 test: mujoco
 	$(CARGO) test --workspace

@@ -28,6 +28,8 @@ enum Command {
     Silhouettes(commands::silhouettes::SilhouettesArgs),
     /// Render a synthetic benchmark sequence (silhouettes in calibrated views) from a motion.
     Synth(commands::synth::SynthArgs),
+    /// Run the whole pipeline on data it makes itself (what `make demo` runs).
+    Demo(commands::demo::DemoArgs),
     /// Track a sequence with a motion prior and a particle filter.
     Track(commands::track::TrackArgs),
     /// Simulate the active policy from a motion's first frame and compare with the motion.
@@ -47,6 +49,7 @@ fn main() {
         Command::Synth(args) => commands::synth::run(args),
         Command::Replay(args) => commands::replay::run(args),
         Command::Track(args) => commands::track::run(args),
+        Command::Demo(args) => commands::demo::run(args),
         Command::Export(args) => commands::export::run(args),
     };
     if let Err(error) = result {

@@ -1,8 +1,11 @@
-//! Evaluation: synthetic benchmark sequences rendered from motion capture ([`synth`]), and (as
-//! the tracking issue lands) error and plausibility metrics and the paper's experiments.
+//! Evaluation: synthetic benchmark sequences rendered from motion capture ([`synth`]), a
+//! normative walking motion ([`gait`]), pose error metrics ([`metrics`]), and tracking a
+//! sequence end to end against its ground truth ([`tracking`]).
 
+pub mod gait;
 pub mod metrics;
 pub mod synth;
+pub mod tracking;
 
 /// What can go wrong in an evaluation.
 #[derive(Debug, thiserror::Error)]

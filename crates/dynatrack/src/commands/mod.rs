@@ -1,5 +1,6 @@
 //! One module per subcommand.
 pub mod cameras;
+pub mod demo;
 pub mod export;
 pub mod figure;
 pub mod import;

@@ -3,12 +3,12 @@
 use crate::output::{progress, write_atomically};
 use anyhow::{bail, Context, Result};
 use body::Figure;
-use control::{ExemplarDatabase, RegressionConfig};
-use eval::metrics::{marker_errors_mm, mean_std};
+use eval::metrics::mean_std;
+use eval::tracking::{nominal_frame_s, track_sequence, TrackRequest};
 use mocap::{load_motions, write_bvh, write_tracks_at, ImportOptions, Motion};
-use physics::{Scene, State};
+use physics::State;
 use std::path::{Path, PathBuf};
-use track::{default_sigma, sigma_from_training, Filter, Prior, TrackConfig, Tracker};
+use track::{Filter, Prior, TrackConfig};
 use vision::Sequence;
 
 /// Options of `dynatrack track`.
@@ -81,96 +81,61 @@ struct Metrics {
     rel_std_mm: f64,
 }
 
-fn scene_of(sequence: &Sequence) -> Result<Scene> {
-    match &sequence.scene {
-        None => Ok(Scene::flat()),
-        Some(serde_json::Value::String(name)) => Ok(Scene::resolve(name)?),
-        Some(value) => serde_json::from_value(value.clone()).with_context(|| format!("{}: field `scene`", sequence.dir.join("sequence.json").display())),
+/// The state at `--init MOTION[:FRAME]`.
+fn initial_state(init: &str) -> Result<State> {
+    let (path, frame) = match init.rsplit_once(':') {
+        Some((p, f)) if !f.is_empty() && f.chars().all(|c| c.is_ascii_digit()) => (p, f.parse::<usize>()?),
+        _ => (init, 0),
+    };
+    let motion = Motion::load(Path::new(path))?;
+    if frame >= motion.len() {
+        bail!("{path}: frame {frame} is past the last frame ({})", motion.len() - 1);
     }
+    Ok(State { q: motion.frames()[frame], qdot: motion.velocity(frame) })
 }
 
-fn initial_state(args: &TrackArgs, sequence: &Sequence) -> Result<State> {
-    let (motion, time) = if let Some(init) = &args.init {
-        let (path, frame) = match init.rsplit_once(':') {
-            Some((p, f)) if !f.is_empty() && f.chars().all(|c| c.is_ascii_digit()) => (p, f.parse::<usize>()?),
-            _ => (init.as_str(), 0),
-        };
-        let motion = Motion::load(Path::new(path))?;
-        if frame >= motion.len() {
-            bail!("{path}: frame {frame} is past the last frame ({})", motion.len() - 1);
-        }
-        let t = frame as f64 / motion.fps();
-        (motion, t)
-    } else {
-        let Some(truth) = sequence.ground_truth.as_ref().and_then(|g| g.motion.as_ref()) else {
-            bail!("{}: no initialization: pass --init MOTION[:FRAME] or give the sequence a ground-truth motion", args.sequence.display());
-        };
-        (Motion::load(&sequence.path(truth))?, sequence.times_s[0])
-    };
-    let frame = ((time * motion.fps()).round() as usize).min(motion.len() - 1);
-    Ok(State { q: motion.pose_at(time), qdot: motion.velocity(frame) })
+/// The prior named on the command line.
+pub fn parse_prior(name: &str) -> Prior {
+    match name {
+        "smooth" => Prior::Smooth,
+        "constvel" => Prior::ConstVel,
+        "mocap" => Prior::Mocap,
+        _ => Prior::Physics,
+    }
 }
 
 /// Runs the command.
 pub fn run(args: TrackArgs) -> Result<()> {
     let sequence = Sequence::load(&args.sequence)?;
-    let scene = scene_of(&sequence)?;
-    let prior = match args.prior.as_str() {
-        "smooth" => Prior::Smooth,
-        "constvel" => Prior::ConstVel,
-        "mocap" => Prior::Mocap,
-        _ => Prior::Physics,
-    };
     let filter = if args.filter == "apf" { Filter::Apf { layers: args.layers } } else { Filter::Pf };
-    let mut config = TrackConfig::new(prior, filter, sequence.cameras.len());
+    let mut config = TrackConfig::new(parse_prior(&args.prior), filter, sequence.cameras.len());
     config.seed = args.seed;
     if let Some(n) = args.particles {
         config.particles = n;
     }
-    let start = initial_state(&args, &sequence)?;
     let training = if args.train.is_empty() { Vec::new() } else { load_motions(&args.train, &ImportOptions { asf: args.asf.clone(), ..ImportOptions::default() })? };
-    let figure = match (&args.figure, training.first()) {
-        (Some(path), _) => Figure::load(path)?,
-        (None, Some(motion)) => motion.figure().clone(),
-        (None, None) => Figure::default(),
+    let request = TrackRequest {
+        config: config.clone(),
+        training,
+        figure: args.figure.as_deref().map(Figure::load).transpose()?,
+        start: args.init.as_deref().map(initial_state).transpose()?,
     };
-    let nominal = {
-        let mut gaps: Vec<f64> = sequence.times_s.windows(2).map(|w| w[1] - w[0]).collect();
-        gaps.sort_by(|a, b| a.total_cmp(b));
-        gaps.get(gaps.len() / 2).copied().unwrap_or(1.0 / 30.0)
-    };
-    let database = if training.is_empty() { None } else { Some(ExemplarDatabase::build(&training, nominal, RegressionConfig::default())?) };
-    let sigma = if training.is_empty() {
-        let scale = (nominal * 30.0).sqrt();
-        default_sigma().map(|s| s * scale)
-    } else {
-        sigma_from_training(prior, &training, nominal, database.as_ref())
-    };
-    let tracker = Tracker::new(&sequence, &figure, &scene, config.clone(), database.as_ref(), sigma)?;
     let bar = progress(sequence.len() as u64, "tracking", args.json);
-    let started = std::time::Instant::now();
-    let track = tracker.run(start, |f| bar.set_position(f as u64))?;
+    let outcome = track_sequence(&sequence, &request, |f| bar.set_position(f as u64))?;
     bar.finish_and_clear();
-    let seconds = started.elapsed().as_secs_f64();
-
-    let truth = match sequence.ground_truth.as_ref().and_then(|g| g.motion.as_ref()) {
-        Some(path) => Some(Motion::load(&sequence.path(path))?),
-        None => None,
-    };
-    let metrics = truth.as_ref().map(|truth| {
-        let (abs, rel): (Vec<f64>, Vec<f64>) =
-            track.poses.iter().zip(&track.times_s).map(|(q, &t)| marker_errors_mm(&figure, q, truth.figure(), &truth.pose_at(t))).unzip();
-        let ((am, asd), (rm, rsd)) = (mean_std(&abs), mean_std(&rel));
-        Metrics { times_s: track.times_s.clone(), abs_mm: abs, rel_mm: rel, abs_mean_mm: am, abs_std_mm: asd, rel_mean_mm: rm, rel_std_mm: rsd }
+    let (track, figure) = (&outcome.track, &outcome.figure);
+    let metrics = outcome.errors_mm.as_ref().map(|(abs, rel)| {
+        let ((am, asd), (rm, rsd)) = (mean_std(abs), mean_std(rel));
+        Metrics { times_s: track.times_s.clone(), abs_mm: abs.clone(), rel_mm: rel.clone(), abs_mean_mm: am, abs_std_mm: asd, rel_mean_mm: rm, rel_std_mm: rsd }
     });
 
     // Outputs go to a staging folder renamed at the end: nothing half-written.
     let staging = args.out.with_extension("partial");
     std::fs::create_dir_all(&staging).with_context(|| format!("cannot create {}", staging.display()))?;
-    let motion = Motion::new(figure.clone(), 1.0 / nominal, track.poses.clone())?;
+    let motion = Motion::new(figure.clone(), 1.0 / nominal_frame_s(&sequence), track.poses.clone())?;
     write_atomically(&staging.join("track.motion.json"), motion.to_json().as_bytes())?;
     write_atomically(&staging.join("track.bvh"), write_bvh(&motion).as_bytes())?;
-    write_atomically(&staging.join("track.joints.csv"), write_tracks_at(&figure, &track.poses, &track.times_s).as_bytes())?;
+    write_atomically(&staging.join("track.joints.csv"), write_tracks_at(figure, &track.poses, &track.times_s).as_bytes())?;
     if let Some(m) = &metrics {
         write_atomically(&staging.join("metrics.json"), serde_json::to_string_pretty(m)?.as_bytes())?;
     }
@@ -181,17 +146,17 @@ pub fn run(args: TrackArgs) -> Result<()> {
 
     let summary = TrackSummary {
         frames: track.poses.len(),
-        seconds,
-        frames_per_s: track.poses.len() as f64 / seconds.max(1e-9),
-        abs_mm: metrics.as_ref().map(|m| Stat { mean: m.abs_mean_mm, std: m.abs_std_mm }),
-        rel_mm: metrics.as_ref().map(|m| Stat { mean: m.rel_mean_mm, std: m.rel_std_mm }),
+        seconds: outcome.seconds,
+        frames_per_s: outcome.frames_per_s(),
+        abs_mm: outcome.abs_mm().map(|(mean, std)| Stat { mean, std }),
+        rel_mm: outcome.rel_mm().map(|(mean, std)| Stat { mean, std }),
         timing: track.timing,
         config,
     };
     if args.json {
         println!("{}", serde_json::to_string(&summary)?);
     } else {
-        print!("tracked {} frames in {:.1} s ({:.1} frames/s)", summary.frames, seconds, summary.frames_per_s);
+        print!("tracked {} frames in {:.1} s ({:.1} frames/s)", summary.frames, summary.seconds, summary.frames_per_s);
         if let (Some(a), Some(r)) = (&summary.abs_mm, &summary.rel_mm) {
             print!(": error {:.1} ± {:.1} mm absolute, {:.1} ± {:.1} mm pelvis-relative", a.mean, a.std, r.mean, r.std);
         }

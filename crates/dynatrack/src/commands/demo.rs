@@ -1,0 +1,85 @@
+//! `dynatrack demo`: the whole pipeline on data it makes itself. A walking motion from
+//! normative gait curves (training: 8 s at 1.2 m/s; test: 3 s at 1.1 m/s from another phase,
+//! rendered with a person of jittered shape), a passive fall off a 0.5 m ledge, silhouettes in a
+//! 4-view and a 1-view rig with background-subtraction noise, each tracked with the physics
+//! prior and with the annealed filter with the smooth prior; a comparison table at the end.
+
+use crate::output::write_atomically;
+use anyhow::Result;
+use body::Figure;
+use eval::gait::normative_walk;
+use eval::synth::{synthesize, Noise, SynthOptions};
+use eval::tracking::{track_sequence, TrackRequest};
+use mocap::{load_motions, ImportOptions, Motion};
+use physics::{rollout, Passive, PhysicsConfig, PhysicsModel, Scene, Simulator, State};
+use std::fmt::Write;
+use std::path::PathBuf;
+use track::{Filter, Prior, TrackConfig};
+use vision::{rig, Sequence};
+
+/// Options of `dynatrack demo`.
+#[derive(clap::Args)]
+pub struct DemoArgs {
+    /// Output folder.
+    #[arg(long, default_value = "out/demo")]
+    out: PathBuf,
+    /// Train and test on real motion capture from this folder instead (CMU subject 2:
+    /// `cmu-asfamc/02`, trained on 02_02, tested on 02_01).
+    #[arg(long)]
+    mocap: Option<PathBuf>,
+    /// Particles per filter (per layer for the annealed filter).
+    #[arg(long, default_value_t = 100)]
+    particles: usize,
+}
+
+/// Runs the command.
+pub fn run(args: DemoArgs) -> Result<()> {
+    std::fs::create_dir_all(&args.out)?;
+    let (training, test) = match &args.mocap {
+        Some(dir) => {
+            let options = ImportOptions::default();
+            let train = load_motions(&[dir.join("02_02.amc")], &options)?;
+            let test = load_motions(&[dir.join("02_01.amc")], &options)?.remove(0);
+            (train, test)
+        }
+        None => {
+            let figure = Figure::default();
+            (vec![normative_walk(&figure, 8.0, 1.2, 0.0, 60.0)?], normative_walk(&figure, 3.0, 1.1, 0.37, 60.0)?)
+        }
+    };
+    println!("training motions: {} ({:.1} s); test motion {:.1} s at {:.2} m/s", training.len(), training.iter().map(Motion::duration_s).sum::<f64>(), test.duration_s(), test.mean_horizontal_speed_m_s());
+    write_atomically(&args.out.join("walk.motion.json"), test.to_json().as_bytes())?;
+
+    // A passive fall off a ledge, simulated.
+    let ledge = Scene::ledge(0.5);
+    let model = PhysicsModel::new(test.figure(), &ledge, &PhysicsConfig::default())?;
+    let mut simulator = Simulator::new(&model)?;
+    let mut start = State::at_rest(ledge.standing_pose(test.figure(), -0.15, 0.0));
+    start.qdot[0] = 1.0;
+    let fall = rollout(&mut simulator, &start, 90, 1.0 / 30.0, &mut Passive, |_| {})?;
+    let fall_motion = Motion::new(test.figure().clone(), 30.0, fall.states.iter().map(|s| s.q).collect())?;
+    write_atomically(&args.out.join("ledge-fall.motion.json"), fall_motion.to_json().as_bytes())?;
+    println!("ledge fall: {} impact frames, pelvis from {:.2} m to {:.2} m", fall.impacts, start.q[2], fall.final_root_height_m());
+
+    let mut table = String::from("| sequence | method | abs error (mm) | rel error (mm) | frames/s |\n|---|---|---|---|---|\n");
+    for (name, rig_name) in [("walk-4view", "ring4"), ("walk-1view", "mono")] {
+        let dir = args.out.join(name);
+        let options = SynthOptions { fps: 30.0, shape_jitter: 0.05, noise: Noise::Low, seed: 7, scene: "flat".into() };
+        let cameras = rig(rig_name).unwrap_or_default();
+        synthesize(&test, &cameras, &options, &dir, |_, _| {})?;
+        let sequence = Sequence::load(&dir)?;
+        for (method, prior, filter) in [("physics PF", Prior::Physics, Filter::Pf), ("smooth APF 5", Prior::Smooth, Filter::Apf { layers: 5 })] {
+            let mut config = TrackConfig::new(prior, filter, cameras.len());
+            config.particles = args.particles;
+            let request = TrackRequest { config, training: training.clone(), figure: None, start: None };
+            let outcome = track_sequence(&sequence, &request, |_| {})?;
+            let (abs, rel) = (outcome.abs_mm().unwrap_or((f64::NAN, 0.0)), outcome.rel_mm().unwrap_or((f64::NAN, 0.0)));
+            let line = format!("| {name} | {method} | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.1} |", abs.0, abs.1, rel.0, rel.1, outcome.frames_per_s());
+            println!("{line}");
+            let _ = writeln!(table, "{line}");
+        }
+    }
+    write_atomically(&args.out.join("results.md"), table.as_bytes())?;
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
