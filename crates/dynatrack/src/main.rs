@@ -30,6 +30,8 @@ enum Command {
     Synth(commands::synth::SynthArgs),
     /// Run the whole pipeline on data it makes itself (what `make demo` runs).
     Demo(commands::demo::DemoArgs),
+    /// The prediction experiment: five priors predicting ahead from ground-truth poses.
+    Predict(commands::predict::PredictArgs),
     /// Track a sequence with a motion prior and a particle filter.
     Track(commands::track::TrackArgs),
     /// Simulate the active policy from a motion's first frame and compare with the motion.
@@ -50,6 +52,7 @@ fn main() {
         Command::Replay(args) => commands::replay::run(args),
         Command::Track(args) => commands::track::run(args),
         Command::Demo(args) => commands::demo::run(args),
+        Command::Predict(args) => commands::predict::run(args),
         Command::Export(args) => commands::export::run(args),
     };
     if let Err(error) = result {

@@ -4,6 +4,7 @@
 
 pub mod gait;
 pub mod metrics;
+pub mod prediction;
 pub mod synth;
 pub mod tracking;
 

@@ -4,6 +4,7 @@ pub mod demo;
 pub mod export;
 pub mod figure;
 pub mod import;
+pub mod predict;
 pub mod replay;
 pub mod silhouettes;
 pub mod simulate;

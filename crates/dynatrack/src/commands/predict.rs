@@ -1,0 +1,67 @@
+//! `dynatrack predict`: the prediction experiment of the paper's §4.2.
+
+use crate::output::{progress, write_atomically};
+use anyhow::{bail, Result};
+use eval::prediction::{markdown, prediction_experiment, svg_plot, PredictionOptions};
+use mocap::{load_motions, ImportOptions};
+use std::path::PathBuf;
+
+/// Options of `dynatrack predict`.
+#[derive(clap::Args)]
+pub struct PredictArgs {
+    /// Training motions of the exemplar prior (files or folders).
+    #[arg(long, num_args = 1.., required = true)]
+    train: Vec<PathBuf>,
+    /// Test motions whose frames are the starting poses (files or folders).
+    #[arg(long, num_args = 1.., required = true)]
+    test: Vec<PathBuf>,
+    /// Horizons `FIRST:LAST:STEP`, seconds.
+    #[arg(long, default_value = "0.05:0.5:0.05")]
+    horizons: String,
+    /// Noise standard deviations of the noise experiment (at 0.25 s), comma-separated.
+    #[arg(long, default_value = "0,0.01,0.02,0.04,0.08")]
+    noise_levels: String,
+    /// Use every n-th frame (at 60 Hz) of the test motions as a start.
+    #[arg(long, default_value_t = 10)]
+    stride: usize,
+    /// Output folder (results.json, results.md, plots).
+    #[arg(long)]
+    out: PathBuf,
+    /// Print the results as one JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs the command.
+pub fn run(args: PredictArgs) -> Result<()> {
+    let parts: Vec<f64> = args.horizons.split(':').map(str::parse::<f64>).collect::<Result<_, _>>().map_err(|_| anyhow::anyhow!("--horizons `{}` is not FIRST:LAST:STEP", args.horizons))?;
+    let [first, last, step] = parts[..] else { bail!("--horizons `{}` is not FIRST:LAST:STEP", args.horizons) };
+    if !(first > 0.0 && step > 0.0 && last >= first) {
+        bail!("--horizons `{}` must be increasing and positive", args.horizons);
+    }
+    let horizons_s: Vec<f64> = (0..).map(|k| first + k as f64 * step).take_while(|h| *h <= last + 1e-9).collect();
+    let noise_levels: Vec<f64> = args.noise_levels.split(',').map(|v| v.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| anyhow::anyhow!("--noise-levels `{}` is not a list of numbers", args.noise_levels))?;
+    let options = ImportOptions::default();
+    let training = load_motions(&args.train, &options)?;
+    let tests = load_motions(&args.test, &options)?;
+    let bar = progress(0, "predicting", args.json);
+    let report = prediction_experiment(&training, &tests, &PredictionOptions { horizons_s, noise_levels, start_stride: args.stride, ..PredictionOptions::default() }, |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })?;
+    bar.finish_and_clear();
+    write_atomically(&args.out.join("results.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
+    write_atomically(&args.out.join("results.md"), markdown(&report).as_bytes())?;
+    write_atomically(&args.out.join("relative.svg"), svg_plot(&report, false).as_bytes())?;
+    write_atomically(&args.out.join("absolute.svg"), svg_plot(&report, true).as_bytes())?;
+    if args.json {
+        println!("{}", serde_json::to_string(&report)?);
+    } else {
+        print!("{}", markdown(&report));
+        if let (Some(active), Some(constvel)) = (report.priors.get("active"), report.priors.get("constvel")) {
+            println!("active vs constant velocity: {:+.0} % relative error over {} starts", 100.0 * (active.rel_mean_mm / constvel.rel_mean_mm - 1.0), report.starts);
+        }
+        println!("wrote {}", args.out.display());
+    }
+    Ok(())
+}

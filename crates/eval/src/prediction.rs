@@ -1,0 +1,256 @@
+//! The prediction experiment of the paper's §4.2 (Fig. 8-9): from ground-truth dynamic poses of
+//! test motions, predict h seconds ahead with five deterministic priors (Σ = 0) and measure the
+//! 15-marker error against the truth at t + h.
+//!
+//! Priors: `none` (eq. 1: the pose stays), `constvel` (eq. 2: `q + h q̇`), `mocap` (eq. 11: the
+//! exemplar regression iterated, the root translation held), `active` and `passive` (the
+//! simulation with the active policy, or with no actuation). Everything steps at
+//! [`PREDICTION_STEP_S`]; horizons are rounded to whole steps. The noise experiment adds
+//! Gaussian noise of a given standard deviation (m for the root translation, rad for angles, and
+//! per second for velocities) to the initial dynamic pose before predicting at one horizon.
+
+use crate::metrics::{marker_errors_mm, mean_std};
+use crate::EvalError;
+use control::{active_rollout, ControllerConfig, ControllerKind, ExemplarDatabase, PoseController, QueryScratch, RegressionConfig};
+use mocap::Motion;
+use physics::{rollout, Passive, PhysicsConfig, PhysicsModel, Scene, Simulator, State};
+use rand::{Rng, SeedableRng};
+
+/// Step of every prior in the experiment, s (0.05 s horizons are 3 steps).
+pub const PREDICTION_STEP_S: f64 = 1.0 / 60.0;
+
+/// The five priors, in report order.
+pub const PRIORS: [&str; 5] = ["none", "constvel", "mocap", "active", "passive"];
+
+/// Errors of one prior.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct PriorErrors {
+    /// Pelvis-relative error per horizon, mm.
+    pub rel_mm: Vec<f64>,
+    /// Absolute error per horizon, mm.
+    pub abs_mm: Vec<f64>,
+    /// Mean over horizons, mm.
+    pub rel_mean_mm: f64,
+    /// Mean over horizons, mm.
+    pub abs_mean_mm: f64,
+}
+
+/// The noise experiment's result for one prior.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct NoiseErrors {
+    /// Relative error per noise level, mm.
+    pub rel_mm: Vec<f64>,
+    /// Absolute error per noise level, mm.
+    pub abs_mm: Vec<f64>,
+}
+
+/// The experiment's results.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct PredictionReport {
+    /// Horizons, s.
+    pub horizons_s: Vec<f64>,
+    /// Per prior.
+    pub priors: std::collections::BTreeMap<String, PriorErrors>,
+    /// The noise experiment at `noise.horizon_s`.
+    pub noise: NoiseReport,
+    /// Start frames used.
+    pub starts: usize,
+}
+
+/// The noise experiment.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct NoiseReport {
+    /// Horizon, s.
+    pub horizon_s: f64,
+    /// Noise standard deviations.
+    pub levels: Vec<f64>,
+    /// Per prior.
+    pub priors: std::collections::BTreeMap<String, NoiseErrors>,
+}
+
+/// Settings of the experiment.
+#[derive(Clone, Debug)]
+pub struct PredictionOptions {
+    /// Horizons, s.
+    pub horizons_s: Vec<f64>,
+    /// Noise levels for the noise experiment.
+    pub noise_levels: Vec<f64>,
+    /// Horizon of the noise experiment, s.
+    pub noise_horizon_s: f64,
+    /// Take every n-th frame (at the step rate) of the test motions as a start.
+    pub start_stride: usize,
+}
+
+impl Default for PredictionOptions {
+    fn default() -> Self {
+        PredictionOptions {
+            horizons_s: (1..=10).map(|k| 0.05 * k as f64).collect(),
+            noise_levels: vec![0.0, 0.01, 0.02, 0.04, 0.08],
+            noise_horizon_s: 0.25,
+            start_stride: 10,
+        }
+    }
+}
+
+struct Predictor<'a> {
+    database: &'a ExemplarDatabase,
+    model: PhysicsModel,
+    scene: Scene,
+}
+
+impl Predictor<'_> {
+    /// Poses at every step up to `steps` ahead with one prior, from `start`.
+    fn predict(&self, prior: &str, start: &State, steps: usize) -> Result<Vec<body::Q>, EvalError> {
+        let h = PREDICTION_STEP_S;
+        Ok(match prior {
+            "none" => vec![start.q; steps + 1],
+            "constvel" => (0..=steps).map(|k| std::array::from_fn(|d| start.q[d] + k as f64 * h * start.qdot[d])).collect(),
+            "mocap" => {
+                let mut scratch = QueryScratch::default();
+                let (mut q, mut qdot) = (start.q, start.qdot);
+                let mut out = vec![q];
+                for _ in 0..steps {
+                    let mut next = self.database.predict(&q, &qdot, &mut scratch);
+                    next[..3].copy_from_slice(&q[..3]);
+                    qdot = std::array::from_fn(|d| (next[d] - q[d]) / h);
+                    q = next;
+                    out.push(q);
+                }
+                out
+            }
+            "active" => {
+                let mut simulator = Simulator::new(&self.model)?;
+                let figure = self.model.figure();
+                let mut controller = PoseController::new(figure, &self.scene, ControllerConfig::default(), ControllerKind::Hybrid);
+                active_rollout(&mut simulator, self.database, &mut controller, start, steps, |_| {})
+                    .map_err(|e| EvalError::Invalid(e.to_string()))?
+                    .states
+                    .iter()
+                    .map(|s| s.q)
+                    .collect()
+            }
+            _ => {
+                let mut simulator = Simulator::new(&self.model)?;
+                rollout(&mut simulator, start, steps, h, &mut Passive, |_| {})?.states.iter().map(|s| s.q).collect()
+            }
+        })
+    }
+}
+
+/// Runs the experiment: the exemplar prior from `training`, starts from `tests`.
+pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &PredictionOptions, mut progress: impl FnMut(usize, usize)) -> Result<PredictionReport, EvalError> {
+    let database = ExemplarDatabase::build(training, PREDICTION_STEP_S, RegressionConfig::default()).map_err(|e| EvalError::Invalid(e.to_string()))?;
+    let steps_of = |h: f64| ((h / PREDICTION_STEP_S).round() as usize).max(1);
+    let max_steps = options.horizons_s.iter().map(|&h| steps_of(h)).max().unwrap_or(1).max(steps_of(options.noise_horizon_s));
+    let mut sums: std::collections::BTreeMap<String, (Vec<Vec<f64>>, Vec<Vec<f64>>)> =
+        PRIORS.iter().map(|p| (p.to_string(), (vec![Vec::new(); options.horizons_s.len()], vec![Vec::new(); options.horizons_s.len()]))).collect();
+    let mut noise_sums: std::collections::BTreeMap<String, (Vec<Vec<f64>>, Vec<Vec<f64>>)> =
+        PRIORS.iter().map(|p| (p.to_string(), (vec![Vec::new(); options.noise_levels.len()], vec![Vec::new(); options.noise_levels.len()]))).collect();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let motions: Vec<Motion> = tests.iter().map(|t| t.resampled(1.0 / PREDICTION_STEP_S)).collect::<Result<_, _>>()?;
+    let starts: Vec<(usize, usize)> = motions
+        .iter()
+        .enumerate()
+        .flat_map(|(m, motion)| (1..motion.len().saturating_sub(max_steps)).step_by(options.start_stride.max(1)).map(move |f| (m, f)))
+        .collect();
+    let predictors: Vec<Predictor> = motions
+        .iter()
+        .map(|motion| Ok(Predictor { database: &database, model: PhysicsModel::new(motion.figure(), &Scene::flat(), &PhysicsConfig::default())?, scene: Scene::flat() }))
+        .collect::<Result<_, EvalError>>()?;
+    let total = starts.len();
+    for (n, &(m, f)) in starts.iter().enumerate() {
+        let (motion, predictor) = (&motions[m], &predictors[m]);
+        let start = State { q: motion.frames()[f], qdot: motion.velocity(f) };
+        let figure = motion.figure();
+        for prior in PRIORS {
+            let poses = predictor.predict(prior, &start, max_steps)?;
+            for (k, &h) in options.horizons_s.iter().enumerate() {
+                let s = steps_of(h);
+                let (a, r) = marker_errors_mm(figure, &poses[s.min(poses.len() - 1)], figure, &motion.frames()[f + s]);
+                if let Some((rel, abs)) = sums.get_mut(prior) {
+                    rel[k].push(r);
+                    abs[k].push(a);
+                }
+            }
+            for (k, &level) in options.noise_levels.iter().enumerate() {
+                let mut noisy = start;
+                for d in 0..body::DOF_COUNT {
+                    noisy.q[d] += level * gaussian(&mut rng);
+                    noisy.qdot[d] += level * gaussian(&mut rng);
+                }
+                let s = steps_of(options.noise_horizon_s);
+                let poses = predictor.predict(prior, &noisy, s)?;
+                let (a, r) = marker_errors_mm(figure, &poses[s.min(poses.len() - 1)], figure, &motion.frames()[f + s]);
+                if let Some((rel, abs)) = noise_sums.get_mut(prior) {
+                    rel[k].push(r);
+                    abs[k].push(a);
+                }
+            }
+        }
+        progress(n + 1, total);
+    }
+    let mean = |v: &Vec<f64>| mean_std(v).0;
+    let priors = sums
+        .into_iter()
+        .map(|(name, (rel, abs))| {
+            let rel_mm: Vec<f64> = rel.iter().map(mean).collect();
+            let abs_mm: Vec<f64> = abs.iter().map(mean).collect();
+            let errors = PriorErrors { rel_mean_mm: mean_std(&rel_mm).0, abs_mean_mm: mean_std(&abs_mm).0, rel_mm, abs_mm };
+            (name, errors)
+        })
+        .collect();
+    let noise_priors = noise_sums.into_iter().map(|(name, (rel, abs))| (name, NoiseErrors { rel_mm: rel.iter().map(mean).collect(), abs_mm: abs.iter().map(mean).collect() })).collect();
+    Ok(PredictionReport {
+        horizons_s: options.horizons_s.clone(),
+        priors,
+        noise: NoiseReport { horizon_s: options.noise_horizon_s, levels: options.noise_levels.clone(), priors: noise_priors },
+        starts: total,
+    })
+}
+
+fn gaussian(rng: &mut impl Rng) -> f64 {
+    let (u, v): (f64, f64) = (rng.gen_range(f64::EPSILON..1.0), rng.gen());
+    (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+}
+
+/// The results as a markdown table.
+pub fn markdown(report: &PredictionReport) -> String {
+    let mut text = String::from("| prior | rel mean (mm) | abs mean (mm) |");
+    for h in &report.horizons_s {
+        text.push_str(&format!(" rel {h:.2} s |"));
+    }
+    text.push('\n');
+    text.push_str(&"|---".repeat(3 + report.horizons_s.len()));
+    text.push_str("|\n");
+    for name in PRIORS {
+        if let Some(e) = report.priors.get(name) {
+            text.push_str(&format!("| {name} | {:.1} | {:.1} |", e.rel_mean_mm, e.abs_mean_mm));
+            for v in &e.rel_mm {
+                text.push_str(&format!(" {v:.1} |"));
+            }
+            text.push('\n');
+        }
+    }
+    text
+}
+
+/// A line plot of error against horizon for every prior, as SVG.
+pub fn svg_plot(report: &PredictionReport, absolute: bool) -> String {
+    let (w, h, margin) = (640.0, 400.0, 50.0);
+    let series: Vec<(&str, &Vec<f64>)> = PRIORS.iter().filter_map(|p| report.priors.get(*p).map(|e| (*p, if absolute { &e.abs_mm } else { &e.rel_mm }))).collect();
+    let max_y = series.iter().flat_map(|(_, v)| v.iter()).cloned().filter(|v| v.is_finite()).fold(1.0, f64::max);
+    let max_x = report.horizons_s.last().copied().unwrap_or(1.0);
+    let x = |t: f64| margin + (w - 2.0 * margin) * t / max_x;
+    let y = |e: f64| h - margin - (h - 2.0 * margin) * e / max_y;
+    let colours = ["#777777", "#d62728", "#1f77b4", "#2ca02c", "#ff7f0e"];
+    let mut svg = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n");
+    svg.push_str(&format!("<line x1=\"{margin}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"black\"/><line x1=\"{margin}\" y1=\"{margin}\" x2=\"{margin}\" y2=\"{}\" stroke=\"black\"/>\n", h - margin, w - margin, h - margin, h - margin));
+    svg.push_str(&format!("<text x=\"{}\" y=\"{}\">prediction horizon (s)</text><text x=\"5\" y=\"20\">{} error (mm), max {max_y:.0}</text>\n", w / 2.0 - 60.0, h - 10.0, if absolute { "absolute" } else { "pelvis-relative" }));
+    for (i, (name, values)) in series.iter().enumerate() {
+        let points: Vec<String> = report.horizons_s.iter().zip(values.iter()).map(|(t, e)| format!("{:.1},{:.1}", x(*t), y(*e))).collect();
+        svg.push_str(&format!("<polyline fill=\"none\" stroke=\"{}\" stroke-width=\"2\" points=\"{}\"/>\n", colours[i % colours.len()], points.join(" ")));
+        svg.push_str(&format!("<text x=\"{}\" y=\"{}\" fill=\"{}\">{name}</text>\n", w - margin - 60.0, margin + 15.0 * i as f64, colours[i % colours.len()]));
+    }
+    svg.push_str("</svg>\n");
+    svg
+}
