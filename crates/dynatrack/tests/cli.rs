@@ -83,3 +83,50 @@ fn bad_imports_fail_cleanly() {
         assert!(folder_is_empty(&outputs), "{name} left an output");
     }
 }
+
+#[test]
+fn bad_sequences_fail_cleanly() {
+    let root = temp_dir("bad-seq");
+    // A two-frame sequence rendered from a simulated motion, then broken in three ways.
+    let motion = root.join("m.motion.json");
+    assert!(dynatrack(&["simulate", "--seconds", "0.1", "--fps", "30", "--out", motion.to_str().unwrap()]).status.success());
+    let make = |name: &str| {
+        let dir = root.join(name);
+        let status = dynatrack(&["synth", "--motion", motion.to_str().unwrap(), "--rig", "ring4", "--out", dir.to_str().unwrap()]).status;
+        assert!(status.success());
+        dir
+    };
+    let out = root.join("out");
+    let track = |dir: &Path, extra: &[&str]| {
+        let mut args = vec!["track", dir.to_str().unwrap(), "--prior", "smooth", "--particles", "8", "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        dynatrack(&args)
+    };
+
+    let missing = make("missing-mask");
+    std::fs::remove_file(missing.join("C2/000001.png")).unwrap();
+    assert_one_line_error(&track(&missing, &[]), "C2/000001.png");
+
+    let cameras = make("camera-count");
+    let path = cameras.join("sequence.json");
+    let mut value: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    value["cameras"].as_array_mut().unwrap().pop();
+    std::fs::write(&path, value.to_string()).unwrap();
+    assert_one_line_error(&track(&cameras, &[]), "3 cameras for 4 views");
+
+    let no_init = make("no-init");
+    let path = no_init.join("sequence.json");
+    let mut value: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    value.as_object_mut().unwrap().remove("ground_truth");
+    std::fs::write(&path, value.to_string()).unwrap();
+    assert_one_line_error(&track(&no_init, &[]), "no initialization");
+    assert!(!out.exists(), "a failed track left {}", out.display());
+
+    let good = make("good");
+    let summary = json(&track(&good, &["--json"]));
+    assert_eq!(summary["frames"], 4);
+    assert!(summary["abs_mm"]["mean"].as_f64().unwrap() < 100.0, "{summary}");
+    for file in ["track.motion.json", "track.bvh", "track.joints.csv", "metrics.json"] {
+        assert!(out.join(file).is_file(), "{file}");
+    }
+}
