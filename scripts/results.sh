@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Reproduces the README's results tables from the shared CMU motion capture:
+#   scripts/results.sh [DATA_DIR] [OUT_DIR]
+# DATA_DIR defaults to ../shared/data, OUT_DIR to out/results. Needs `make build` first.
+set -euo pipefail
+data="${1:-../shared/data}"
+out="${2:-out/results}"
+bin=target/release/dynatrack
+cmu="$data/mocap/cmu-asfamc"
+mkdir -p "$out"
+"$bin" predict --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --test "$cmu/02/02_01.amc" --out "$out/predict"
+"$bin" import "$cmu/02/02_01.amc" --out "$out/walk.motion.json" >/dev/null
+"$bin" synth --motion "$out/walk.motion.json" --rig ring4 --fps 30 --noise high --shape-jitter 0.1 --seed 5 --out "$out/walk4" >/dev/null
+printf '| method | particles | abs (mm) | rel (mm) | frames/s |\n|---|---|---|---|---|\n'
+for particles in 100 250; do
+    for method in "physics pf" "smooth pf" "smooth apf" "mocap pf"; do
+        set -- $method
+        "$bin" track "$out/walk4" --prior "$1" --filter "$2" --particles "$particles" \
+            --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --out "$out/track-$1-$2-$particles" --json |
+            python3 -c "import json,sys; d=json.load(sys.stdin); print('| $1 $2 | $particles | %.1f ± %.1f | %.1f ± %.1f | %.1f |' % (d['abs_mm']['mean'], d['abs_mm']['std'], d['rel_mm']['mean'], d['rel_mm']['std'], d['frames_per_s']))"
+    done
+done
