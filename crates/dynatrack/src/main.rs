@@ -32,6 +32,8 @@ enum Command {
     Demo(commands::demo::DemoArgs),
     /// The prediction experiment: five priors predicting ahead from ground-truth poses.
     Predict(commands::predict::PredictArgs),
+    /// A track's errors against ground truth (motion or joint-track CSV) and its plausibility.
+    Eval(commands::evaluate::EvalArgs),
     /// Track a sequence with a motion prior and a particle filter.
     Track(commands::track::TrackArgs),
     /// Simulate the active policy from a motion's first frame and compare with the motion.
@@ -52,6 +54,7 @@ fn main() {
         Command::Replay(args) => commands::replay::run(args),
         Command::Track(args) => commands::track::run(args),
         Command::Demo(args) => commands::demo::run(args),
+        Command::Eval(args) => commands::evaluate::run(args),
         Command::Predict(args) => commands::predict::run(args),
         Command::Export(args) => commands::export::run(args),
     };

@@ -130,3 +130,18 @@ fn bad_sequences_fail_cleanly() {
         assert!(out.join(file).is_file(), "{file}");
     }
 }
+
+#[test]
+fn eval_of_a_truth_against_itself_is_zero() {
+    let root = temp_dir("eval");
+    let motion = root.join("m.motion.json");
+    assert!(dynatrack(&["simulate", "--seconds", "0.3", "--fps", "30", "--drop", "0.1", "--out", motion.to_str().unwrap()]).status.success());
+    let csv = root.join("m.joints.csv");
+    assert!(dynatrack(&["export", motion.to_str().unwrap(), "--csv", csv.to_str().unwrap()]).status.success());
+    for truth in [&motion, &csv] {
+        let summary = json(&dynatrack(&["eval", motion.to_str().unwrap(), "--truth", truth.to_str().unwrap(), "--json"]));
+        assert!(summary["abs_mm"]["mean"].as_f64().unwrap() < 1e-3, "{summary}");
+        assert!(summary["rel_mm"]["mean"].as_f64().unwrap() < 1e-3, "{summary}");
+        assert!(summary["plausibility"]["penetration_mm"].as_f64().unwrap() < 15.0, "{summary}");
+    }
+}

@@ -2,8 +2,10 @@
 //! normative walking motion ([`gait`]), pose error metrics ([`metrics`]), and tracking a
 //! sequence end to end against its ground truth ([`tracking`]).
 
+pub mod compare;
 pub mod gait;
 pub mod metrics;
+pub mod plausibility;
 pub mod prediction;
 pub mod synth;
 pub mod tracking;

@@ -3,6 +3,7 @@
 //! the filter run, and the errors against the ground truth.
 
 use crate::metrics::{marker_errors_mm, mean_std};
+use crate::plausibility::{plausibility, Plausibility};
 use crate::EvalError;
 use body::Figure;
 use control::{ExemplarDatabase, RegressionConfig};
@@ -36,6 +37,8 @@ pub struct TrackOutcome {
     pub seconds: f64,
     /// Per-frame absolute and pelvis-relative 15-marker errors, mm (with ground truth).
     pub errors_mm: Option<(Vec<f64>, Vec<f64>)>,
+    /// Physical plausibility of the track in the sequence's scene.
+    pub plausibility: Plausibility,
 }
 
 impl TrackOutcome {
@@ -121,5 +124,6 @@ pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: imp
     let errors_mm = truth.as_ref().map(|truth| {
         track.poses.iter().zip(&track.times_s).map(|(q, &t)| marker_errors_mm(&figure, q, truth.figure(), &truth.pose_at(t))).unzip()
     });
-    Ok(TrackOutcome { track, figure, seconds, errors_mm })
+    let plausibility = plausibility(&figure, &track.poses, &scene);
+    Ok(TrackOutcome { track, figure, seconds, errors_mm, plausibility })
 }

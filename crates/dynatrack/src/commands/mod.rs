@@ -1,6 +1,7 @@
 //! One module per subcommand.
 pub mod cameras;
 pub mod demo;
+pub mod evaluate;
 pub mod export;
 pub mod figure;
 pub mod import;

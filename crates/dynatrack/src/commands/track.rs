@@ -66,6 +66,7 @@ struct TrackSummary {
     abs_mm: Option<Stat>,
     #[serde(skip_serializing_if = "Option::is_none")]
     rel_mm: Option<Stat>,
+    plausibility: eval::plausibility::Plausibility,
     timing: track::Timing,
     config: TrackConfig,
 }
@@ -79,6 +80,7 @@ struct Metrics {
     abs_std_mm: f64,
     rel_mean_mm: f64,
     rel_std_mm: f64,
+    plausibility: eval::plausibility::Plausibility,
 }
 
 /// The state at `--init MOTION[:FRAME]`.
@@ -126,7 +128,16 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let (track, figure) = (&outcome.track, &outcome.figure);
     let metrics = outcome.errors_mm.as_ref().map(|(abs, rel)| {
         let ((am, asd), (rm, rsd)) = (mean_std(abs), mean_std(rel));
-        Metrics { times_s: track.times_s.clone(), abs_mm: abs.clone(), rel_mm: rel.clone(), abs_mean_mm: am, abs_std_mm: asd, rel_mean_mm: rm, rel_std_mm: rsd }
+        Metrics {
+            times_s: track.times_s.clone(),
+            abs_mm: abs.clone(),
+            rel_mm: rel.clone(),
+            abs_mean_mm: am,
+            abs_std_mm: asd,
+            rel_mean_mm: rm,
+            rel_std_mm: rsd,
+            plausibility: outcome.plausibility,
+        }
     });
 
     // Outputs go to a staging folder renamed at the end: nothing half-written.
@@ -150,6 +161,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         frames_per_s: outcome.frames_per_s(),
         abs_mm: outcome.abs_mm().map(|(mean, std)| Stat { mean, std }),
         rel_mm: outcome.rel_mm().map(|(mean, std)| Stat { mean, std }),
+        plausibility: outcome.plausibility,
         timing: track.timing,
         config,
     };
@@ -160,7 +172,11 @@ pub fn run(args: TrackArgs) -> Result<()> {
         if let (Some(a), Some(r)) = (&summary.abs_mm, &summary.rel_mm) {
             print!(": error {:.1} ± {:.1} mm absolute, {:.1} ± {:.1} mm pelvis-relative", a.mean, a.std, r.mean, r.std);
         }
-        println!("\nwrote {}", args.out.display());
+        let p = &summary.plausibility;
+        println!(
+            "\nplausibility: penetration {:.1} mm, floating {:.1} mm, foot skate {:.1} mm/frame, jitter {:.2} mm/frame³\nwrote {}",
+            p.penetration_mm, p.float_mm, p.skate_mm_per_frame, p.jitter, args.out.display()
+        );
     }
     Ok(())
 }

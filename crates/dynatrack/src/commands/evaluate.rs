@@ -1,0 +1,83 @@
+//! `dynatrack eval`: a track's errors against ground truth and its physical plausibility.
+
+use anyhow::{bail, Result};
+use body::markers::EVAL_MARKER_COUNT;
+use eval::compare::{errors_against, Truth};
+use eval::metrics::mean_std;
+use eval::plausibility::{plausibility, Plausibility};
+use mocap::{read_tracks, Motion, UpAxis};
+use physics::Scene;
+use std::path::PathBuf;
+
+/// Options of `dynatrack eval`.
+#[derive(clap::Args)]
+pub struct EvalArgs {
+    /// A track: a `dynatrack track` output folder (its frame times from `track.joints.csv`) or a
+    /// `*.motion.json`.
+    track: PathBuf,
+    /// Ground truth: a `*.motion.json` or a 15-marker joint-track CSV.
+    #[arg(long)]
+    truth: PathBuf,
+    /// Scene for the plausibility metrics: `flat`, `stairs[:…]`, `ledge[:…]` or a scene JSON file.
+    #[arg(long, default_value = "flat")]
+    scene: String,
+    /// Print the summary as one JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(serde::Serialize)]
+struct Stat {
+    mean: f64,
+    std: f64,
+}
+
+#[derive(serde::Serialize)]
+struct EvalSummary {
+    frames: usize,
+    abs_mm: Stat,
+    rel_mm: Stat,
+    plausibility: Plausibility,
+}
+
+/// Runs the command.
+pub fn run(args: EvalArgs) -> Result<()> {
+    let (motion, times_s) = if args.track.is_dir() {
+        let motion = Motion::load(&args.track.join("track.motion.json"))?;
+        let csv = args.track.join("track.joints.csv");
+        let times = if csv.is_file() { read_tracks(&csv, UpAxis::Z, None)?.times_s } else { (0..motion.len()).map(|f| f as f64 / motion.fps()).collect() };
+        (motion, times)
+    } else {
+        let motion = Motion::load(&args.track)?;
+        let times = (0..motion.len()).map(|f| f as f64 / motion.fps()).collect();
+        (motion, times)
+    };
+    if times_s.len() != motion.len() {
+        bail!("{}: {} frame times for {} poses", args.track.display(), times_s.len(), motion.len());
+    }
+    let truth = if args.truth.to_string_lossy().to_ascii_lowercase().ends_with(".csv") {
+        Truth::Tracks(read_tracks(&args.truth, UpAxis::Z, None)?)
+    } else {
+        Truth::Motion(Motion::load(&args.truth)?)
+    };
+    let markers: Vec<_> = motion.frames().iter().map(|q| motion.figure().marker_positions(q).into_iter().take(EVAL_MARKER_COUNT).collect()).collect();
+    let (absolute, relative) = errors_against(&markers, &times_s, &truth)?;
+    let ((am, asd), (rm, rsd)) = (mean_std(&absolute), mean_std(&relative));
+    let scene = Scene::resolve(&args.scene)?;
+    let summary = EvalSummary {
+        frames: absolute.len(),
+        abs_mm: Stat { mean: am, std: asd },
+        rel_mm: Stat { mean: rm, std: rsd },
+        plausibility: plausibility(motion.figure(), motion.frames(), &scene),
+    };
+    if args.json {
+        println!("{}", serde_json::to_string(&summary)?);
+    } else {
+        let p = &summary.plausibility;
+        println!(
+            "{} frames: error {am:.1} ± {asd:.1} mm absolute, {rm:.1} ± {rsd:.1} mm pelvis-relative; penetration {:.1} mm, floating {:.1} mm, foot skate {:.1} mm/frame, jitter {:.2} mm/frame³",
+            summary.frames, p.penetration_mm, p.float_mm, p.skate_mm_per_frame, p.jitter
+        );
+    }
+    Ok(())
+}
