@@ -11,12 +11,13 @@ mkdir -p "$out"
 "$bin" predict --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --test "$cmu/02/02_01.amc" --out "$out/predict"
 "$bin" import "$cmu/02/02_01.amc" --out "$out/walk.motion.json" >/dev/null
 "$bin" synth --motion "$out/walk.motion.json" --rig ring4 --fps 30 --noise high --shape-jitter 0.1 --seed 5 --out "$out/walk4" >/dev/null
-printf '| method | particles | abs (mm) | rel (mm) | frames/s |\n|---|---|---|---|---|\n'
+printf '| method | particles | abs (mm) | rel (mm) | frames/s | penetration (mm) | floating (mm) | foot skate (mm/frame) | jitter |\n|---|---|---|---|---|---|---|---|---|\n'
 for particles in 100 250; do
     for method in "physics pf" "smooth pf" "smooth apf" "mocap pf"; do
         set -- $method
         "$bin" track "$out/walk4" --prior "$1" --filter "$2" --particles "$particles" \
             --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --out "$out/track-$1-$2-$particles" --json |
-            python3 -c "import json,sys; d=json.load(sys.stdin); print('| $1 $2 | $particles | %.1f ± %.1f | %.1f ± %.1f | %.1f |' % (d['abs_mm']['mean'], d['abs_mm']['std'], d['rel_mm']['mean'], d['rel_mm']['std'], d['frames_per_s']))"
+            python3 -c "import json,sys; d=json.load(sys.stdin); p=d['plausibility']; print('| $1 $2 | $particles | %.1f ± %.1f | %.1f ± %.1f | %.1f | %.1f | %.1f | %.1f | %.0f |' % (d['abs_mm']['mean'], d['abs_mm']['std'], d['rel_mm']['mean'], d['rel_mm']['std'], d['frames_per_s'], p['penetration_mm'], p['float_mm'], p['skate_mm_per_frame'], p['jitter']))"
     done
 done
+printf '| truth | | 0 | 0 | | %s |\n' "$("$bin" eval "$out/walk4/truth.motion.json" --truth "$out/walk4/truth.motion.json" --json | python3 -c "import json,sys; p=json.load(sys.stdin)['plausibility']; print('%.1f | %.1f | %.1f | %.0f' % (p['penetration_mm'], p['float_mm'], p['skate_mm_per_frame'], p['jitter']))")"
