@@ -17,6 +17,21 @@ pub fn marker_errors_mm(estimate_figure: &Figure, estimate: &Q, truth_figure: &F
     (1000.0 * absolute / EVAL_MARKER_COUNT as f64, 1000.0 * relative / EVAL_MARKER_COUNT as f64)
 }
 
+/// A mean and a standard deviation, as reported.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct MeanStd {
+    /// Mean.
+    pub mean: f64,
+    /// Standard deviation.
+    pub std: f64,
+}
+
+impl From<(f64, f64)> for MeanStd {
+    fn from((mean, std): (f64, f64)) -> Self {
+        MeanStd { mean, std }
+    }
+}
+
 /// Mean and standard deviation of values.
 pub fn mean_std(values: &[f64]) -> (f64, f64) {
     if values.is_empty() {

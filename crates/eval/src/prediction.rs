@@ -14,7 +14,8 @@ use crate::EvalError;
 use control::{active_rollout, ControllerConfig, ControllerKind, ExemplarDatabase, PoseController, QueryScratch, RegressionConfig};
 use mocap::Motion;
 use physics::{rollout, Passive, PhysicsConfig, PhysicsModel, Scene, Simulator, State};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
+use track::gaussian;
 
 /// Step of every prior in the experiment, s (0.05 s horizons are 3 steps).
 pub const PREDICTION_STEP_S: f64 = 1.0 / 60.0;
@@ -206,11 +207,6 @@ pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &Pr
         noise: NoiseReport { horizon_s: options.noise_horizon_s, levels: options.noise_levels.clone(), priors: noise_priors },
         starts: total,
     })
-}
-
-fn gaussian(rng: &mut impl Rng) -> f64 {
-    let (u, v): (f64, f64) = (rng.gen_range(f64::EPSILON..1.0), rng.gen());
-    (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
 }
 
 /// The results as a markdown table.

@@ -76,13 +76,6 @@ pub fn ground_truth(sequence: &Sequence) -> Result<Option<Motion>, EvalError> {
     }
 }
 
-/// Median time between frames, s.
-pub fn nominal_frame_s(sequence: &Sequence) -> f64 {
-    let mut gaps: Vec<f64> = sequence.times_s.windows(2).map(|w| w[1] - w[0]).collect();
-    gaps.sort_by(|a, b| a.total_cmp(b));
-    gaps.get(gaps.len() / 2).copied().unwrap_or(1.0 / 30.0)
-}
-
 /// Tracks `sequence` as `request` says, with `progress(frame)` after every frame.
 pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: impl FnMut(usize)) -> Result<TrackOutcome, EvalError> {
     let scene = sequence_scene(sequence)?;
@@ -106,7 +99,7 @@ pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: imp
         (None, Some(motion)) => motion.figure().clone(),
         (None, None) => Figure::default(),
     };
-    let frame_s = nominal_frame_s(sequence);
+    let frame_s = sequence.nominal_frame_s();
     let database = if request.training.is_empty() {
         None
     } else {

@@ -155,8 +155,8 @@ fn stream(seed: u64, frame: usize, layer: usize, particle: usize) -> ChaCha8Rng 
     rng
 }
 
-fn gaussian(rng: &mut impl Rng) -> f64 {
-    // Box–Muller.
+/// A standard normal sample (Box–Muller).
+pub fn gaussian(rng: &mut impl Rng) -> f64 {
     let (u, v): (f64, f64) = (rng.gen_range(f64::EPSILON..1.0), rng.gen());
     (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
 }
@@ -261,11 +261,7 @@ impl<'a> Tracker<'a> {
     pub fn run(&self, start: State, mut progress: impl FnMut(usize)) -> Result<Track, TrackError> {
         let sequence = self.sequence;
         let times = &sequence.times_s;
-        let nominal = {
-            let mut gaps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
-            gaps.sort_by(|a, b| a.total_cmp(b));
-            gaps.get(gaps.len() / 2).copied().unwrap_or(1.0 / 30.0)
-        };
+        let nominal = sequence.nominal_frame_s();
         let n = self.config.particles;
         let mut particles = vec![Particle { state: start, policy: Policy::Active }; n];
         let mut weights = vec![1.0 / n as f64; n];

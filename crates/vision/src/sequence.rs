@@ -117,6 +117,14 @@ impl Sequence {
         self.times_s.is_empty()
     }
 
+    /// The median time between frames (the video's nominal frame duration), s; 1/30 s for a
+    /// single frame.
+    pub fn nominal_frame_s(&self) -> f64 {
+        let mut gaps: Vec<f64> = self.times_s.windows(2).map(|w| w[1] - w[0]).collect();
+        gaps.sort_by(|a, b| a.total_cmp(b));
+        gaps.get(gaps.len() / 2).copied().unwrap_or(1.0 / 30.0)
+    }
+
     /// A ground-truth file's full path.
     pub fn path(&self, relative: &Path) -> PathBuf {
         self.dir.join(relative)

@@ -3,7 +3,7 @@
 use anyhow::{bail, Result};
 use body::markers::EVAL_MARKER_COUNT;
 use eval::compare::{errors_against, Truth};
-use eval::metrics::mean_std;
+use eval::metrics::{mean_std, MeanStd};
 use eval::plausibility::{plausibility, Plausibility};
 use mocap::{read_tracks, Motion, UpAxis};
 use physics::Scene;
@@ -27,16 +27,10 @@ pub struct EvalArgs {
 }
 
 #[derive(serde::Serialize)]
-struct Stat {
-    mean: f64,
-    std: f64,
-}
-
-#[derive(serde::Serialize)]
 struct EvalSummary {
     frames: usize,
-    abs_mm: Stat,
-    rel_mm: Stat,
+    abs_mm: MeanStd,
+    rel_mm: MeanStd,
     plausibility: Plausibility,
 }
 
@@ -62,12 +56,12 @@ pub fn run(args: EvalArgs) -> Result<()> {
     };
     let markers: Vec<_> = motion.frames().iter().map(|q| motion.figure().marker_positions(q).into_iter().take(EVAL_MARKER_COUNT).collect()).collect();
     let (absolute, relative) = errors_against(&markers, &times_s, &truth)?;
-    let ((am, asd), (rm, rsd)) = (mean_std(&absolute), mean_std(&relative));
+    let (abs_mm, rel_mm) = (MeanStd::from(mean_std(&absolute)), MeanStd::from(mean_std(&relative)));
     let scene = Scene::resolve(&args.scene)?;
     let summary = EvalSummary {
         frames: absolute.len(),
-        abs_mm: Stat { mean: am, std: asd },
-        rel_mm: Stat { mean: rm, std: rsd },
+        abs_mm,
+        rel_mm,
         plausibility: plausibility(motion.figure(), motion.frames(), &scene),
     };
     if args.json {
@@ -75,8 +69,8 @@ pub fn run(args: EvalArgs) -> Result<()> {
     } else {
         let p = &summary.plausibility;
         println!(
-            "{} frames: error {am:.1} ± {asd:.1} mm absolute, {rm:.1} ± {rsd:.1} mm pelvis-relative; penetration {:.1} mm, floating {:.1} mm, foot skate {:.1} mm/frame, jitter {:.2} mm/frame³",
-            summary.frames, p.penetration_mm, p.float_mm, p.skate_mm_per_frame, p.jitter
+            "{} frames: error {:.1} ± {:.1} mm absolute, {:.1} ± {:.1} mm pelvis-relative; penetration {:.1} mm, floating {:.1} mm, foot skate {:.1} mm/frame, jitter {:.2} mm/frame³",
+            summary.frames, summary.abs_mm.mean, summary.abs_mm.std, summary.rel_mm.mean, summary.rel_mm.std, p.penetration_mm, p.float_mm, p.skate_mm_per_frame, p.jitter
         );
     }
     Ok(())

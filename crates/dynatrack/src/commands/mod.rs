@@ -11,3 +11,18 @@ pub mod silhouettes;
 pub mod simulate;
 pub mod synth;
 pub mod track;
+
+/// The motion and frame of a `MOTION.motion.json[:FRAME]` argument (frame 0 by default), with
+/// the state (pose and velocity) at that frame.
+pub fn motion_frame(spec: &str) -> anyhow::Result<(mocap::Motion, physics::State)> {
+    let (path, frame) = match spec.rsplit_once(':') {
+        Some((path, frame)) if !frame.is_empty() && frame.chars().all(|c| c.is_ascii_digit()) => (path, frame.parse::<usize>()?),
+        _ => (spec, 0),
+    };
+    let motion = mocap::Motion::load(std::path::Path::new(path))?;
+    if frame >= motion.len() {
+        anyhow::bail!("{path}: frame {frame} is past the last frame ({})", motion.len() - 1);
+    }
+    let state = physics::State { q: motion.frames()[frame], qdot: motion.velocity(frame) };
+    Ok((motion, state))
+}

@@ -5,7 +5,7 @@ use anyhow::{bail, Context, Result};
 use body::Figure;
 use mocap::Motion;
 use physics::{rollout, Passive, PhysicsConfig, PhysicsModel, Scene, Simulator, State};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// The control policy to simulate.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -63,17 +63,7 @@ fn initial_state(init: &str, scene: &Scene) -> Result<(Figure, State)> {
         let q = scene.standing_pose(&figure, 0.0, 0.0);
         return Ok((figure, State::at_rest(q)));
     }
-    let (path, frame) = match init.rsplit_once(':') {
-        Some((path, frame)) if frame.chars().all(|c| c.is_ascii_digit()) && !frame.is_empty() => {
-            (path, frame.parse::<usize>().context("frame number")?)
-        }
-        _ => (init, 0),
-    };
-    let motion = Motion::load(Path::new(path))?;
-    if frame >= motion.len() {
-        bail!("{path}: frame {frame} is past the last frame ({})", motion.len() - 1);
-    }
-    let state = State { q: motion.frames()[frame], qdot: motion.velocity(frame) };
+    let (motion, state) = super::motion_frame(init)?;
     Ok((motion.figure().clone(), state))
 }
 

@@ -1,13 +1,12 @@
 //! `dynatrack track`: a sequence tracked with a motion prior and a particle filter.
 
 use crate::output::{progress, write_atomically};
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use body::Figure;
-use eval::metrics::mean_std;
-use eval::tracking::{nominal_frame_s, track_sequence, TrackRequest};
+use eval::metrics::{mean_std, MeanStd};
+use eval::tracking::{track_sequence, TrackRequest};
 use mocap::{load_motions, write_bvh, write_tracks_at, ImportOptions, Motion};
-use physics::State;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use track::{Filter, Prior, TrackConfig};
 use vision::Sequence;
 
@@ -52,20 +51,14 @@ pub struct TrackArgs {
 }
 
 #[derive(serde::Serialize)]
-struct Stat {
-    mean: f64,
-    std: f64,
-}
-
-#[derive(serde::Serialize)]
 struct TrackSummary {
     frames: usize,
     seconds: f64,
     frames_per_s: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
-    abs_mm: Option<Stat>,
+    abs_mm: Option<MeanStd>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    rel_mm: Option<Stat>,
+    rel_mm: Option<MeanStd>,
     plausibility: eval::plausibility::Plausibility,
     timing: track::Timing,
     config: TrackConfig,
@@ -81,19 +74,6 @@ struct Metrics {
     rel_mean_mm: f64,
     rel_std_mm: f64,
     plausibility: eval::plausibility::Plausibility,
-}
-
-/// The state at `--init MOTION[:FRAME]`.
-fn initial_state(init: &str) -> Result<State> {
-    let (path, frame) = match init.rsplit_once(':') {
-        Some((p, f)) if !f.is_empty() && f.chars().all(|c| c.is_ascii_digit()) => (p, f.parse::<usize>()?),
-        _ => (init, 0),
-    };
-    let motion = Motion::load(Path::new(path))?;
-    if frame >= motion.len() {
-        bail!("{path}: frame {frame} is past the last frame ({})", motion.len() - 1);
-    }
-    Ok(State { q: motion.frames()[frame], qdot: motion.velocity(frame) })
 }
 
 /// The prior named on the command line.
@@ -120,7 +100,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         config: config.clone(),
         training,
         figure: args.figure.as_deref().map(Figure::load).transpose()?,
-        start: args.init.as_deref().map(initial_state).transpose()?,
+        start: args.init.as_deref().map(|spec| super::motion_frame(spec).map(|(_, state)| state)).transpose()?,
     };
     let bar = progress(sequence.len() as u64, "tracking", args.json);
     let outcome = track_sequence(&sequence, &request, |f| bar.set_position(f as u64))?;
@@ -143,7 +123,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
     // Outputs go to a staging folder renamed at the end: nothing half-written.
     let staging = args.out.with_extension("partial");
     std::fs::create_dir_all(&staging).with_context(|| format!("cannot create {}", staging.display()))?;
-    let motion = Motion::new(figure.clone(), 1.0 / nominal_frame_s(&sequence), track.poses.clone())?;
+    let motion = Motion::new(figure.clone(), 1.0 / sequence.nominal_frame_s(), track.poses.clone())?;
     write_atomically(&staging.join("track.motion.json"), motion.to_json().as_bytes())?;
     write_atomically(&staging.join("track.bvh"), write_bvh(&motion).as_bytes())?;
     write_atomically(&staging.join("track.joints.csv"), write_tracks_at(figure, &track.poses, &track.times_s).as_bytes())?;
@@ -159,8 +139,8 @@ pub fn run(args: TrackArgs) -> Result<()> {
         frames: track.poses.len(),
         seconds: outcome.seconds,
         frames_per_s: outcome.frames_per_s(),
-        abs_mm: outcome.abs_mm().map(|(mean, std)| Stat { mean, std }),
-        rel_mm: outcome.rel_mm().map(|(mean, std)| Stat { mean, std }),
+        abs_mm: outcome.abs_mm().map(MeanStd::from),
+        rel_mm: outcome.rel_mm().map(MeanStd::from),
         plausibility: outcome.plausibility,
         timing: track.timing,
         config,
