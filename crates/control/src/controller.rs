@@ -3,10 +3,12 @@
 //! [`physics::Controller`]s, re-solved before every physics time step.
 //!
 //! Rates: the paper's c_α = 0.5 and c_β = 0.2 are read as the fractions of the remaining toe and
-//! joint errors to remove per control step of [`ControllerConfig::reference_step_s`] (1/360 s,
-//! the default physics step), that is rates of 180 and 72 s⁻¹, independent of the physics step
-//! actually used. At these rates the figure reaches about 90 % of a joint's desired change within
-//! a 1/30 s frame, which is what lets the controller replay training motion (footnote 3).
+//! joint errors to remove per control step of [`ControllerConfig::reference_step_s`], that is
+//! rates `c / h_ref` in s⁻¹, independent of the physics step actually used. The paper chose its
+//! c "so that the controller can replay training motions" (footnote 3); we chose h_ref = 1/540 s
+//! the same way: with `dynatrack replay` of CMU 02_01 (trained on 02_01 and 02_02), rates of
+//! 0.3-0.35 × 360 s⁻¹ for the joints (here 0.2 × 540 = 108 s⁻¹, toes 270 s⁻¹) keep the figure
+//! walking at about 1 m/s, while 0.25 × 360 or 0.4 × 360 stall it within a second.
 //!
 //! The hybrid solve (first-order inverse dynamics): with the root's velocity held at its current
 //! value (eq. 7), the 25 joint rates x minimize
@@ -38,7 +40,7 @@ pub struct ControllerConfig {
 
 impl Default for ControllerConfig {
     fn default() -> Self {
-        ControllerConfig { c_alpha: 0.5, c_beta: 0.2, reference_step_s: 1.0 / 360.0 }
+        ControllerConfig { c_alpha: 0.5, c_beta: 0.2, reference_step_s: 1.0 / 540.0 }
     }
 }
 

@@ -47,6 +47,10 @@ struct ReplaySummary {
     rel_error_std_mm: f64,
     abs_error_std_mm: f64,
     impacts: usize,
+    /// Horizontal distance the root covered, m.
+    distance_m: f64,
+    /// The motion's, over its duration, m.
+    motion_distance_m: f64,
     exemplars: usize,
     us_per_frame: f64,
 }
@@ -100,6 +104,8 @@ pub fn run(args: ReplayArgs) -> Result<()> {
         rel_error_std_mm: rel_std,
         abs_error_std_mm: abs_std,
         impacts: rollout.impacts,
+        distance_m: (rollout.states.last().map_or(start.q, |s| s.q)[0] - start.q[0]).hypot(rollout.states.last().map_or(start.q, |s| s.q)[1] - start.q[1]),
+        motion_distance_m: motion.mean_horizontal_speed_m_s() * motion.duration_s(),
         exemplars: database.len(),
         us_per_frame: wall * 1e6 / frames as f64,
     };
@@ -107,12 +113,15 @@ pub fn run(args: ReplayArgs) -> Result<()> {
         println!("{}", serde_json::to_string(&summary)?);
     } else {
         println!(
-            "replayed {:.2} s ({} frames, {} exemplars, {:.0} µs/frame): {}, error vs the motion {:.1} mm absolute, {:.1} mm pelvis-relative",
+            "replayed {:.2} s ({} frames, {} exemplars, {:.0} µs/frame): {}, covered {:.2} m (the motion {:.2} m in {:.2} s), error vs the motion {:.1} mm absolute, {:.1} mm pelvis-relative",
             summary.seconds,
             frames,
             summary.exemplars,
             summary.us_per_frame,
             if summary.fell { "FELL" } else { "stayed up" },
+            summary.distance_m,
+            summary.motion_distance_m,
+            motion.duration_s(),
             summary.abs_error_mm,
             summary.rel_error_mm
         );
