@@ -3,7 +3,8 @@
 use crate::output::{progress, write_atomically};
 use anyhow::{bail, Context, Result};
 use body::Figure;
-use mocap::Motion;
+use control::{active_rollout, ControllerConfig, ControllerKind, ExemplarDatabase, PoseController, RegressionConfig};
+use mocap::{load_motions, ImportOptions, Motion};
 use physics::{rollout, Passive, PhysicsConfig, PhysicsModel, Scene, Simulator, State};
 use std::path::PathBuf;
 
@@ -12,6 +13,8 @@ use std::path::PathBuf;
 pub enum Policy {
     /// No motor forces at all (the paper's passive policy P).
     Passive,
+    /// The exemplar prior followed by the hybrid controller (the active policy A; needs --train).
+    Active,
 }
 
 /// Options of `dynatrack simulate`.
@@ -33,7 +36,13 @@ pub struct SimulateArgs {
     /// Control policy.
     #[arg(long, value_enum, default_value = "passive")]
     policy: Policy,
-    /// Frame rate of the output motion, frames per second.
+    /// Training motions of the active policy (files or folders).
+    #[arg(long, num_args = 1..)]
+    train: Vec<PathBuf>,
+    /// The ASF skeleton of `.amc` training files [default: beside each file].
+    #[arg(long)]
+    asf: Option<PathBuf>,
+    /// Frame rate of the output motion (and of the active policy), frames per second.
     #[arg(long, default_value_t = 60.0)]
     fps: f64,
     /// The output motion (`*.motion.json`).
@@ -81,13 +90,25 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default())?;
     let mut simulator = Simulator::new(&model)?;
     let frames = (args.seconds * args.fps).round().max(1.0) as usize;
+    let database = match (args.policy, args.train.is_empty()) {
+        (Policy::Active, false) => {
+            let training = load_motions(&args.train, &ImportOptions { asf: args.asf.clone(), ..ImportOptions::default() })?;
+            Some(ExemplarDatabase::build(&training, 1.0 / args.fps, RegressionConfig::default())?)
+        }
+        _ => None,
+    };
     let bar = progress(frames as u64, "simulating", args.json);
     let started = std::time::Instant::now();
-    let mut controller = match args.policy {
-        Policy::Passive => Passive,
+    let result = match args.policy {
+        Policy::Passive => rollout(&mut simulator, &start, frames, 1.0 / args.fps, &mut Passive, |f| bar.set_position(f as u64))
+            .with_context(|| format!("simulating from {}", args.init))?,
+        Policy::Active => {
+            let Some(database) = &database else { bail!("--policy active needs training motions (--train FILES)") };
+            let mut controller = PoseController::new(&figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid);
+            active_rollout(&mut simulator, database, &mut controller, &start, frames, |f| bar.set_position(f as u64))
+                .with_context(|| format!("simulating from {}", args.init))?
+        }
     };
-    let result = rollout(&mut simulator, &start, frames, 1.0 / args.fps, &mut controller, |f| bar.set_position(f as u64))
-        .with_context(|| format!("simulating from {}", args.init))?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let motion = Motion::new(figure, args.fps, result.states.iter().map(|s| s.q).collect())?;
