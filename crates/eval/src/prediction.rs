@@ -56,6 +56,46 @@ pub struct PredictionReport {
     pub noise: NoiseReport,
     /// Start frames used.
     pub starts: usize,
+    /// Error at the longest horizon against the gait phase of the start (Fig. 8).
+    pub gait_phase: GaitPhaseReport,
+}
+
+/// Error against gait phase: the phase of a start is its place between two consecutive peaks of
+/// left-hip flexion (0 at a peak, about the left heel strike); starts outside a full cycle are
+/// left out.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct GaitPhaseReport {
+    /// Horizon, s.
+    pub horizon_s: f64,
+    /// Centres of the phase bins.
+    pub phases: Vec<f64>,
+    /// Mean pelvis-relative error per bin for every prior, mm (NaN for an empty bin).
+    pub rel_mm: std::collections::BTreeMap<String, Vec<f64>>,
+}
+
+/// Bins of the gait-phase analysis.
+const PHASE_BINS: usize = 10;
+
+/// Gait phase (0-1) of every frame of a motion, from the peaks of left-hip flexion at least
+/// 0.5 s apart; None outside a full cycle.
+fn gait_phases(motion: &Motion) -> Vec<Option<f64>> {
+    let hip = body::skeleton::dof_index("lhip_y").unwrap_or(23);
+    let frames = motion.frames();
+    let gap = (0.5 * motion.fps()) as usize;
+    let mut peaks: Vec<usize> = Vec::new();
+    for f in 1..frames.len().saturating_sub(1) {
+        let window = f.saturating_sub(gap)..(f + gap + 1).min(frames.len());
+        if window.clone().all(|g| frames[g][hip] >= frames[f][hip]) && peaks.last().is_none_or(|&p| f - p >= gap) {
+            peaks.push(f);
+        }
+    }
+    let mut phases = vec![None; frames.len()];
+    for w in peaks.windows(2) {
+        for (f, slot) in phases.iter_mut().enumerate().take(w[1]).skip(w[0]) {
+            *slot = Some((f - w[0]) as f64 / (w[1] - w[0]) as f64);
+        }
+    }
+    phases
 }
 
 /// The noise experiment.
@@ -148,6 +188,8 @@ pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &Pr
     let mut noise_sums: std::collections::BTreeMap<String, (Vec<Vec<f64>>, Vec<Vec<f64>>)> =
         PRIORS.iter().map(|p| (p.to_string(), (vec![Vec::new(); options.noise_levels.len()], vec![Vec::new(); options.noise_levels.len()]))).collect();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let mut phase_sums: std::collections::BTreeMap<String, Vec<Vec<f64>>> = PRIORS.iter().map(|p| (p.to_string(), vec![Vec::new(); PHASE_BINS])).collect();
+    let longest = options.horizons_s.iter().cloned().fold(0.0, f64::max);
     let motions: Vec<Motion> = tests.iter().map(|t| t.resampled(1.0 / PREDICTION_STEP_S)).collect::<Result<_, _>>()?;
     let starts: Vec<(usize, usize)> = motions
         .iter()
@@ -158,6 +200,7 @@ pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &Pr
         .iter()
         .map(|motion| Ok(Predictor { database: &database, model: PhysicsModel::new(motion.figure(), &Scene::flat(), &PhysicsConfig::default())?, scene: Scene::flat() }))
         .collect::<Result<_, EvalError>>()?;
+    let phases: Vec<Vec<Option<f64>>> = motions.iter().map(gait_phases).collect();
     let total = starts.len();
     for (n, &(m, f)) in starts.iter().enumerate() {
         let (motion, predictor) = (&motions[m], &predictors[m]);
@@ -171,6 +214,11 @@ pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &Pr
                 if let Some((rel, abs)) = sums.get_mut(prior) {
                     rel[k].push(r);
                     abs[k].push(a);
+                }
+                if (h - longest).abs() < 1e-9 {
+                    if let (Some(phase), Some(bins)) = (phases[m][f], phase_sums.get_mut(prior)) {
+                        bins[((phase * PHASE_BINS as f64) as usize).min(PHASE_BINS - 1)].push(r);
+                    }
                 }
             }
             for (k, &level) in options.noise_levels.iter().enumerate() {
@@ -206,6 +254,11 @@ pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &Pr
         priors,
         noise: NoiseReport { horizon_s: options.noise_horizon_s, levels: options.noise_levels.clone(), priors: noise_priors },
         starts: total,
+        gait_phase: GaitPhaseReport {
+            horizon_s: longest,
+            phases: (0..PHASE_BINS).map(|b| (b as f64 + 0.5) / PHASE_BINS as f64).collect(),
+            rel_mm: phase_sums.into_iter().map(|(name, bins)| (name, bins.iter().map(|v| mean_std(v).0).collect())).collect(),
+        },
     })
 }
 
@@ -223,6 +276,23 @@ pub fn markdown(report: &PredictionReport) -> String {
             text.push_str(&format!("| {name} | {:.1} | {:.1} |", e.rel_mean_mm, e.abs_mean_mm));
             for v in &e.rel_mm {
                 text.push_str(&format!(" {v:.1} |"));
+            }
+            text.push('\n');
+        }
+    }
+    let phase = &report.gait_phase;
+    text.push_str(&format!("\nPelvis-relative error {:.2} s ahead against gait phase (mm):\n\n| prior |", phase.horizon_s));
+    for p in &phase.phases {
+        text.push_str(&format!(" {p:.2} |"));
+    }
+    text.push('\n');
+    text.push_str(&"|---".repeat(1 + phase.phases.len()));
+    text.push_str("|\n");
+    for name in PRIORS {
+        if let Some(values) = phase.rel_mm.get(name) {
+            text.push_str(&format!("| {name} |"));
+            for v in values {
+                text.push_str(&format!(" {v:.0} |"));
             }
             text.push('\n');
         }
