@@ -7,6 +7,7 @@ pub mod gait;
 pub mod metrics;
 pub mod plausibility;
 pub mod prediction;
+pub mod report;
 pub mod synth;
 pub mod tracking;
 

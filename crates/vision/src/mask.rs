@@ -143,6 +143,20 @@ impl Mask {
         image::GrayImage::from_fn(self.width, self.height, |x, y| image::Luma([if self.get(x, y) { 255 } else { 0 }]))
     }
 
+    /// An RGB picture of an observed silhouette (`self`, grey) with a model's (`model`, red; orange
+    /// where both are set) drawn over it: the overlays of a track.
+    pub fn overlay(&self, model: &Mask) -> image::RgbImage {
+        image::RgbImage::from_fn(self.width, self.height, |x, y| {
+            let inside_model = x < model.width && y < model.height && model.get(x, y);
+            image::Rgb(match (self.get(x, y), inside_model) {
+                (true, true) => [255, 170, 40],
+                (false, true) => [220, 30, 30],
+                (true, false) => [140, 140, 140],
+                (false, false) => [0, 0, 0],
+            })
+        })
+    }
+
     /// Writes the mask as a PNG.
     pub fn save_png(&self, path: &Path) -> Result<(), VisionError> {
         self.to_image().save_with_format(path, image::ImageFormat::Png).map_err(|e| VisionError::io(path, e))

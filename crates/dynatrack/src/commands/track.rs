@@ -42,6 +42,9 @@ pub struct TrackArgs {
     /// Random seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Write an overlay image of every view for every k-th frame (0: none).
+    #[arg(long, default_value_t = 10)]
+    overlay_every: usize,
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
@@ -130,6 +133,33 @@ pub fn run(args: TrackArgs) -> Result<()> {
     if let Some(m) = &metrics {
         write_atomically(&staging.join("metrics.json"), serde_json::to_string_pretty(m)?.as_bytes())?;
     }
+    let mut overlays = Vec::new();
+    if args.overlay_every > 0 {
+        std::fs::create_dir_all(staging.join("overlays"))?;
+        let mut raster = vision::RasterScratch::default();
+        for f in (0..sequence.len()).step_by(args.overlay_every) {
+            let frames = figure.forward(&track.poses[f]);
+            for (mask, camera) in sequence.masks(f)?.iter().zip(&sequence.cameras) {
+                let mut model = vision::Mask::new(camera.width, camera.height);
+                vision::render_silhouette(figure, &frames, camera, &mut model, &mut raster);
+                let name = format!("overlays/{}_{f:06}.png", camera.name);
+                let path = staging.join(&name);
+                mask.overlay(&model).save(&path).with_context(|| format!("cannot write {}", path.display()))?;
+                overlays.push(name);
+            }
+        }
+    }
+    let config_json = serde_json::to_string_pretty(&config)?;
+    let report = eval::report::html_report(&eval::report::ReportInput {
+        title: &args.sequence.display().to_string(),
+        times_s: &track.times_s,
+        errors_mm: outcome.errors_mm.as_ref().map(|(a, r)| (a.as_slice(), r.as_slice())),
+        plausibility: &outcome.plausibility,
+        frames_per_s: outcome.frames_per_s(),
+        config_json: &config_json,
+        overlays: &overlays,
+    });
+    write_atomically(&staging.join("report.html"), report.as_bytes())?;
     if args.out.exists() {
         std::fs::remove_dir_all(&args.out).with_context(|| format!("cannot replace {}", args.out.display()))?;
     }
