@@ -28,6 +28,8 @@ enum Command {
     Silhouettes(commands::silhouettes::SilhouettesArgs),
     /// Render a synthetic benchmark sequence (silhouettes in calibrated views) from a motion.
     Synth(commands::synth::SynthArgs),
+    /// Every method on every sequence over seeds: errors, plausibility and speed.
+    Bench(commands::bench::BenchArgs),
     /// Run the whole pipeline on data it makes itself (what `make demo` runs).
     Demo(commands::demo::DemoArgs),
     /// The prediction experiment: five priors predicting ahead from ground-truth poses.
@@ -54,6 +56,7 @@ fn main() {
         Command::Replay(args) => commands::replay::run(args),
         Command::Track(args) => commands::track::run(args),
         Command::Demo(args) => commands::demo::run(args),
+        Command::Bench(args) => commands::bench::run(args),
         Command::Eval(args) => commands::evaluate::run(args),
         Command::Predict(args) => commands::predict::run(args),
         Command::Export(args) => commands::export::run(args),

@@ -2,6 +2,7 @@
 //! normative walking motion ([`gait`]), pose error metrics ([`metrics`]), and tracking a
 //! sequence end to end against its ground truth ([`tracking`]).
 
+pub mod bench;
 pub mod compare;
 pub mod gait;
 pub mod metrics;

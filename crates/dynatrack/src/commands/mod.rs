@@ -1,4 +1,5 @@
 //! One module per subcommand.
+pub mod bench;
 pub mod cameras;
 pub mod demo;
 pub mod evaluate;

@@ -1,0 +1,65 @@
+//! `dynatrack bench`: every method on every sequence, over seeds.
+
+use crate::output::{progress, write_atomically};
+use anyhow::{bail, Result};
+use eval::bench::{bench, bench_markdown, bench_svg, Method};
+use mocap::{load_motions, ImportOptions};
+use std::path::PathBuf;
+use vision::Sequence;
+
+/// Options of `dynatrack bench`.
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    /// Sequence folders.
+    #[arg(required = true)]
+    sequences: Vec<PathBuf>,
+    /// Training motions (files or folders).
+    #[arg(long, num_args = 1.., required = true)]
+    train: Vec<PathBuf>,
+    /// Methods, comma-separated: `physics`, `pf-<prior>`, `apf<layers>-<prior>`.
+    #[arg(long, default_value = "physics,pf-smooth,pf-mocap,apf5-smooth,apf5-mocap")]
+    methods: String,
+    /// Seeds per sequence.
+    #[arg(long, default_value_t = 3)]
+    seeds: usize,
+    /// Particles [default: 250 with several views, 1000 with one].
+    #[arg(long)]
+    particles: Option<usize>,
+    /// Output folder (results.json, results.md, errors.svg).
+    #[arg(long)]
+    out: PathBuf,
+    /// Print the results as one JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs the command.
+pub fn run(args: BenchArgs) -> Result<()> {
+    let mut methods = Vec::new();
+    for name in args.methods.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+        let Some(method) = Method::parse(name) else { bail!("--methods: `{name}` is not physics, pf-<prior> or apf<layers>-<prior>") };
+        methods.push((name.to_string(), method));
+    }
+    if args.seeds == 0 {
+        bail!("--seeds must be at least 1");
+    }
+    let sequences: Vec<Sequence> = args.sequences.iter().map(|dir| Sequence::load(dir)).collect::<Result<_, _>>()?;
+    let training = load_motions(&args.train, &ImportOptions::default())?;
+    let bar = progress(0, "benchmarking", args.json);
+    let results = bench(&sequences, &training, &methods, args.seeds, args.particles, |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })?;
+    bar.finish_and_clear();
+    let report = serde_json::json!({ "methods": results });
+    write_atomically(&args.out.join("results.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
+    write_atomically(&args.out.join("results.md"), bench_markdown(&results, &methods).as_bytes())?;
+    write_atomically(&args.out.join("errors.svg"), bench_svg(&results, &methods).as_bytes())?;
+    if args.json {
+        println!("{report}");
+    } else {
+        print!("{}", bench_markdown(&results, &methods));
+        println!("wrote {}", args.out.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,144 @@
+//! Comparing methods as the paper's §4.1 insists: every method on every sequence with the same
+//! particles, likelihood, noise model and constraints; mean and standard deviation over seeds
+//! (and sequences) of the errors, plausibility and speed.
+
+use crate::metrics::{mean_std, MeanStd};
+use crate::plausibility::Plausibility;
+use crate::tracking::{track_sequence, TrackRequest};
+use crate::EvalError;
+use mocap::Motion;
+use track::{Filter, Prior, TrackConfig};
+use vision::Sequence;
+
+/// A method: a prior and a filter, named like `physics`, `pf-smooth` or `apf5-mocap`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Method {
+    /// The prior.
+    pub prior: Prior,
+    /// The filter.
+    pub filter: Filter,
+}
+
+impl Method {
+    /// Parses a method name: `physics` (the physics prior with the particle filter), or
+    /// `pf-<prior>` / `apf<layers>-<prior>` with prior `smooth`, `constvel`, `mocap` or `physics`.
+    pub fn parse(name: &str) -> Option<Method> {
+        if name == "physics" {
+            return Some(Method { prior: Prior::Physics, filter: Filter::Pf });
+        }
+        let (filter, prior) = name.split_once('-')?;
+        let prior = match prior {
+            "smooth" => Prior::Smooth,
+            "constvel" => Prior::ConstVel,
+            "mocap" => Prior::Mocap,
+            "physics" => Prior::Physics,
+            _ => return None,
+        };
+        let filter = match filter {
+            "pf" => Filter::Pf,
+            apf => Filter::Apf { layers: apf.strip_prefix("apf")?.parse().ok().filter(|&l: &usize| l > 0)? },
+        };
+        Some(Method { prior, filter })
+    }
+}
+
+/// One method's aggregate.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct MethodResult {
+    /// Absolute error over runs (each run's mean), mm.
+    pub abs_mm: MeanStd,
+    /// Pelvis-relative error over runs, mm.
+    pub rel_mm: MeanStd,
+    /// Mean plausibility over runs.
+    pub plausibility: Plausibility,
+    /// Mean speed over runs.
+    pub frames_per_s: f64,
+    /// Number of runs (sequences × seeds).
+    pub runs: usize,
+}
+
+/// Runs every method on every sequence for `seeds` seeds with `particles` particles (None: the
+/// paper's default for the view count); `progress(done, total)` after every run.
+pub fn bench(
+    sequences: &[Sequence],
+    training: &[Motion],
+    methods: &[(String, Method)],
+    seeds: usize,
+    particles: Option<usize>,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<std::collections::BTreeMap<String, MethodResult>, EvalError> {
+    let total = sequences.len() * methods.len() * seeds;
+    let mut done = 0;
+    let mut results = std::collections::BTreeMap::new();
+    for (name, method) in methods {
+        let (mut abs, mut rel, mut speed) = (Vec::new(), Vec::new(), Vec::new());
+        let mut plausibility = Plausibility::default();
+        for sequence in sequences {
+            for seed in 1..=seeds as u64 {
+                let mut config = TrackConfig::new(method.prior, method.filter, sequence.cameras.len());
+                config.seed = seed;
+                if let Some(n) = particles {
+                    config.particles = n;
+                }
+                let request = TrackRequest { config, training: training.to_vec(), figure: None, start: None };
+                let outcome = track_sequence(sequence, &request, |_| {})?;
+                if let (Some(a), Some(r)) = (outcome.abs_mm(), outcome.rel_mm()) {
+                    abs.push(a.0);
+                    rel.push(r.0);
+                }
+                speed.push(outcome.frames_per_s());
+                let p = outcome.plausibility;
+                plausibility.penetration_mm += p.penetration_mm;
+                plausibility.float_mm += p.float_mm;
+                plausibility.skate_mm_per_frame += p.skate_mm_per_frame;
+                plausibility.jitter += p.jitter;
+                done += 1;
+                progress(done, total);
+            }
+        }
+        let runs = speed.len().max(1) as f64;
+        plausibility.penetration_mm /= runs;
+        plausibility.float_mm /= runs;
+        plausibility.skate_mm_per_frame /= runs;
+        plausibility.jitter /= runs;
+        results.insert(
+            name.clone(),
+            MethodResult { abs_mm: mean_std(&abs).into(), rel_mm: mean_std(&rel).into(), plausibility, frames_per_s: mean_std(&speed).0, runs: speed.len() },
+        );
+    }
+    Ok(results)
+}
+
+/// The results as a markdown table, in the order of `methods`.
+pub fn bench_markdown(results: &std::collections::BTreeMap<String, MethodResult>, methods: &[(String, Method)]) -> String {
+    let mut text = String::from("| method | abs (mm) | rel (mm) | penetration (mm) | floating (mm) | foot skate (mm/frame) | jitter | frames/s |\n|---|---|---|---|---|---|---|---|\n");
+    for (name, _) in methods {
+        if let Some(r) = results.get(name) {
+            let p = &r.plausibility;
+            text.push_str(&format!(
+                "| {name} | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.1} | {:.1} | {:.1} | {:.0} | {:.1} |\n",
+                r.abs_mm.mean, r.abs_mm.std, r.rel_mm.mean, r.rel_mm.std, p.penetration_mm, p.float_mm, p.skate_mm_per_frame, p.jitter, r.frames_per_s
+            ));
+        }
+    }
+    text
+}
+
+/// A bar chart of the methods' absolute errors (with ±1 standard deviation), as SVG.
+pub fn bench_svg(results: &std::collections::BTreeMap<String, MethodResult>, methods: &[(String, Method)]) -> String {
+    let (w, h, m) = (120.0 * methods.len() as f64 + 100.0, 320.0, 50.0);
+    let max = results.values().map(|r| r.abs_mm.mean + r.abs_mm.std).filter(|v| v.is_finite()).fold(1.0, f64::max);
+    let mut svg = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"5\" y=\"20\">absolute 15-marker error (mm), max {max:.0}</text>\n");
+    for (i, (name, _)) in methods.iter().enumerate() {
+        let Some(r) = results.get(name) else { continue };
+        let x = m + 120.0 * i as f64;
+        let bar = (h - 2.0 * m) * r.abs_mm.mean / max;
+        let top = h - m - bar;
+        let err = (h - 2.0 * m) * r.abs_mm.std / max;
+        svg.push_str(&format!("<rect x=\"{x}\" y=\"{top:.1}\" width=\"80\" height=\"{bar:.1}\" fill=\"#1f77b4\"/>\n"));
+        svg.push_str(&format!("<line x1=\"{0}\" y1=\"{1:.1}\" x2=\"{0}\" y2=\"{2:.1}\" stroke=\"black\"/>\n", x + 40.0, top - err, top + err));
+        svg.push_str(&format!("<text x=\"{x}\" y=\"{}\">{name}</text>\n", h - m + 15.0));
+    }
+    svg.push_str("</svg>\n");
+    svg
+}
