@@ -38,7 +38,7 @@ pub enum Prior {
 
 /// The filter.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "snake_case", tag = "kind")]
 pub enum Filter {
     /// A particle filter.
     Pf,
@@ -49,8 +49,10 @@ pub enum Filter {
     },
 }
 
-/// Every setting of a tracking run, with the paper's defaults.
-#[derive(Clone, Debug, serde::Serialize)]
+/// Every setting of a tracking run, with the paper's defaults; loadable from TOML (every field
+/// optional, sections `likelihood`, `switching`, `controller`, `physics`).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct TrackConfig {
     /// Motion model.
     pub prior: Prior,
@@ -74,6 +76,12 @@ pub struct TrackConfig {
     pub controller: ControllerConfig,
     /// The physics.
     pub physics: PhysicsConfig,
+}
+
+impl Default for TrackConfig {
+    fn default() -> Self {
+        TrackConfig::new(Prior::Physics, Filter::Pf, 4)
+    }
 }
 
 impl TrackConfig {

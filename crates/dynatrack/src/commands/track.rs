@@ -15,15 +15,18 @@ use vision::Sequence;
 pub struct TrackArgs {
     /// The sequence folder (with `sequence.json`).
     sequence: PathBuf,
-    /// Motion prior.
-    #[arg(long, default_value = "physics", value_parser = ["physics", "smooth", "constvel", "mocap"])]
-    prior: String,
-    /// Filter: pf (particle filter) or apf (annealed particle filter).
-    #[arg(long, default_value = "pf", value_parser = ["pf", "apf"])]
-    filter: String,
+    /// Motion prior [default: physics, or the config file's].
+    #[arg(long, value_parser = ["physics", "smooth", "constvel", "mocap"])]
+    prior: Option<String>,
+    /// Filter: pf (particle filter) or apf (annealed particle filter) [default: pf, or the config file's].
+    #[arg(long, value_parser = ["pf", "apf"])]
+    filter: Option<String>,
     /// Annealing layers of the apf filter.
     #[arg(long, default_value_t = 5)]
     layers: usize,
+    /// A TOML file of tracker settings (see the README); command-line options override it.
+    #[arg(long)]
+    config: Option<PathBuf>,
     /// Particles (per layer for apf) [default: 250 with several views, 1000 with one].
     #[arg(long)]
     particles: Option<usize>,
@@ -92,8 +95,21 @@ pub fn parse_prior(name: &str) -> Prior {
 /// Runs the command.
 pub fn run(args: TrackArgs) -> Result<()> {
     let sequence = Sequence::load(&args.sequence)?;
-    let filter = if args.filter == "apf" { Filter::Apf { layers: args.layers } } else { Filter::Pf };
-    let mut config = TrackConfig::new(parse_prior(&args.prior), filter, sequence.cameras.len());
+    let mut config = match &args.config {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+            toml::from_str::<TrackConfig>(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.to_string().replace('\n', " ")))?
+        }
+        None => TrackConfig::new(Prior::Physics, Filter::Pf, sequence.cameras.len()),
+    };
+    if let Some(prior) = &args.prior {
+        config.prior = parse_prior(prior);
+    }
+    match args.filter.as_deref() {
+        Some("apf") => config.filter = Filter::Apf { layers: args.layers },
+        Some(_) => config.filter = Filter::Pf,
+        None => {}
+    }
     config.seed = args.seed;
     if let Some(n) = args.particles {
         config.particles = n;
