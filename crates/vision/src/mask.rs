@@ -5,20 +5,48 @@
 use crate::VisionError;
 use std::path::Path;
 
-/// A binary image, one bit per pixel.
-#[derive(Clone, Debug, PartialEq, Eq)]
+/// A binary image, one bit per pixel. It remembers the range of rows that may hold set pixels,
+/// so that clearing, counting and overlapping touch only those (a figure covers a fraction of
+/// the image).
+#[derive(Clone, Debug)]
 pub struct Mask {
     width: u32,
     height: u32,
     words_per_row: usize,
     bits: Vec<u64>,
+    /// Rows `first_row..end_row` may hold set pixels; none outside.
+    first_row: usize,
+    end_row: usize,
 }
+
+impl PartialEq for Mask {
+    fn eq(&self, other: &Mask) -> bool {
+        self.width == other.width && self.height == other.height && self.bits == other.bits
+    }
+}
+
+impl Eq for Mask {}
 
 impl Mask {
     /// An empty mask.
     pub fn new(width: u32, height: u32) -> Self {
         let words_per_row = (width as usize).div_ceil(64);
-        Mask { width, height, words_per_row, bits: vec![0; words_per_row * height as usize] }
+        Mask { width, height, words_per_row, bits: vec![0; words_per_row * height as usize], first_row: height as usize, end_row: 0 }
+    }
+
+    #[inline]
+    fn touch(&mut self, y: usize) {
+        self.first_row = self.first_row.min(y);
+        self.end_row = self.end_row.max(y + 1);
+    }
+
+    /// The words of the rows that may hold set pixels.
+    #[inline]
+    fn live_words(&self) -> std::ops::Range<usize> {
+        if self.first_row >= self.end_row {
+            return 0..0;
+        }
+        self.first_row * self.words_per_row..self.end_row * self.words_per_row
     }
 
     /// Width, px.
@@ -33,7 +61,10 @@ impl Mask {
 
     /// Clears every pixel.
     pub fn clear(&mut self) {
-        self.bits.fill(0);
+        let live = self.live_words();
+        self.bits[live].fill(0);
+        self.first_row = self.height as usize;
+        self.end_row = 0;
     }
 
     /// Whether a pixel is set.
@@ -45,6 +76,7 @@ impl Mask {
     /// Sets one pixel.
     pub fn set(&mut self, x: u32, y: u32) {
         self.bits[y as usize * self.words_per_row + (x as usize >> 6)] |= 1 << (x & 63);
+        self.touch(y as usize);
     }
 
     /// Sets pixels `x0..x1` (clipped to the image) of row `y`.
@@ -55,6 +87,7 @@ impl Mask {
         if x0 >= x1 || y >= self.height {
             return;
         }
+        self.touch(y as usize);
         let row = &mut self.bits[y as usize * self.words_per_row..(y as usize + 1) * self.words_per_row];
         let (first, last) = (x0 >> 6, (x1 - 1) >> 6);
         let head = !0u64 << (x0 & 63);
@@ -72,12 +105,14 @@ impl Mask {
 
     /// Number of set pixels.
     pub fn count(&self) -> u32 {
-        self.bits.iter().map(|w| w.count_ones()).sum()
+        self.bits[self.live_words()].iter().map(|w| w.count_ones()).sum()
     }
 
     /// Number of pixels set in both masks (same size).
     pub fn overlap(&self, other: &Mask) -> u32 {
-        self.bits.iter().zip(&other.bits).map(|(a, b)| (a & b).count_ones()).sum()
+        let live = self.live_words();
+        let other_words = other.bits.get(live.clone()).unwrap_or(&[]);
+        self.bits[live].iter().zip(other_words).map(|(a, b)| (a & b).count_ones()).sum()
     }
 
     /// Pixels set here or in `other`.
@@ -85,6 +120,8 @@ impl Mask {
         for (a, b) in self.bits.iter_mut().zip(&other.bits) {
             *a |= b;
         }
+        self.first_row = self.first_row.min(other.first_row);
+        self.end_row = self.end_row.max(other.end_row);
     }
 
     /// Pixels set in `other` cleared here.

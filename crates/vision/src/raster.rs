@@ -133,7 +133,14 @@ fn convex_hull(points: &mut [Vector2<f64>], hull: &mut Vec<Vector2<f64>>) {
         hull.extend_from_slice(points);
         return;
     }
-    points.sort_unstable_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    // Insertion sort: a few dozen points, nearly in order already along the caps.
+    for i in 1..points.len() {
+        let mut j = i;
+        while j > 0 && (points[j - 1].x > points[j].x || (points[j - 1].x == points[j].x && points[j - 1].y > points[j].y)) {
+            points.swap(j - 1, j);
+            j -= 1;
+        }
+    }
     for p in points.iter() {
         while hull.len() >= 2 && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0 {
             hull.pop();
@@ -171,19 +178,38 @@ fn fill_convex(polygon: &[Vector2<f64>], mask: &mut Mask) {
     if first_row > last_row {
         return;
     }
-    // Chain `step` = 1 walks forwards from the top, `n - 1` backwards; each keeps its edge (a, b).
-    let mut chains = [(top, (top + 1) % n, 1), (top, (top + n - 1) % n, n - 1)];
+    // Two chains walk down from the top vertex (forwards and backwards around the polygon);
+    // each keeps its current edge's x at the row and its change per row.
+    struct Chain {
+        next: usize,
+        step: usize,
+        x: f64,
+        dx: f64,
+        edge_end_y: f64,
+    }
+    let mut chains = [Chain { next: top, step: 1, x: 0.0, dx: 0.0, edge_end_y: f64::NEG_INFINITY }, Chain { next: top, step: n - 1, x: 0.0, dx: 0.0, edge_end_y: f64::NEG_INFINITY }];
     for row in first_row..=last_row {
         let y = row as f64;
         let mut xs = [0.0; 2];
-        for (c, (a, b, step)) in chains.iter_mut().enumerate() {
-            while polygon[*b].y < y && *b != bottom {
-                *a = *b;
-                *b = (*b + *step) % n;
+        for (c, chain) in chains.iter_mut().enumerate() {
+            if chain.edge_end_y < y {
+                // Advance to the edge that spans this row, and start it here.
+                let wrap = |i: usize| if i >= n { i - n } else { i };
+                let mut a = chain.next;
+                let mut b = wrap(a + chain.step);
+                while polygon[b].y < y && b != bottom {
+                    a = b;
+                    b = wrap(b + chain.step);
+                }
+                let (pa, pb) = (&polygon[a], &polygon[b]);
+                let dy = pb.y - pa.y;
+                chain.dx = if dy.abs() < 1e-12 { 0.0 } else { (pb.x - pa.x) / dy };
+                chain.x = if dy.abs() < 1e-12 { pa.x } else { pa.x + (y - pa.y) * chain.dx };
+                chain.edge_end_y = pb.y;
+                chain.next = a;
             }
-            let (pa, pb) = (&polygon[*a], &polygon[*b]);
-            let dy = pb.y - pa.y;
-            xs[c] = if dy.abs() < 1e-12 { pa.x } else { pa.x + (y - pa.y) * (pb.x - pa.x) / dy };
+            xs[c] = chain.x;
+            chain.x += chain.dx;
         }
         let (left, right) = if xs[0] < xs[1] { (xs[0], xs[1]) } else { (xs[1], xs[0]) };
         mask.set_span(row as u32, left.ceil() as i64, right.floor() as i64 + 1);
