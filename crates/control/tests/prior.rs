@@ -58,14 +58,16 @@ fn a_narrow_kernel_recalls_the_exemplar_successor() {
 }
 
 #[test]
-fn replay_of_a_training_walk_stays_up_for_5_seconds() {
+fn replay_of_a_training_walk_keeps_walking_for_5_seconds() {
     let dir = std::env::var_os("DYNATRACK_DATA").map(PathBuf::from).unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"));
-    let walks = dir.join("mocap/cmu-asfamc/02");
-    if !walks.is_dir() {
+    let mocap_dir = dir.join("mocap");
+    if !mocap_dir.is_dir() {
         eprintln!("SKIPPED: no shared data at {} (set DYNATRACK_DATA)", dir.display());
         return;
     }
-    let motions = mocap::load_motions(&[walks.join("02_01.amc"), walks.join("02_02.amc")], &mocap::ImportOptions::default()).unwrap();
+    // Five walks: the replayed one and four others (CMU subjects 2, 3 and 131).
+    let files = ["cmu-asfamc/02/02_01.amc", "cmu-asfamc/02/02_02.amc", "cmu-asfamc/03/03_01.amc", "bvh/131_01.bvh", "bvh/131_02.bvh"].map(|f| mocap_dir.join(f));
+    let motions = mocap::load_motions(&files, &mocap::ImportOptions::default()).unwrap();
     let database = ExemplarDatabase::build(&motions, 1.0 / 30.0, RegressionConfig::default()).unwrap();
     let figure = motions[0].figure().clone();
     let scene = Scene::flat();
@@ -75,4 +77,9 @@ fn replay_of_a_training_walk_stays_up_for_5_seconds() {
     let start = State { q: motions[0].frames()[0], qdot: motions[0].velocity(0) };
     let rollout = active_rollout(&mut simulator, &database, &mut controller, &start, 150, |_| {}).unwrap();
     assert!(rollout.min_root_height_m() > 0.5, "fell: pelvis down to {:.2} m", rollout.min_root_height_m());
+    // Still walking: at least 3 m covered in 5 s, and half a metre in the last second.
+    let at = |frame: usize| rollout.states[frame].q;
+    let covered = |a: usize, b: usize| (at(b)[0] - at(a)[0]).hypot(at(b)[1] - at(a)[1]);
+    assert!(covered(0, 150) > 3.0, "covered only {:.2} m", covered(0, 150));
+    assert!(covered(120, 150) > 0.5, "covered only {:.2} m in the last second", covered(120, 150));
 }
