@@ -94,3 +94,33 @@ fn the_filters_follow_a_synthetic_walk() {
         assert!(error < 80.0, "{prior:?}: mean error {error:.1} mm");
     }
 }
+
+#[test]
+fn physics_beats_the_plain_filter_on_a_captured_walk() {
+    let dir = std::env::var_os("DYNATRACK_DATA").map(std::path::PathBuf::from).unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"));
+    let cmu = dir.join("mocap/cmu-asfamc");
+    if !cmu.is_dir() {
+        eprintln!("SKIPPED: no shared data at {} (set DYNATRACK_DATA)", dir.display());
+        return;
+    }
+    let options = mocap::ImportOptions::default();
+    let walk = mocap::load_motions(&[cmu.join("02/02_01.amc")], &options).unwrap().remove(0);
+    let training = mocap::load_motions(&[cmu.join("02/02_02.amc"), cmu.join("03/03_01.amc")], &options).unwrap();
+    let out = std::env::temp_dir().join(format!("dynatrack-track-{}-captured", std::process::id()));
+    let first_second = Motion::new(walk.figure().clone(), walk.fps(), walk.frames()[..121].to_vec()).unwrap();
+    let synth = SynthOptions { fps: 30.0, shape_jitter: 0.1, noise: Noise::Low, seed: 3, scene: "flat".into() };
+    synthesize(&first_second, &rig("ring4").unwrap(), &synth, &out, |_, _| {}).unwrap();
+    let sequence = Sequence::load(&out).unwrap();
+    let error = |prior: Prior| {
+        let mut config = TrackConfig::new(prior, Filter::Pf, 4);
+        config.particles = 100;
+        let request = eval::tracking::TrackRequest { config, training: training.clone(), figure: None, start: None };
+        eval::tracking::track_sequence(&sequence, &request, |_| {}).unwrap().abs_mm().unwrap().0
+    };
+    let (physics, smooth) = (error(Prior::Physics), error(Prior::Smooth));
+    // The paper's physics tracker is within 50 mm on such walks with 250 particles; with 100
+    // particles, a person of jittered shape and noisy masks, 100 mm is a loose bound that a lost
+    // track (hundreds of mm) fails.
+    assert!(physics < 100.0, "physics prior: {physics:.1} mm");
+    assert!(physics < smooth, "physics {physics:.1} mm, smooth {smooth:.1} mm");
+}

@@ -1,0 +1,54 @@
+//! One tracker frame with 250 particles and 4 views: the physics prior with the particle filter,
+//! and the smooth prior with the annealed filter (5 layers, 250 particles a layer). The sequence
+//! is a normative-gait walk rendered in the `ring4` rig; the time per frame is the run over its
+//! frames divided by their count. The split between prediction, likelihood and resampling is
+//! printed once.
+use body::Figure;
+use control::{ExemplarDatabase, RegressionConfig};
+use criterion::{criterion_group, criterion_main, Criterion};
+use eval::gait::normative_walk;
+use eval::synth::{synthesize, Noise, SynthOptions};
+use physics::{Scene, State};
+use std::time::{Duration, Instant};
+use track::{sigma_from_training, Filter, Prior, TrackConfig, Tracker};
+use vision::{rig, Sequence};
+
+fn frames(c: &mut Criterion) {
+    let figure = Figure::default();
+    let training = vec![normative_walk(&figure, 6.0, 1.2, 0.0, 30.0).unwrap()];
+    let test = normative_walk(&figure, 0.2, 1.1, 0.3, 30.0).unwrap();
+    let dir = std::env::temp_dir().join(format!("dynatrack-bench-{}", std::process::id()));
+    let options = SynthOptions { fps: 30.0, shape_jitter: 0.05, noise: Noise::Low, seed: 1, scene: "flat".into() };
+    synthesize(&test, &rig("ring4").unwrap(), &options, &dir, |_, _| {}).unwrap();
+    let sequence = Sequence::load(&dir).unwrap();
+    let scene = Scene::flat();
+    let database = ExemplarDatabase::build(&training, 1.0 / 30.0, RegressionConfig::default()).unwrap();
+    let start = State { q: test.frames()[0], qdot: test.velocity(0) };
+    let transitions = (sequence.len() - 1) as u32;
+    let mut group = c.benchmark_group("tracker_frame_250_particles_4_views");
+    group.sample_size(10);
+    for (name, prior, filter) in [("physics_pf", Prior::Physics, Filter::Pf), ("smooth_apf5", Prior::Smooth, Filter::Apf { layers: 5 })] {
+        let sigma = sigma_from_training(prior, &training, 1.0 / 30.0, Some(&database));
+        let mut config = TrackConfig::new(prior, filter, 4);
+        config.particles = 250;
+        let tracker = Tracker::new(&sequence, &figure, &scene, config, Some(&database), sigma).unwrap();
+        let timing = tracker.run(start, |_| {}).unwrap().timing;
+        eprintln!("{name}: per frame prediction {:.1} ms, likelihood {:.1} ms, resampling {:.2} ms", 1e3 * timing.prediction_s / transitions as f64, 1e3 * timing.likelihood_s / transitions as f64, 1e3 * timing.resampling_s / transitions as f64);
+        group.bench_function(name, |b| {
+            b.iter_custom(|iterations| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iterations {
+                    let clock = Instant::now();
+                    tracker.run(start, |_| {}).unwrap();
+                    total += clock.elapsed() / transitions;
+                }
+                total
+            })
+        });
+    }
+    group.finish();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+criterion_group!(benches, frames);
+criterion_main!(benches);
