@@ -143,7 +143,13 @@ pub struct Timing {
 struct Particle {
     state: State,
     policy: Policy,
+    /// False for a pose that penetrates itself or the scene: it gets no weight.
+    valid: bool,
 }
+
+/// Overlap of collision shapes tolerated before a pose is invalid, m: the shapes approximate
+/// flesh, and shallow overlaps of neighbouring limbs are normal.
+pub const PENETRATION_TOLERANCE_M: f64 = 0.02;
 
 /// The inputs of a run that stay fixed.
 pub struct Tracker<'a> {
@@ -154,7 +160,7 @@ pub struct Tracker<'a> {
     database: Option<&'a ExemplarDatabase>,
     sigma: Q,
     likelihood: SilhouetteLikelihood,
-    physics: Option<PhysicsModel>,
+    physics: PhysicsModel,
 }
 
 fn stream(seed: u64, frame: usize, layer: usize, particle: usize) -> ChaCha8Rng {
@@ -190,16 +196,14 @@ impl<'a> Tracker<'a> {
             return Err(TrackError::Invalid("--layers must be at least 1".into()));
         }
         let likelihood = SilhouetteLikelihood::new(&sequence.cameras, config.likelihood);
-        let physics = match config.prior {
-            Prior::Physics => Some(PhysicsModel::new(figure, scene, &config.physics)?),
-            _ => None,
-        };
+        // The physics model simulates the physics prior and checks every prior's poses.
+        let physics = PhysicsModel::new(figure, scene, &config.physics)?;
         Ok(Tracker { sequence, figure, scene, config, database, sigma, likelihood, physics })
     }
 
     fn worker(&self) -> Worker<'_> {
-        let simulator = self.physics.as_ref().and_then(|m| Simulator::new(m).ok());
-        let controller = self.physics.as_ref().map(|_| PoseController::new(self.figure, self.scene, self.config.controller, ControllerKind::Hybrid));
+        let simulator = Simulator::new(&self.physics).ok();
+        let controller = (self.config.prior == Prior::Physics).then(|| PoseController::new(self.figure, self.scene, self.config.controller, ControllerKind::Hybrid));
         Worker { simulator, controller, scratch: QueryScratch::default() }
     }
 
@@ -219,17 +223,19 @@ impl<'a> Tracker<'a> {
             limits.clamp(&mut out);
             out
         };
-        let kinematic = |next: Q| -> Particle {
+        let kinematic = |next: Q, worker: &mut Worker| -> Particle {
             let qdot: Q = std::array::from_fn(|d| (next[d] - q[d]) / dt);
-            Particle { state: State { q: next, qdot }, policy: particle.policy }
+            let valid = worker.simulator.as_mut().is_none_or(|s| s.penetrations(&next, PENETRATION_TOLERANCE_M).is_empty());
+            Particle { state: State { q: next, qdot }, policy: particle.policy, valid }
         };
         match self.config.prior {
-            Prior::Smooth => kinematic(noisy(*q, 1.0, rng)),
-            Prior::ConstVel => kinematic(noisy(std::array::from_fn(|d| q[d] + dt * qdot[d]), 1.0, rng)),
+            Prior::Smooth => kinematic(noisy(*q, 1.0, rng), worker),
+            Prior::ConstVel => kinematic(noisy(std::array::from_fn(|d| q[d] + dt * qdot[d]), 1.0, rng), worker),
             Prior::Mocap => {
                 let mut desired = self.database.map_or(*q, |db| db.predict(q, qdot, &mut worker.scratch));
                 desired[..3].copy_from_slice(&q[..3]);
-                kinematic(noisy(desired, 1.0, rng))
+                let next = noisy(desired, 1.0, rng);
+                kinematic(next, worker)
             }
             Prior::Physics => {
                 let (Some(simulator), Some(controller), Some(db)) = (worker.simulator.as_mut(), worker.controller.as_mut(), self.database) else {
@@ -252,12 +258,16 @@ impl<'a> Tracker<'a> {
                 let next_q = noisy(simulated.q, 1.0 - self.config.rho, rng);
                 let next_qdot: Q = std::array::from_fn(|d| simulated.qdot[d] + (next_q[d] - simulated.q[d]) / dt);
                 let policy = next_policy(&self.config.switching, report.impact, rng);
-                Particle { state: State { q: next_q, qdot: next_qdot }, policy }
+                // The simulation resolves contacts itself: its poses are valid by construction.
+                Particle { state: State { q: next_q, qdot: next_qdot }, policy, valid: true }
             }
         }
     }
 
     fn log_weight(&self, particle: &Particle, current: &Observation, next: Option<(&Observation, f64)>, scratch: &mut vision::LikelihoodScratch) -> f64 {
+        if !particle.valid {
+            return f64::NEG_INFINITY;
+        }
         let (q, qdot) = (&particle.state.q, &particle.state.qdot);
         match next {
             Some((next, dt)) => self.likelihood.coupled_log_likelihood(self.figure, q, qdot, dt, current, next, scratch),
@@ -271,7 +281,7 @@ impl<'a> Tracker<'a> {
         let times = &sequence.times_s;
         let nominal = sequence.nominal_frame_s();
         let n = self.config.particles;
-        let mut particles = vec![Particle { state: start, policy: Policy::Active }; n];
+        let mut particles = vec![Particle { state: start, policy: Policy::Active, valid: true }; n];
         let mut weights = vec![1.0 / n as f64; n];
         let mut poses = vec![start.q];
         let mut timing = Timing::default();
@@ -310,7 +320,11 @@ impl<'a> Tracker<'a> {
                                 let mut rng = stream(seed, f, layer, c * chunk + k);
                                 match diffusion {
                                     None => self.predict(particle, dt, nominal, &mut rng, &mut worker),
-                                    Some(scale) => self.diffuse(particle, scale, dt, nominal, &mut rng),
+                                    Some(scale) => {
+                                        let mut moved = self.diffuse(particle, scale, dt, nominal, &mut rng);
+                                        moved.valid = worker.simulator.as_mut().is_none_or(|s| s.penetrations(&moved.state.q, PENETRATION_TOLERANCE_M).is_empty());
+                                        moved
+                                    }
                                 }
                             })
                             .collect::<Vec<_>>()
@@ -329,9 +343,14 @@ impl<'a> Tracker<'a> {
                 let clock = std::time::Instant::now();
                 let beta = if layers == 1 { 1.0 } else { annealing_exponent(&log_weights, self.config.survival_rate) };
                 let max = log_weights.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-                let raw: Vec<f64> = log_weights.iter().map(|w| (beta * (w - max)).exp()).collect();
-                let total: f64 = raw.iter().sum();
-                weights = raw.iter().map(|w| w / total).collect();
+                weights = if max.is_finite() {
+                    let raw: Vec<f64> = log_weights.iter().map(|w| (beta * (w - max)).exp()).collect();
+                    let total: f64 = raw.iter().sum();
+                    raw.iter().map(|w| w / total).collect()
+                } else {
+                    // Every particle invalid: keep them all, equally weighted.
+                    vec![1.0 / n as f64; n]
+                };
                 particles = predicted;
                 if layer + 1 < layers {
                     particles = resample(&particles, &weights, &mut stream(self.config.seed, f, layer + (1 << 20), 1));
@@ -353,7 +372,7 @@ impl<'a> Tracker<'a> {
         }
         self.figure.limits().clamp(&mut q);
         let qdot: Q = std::array::from_fn(|d| particle.state.qdot[d] + (q[d] - particle.state.q[d]) / dt);
-        Particle { state: State { q, qdot }, policy: particle.policy }
+        Particle { state: State { q, qdot }, policy: particle.policy, valid: particle.valid }
     }
 }
 
@@ -432,7 +451,7 @@ mod tests {
             .map(|i| {
                 let mut q = [0.0; DOF_COUNT];
                 q[0] = i as f64;
-                Particle { state: State::at_rest(q), policy: Policy::Active }
+                Particle { state: State::at_rest(q), policy: Policy::Active, valid: true }
             })
             .collect();
         let out = resample(&particles, &[0.0, 0.5, 0.5, 0.0], &mut stream(1, 1, 1, 1));
