@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Reproduces the README's results tables from the shared CMU motion capture:
+# Reproduces the README's results tables (prediction, one tracking run, benchmarks over seeds)
+# from the shared CMU motion capture:
 #   scripts/results.sh [DATA_DIR] [OUT_DIR]
 # DATA_DIR defaults to ../shared/data, OUT_DIR to out/results. Needs `make build` first.
 set -euo pipefail
@@ -21,3 +22,8 @@ for particles in 100 250; do
     done
 done
 printf '| truth | | 0 | 0 | | %s |\n' "$("$bin" eval "$out/walk4/truth.motion.json" --truth "$out/walk4/truth.motion.json" --json | python3 -c "import json,sys; p=json.load(sys.stdin)['plausibility']; print('%.1f | %.1f | %.1f | %.0f' % (p['penetration_mm'], p['float_mm'], p['skate_mm_per_frame'], p['jitter']))")"
+"$bin" import "$cmu/02/02_03.amc" --out "$out/jog.motion.json" >/dev/null
+"$bin" synth --motion "$out/jog.motion.json" --rig ring4 --fps 30 --noise high --shape-jitter 0.1 --seed 6 --out "$out/jog4" >/dev/null
+"$bin" synth --motion "$out/walk.motion.json" --rig mono --fps 30 --noise high --shape-jitter 0.1 --seed 5 --out "$out/walk1" >/dev/null
+"$bin" bench "$out/walk4" "$out/jog4" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 3 --particles 250 --out "$out/bench4"
+"$bin" bench "$out/walk1" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 2 --particles 250 --methods physics,pf-smooth,apf5-smooth,pf-mocap --out "$out/bench1"
