@@ -63,7 +63,7 @@ impl<'a> Tokens<'a> {
         Ok(token)
     }
 
-    fn expect(&mut self, expected: &str) -> Result<(), MocapError> {
+    fn keyword(&mut self, expected: &str) -> Result<(), MocapError> {
         let word = self.word()?;
         if word.eq_ignore_ascii_case(expected) {
             Ok(())
@@ -100,10 +100,10 @@ fn parse_channel(name: &str) -> Option<Channel> {
 
 fn parse_joint(tokens: &mut Tokens, joints: &mut Vec<Joint>, parent: Option<usize>, channel_count: &mut usize) -> Result<(), MocapError> {
     let name = tokens.word()?.to_string();
-    tokens.expect("{")?;
-    tokens.expect("OFFSET")?;
+    tokens.keyword("{")?;
+    tokens.keyword("OFFSET")?;
     let offset = tokens.vector()?;
-    tokens.expect("CHANNELS")?;
+    tokens.keyword("CHANNELS")?;
     let count = tokens.number()?;
     if count.fract() != 0.0 || !(0.0..=6.0).contains(&count) {
         return Err(tokens.error(format!("joint `{name}` declares {count} channels (0-6 allowed)")));
@@ -121,11 +121,11 @@ fn parse_joint(tokens: &mut Tokens, joints: &mut Vec<Joint>, parent: Option<usiz
         match word.to_ascii_uppercase().as_str() {
             "JOINT" => parse_joint(tokens, joints, Some(index), channel_count)?,
             "END" => {
-                tokens.expect("Site")?;
-                tokens.expect("{")?;
-                tokens.expect("OFFSET")?;
+                tokens.keyword("Site")?;
+                tokens.keyword("{")?;
+                tokens.keyword("OFFSET")?;
                 joints[index].end_site = Some(tokens.vector()?);
-                tokens.expect("}")?;
+                tokens.keyword("}")?;
             }
             "}" => return Ok(()),
             _ => {
@@ -146,19 +146,19 @@ struct BvhFile {
 
 fn parse(text: &str, path: &Path) -> Result<BvhFile, MocapError> {
     let mut tokens = Tokens::new(text, path);
-    tokens.expect("HIERARCHY")?;
-    tokens.expect("ROOT")?;
+    tokens.keyword("HIERARCHY")?;
+    tokens.keyword("ROOT")?;
     let mut joints = Vec::new();
     let mut channel_count = 0;
     parse_joint(&mut tokens, &mut joints, None, &mut channel_count)?;
-    tokens.expect("MOTION")?;
-    tokens.expect("Frames:")?;
+    tokens.keyword("MOTION")?;
+    tokens.keyword("Frames:")?;
     let frames = tokens.number()?;
     if frames.fract() != 0.0 || frames < 1.0 {
         return Err(tokens.error(format!("`Frames: {frames}` must be a positive whole number")));
     }
-    tokens.expect("Frame")?;
-    tokens.expect("Time:")?;
+    tokens.keyword("Frame")?;
+    tokens.keyword("Time:")?;
     let frame_time_s = tokens.number()?;
     if frame_time_s <= 0.0 {
         return Err(tokens.error("the frame time must be positive"));
