@@ -274,14 +274,16 @@ impl<'m> Simulator<'m> {
         let mut report = StepReport { time_steps, ..StepReport::default() };
         let mut target = ServoTarget { qdot: [0.0; DOF_COUNT] };
         for _ in 0..time_steps {
-            self.data.step1();
+            // Actuation is set before MuJoCo computes anything of the step, so that the whole
+            // step sees the same actuators (a first active step after a passive one included).
             let state = self.state();
-            self.scan_scene_contacts(&state, &mut report);
             let active = controller.control(&state, &mut target);
             self.set_actuation(active);
             if active {
                 self.set_servo_targets(&state, &target);
             }
+            self.data.step1();
+            self.scan_scene_contacts(&state, &mut report);
             self.data.step2();
             self.check_finite()?;
         }

@@ -304,9 +304,9 @@ impl<'a> Tracker<'a> {
                 let clock = std::time::Instant::now();
                 let seed = self.config.seed;
                 let diffusion = if layer == 0 { None } else { Some(0.5f64.powi(layer as i32)) };
-                // One worker (simulator, controller, buffers) per chunk of a fixed size: a worker's
-                // particles run one after another, and fixing which particles share one keeps the
-                // track identical whatever the number of threads.
+                // One worker (simulator, controller, buffers) per chunk of a fixed size, so that
+                // the number of workers made per frame does not grow with the particle count's
+                // splits, and which particles share one does not depend on the thread count.
                 let chunk = PARTICLES_PER_WORKER;
                 let predicted: Vec<Particle> = particles
                     .par_chunks(chunk)
