@@ -122,10 +122,12 @@ impl Whitening {
         Ok(Whitening { mean, inverse_factor })
     }
 
+    /// `out = L⁻¹ (x − mean)`, without allocating (it runs for every particle every frame).
     fn apply(&self, x: &[f64], out: &mut [f64]) {
-        let d = DVector::from_column_slice(x) - &self.mean;
-        let w = &self.inverse_factor * d;
-        out.copy_from_slice(w.as_slice());
+        for (r, slot) in out.iter_mut().enumerate() {
+            // L⁻¹ is lower triangular.
+            *slot = (0..=r).map(|c| self.inverse_factor[(r, c)] * (x[c] - self.mean[c])).sum();
+        }
     }
 }
 
@@ -230,6 +232,12 @@ impl ExemplarDatabase {
 
     /// The k nearest exemplars to a dynamic pose: (distance, index), nearest first.
     pub fn neighbours(&self, q: &Q, qdot: &Q, scratch: &mut QueryScratch) -> Vec<(f64, usize)> {
+        self.search(q, qdot, scratch);
+        scratch.best.clone()
+    }
+
+    /// The k-nearest-neighbour search, leaving its result in `scratch.best`.
+    fn search(&self, q: &Q, qdot: &Q, scratch: &mut QueryScratch) {
         self.whiten_query(q, qdot, scratch);
         let k = self.config.k.min(self.len());
         let QueryScratch { pose, velocity, best } = scratch;
@@ -243,7 +251,6 @@ impl ExemplarDatabase {
                 best.truncate(k);
             }
         }
-        best.clone()
     }
 
     /// Distances to every exemplar by the plain formula, for checking the search.
@@ -255,21 +262,18 @@ impl ExemplarDatabase {
 
     /// The desired next pose q_d for a dynamic pose (eq. 3), in its global frame.
     pub fn predict(&self, q: &Q, qdot: &Q, scratch: &mut QueryScratch) -> Q {
-        let neighbours = self.neighbours(q, qdot, scratch);
+        self.search(q, qdot, scratch);
+        let neighbours = &scratch.best;
         let sigma = (self.config.kernel_scale * neighbours.last().map_or(1.0, |n| n.0)).max(1e-12);
-        let weights: Vec<f64> = neighbours.iter().map(|(d, _)| (-(d * d) / (2.0 * sigma * sigma)).exp()).collect();
-        let total: f64 = weights.iter().sum();
+        let weight = |d: f64| (-(d * d) / (2.0 * sigma * sigma)).exp();
+        let total: f64 = neighbours.iter().map(|(d, _)| weight(*d)).sum();
         let mut relative = [0.0; DOF_COUNT];
-        for ((_, i), w) in neighbours.iter().zip(&weights) {
+        for (d, i) in neighbours {
+            let w = weight(*d) / total;
             for (slot, value) in relative.iter_mut().zip(&self.outputs[*i]) {
-                *slot += w / total * value;
+                *slot += w * value;
             }
         }
         absolute_next(q, &relative)
-    }
-
-    /// The successor stored with exemplar `i`, put into the global frame of `q`.
-    pub fn successor(&self, i: usize, q: &Q) -> Q {
-        absolute_next(q, &self.outputs[i])
     }
 }
