@@ -302,21 +302,12 @@ pub fn markdown(report: &PredictionReport) -> String {
 
 /// A line plot of error against horizon for every prior, as SVG.
 pub fn svg_plot(report: &PredictionReport, absolute: bool) -> String {
-    let (w, h, margin) = (640.0, 400.0, 50.0);
-    let series: Vec<(&str, &Vec<f64>)> = PRIORS.iter().filter_map(|p| report.priors.get(*p).map(|e| (*p, if absolute { &e.abs_mm } else { &e.rel_mm }))).collect();
-    let max_y = series.iter().flat_map(|(_, v)| v.iter()).cloned().filter(|v| v.is_finite()).fold(1.0, f64::max);
-    let max_x = report.horizons_s.last().copied().unwrap_or(1.0);
-    let x = |t: f64| margin + (w - 2.0 * margin) * t / max_x;
-    let y = |e: f64| h - margin - (h - 2.0 * margin) * e / max_y;
     let colours = ["#777777", "#d62728", "#1f77b4", "#2ca02c", "#ff7f0e"];
-    let mut svg = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n");
-    svg.push_str(&format!("<line x1=\"{margin}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"black\"/><line x1=\"{margin}\" y1=\"{margin}\" x2=\"{margin}\" y2=\"{}\" stroke=\"black\"/>\n", h - margin, w - margin, h - margin, h - margin));
-    svg.push_str(&format!("<text x=\"{}\" y=\"{}\">prediction horizon (s)</text><text x=\"5\" y=\"20\">{} error (mm), max {max_y:.0}</text>\n", w / 2.0 - 60.0, h - 10.0, if absolute { "absolute" } else { "pelvis-relative" }));
-    for (i, (name, values)) in series.iter().enumerate() {
-        let points: Vec<String> = report.horizons_s.iter().zip(values.iter()).map(|(t, e)| format!("{:.1},{:.1}", x(*t), y(*e))).collect();
-        svg.push_str(&format!("<polyline fill=\"none\" stroke=\"{}\" stroke-width=\"2\" points=\"{}\"/>\n", colours[i % colours.len()], points.join(" ")));
-        svg.push_str(&format!("<text x=\"{}\" y=\"{}\" fill=\"{}\">{name}</text>\n", w - margin - 60.0, margin + 15.0 * i as f64, colours[i % colours.len()]));
-    }
-    svg.push_str("</svg>\n");
-    svg
+    let series: Vec<(&str, &[f64], &str)> = PRIORS
+        .iter()
+        .zip(colours)
+        .filter_map(|(p, colour)| report.priors.get(*p).map(|e| (*p, if absolute { e.abs_mm.as_slice() } else { e.rel_mm.as_slice() }, colour)))
+        .collect();
+    let label = if absolute { "absolute error (mm)" } else { "pelvis-relative error (mm)" };
+    crate::report::line_plot(&report.horizons_s, &series, "prediction horizon (s)", label)
 }

@@ -25,15 +25,15 @@ fn escape(text: &str) -> String {
     text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
-/// An SVG line plot of series over time.
-pub fn time_plot(times_s: &[f64], series: &[(&str, &[f64], &str)], y_label: &str) -> String {
+/// An SVG line plot of series (name, values, colour) against `xs` (increasing).
+pub fn line_plot(xs: &[f64], series: &[(&str, &[f64], &str)], x_label: &str, y_label: &str) -> String {
     let (w, h, m) = (720.0, 300.0, 50.0);
-    let max_t = times_s.last().copied().unwrap_or(1.0).max(1e-9);
-    let min_t = times_s.first().copied().unwrap_or(0.0);
+    let max_t = xs.last().copied().unwrap_or(1.0).max(1e-9);
+    let min_t = xs.first().copied().unwrap_or(0.0);
     let max_y = series.iter().flat_map(|(_, v, _)| v.iter()).cloned().filter(|v| v.is_finite()).fold(1.0, f64::max);
     let x = |t: f64| m + (w - 2.0 * m) * (t - min_t) / (max_t - min_t).max(1e-9);
     let y = |v: f64| h - m - (h - 2.0 * m) * v / max_y;
-    let mut svg = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n");
+    let mut svg = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n");
     svg.push_str(&format!(
         "<line x1=\"{m}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"black\"/><line x1=\"{m}\" y1=\"{m}\" x2=\"{m}\" y2=\"{}\" stroke=\"black\"/>\n",
         h - m,
@@ -41,9 +41,9 @@ pub fn time_plot(times_s: &[f64], series: &[(&str, &[f64], &str)], y_label: &str
         h - m,
         h - m
     ));
-    svg.push_str(&format!("<text x=\"{}\" y=\"{}\">time (s)</text><text x=\"5\" y=\"20\">{y_label}, max {max_y:.0}</text>\n", w / 2.0, h - 10.0));
+    svg.push_str(&format!("<text x=\"{}\" y=\"{}\">{x_label}</text><text x=\"5\" y=\"20\">{y_label}, max {max_y:.0}</text>\n", w / 2.0 - 60.0, h - 10.0));
     for (i, (name, values, colour)) in series.iter().enumerate() {
-        let points: Vec<String> = times_s.iter().zip(values.iter()).map(|(t, v)| format!("{:.1},{:.1}", x(*t), y(*v))).collect();
+        let points: Vec<String> = xs.iter().zip(values.iter()).map(|(t, v)| format!("{:.1},{:.1}", x(*t), y(*v))).collect();
         svg.push_str(&format!("<polyline fill=\"none\" stroke=\"{colour}\" stroke-width=\"2\" points=\"{}\"/>\n", points.join(" ")));
         svg.push_str(&format!("<text x=\"{}\" y=\"{}\" fill=\"{colour}\">{name}</text>\n", w - m - 90.0, m + 15.0 * i as f64));
     }
@@ -71,7 +71,7 @@ pub fn html_report(input: &ReportInput) -> String {
     ));
     if let Some((abs, rel)) = input.errors_mm {
         html.push_str("<h2>Error over time</h2>\n");
-        html.push_str(&time_plot(input.times_s, &[("absolute", abs, "#d62728"), ("pelvis-relative", rel, "#1f77b4")], "15-marker error (mm)"));
+        html.push_str(&line_plot(input.times_s, &[("absolute", abs, "#d62728"), ("pelvis-relative", rel, "#1f77b4")], "time (s)", "15-marker error (mm)"));
     }
     if !input.overlays.is_empty() {
         html.push_str("<h2>Overlays</h2>\n<p>Observed silhouette grey, the estimated figure red, both orange.</p>\n");
