@@ -33,7 +33,14 @@ fn frames(c: &mut Criterion) {
         config.particles = 250;
         let tracker = Tracker::new(&sequence, &figure, &scene, config, Some(&database), sigma).unwrap();
         let timing = tracker.run(start, |_| {}).unwrap().timing;
-        eprintln!("{name}: per frame prediction {:.1} ms, likelihood {:.1} ms, resampling {:.2} ms", 1e3 * timing.prediction_s / transitions as f64, 1e3 * timing.likelihood_s / transitions as f64, 1e3 * timing.resampling_s / transitions as f64);
+        let per_frame_ms = |s: f64| 1e3 * s / transitions as f64;
+        eprintln!(
+            "{name}: per frame observation {:.1} ms, prediction {:.1} ms, likelihood {:.1} ms, resampling {:.2} ms",
+            per_frame_ms(timing.observation_s),
+            per_frame_ms(timing.prediction_s),
+            per_frame_ms(timing.likelihood_s),
+            per_frame_ms(timing.resampling_s)
+        );
         group.bench_function(name, |b| {
             b.iter_custom(|iterations| {
                 let mut total = Duration::ZERO;

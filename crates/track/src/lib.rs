@@ -131,6 +131,8 @@ pub struct Track {
 /// Where the time went, s.
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct Timing {
+    /// Reading and downscaling the observed silhouettes.
+    pub observation_s: f64,
     /// Motion model.
     pub prediction_s: f64,
     /// Likelihood.
@@ -290,7 +292,9 @@ impl<'a> Tracker<'a> {
         progress(1);
         for f in 1..times.len() {
             let current = next_observation.take().ok_or_else(|| TrackError::Invalid("missing observation".into()))?;
+            let clock = std::time::Instant::now();
             next_observation = if f + 1 < times.len() { Some(sequence.observation(f + 1, downscale)?) } else { None };
+            timing.observation_s += clock.elapsed().as_secs_f64();
             let dt = times[f] - times[f - 1];
             let next = next_observation.as_ref().map(|o| (o, times[f + 1] - times[f]));
             let clock = std::time::Instant::now();

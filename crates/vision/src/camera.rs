@@ -82,6 +82,13 @@ impl Camera {
         Vector2::new(self.fx * (xd + self.skew * yd) + self.cx, self.fy * yd + self.cy)
     }
 
+    /// [`Camera::project_camera_point`] for a camera without lens distortion.
+    #[inline]
+    pub fn project_undistorted(&self, p: &Vector3<f64>) -> Vector2<f64> {
+        let (x, y) = (p.x / p.z, p.y / p.z);
+        Vector2::new(self.fx * (x + self.skew * y) + self.cx, self.fy * y + self.cy)
+    }
+
     /// Pixel of a world point, or None behind the camera.
     #[inline]
     pub fn project(&self, point_world: &Vector3<f64>) -> Option<Vector2<f64>> {

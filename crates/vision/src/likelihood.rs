@@ -17,6 +17,7 @@ use crate::camera::Camera;
 use crate::mask::Mask;
 use crate::raster::{render_silhouette, RasterScratch};
 use body::{Figure, Q};
+use rayon::prelude::*;
 
 /// Settings of the likelihood.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -53,7 +54,7 @@ pub struct Observation {
 impl Observation {
     /// An observation from full-resolution masks, one per view, downscaled by `factor`.
     pub fn from_full_resolution(masks: &[Mask], factor: u32) -> Self {
-        let levels: Vec<Vec<Mask>> = masks.iter().map(|m| m.coverage_levels(factor, &COVERAGE_LEVELS)).collect();
+        let levels: Vec<Vec<Mask>> = masks.par_iter().map(|m| m.coverage_levels(factor, &COVERAGE_LEVELS)).collect();
         let counts = levels.iter().map(|view| view.iter().map(Mask::count).collect()).collect();
         Observation { levels, counts }
     }

@@ -143,19 +143,29 @@ impl Mask {
         let factor = factor.max(1);
         let (w, h) = (self.width.div_ceil(factor), self.height.div_ceil(factor));
         let mut out = vec![Mask::new(w, h); levels.len()];
+        // Per block row: the set pixels of each block, counted from the set bits of its rows.
+        let mut on = vec![0u32; w as usize];
         for by in 0..h {
-            for bx in 0..w {
-                let (mut on, mut all) = (0u32, 0u32);
-                for y in by * factor..((by + 1) * factor).min(self.height) {
-                    for x in bx * factor..((bx + 1) * factor).min(self.width) {
-                        all += 1;
-                        on += u32::from(self.get(x, y));
+            on.fill(0);
+            let rows = by * factor..((by + 1) * factor).min(self.height);
+            let block_height = rows.len() as u32;
+            for y in rows {
+                let row = &self.bits[y as usize * self.words_per_row..(y as usize + 1) * self.words_per_row];
+                for (k, &word) in row.iter().enumerate() {
+                    let mut bits = word;
+                    while bits != 0 {
+                        let x = k as u32 * 64 + bits.trailing_zeros();
+                        on[(x / factor) as usize] += 1;
+                        bits &= bits - 1;
                     }
                 }
-                let coverage = on as f64 / all as f64;
+            }
+            for (bx, &count) in on.iter().enumerate().filter(|(_, &count)| count > 0) {
+                let block_width = factor.min(self.width - bx as u32 * factor);
+                let coverage = count as f64 / (block_width * block_height) as f64;
                 for (mask, &level) in out.iter_mut().zip(levels) {
-                    if on > 0 && (coverage > level || (coverage == level && level >= 0.5)) {
-                        mask.set(bx, by);
+                    if coverage > level || (coverage == level && level >= 0.5) {
+                        mask.set(bx as u32, by);
                     }
                 }
             }
@@ -167,9 +177,14 @@ impl Mask {
     pub fn load(path: &Path) -> Result<Mask, VisionError> {
         let image = image::open(path).map_err(|e| VisionError::io(path, e))?.to_luma8();
         let mut mask = Mask::new(image.width(), image.height());
-        for (x, y, pixel) in image.enumerate_pixels() {
-            if pixel.0[0] != 0 {
-                mask.set(x, y);
+        let width = image.width() as usize;
+        for (y, pixels) in image.as_raw().chunks_exact(width.max(1)).enumerate() {
+            let row = &mut mask.bits[y * mask.words_per_row..(y + 1) * mask.words_per_row];
+            for (word, chunk) in row.iter_mut().zip(pixels.chunks(64)) {
+                *word = chunk.iter().enumerate().fold(0u64, |bits, (i, &p)| bits | (u64::from(p != 0) << i));
+            }
+            if row.iter().any(|&word| word != 0) {
+                mask.touch(y);
             }
         }
         Ok(mask)
@@ -217,5 +232,53 @@ mod tests {
         let small = m.downscaled(2);
         assert_eq!((small.width(), small.height()), (65, 2));
         assert!(small.get(0, 1) && small.get(64, 1));
+    }
+
+    /// A pseudo-random mask of an awkward size (partial words and blocks).
+    fn speckled(width: u32, height: u32) -> Mask {
+        let mut m = Mask::new(width, height);
+        let mut state = 12345u64;
+        for y in 0..height {
+            for x in 0..width {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                if (state >> 33) % 3 == 0 || (x + y) % 17 < 5 {
+                    m.set(x, y);
+                }
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn coverage_levels_count_each_block() {
+        let m = speckled(131, 37);
+        let levels = [0.25, 0.5, 0.75];
+        for factor in [1, 2, 3, 4] {
+            let out = m.coverage_levels(factor, &levels);
+            for by in 0..out[0].height() {
+                for bx in 0..out[0].width() {
+                    let block: Vec<bool> = (by * factor..((by + 1) * factor).min(37))
+                        .flat_map(|y| (bx * factor..((bx + 1) * factor).min(131)).map(move |x| (x, y)))
+                        .map(|(x, y)| m.get(x, y))
+                        .collect();
+                    let coverage = block.iter().filter(|&&b| b).count() as f64 / block.len() as f64;
+                    for (mask, &level) in out.iter().zip(&levels) {
+                        let expected = coverage > 0.0 && (coverage > level || (coverage == level && level >= 0.5));
+                        assert_eq!(mask.get(bx, by), expected, "factor {factor}, block ({bx}, {by}), level {level}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn png_round_trip() {
+        let m = speckled(131, 37);
+        let path = std::env::temp_dir().join(format!("dynatrack-mask-{}.png", std::process::id()));
+        m.save_png(&path).unwrap();
+        let back = Mask::load(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        assert_eq!(back, m);
+        assert_eq!(back.count(), m.count());
     }
 }

@@ -51,47 +51,76 @@ const UNIT_CIRCLE_RIM: [(f64, f64); RIM_POINTS] = unit_circle::<RIM_POINTS>();
 #[derive(Default)]
 pub struct RasterScratch {
     points: Vec<Vector2<f64>>,
+    sorted: Vec<Vector2<f64>>,
     hull: Vec<Vector2<f64>>,
 }
 
 /// Fills `mask` (the camera's size) with the silhouette of the figure at `frames`.
+///
+/// The outlines are built in camera coordinates (the camera centre at the origin): each shape's
+/// centre and axes are moved into the camera once, and every outline point is then the centre
+/// plus a combination of two axes, without trigonometry.
 pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask: &mut Mask, scratch: &mut RasterScratch) {
     mask.clear();
+    let to_camera = &camera.rotation;
+    let distorted = camera.dist.iter().any(|&k| k != 0.0);
     for attached in figure.visual_shapes() {
         let rotation = frames.rotation[attached.segment.index()];
         let origin = frames.origin[attached.segment.index()];
         scratch.points.clear();
-        let ok = match &attached.shape {
+        // Appends the pixels of `center + cos θ · a + sin θ · b` (camera coordinates) for the
+        // unit-circle samples; false when one lies behind the camera.
+        let mut outline = |center: Vector3<f64>, a: Vector3<f64>, b: Vector3<f64>, circle: &[(f64, f64)]| -> bool {
+            for &(cos, sin) in circle {
+                let p = center + a * cos + b * sin;
+                if p.z <= 1e-6 {
+                    return false;
+                }
+                scratch.points.push(if distorted { camera.project_camera_point(&p) } else { camera.project_undistorted(&p) });
+            }
+            true
+        };
+        let filled = match &attached.shape {
             VisualShape::TaperedCylinder { start, end, start_radii, end_radii, major_direction } => {
                 let (s, e) = (origin + rotation * start, origin + rotation * end);
                 let axis = (e - s).normalize();
                 let major = rotation * major_direction;
                 let major = (major - axis * axis.dot(&major)).normalize();
                 let minor = axis.cross(&major);
-                let eye = camera.center();
-                let mut ok = true;
-                for (center, radii) in [(s, start_radii), (e, end_radii)] {
-                    // The side's normal (b cos φ, a sin φ) is square to the view at φ0 and φ0 + π.
-                    let view = center - eye;
-                    let phase = (-radii[1] * view.dot(&major)).atan2(radii[0] * view.dot(&minor));
-                    let (sin_phase, cos_phase) = phase.sin_cos();
-                    let (major_scaled, minor_scaled) = (major * radii[0], minor * radii[1]);
-                    for &(cos_k, sin_k) in &UNIT_CIRCLE_CAP {
-                        let (cos_a, sin_a) = (cos_phase * cos_k - sin_phase * sin_k, sin_phase * cos_k + cos_phase * sin_k);
-                        let p = center + major_scaled * cos_a + minor_scaled * sin_a;
-                        match camera.project(&p) {
-                            Some(pixel) => scratch.points.push(pixel),
-                            None => ok = false,
-                        }
-                    }
+                let (major, minor) = (to_camera * major, to_camera * minor);
+                [(s, start_radii), (e, end_radii)].into_iter().all(|(center, radii)| {
+                    let center = camera.to_camera(&center);
+                    // The side's normal (b cos φ, a sin φ) is square to the view (the centre, in
+                    // camera coordinates) at φ0 and φ0 + π: (cos φ0, sin φ0) ∝ (a v·minor, −b v·major).
+                    let (cos_phase, sin_phase) = (radii[0] * center.dot(&minor), -radii[1] * center.dot(&major));
+                    let norm = (cos_phase * cos_phase + sin_phase * sin_phase).sqrt();
+                    let (cos_phase, sin_phase) = if norm > 0.0 { (cos_phase / norm, sin_phase / norm) } else { (1.0, 0.0) };
+                    let (major, minor) = (major * radii[0], minor * radii[1]);
+                    // The cap's points from the grazing direction: rotate the axes by φ0.
+                    let a = major * cos_phase + minor * sin_phase;
+                    let b = minor * cos_phase - major * sin_phase;
+                    outline(center, a, b, &UNIT_CIRCLE_CAP)
+                }) && {
+                    // The image of each cap is a convex polygon in order: sorting each by x is a
+                    // merge of its two chains, and the two caps merge in turn.
+                    let (near, far) = scratch.points.split_at(CAP_POINTS);
+                    scratch.sorted.clear();
+                    push_x_sorted_convex(near, &mut scratch.sorted);
+                    push_x_sorted_convex(far, &mut scratch.sorted);
+                    let (near, far) = scratch.sorted.split_at(CAP_POINTS);
+                    scratch.points.clear();
+                    merge_x_sorted(near, far, &mut scratch.points);
+                    convex_hull(&mut scratch.points, &mut scratch.hull);
+                    fill_convex(&scratch.hull, mask);
+                    true
                 }
-                ok
             }
             VisualShape::Ellipsoid { center, semi_axes } => {
-                let c = origin + rotation * center;
-                // Camera centre in the ellipsoid's unit-sphere coordinates.
-                let eye = rotation.transpose() * (camera.center() - c);
-                let eye_unit = eye.component_div(semi_axes);
+                // M maps the ellipsoid's unit sphere into the camera: x_cam = c + M u.
+                let c = camera.to_camera(&(origin + rotation * center));
+                let rotation_to_camera = to_camera * rotation;
+                // The camera centre (the origin) in the unit-sphere coordinates: −M⁻¹ c.
+                let eye_unit = -(rotation_to_camera.transpose() * c).component_div(semi_axes);
                 let distance_squared = eye_unit.norm_squared();
                 if distance_squared <= 1.0 {
                     false
@@ -102,22 +131,60 @@ pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask
                     let helper = if axis.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
                     let u = axis.cross(&helper).normalize();
                     let v = axis.cross(&u);
-                    let mut ok = true;
-                    for &(cos_k, sin_k) in &UNIT_CIRCLE_RIM {
-                        let on_sphere = rim_center + (u * cos_k + v * sin_k) * rim_radius;
-                        let p = c + rotation * on_sphere.component_mul(semi_axes);
-                        match camera.project(&p) {
-                            Some(pixel) => scratch.points.push(pixel),
-                            None => ok = false,
-                        }
+                    let unit_to_camera = |w: Vector3<f64>| rotation_to_camera * w.component_mul(semi_axes);
+                    // The rim's image is a convex polygon in order already.
+                    outline(c + unit_to_camera(rim_center), unit_to_camera(u * rim_radius), unit_to_camera(v * rim_radius), &UNIT_CIRCLE_RIM) && {
+                        fill_convex(&scratch.points, mask);
+                        true
                     }
-                    ok
                 }
             }
         };
-        if ok {
-            convex_hull(&mut scratch.points, &mut scratch.hull);
-            fill_convex(&scratch.hull, mask);
+        // A shape reaching behind the camera is left out.
+        let _ = filled;
+    }
+}
+
+/// Appends the vertices of a convex polygon (in cyclic order, either orientation) sorted by x:
+/// the two chains from its leftmost to its rightmost vertex are each monotone in x, and merge.
+fn push_x_sorted_convex(polygon: &[Vector2<f64>], out: &mut Vec<Vector2<f64>>) {
+    let n = polygon.len();
+    let (mut left, mut right) = (0, 0);
+    for (i, p) in polygon.iter().enumerate() {
+        if p.x < polygon[left].x {
+            left = i;
+        }
+        if p.x > polygon[right].x {
+            right = i;
+        }
+    }
+    let wrap = |i: usize| if i >= n { i - n } else { i };
+    let forward = wrap(right + n - left);
+    let ahead = |k: usize| polygon[wrap(left + k)];
+    let behind = |k: usize| polygon[wrap(left + n - k)];
+    let (ahead_count, behind_end) = (forward + 1, n - forward);
+    let (mut i, mut j) = (0, 1);
+    while i < ahead_count || j < behind_end {
+        if j >= behind_end || (i < ahead_count && ahead(i).x <= behind(j).x) {
+            out.push(ahead(i));
+            i += 1;
+        } else {
+            out.push(behind(j));
+            j += 1;
+        }
+    }
+}
+
+/// Merges two runs sorted by x into `out`.
+fn merge_x_sorted(a: &[Vector2<f64>], b: &[Vector2<f64>], out: &mut Vec<Vector2<f64>>) {
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() || j < b.len() {
+        if j >= b.len() || (i < a.len() && a[i].x <= b[j].x) {
+            out.push(a[i]);
+            i += 1;
+        } else {
+            out.push(b[j]);
+            j += 1;
         }
     }
 }
@@ -127,13 +194,14 @@ fn cross(o: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
 }
 
 /// Andrew's monotone chain: the hull of `points` (sorted in place) into `hull`, counter-clockwise.
+/// The sort is an insertion sort, linear on points sorted by x already (as the caps' are; it
+/// then only orders exact ties in x by y).
 fn convex_hull(points: &mut [Vector2<f64>], hull: &mut Vec<Vector2<f64>>) {
     hull.clear();
     if points.len() < 3 {
         hull.extend_from_slice(points);
         return;
     }
-    // Insertion sort: a few dozen points, nearly in order already along the caps.
     for i in 1..points.len() {
         let mut j = i;
         while j > 0 && (points[j - 1].x > points[j].x || (points[j - 1].x == points[j].x && points[j - 1].y > points[j].y)) {

@@ -18,6 +18,7 @@ use crate::camera::{cameras_from_json_value, cameras_to_json, Camera};
 use crate::likelihood::Observation;
 use crate::mask::Mask;
 use crate::VisionError;
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// One view of a sequence: a camera and its silhouettes.
@@ -132,8 +133,9 @@ impl Sequence {
 
     /// The full-resolution masks of frame `f`, checked against the cameras' image sizes.
     pub fn masks(&self, f: usize) -> Result<Vec<Mask>, VisionError> {
+        // The views are read in parallel.
         self.views
-            .iter()
+            .par_iter()
             .zip(&self.cameras)
             .map(|(view, camera)| {
                 let path = self.dir.join(&view.masks[f]);
