@@ -15,7 +15,8 @@
 //! `Σ_toes |J_toe,joints x + J_toe,root q̇_root − ż*|² + Σ_joints (x − q̇*)²`, where
 //! `ż* = −λ_α (z − z_d)` (eq. 5) and `q̇* = −λ_β (q − q_d)` (eq. 6), subject to the joint limits
 //! one control step ahead (eq. 8): `(q_min − q)/h ≤ x ≤ (q_max − q)/h`. The normal equations are
-//! solved by Cholesky, and limits enter by an active set (a rate that would cross a limit is fixed
+//! solved through the Woodbury identity (six toe rows against 25 rates), and limits enter by an
+//! active set (a rate that would cross a limit is fixed
 //! at the rate that reaches it and the rest re-solved). The solution is the servo target (eq. 9);
 //! the root's orientation is servoed towards q_d's ("simple balancing", footnote 2).
 
@@ -107,53 +108,51 @@ impl<'a> PoseController<'a> {
             return std::array::from_fn(|k| desired[k].clamp(lower[k], upper[k]));
         }
         let frames = self.figure.forward(q);
-        let mut normal = SMatrix::<f64, JOINTS, JOINTS>::identity();
-        let mut rhs = SVector::<f64, JOINTS>::from_column_slice(&desired);
+        let mut toes = SMatrix::<f64, TOE_ROWS, JOINTS>::zeros();
+        let mut wanted = SVector::<f64, TOE_ROWS>::zeros();
         let root_rate = SVector::<f64, ROOT_DOF_COUNT>::from_column_slice(&state.qdot[..ROOT_DOF_COUNT]);
-        for (marker, target) in [LEFT_TOE, RIGHT_TOE].into_iter().zip(&self.toe_targets) {
+        for (t, (marker, target)) in [LEFT_TOE, RIGHT_TOE].into_iter().zip(&self.toe_targets).enumerate() {
             let m = &self.figure.markers()[marker];
             let z = frames.point(m.segment, &m.offset);
             let jacobian = frames.point_jacobian(m.segment, &z);
-            let joint_part = jacobian.fixed_columns::<JOINTS>(ROOT_DOF_COUNT).into_owned();
-            let root_part = jacobian.fixed_columns::<ROOT_DOF_COUNT>(0).into_owned();
-            let wanted = -rate_alpha * (z - target) - root_part * root_rate;
-            normal += joint_part.transpose() * joint_part;
-            rhs += joint_part.transpose() * wanted;
+            toes.fixed_view_mut::<3, JOINTS>(3 * t, 0).copy_from(&jacobian.fixed_columns::<JOINTS>(ROOT_DOF_COUNT));
+            let root_part = jacobian.fixed_columns::<ROOT_DOF_COUNT>(0);
+            wanted.fixed_rows_mut::<3>(3 * t).copy_from(&(-rate_alpha * (z - target) - root_part * root_rate));
         }
-        solve_boxed(&normal, &rhs, &lower, &upper)
+        solve_boxed(&toes, &wanted, &SVector::from(desired), &lower, &upper)
     }
 }
 
-/// `argmin ½ xᵀ A x − bᵀ x` within `[lower, upper]` by an active set over Cholesky solves.
-fn solve_boxed(a: &SMatrix<f64, JOINTS, JOINTS>, b: &SVector<f64, JOINTS>, lower: &[f64; JOINTS], upper: &[f64; JOINTS]) -> [f64; JOINTS] {
+/// Rows of the toe objective: 3 per toe marker.
+const TOE_ROWS: usize = 6;
+
+/// `argmin |G x − w|² + |x − d|²` within `[lower, upper]`, by an active set: a rate that leaves
+/// its bounds is fixed at the bound it crossed and the rest re-solved. Each solve of the normal
+/// equations `(I + G_Fᵀ G_F) x_F = r_F` over the free rates F uses the Woodbury identity
+/// `(I + G_Fᵀ G_F)⁻¹ = I − G_Fᵀ (I + G_F G_Fᵀ)⁻¹ G_F`: a 6×6 Cholesky instead of a 25×25 one.
+fn solve_boxed(g: &SMatrix<f64, TOE_ROWS, JOINTS>, w: &SVector<f64, TOE_ROWS>, d: &SVector<f64, JOINTS>, lower: &[f64; JOINTS], upper: &[f64; JOINTS]) -> [f64; JOINTS] {
+    let b = d + g.transpose() * w;
     let mut fixed: [Option<f64>; JOINTS] = [None; JOINTS];
     let mut x = [0.0; JOINTS];
     for _ in 0..6 {
-        let mut reduced = *a;
-        let mut rhs = *b;
-        for k in 0..JOINTS {
-            if let Some(value) = fixed[k] {
-                for i in 0..JOINTS {
-                    if fixed[i].is_none() {
-                        rhs[i] -= a[(i, k)] * value;
-                    }
-                }
+        let mut g_free = *g;
+        let mut fixed_values = SVector::<f64, JOINTS>::zeros();
+        for (k, value) in fixed.iter().enumerate() {
+            if let Some(value) = value {
+                g_free.column_mut(k).fill(0.0);
+                fixed_values[k] = *value;
             }
         }
-        for k in 0..JOINTS {
-            if let Some(value) = fixed[k] {
-                reduced.row_mut(k).fill(0.0);
-                reduced.column_mut(k).fill(0.0);
-                reduced[(k, k)] = 1.0;
-                rhs[k] = value;
-            }
-        }
-        let Some(solution) = reduced.cholesky().map(|c| c.solve(&rhs)) else {
-            return std::array::from_fn(|k| (b[k] / a[(k, k)]).clamp(lower[k], upper[k]));
+        // The free rows' right-hand side, with the fixed rates moved over.
+        let r = b - g_free.transpose() * (g * fixed_values);
+        let Some(small) = (SMatrix::<f64, TOE_ROWS, TOE_ROWS>::identity() + g_free * g_free.transpose()).cholesky() else {
+            // Only on non-finite input: each rate on its own.
+            return std::array::from_fn(|k| (b[k] / (1.0 + g.column(k).norm_squared())).clamp(lower[k], upper[k]));
         };
+        let solution = r - g_free.transpose() * small.solve(&(g_free * r));
         let mut changed = false;
         for k in 0..JOINTS {
-            x[k] = solution[k];
+            x[k] = fixed[k].unwrap_or(solution[k]);
             if fixed[k].is_none() && (x[k] < lower[k] || x[k] > upper[k]) {
                 fixed[k] = Some(x[k].clamp(lower[k], upper[k]));
                 changed = true;
@@ -226,5 +225,33 @@ mod tests {
         let rates = controller.joint_rates(&State::at_rest(at_limit));
         let h = config.reference_step_s;
         assert!(at_limit[knee] + h * rates[knee - ROOT_DOF_COUNT] <= figure.limits().upper[knee] + 1e-9);
+    }
+
+    #[test]
+    fn woodbury_solve_matches_the_dense_normal_equations() {
+        let g = SMatrix::<f64, TOE_ROWS, JOINTS>::from_fn(|i, k| ((i * 7 + k * 3) as f64 * 0.37).sin() * 0.6);
+        let w = SVector::<f64, TOE_ROWS>::from_fn(|i, _| (i as f64 * 1.3).cos());
+        let d = SVector::<f64, JOINTS>::from_fn(|k, _| (k as f64 * 0.7).sin());
+        let dense = (SMatrix::<f64, JOINTS, JOINTS>::identity() + g.transpose() * g).cholesky().unwrap().solve(&(d + g.transpose() * w));
+        let free = solve_boxed(&g, &w, &d, &[-1e9; JOINTS], &[1e9; JOINTS]);
+        for k in 0..JOINTS {
+            assert!((free[k] - dense[k]).abs() < 1e-10, "rate {k}: {} vs {}", free[k], dense[k]);
+        }
+        // Bounding one rate: the others minimise the objective with it fixed at its bound.
+        let (mut lower, upper) = ([-1e9; JOINTS], [1e9; JOINTS]);
+        lower[4] = dense[4] + 0.5;
+        let bounded = solve_boxed(&g, &w, &d, &lower, &upper);
+        assert!((bounded[4] - lower[4]).abs() < 1e-12);
+        let objective = |x: &[f64; JOINTS]| {
+            let x = SVector::<f64, JOINTS>::from_column_slice(x);
+            (g * x - w).norm_squared() + (x - d).norm_squared()
+        };
+        for k in (0..JOINTS).filter(|&k| k != 4) {
+            for step in [-1e-4, 1e-4] {
+                let mut moved = bounded;
+                moved[k] += step;
+                assert!(objective(&moved) >= objective(&bounded) - 1e-12, "rate {k} can still improve");
+            }
+        }
     }
 }

@@ -17,7 +17,10 @@
 //! and 03_01, test 02_01): without shrinkage the mocap prior is 96 mm off 0.05 s ahead, with it
 //! 30 mm.
 //! The search is exact brute force over whitened features, stopping each candidate once its
-//! partial distance exceeds the k-th best. Kernel (eq. 3): Gaussian weights
+//! partial distance exceeds the k-th best. The whitened features are rotated onto their
+//! principal axes, largest variance first (a rotation keeps the distances), so that the first
+//! few features carry most of a distance and the partial sums pass the bound early; and each
+//! search starts from the previous query's nearest exemplar. Kernel (eq. 3): Gaussian weights
 //! `exp(−d² / 2σ²)` with σ = `kernel_scale` × the k-th neighbour's distance (adaptive, so the
 //! same setting suits dense and sparse training data).
 
@@ -94,11 +97,28 @@ fn absolute_next(current: &Q, relative: &Q) -> Q {
     out
 }
 
-/// Whitening: `L⁻¹ (x − mean)` with `L Lᵀ` the regularized covariance.
+/// Whitening: `Vᵀ L⁻¹ (x − mean)` with `L Lᵀ` the regularized covariance and V the principal
+/// axes of the whitened training features, largest variance first.
 #[derive(Clone, Debug)]
 struct Whitening {
     mean: DVector<f64>,
-    inverse_factor: DMatrix<f64>,
+    transform: DMatrix<f64>,
+}
+
+/// Features summed between two checks of a partial distance against the bound.
+const DISTANCE_CHUNK: usize = 4;
+
+/// `|a − b|²` summed over chunks of [`DISTANCE_CHUNK`] features, or None once it exceeds `limit`.
+#[inline]
+fn squared_distance_within(a: &[f64], b: &[f64], limit: f64) -> Option<f64> {
+    let mut sum = 0.0;
+    for (x, y) in a.chunks(DISTANCE_CHUNK).zip(b.chunks(DISTANCE_CHUNK)) {
+        sum += x.iter().zip(y).map(|(x, y)| (x - y) * (x - y)).sum::<f64>();
+        if sum > limit {
+            return None;
+        }
+    }
+    Some(sum)
 }
 
 impl Whitening {
@@ -117,16 +137,22 @@ impl Whitening {
         for i in 0..dims {
             covariance[(i, i)] += COVARIANCE_SHRINKAGE * mean_variance.max(1e-12);
         }
-        let factor = covariance.cholesky().ok_or_else(|| ControlError::Training("the training features' covariance is not positive definite".into()))?;
+        let factor = covariance.clone().cholesky().ok_or_else(|| ControlError::Training("the training features' covariance is not positive definite".into()))?;
         let inverse_factor = factor.l().try_inverse().ok_or_else(|| ControlError::Training("cannot invert the covariance factor".into()))?;
-        Ok(Whitening { mean, inverse_factor })
+        // The principal axes of the whitened features: L⁻¹ Σ L⁻ᵀ = V Λ Vᵀ.
+        let raw_covariance = (covariance - DMatrix::identity(dims, dims) * (COVARIANCE_SHRINKAGE * mean_variance.max(1e-12))) / (1.0 - COVARIANCE_SHRINKAGE);
+        let whitened = &inverse_factor * raw_covariance * inverse_factor.transpose();
+        let eigen = whitened.symmetric_eigen();
+        let mut order: Vec<usize> = (0..dims).collect();
+        order.sort_by(|&a, &b| eigen.eigenvalues[b].total_cmp(&eigen.eigenvalues[a]));
+        let axes = DMatrix::from_fn(dims, dims, |r, c| eigen.eigenvectors[(c, order[r])]);
+        Ok(Whitening { mean, transform: axes * inverse_factor })
     }
 
-    /// `out = L⁻¹ (x − mean)`, without allocating (it runs for every particle every frame).
+    /// `out = Vᵀ L⁻¹ (x − mean)`, without allocating (it runs for every particle every frame).
     fn apply(&self, x: &[f64], out: &mut [f64]) {
         for (r, slot) in out.iter_mut().enumerate() {
-            // L⁻¹ is lower triangular.
-            *slot = (0..=r).map(|c| self.inverse_factor[(r, c)] * (x[c] - self.mean[c])).sum();
+            *slot = (0..x.len()).map(|c| self.transform[(r, c)] * (x[c] - self.mean[c])).sum();
         }
     }
 }
@@ -153,6 +179,8 @@ pub struct QueryScratch {
     pose: Vec<f64>,
     velocity: Vec<f64>,
     best: Vec<(f64, usize)>,
+    /// Where the next search starts: the previous query's nearest exemplar.
+    start: usize,
 }
 
 impl ExemplarDatabase {
@@ -219,15 +247,24 @@ impl ExemplarDatabase {
         self.velocity_whitening.apply(&velocity_features(q[3], qdot), &mut scratch.velocity);
     }
 
+    /// The distance of eq. 4 to exemplar `i`, or infinity once it is certain to exceed `bound`.
     fn distance_bounded(&self, i: usize, pose: &[f64], velocity: &[f64], bound: f64) -> f64 {
         let w = self.config.w;
         let p = &self.poses[i * POSE_FEATURES..(i + 1) * POSE_FEATURES];
-        let pose_part = w * p.iter().zip(pose).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
+        let pose_limit = if w > 0.0 { (bound / w).powi(2) } else { f64::INFINITY };
+        let Some(pose_squared) = squared_distance_within(p, pose, pose_limit) else {
+            return f64::INFINITY;
+        };
+        let pose_part = w * pose_squared.sqrt();
         if pose_part > bound {
             return f64::INFINITY;
         }
         let v = &self.velocities[i * VELOCITY_FEATURES..(i + 1) * VELOCITY_FEATURES];
-        pose_part + (1.0 - w) * v.iter().zip(velocity).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt()
+        let velocity_limit = if w < 1.0 { ((bound - pose_part) / (1.0 - w)).powi(2) } else { f64::INFINITY };
+        match squared_distance_within(v, velocity, velocity_limit) {
+            Some(velocity_squared) => pose_part + (1.0 - w) * velocity_squared.sqrt(),
+            None => f64::INFINITY,
+        }
     }
 
     /// The k nearest exemplars to a dynamic pose: (distance, index), nearest first.
@@ -240,9 +277,12 @@ impl ExemplarDatabase {
     fn search(&self, q: &Q, qdot: &Q, scratch: &mut QueryScratch) {
         self.whiten_query(q, qdot, scratch);
         let k = self.config.k.min(self.len());
-        let QueryScratch { pose, velocity, best } = scratch;
+        let QueryScratch { pose, velocity, best, start } = scratch;
         best.clear();
-        for i in 0..self.len() {
+        // Queries in a row are alike (one worker's particles), and training motions are stored
+        // in time order: from the last query's nearest exemplar, the bound tightens at once.
+        let start_at = (*start).min(self.len());
+        for i in (start_at..self.len()).chain(0..start_at) {
             let bound = if best.len() == k { best[k - 1].0 } else { f64::INFINITY };
             let d = self.distance_bounded(i, pose, velocity, bound);
             if d < bound {
@@ -251,6 +291,7 @@ impl ExemplarDatabase {
                 best.truncate(k);
             }
         }
+        *start = best.first().map_or(0, |&(_, i)| i);
     }
 
     /// Distances to every exemplar by the plain formula, for checking the search.
