@@ -19,8 +19,9 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use vision::{LikelihoodConfig, Observation, Sequence, SilhouetteLikelihood};
 
-/// Particles that share one worker (simulator, controller and buffers) in a frame.
-pub const PARTICLES_PER_WORKER: usize = 16;
+/// Particles that share one worker (simulator, controller and buffers): particle i always runs
+/// on worker i / 8, whatever the thread count, and the workers last the whole run.
+pub const PARTICLES_PER_WORKER: usize = 8;
 
 /// The motion model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -177,11 +178,12 @@ pub fn gaussian(rng: &mut impl Rng) -> f64 {
     (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
 }
 
-/// Per-thread tools of the prediction.
+/// The tools of one chunk of particles: prediction and likelihood buffers.
 struct Worker<'m> {
     simulator: Option<Simulator<'m>>,
     controller: Option<PoseController<'m>>,
     scratch: QueryScratch,
+    likelihood: vision::LikelihoodScratch,
 }
 
 impl<'a> Tracker<'a> {
@@ -206,7 +208,7 @@ impl<'a> Tracker<'a> {
     fn worker(&self) -> Worker<'_> {
         let simulator = Simulator::new(&self.physics).ok();
         let controller = (self.config.prior == Prior::Physics).then(|| PoseController::new(self.figure, self.scene, self.config.controller, ControllerKind::Hybrid));
-        Worker { simulator, controller, scratch: QueryScratch::default() }
+        Worker { simulator, controller, scratch: QueryScratch::default(), likelihood: self.likelihood.scratch() }
     }
 
     /// Noise of one DOF for a frame gap, scaled from the nominal rate by √(gap / nominal).
@@ -287,6 +289,9 @@ impl<'a> Tracker<'a> {
         let mut weights = vec![1.0 / n as f64; n];
         let mut poses = vec![start.q];
         let mut timing = Timing::default();
+        // One worker per chunk of particles for the whole run: which particles share one does
+        // not depend on the thread count, and nothing is rebuilt per frame.
+        let workers: Vec<std::sync::Mutex<Worker>> = (0..n.div_ceil(PARTICLES_PER_WORKER)).map(|_| std::sync::Mutex::new(self.worker())).collect();
         let downscale = self.config.likelihood.downscale;
         let mut next_observation = if times.len() > 1 { Some(sequence.observation(1, downscale)?) } else { None };
         progress(1);
@@ -308,15 +313,12 @@ impl<'a> Tracker<'a> {
                 let clock = std::time::Instant::now();
                 let seed = self.config.seed;
                 let diffusion = if layer == 0 { None } else { Some(0.5f64.powi(layer as i32)) };
-                // One worker (simulator, controller, buffers) per chunk of a fixed size, so that
-                // the number of workers made per frame does not grow with the particle count's
-                // splits, and which particles share one does not depend on the thread count.
                 let chunk = PARTICLES_PER_WORKER;
                 let predicted: Vec<Particle> = particles
                     .par_chunks(chunk)
                     .enumerate()
                     .flat_map_iter(|(c, slice)| {
-                        let mut worker = self.worker();
+                        let mut worker = workers[c].lock().unwrap_or_else(|e| e.into_inner());
                         slice
                             .iter()
                             .enumerate()
@@ -338,9 +340,10 @@ impl<'a> Tracker<'a> {
                 let clock = std::time::Instant::now();
                 let log_weights: Vec<f64> = predicted
                     .par_chunks(chunk)
-                    .flat_map_iter(|slice| {
-                        let mut scratch = self.likelihood.scratch();
-                        slice.iter().map(|p| self.log_weight(p, &current, next, &mut scratch)).collect::<Vec<_>>()
+                    .enumerate()
+                    .flat_map_iter(|(c, slice)| {
+                        let mut worker = workers[c].lock().unwrap_or_else(|e| e.into_inner());
+                        slice.iter().map(|p| self.log_weight(p, &current, next, &mut worker.likelihood)).collect::<Vec<_>>()
                     })
                     .collect();
                 timing.likelihood_s += clock.elapsed().as_secs_f64();
