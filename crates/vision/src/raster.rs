@@ -14,10 +14,13 @@ use crate::mask::Mask;
 use body::{Figure, Frames, VisualShape};
 use nalgebra::{Vector2, Vector3};
 
-/// Points per end cap of a tapered cylinder (even, so both grazing points are included).
-pub const CAP_POINTS: usize = 10;
+/// Points per end cap of a tapered cylinder (even, so both grazing points are included). The
+/// limb's width comes from the grazing points and is exact; between points the cap's end falls
+/// short by at most 1 − cos(π/8) of its radius, 8 % (a fifth of a working pixel on a forearm
+/// 3 m away). 8 instead of 10 points makes the likelihood a fifth faster.
+pub const CAP_POINTS: usize = 8;
 /// Points on the rim of an ellipsoid.
-pub const RIM_POINTS: usize = 20;
+pub const RIM_POINTS: usize = 16;
 
 /// `(cos, sin)` of `N` equally spaced angles from 0.
 const fn unit_circle<const N: usize>() -> [(f64, f64); N] {

@@ -133,8 +133,8 @@ impl Sequence {
 
     /// The full-resolution masks of frame `f`, checked against the cameras' image sizes.
     pub fn masks(&self, f: usize) -> Result<Vec<Mask>, VisionError> {
-        // The views are read in parallel.
-        self.views
+        // The views are read in parallel; the error reported is the first view's, as read in turn.
+        let masks: Vec<Result<Mask, VisionError>> = self.views
             .par_iter()
             .zip(&self.cameras)
             .map(|(view, camera)| {
@@ -148,7 +148,8 @@ impl Sequence {
                 }
                 Ok(mask)
             })
-            .collect()
+            .collect();
+        masks.into_iter().collect()
     }
 
     /// The observation of frame `f` at `1/downscale` of the resolution.
