@@ -98,26 +98,27 @@ impl Target {
     }
 
     /// Source names tried in order: the figure's own BVH, CMU ASF bones, CMU-derived BVH
-    /// conversions (two naming schemes) and common BVH names.
+    /// conversions (two naming schemes), common BVH names and DeepMimic's humanoid.
     fn aliases(self) -> Vec<String> {
-        let sided = |side: Side, ours: &str, asf: &str, bvh: &[&str]| {
-            let (l, word) = if side == Side::Left { ("l", "Left") } else { ("r", "Right") };
+        let sided = |side: Side, ours: &str, asf: &str, bvh: &[&str], deepmimic: &str| {
+            let (l, word, lower) = if side == Side::Left { ("l", "Left", "left") } else { ("r", "Right", "right") };
             let mut names = vec![format!("{l}_{ours}"), format!("{l}{asf}")];
             names.extend(bvh.iter().map(|b| format!("{word}{b}")));
+            names.push(format!("{lower}_{deepmimic}"));
             names
         };
         match self {
-            Target::Hip(s) => sided(s, "thigh", "femur", &["UpLeg", "Hip", "UpperLeg", "Thigh"]),
-            Target::Knee(s) => sided(s, "shank", "tibia", &["Leg", "Knee", "LowerLeg", "Shin"]),
-            Target::Ankle(s) => sided(s, "foot", "foot", &["Foot", "Ankle"]),
-            Target::ToeTip(s) => sided(s, "foot_end", "toes_end", &["ToeBase_end", "Toe_end", "Toes_end"]),
-            Target::Clavicle(s) => sided(s, "clavicle", "clavicle", &["Collar"]),
-            Target::Shoulder(s) => sided(s, "upper_arm", "humerus", &["Arm", "Shoulder", "UpperArm"]),
-            Target::Elbow(s) => sided(s, "forearm", "radius", &["ForeArm", "Elbow", "LowerArm"]),
-            Target::Wrist(s) => sided(s, "hand", "wrist", &["Hand", "Wrist"]),
-            Target::Lumbar => vec!["torso".into()],
-            Target::Neck => vec!["lowerneck".into(), "Neck".into(), "head".into()],
-            Target::HeadTop => vec!["head_end".into(), "Head_end".into()],
+            Target::Hip(s) => sided(s, "thigh", "femur", &["UpLeg", "Hip", "UpperLeg", "Thigh"], "hip"),
+            Target::Knee(s) => sided(s, "shank", "tibia", &["Leg", "Knee", "LowerLeg", "Shin"], "knee"),
+            Target::Ankle(s) => sided(s, "foot", "foot", &["Foot", "Ankle"], "ankle"),
+            Target::ToeTip(s) => sided(s, "foot_end", "toes_end", &["ToeBase_end", "Toe_end", "Toes_end"], "ankle_end"),
+            Target::Clavicle(s) => sided(s, "clavicle", "clavicle", &["Collar"], "clavicle"),
+            Target::Shoulder(s) => sided(s, "upper_arm", "humerus", &["Arm", "Shoulder", "UpperArm"], "shoulder"),
+            Target::Elbow(s) => sided(s, "forearm", "radius", &["ForeArm", "Elbow", "LowerArm"], "elbow"),
+            Target::Wrist(s) => sided(s, "hand", "wrist", &["Hand", "Wrist"], "wrist"),
+            Target::Lumbar => vec!["torso".into(), "chest".into()],
+            Target::Neck => vec!["lowerneck".into(), "Neck".into(), "head".into(), "neck".into()],
+            Target::HeadTop => vec!["head_end".into(), "Head_end".into(), "neck_end".into()],
         }
     }
 

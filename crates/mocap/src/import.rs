@@ -1,9 +1,10 @@
-//! Importing motion capture into a fitted [`Motion`]: read the source (BVH, ASF/AMC or
-//! joint-track CSV, by extension), measure the figure on it, solve every frame's pose, and
+//! Importing motion capture into a fitted [`Motion`]: read the source (BVH, ASF/AMC, joint-track
+//! CSV or a DeepMimic motion, by extension), measure the figure on it, solve every frame's pose, and
 //! report how well the figure fits.
 
 use crate::asf::read_asf_amc;
 use crate::bvh::read_bvh;
+use crate::deepmimic::read_deepmimic;
 use crate::fit::{dimensions_from_rest, fit_poses, initial_pose, IkProblem, IkSettings, Mapping, Side, Target};
 use crate::source::{LengthUnit, SourceMotion, UpAxis};
 use crate::tracks::{fit_tracks, read_tracks};
@@ -18,8 +19,10 @@ pub const CMU_AMC_FPS: f64 = 120.0;
 /// How to read a source file.
 #[derive(Clone, Debug, Default)]
 pub struct ImportOptions {
-    /// The ASF skeleton of an AMC motion (default: `<subject>.asf` beside `<subject>_<take>.amc`).
-    pub asf: Option<PathBuf>,
+    /// The skeleton: the ASF of an AMC motion (default: `<subject>.asf` beside
+    /// `<subject>_<take>.amc`), the character file of a DeepMimic motion (default:
+    /// `../characters/humanoid3d.txt` from the motion's folder).
+    pub skeleton: Option<PathBuf>,
     /// Resample the fitted motion to this rate, frames per second.
     pub fps: Option<f64>,
     /// The file's up axis (default: y for BVH and ASF/AMC, z for CSV).
@@ -78,7 +81,17 @@ fn default_asf(amc: &Path) -> Result<PathBuf, MocapError> {
     if candidate.exists() {
         Ok(candidate)
     } else {
-        Err(MocapError::Invalid(format!("{}: no skeleton; pass --asf SKELETON.asf ({} does not exist)", amc.display(), candidate.display())))
+        Err(MocapError::Invalid(format!("{}: no skeleton; pass --skeleton SKELETON.asf ({} does not exist)", amc.display(), candidate.display())))
+    }
+}
+
+/// The character of a DeepMimic motion: `characters/humanoid3d.txt` beside its `motions` folder.
+fn default_character(motion: &Path) -> Result<PathBuf, MocapError> {
+    let candidate = motion.parent().and_then(Path::parent).unwrap_or(Path::new(".")).join("characters").join("humanoid3d.txt");
+    if candidate.exists() {
+        Ok(candidate)
+    } else {
+        Err(MocapError::Invalid(format!("{}: no character; pass --skeleton CHARACTER.txt ({} does not exist)", motion.display(), candidate.display())))
     }
 }
 
@@ -91,11 +104,19 @@ pub fn import(path: &Path, options: &ImportOptions, mut progress: impl FnMut(usi
             on_the_floor(fit_source(source, options, &mut progress)?)?
         }
         "amc" => {
-            let asf = match &options.asf {
+            let asf = match &options.skeleton {
                 Some(asf) => asf.clone(),
                 None => default_asf(path)?,
             };
             let source = read_asf_amc(&asf, path, CMU_AMC_FPS, options.unit, options.up.unwrap_or(UpAxis::Y))?;
+            on_the_floor(fit_source(source, options, &mut progress)?)?
+        }
+        "txt" => {
+            let character = match &options.skeleton {
+                Some(character) => character.clone(),
+                None => default_character(path)?,
+            };
+            let source = read_deepmimic(&character, path, options.up.unwrap_or(UpAxis::Y))?;
             on_the_floor(fit_source(source, options, &mut progress)?)?
         }
         "csv" => {
@@ -103,7 +124,7 @@ pub fn import(path: &Path, options: &ImportOptions, mut progress: impl FnMut(usi
             fit_tracks(&tracks, &mut progress)?
         }
         _ => {
-            return Err(MocapError::Invalid(format!("{}: unknown format `.{extension}` (expected .bvh, .amc or .csv)", path.display())))
+            return Err(MocapError::Invalid(format!("{}: unknown format `.{extension}` (expected .bvh, .amc, .csv or a DeepMimic .txt)", path.display())))
         }
     };
     match options.fps {
@@ -177,8 +198,8 @@ fn fit_source(source: SourceMotion, options: &ImportOptions, progress: &mut dyn 
     })
 }
 
-/// Motions from files and folders: `*.motion.json` read as they are, `.bvh` and `.amc` imported
-/// (AMC skeletons found as in [`import`], or `options.asf`); a folder contributes every such file
+/// Motions from files and folders: `*.motion.json` read as they are, `.bvh`, `.amc` and DeepMimic
+/// `.txt` imported (skeletons found as in [`import`], or `options.skeleton`); a folder contributes every such file
 /// in it, in name order.
 pub fn load_motions(paths: &[PathBuf], options: &ImportOptions) -> Result<Vec<Motion>, MocapError> {
     let mut files = Vec::new();

@@ -1,9 +1,10 @@
 //! Motion capture in and out: [`Motion`] (the figure's poses over time, `*.motion.json`); readers
-//! of BVH, ASF/AMC and joint-track CSV into a [`SourceMotion`]; fitting the figure's dimensions
+//! of BVH, ASF/AMC, joint-track CSV and DeepMimic motions into a [`SourceMotion`]; fitting the figure's dimensions
 //! and poses to them ([`import`]); and writers of BVH and joint-track CSV.
 
 mod asf;
 mod bvh;
+mod deepmimic;
 mod error;
 pub mod fit;
 mod import;
@@ -13,6 +14,7 @@ mod tracks;
 
 pub use asf::read_asf_amc;
 pub use bvh::{read_bvh, write_bvh};
+pub use deepmimic::read_deepmimic;
 pub use error::MocapError;
 pub use import::{import, load_motions, FitError, ImportOptions, Imported, CMU_AMC_FPS};
 pub use motion::{interpolate_pose, Motion};

@@ -70,6 +70,31 @@ fn cmu_walk_and_run_have_realistic_speeds() {
     assert!((2.4..=2.8).contains(&run), "run at {run:.2} m/s");
 }
 
+#[test]
+fn deepmimic_motions_import_with_realistic_speeds() {
+    let Some(data) = data_dir() else { return };
+    let motions = data.join("mocap/deepmimic/motions");
+    for (name, speeds) in [("walk", 0.8..=1.3), ("jog", 2.2..=3.2), ("run", 3.0..=4.5)] {
+        let path = motions.join(format!("humanoid3d_{name}.txt"));
+        let imported = import(&path, &ImportOptions::default(), quiet).unwrap_or_else(|e| panic!("{e}"));
+        let speed = imported.motion.mean_horizontal_speed_m_s();
+        eprintln!("{name}: {speed:.2} m/s, fit {:.1} mm mean", imported.fit_error.mean);
+        assert!(speeds.contains(&speed), "{name} at {speed:.2} m/s");
+        assert!(imported.fit_error.mean < 15.0, "{name}: mean fit error {:.1} mm", imported.fit_error.mean);
+        assert!((imported.motion.fps() - 30.0).abs() < 0.01);
+        assert!((1.5..=1.75).contains(&imported.motion.figure().height_m()), "{name}: figure {:.2} m", imported.motion.figure().height_m());
+    }
+    // A frame with a number missing names the file and the frame.
+    let text = std::fs::read_to_string(motions.join("humanoid3d_walk.txt")).unwrap();
+    let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    json["Frames"][3].as_array_mut().unwrap().pop();
+    let bad = temp_path("humanoid3d_bad.txt");
+    std::fs::write(&bad, json.to_string()).unwrap();
+    let options = ImportOptions { skeleton: Some(data.join("mocap/deepmimic/characters/humanoid3d.txt")), ..ImportOptions::default() };
+    let err = import(&bad, &options, quiet).unwrap_err().to_string();
+    assert!(err.contains("humanoid3d_bad.txt") && err.contains("frame 3"), "{err}");
+}
+
 /// Largest distance between the 15 evaluation markers of two motions, frame by frame, m.
 fn marker_difference(a: &Motion, b: &Motion) -> f64 {
     assert_eq!(a.len(), b.len());
@@ -133,7 +158,7 @@ fn bad_inputs_are_one_clear_error() {
     if let Some(data) = data_dir() {
         let amc = temp_path("02_99.amc");
         std::fs::write(&amc, ":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 0\ntail 1 2 3\n").unwrap();
-        let options = ImportOptions { asf: Some(data.join("mocap/cmu-asfamc/02/02.asf")), ..ImportOptions::default() };
+        let options = ImportOptions { skeleton: Some(data.join("mocap/cmu-asfamc/02/02.asf")), ..ImportOptions::default() };
         let err = import(&amc, &options, quiet).unwrap_err().to_string();
         assert!(err.contains("02_99.amc") && err.contains("line 5") && err.contains("tail"), "{err}");
     }

@@ -8,11 +8,13 @@ use std::path::PathBuf;
 /// Options of `dynatrack import`.
 #[derive(clap::Args)]
 pub struct ImportArgs {
-    /// The motion-capture file: `.bvh`, `.amc` or `.csv` (joint tracks).
+    /// The motion-capture file: `.bvh`, `.amc`, `.csv` (joint tracks) or `.txt` (a DeepMimic motion).
     input: PathBuf,
-    /// The ASF skeleton of an `.amc` motion [default: `<subject>.asf` beside `<subject>_<take>.amc`].
-    #[arg(long)]
-    asf: Option<PathBuf>,
+    /// The skeleton of an `.amc` motion (its ASF) or of a DeepMimic `.txt` motion (its character
+    /// file) [default: `<subject>.asf` beside `<subject>_<take>.amc`;
+    /// `../characters/humanoid3d.txt` from a DeepMimic motion's folder].
+    #[arg(long, alias = "asf")]
+    skeleton: Option<PathBuf>,
     /// Resample the fitted motion to this many frames per second.
     #[arg(long)]
     fps: Option<f64>,
@@ -63,7 +65,7 @@ pub fn run(args: ImportArgs) -> Result<()> {
         },
     };
     let up = args.up.as_deref().map(|u| if u == "z" { UpAxis::Z } else { UpAxis::Y });
-    let options = ImportOptions { asf: args.asf.clone(), fps: args.fps, up, unit, mapping: args.map.clone() };
+    let options = ImportOptions { skeleton: args.skeleton.clone(), fps: args.fps, up, unit, mapping: args.map.clone() };
     let bar = progress(0, "fitting", args.json);
     let started = std::time::Instant::now();
     let imported = import(&args.input, &options, |done, total| {

@@ -17,9 +17,10 @@ pub struct ReplayArgs {
     /// Training motions of the exemplar prior (files or folders).
     #[arg(long, num_args = 1.., required = true)]
     train: Vec<PathBuf>,
-    /// The ASF skeleton of `.amc` training files [default: beside each file].
-    #[arg(long)]
-    asf: Option<PathBuf>,
+    /// The skeleton of `.amc` (ASF) or DeepMimic `.txt` (character) training files [default:
+    /// found beside each file, as `import` does].
+    #[arg(long, alias = "asf")]
+    skeleton: Option<PathBuf>,
     /// Simulated duration, seconds [default: the motion's duration].
     #[arg(long)]
     seconds: Option<f64>,
@@ -60,7 +61,7 @@ const FALLEN_PELVIS_M: f64 = 0.5;
 
 /// Runs the command.
 pub fn run(args: ReplayArgs) -> Result<()> {
-    let options = ImportOptions { asf: args.asf.clone(), ..ImportOptions::default() };
+    let options = ImportOptions { skeleton: args.skeleton.clone(), ..ImportOptions::default() };
     let motion: Motion = load_motions(std::slice::from_ref(&args.motion), &options)?.remove(0);
     let training = load_motions(&args.train, &options)?;
     if !(args.fps > 0.0) {

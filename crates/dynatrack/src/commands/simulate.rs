@@ -39,9 +39,10 @@ pub struct SimulateArgs {
     /// Training motions of the active policy (files or folders).
     #[arg(long, num_args = 1..)]
     train: Vec<PathBuf>,
-    /// The ASF skeleton of `.amc` training files [default: beside each file].
-    #[arg(long)]
-    asf: Option<PathBuf>,
+    /// The skeleton of `.amc` (ASF) or DeepMimic `.txt` (character) training files [default:
+    /// found beside each file, as `import` does].
+    #[arg(long, alias = "asf")]
+    skeleton: Option<PathBuf>,
     /// Frame rate of the output motion (and of the active policy), frames per second.
     #[arg(long, default_value_t = 60.0)]
     fps: f64,
@@ -92,7 +93,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     let frames = (args.seconds * args.fps).round().max(1.0) as usize;
     let database = match (args.policy, args.train.is_empty()) {
         (Policy::Active, false) => {
-            let training = load_motions(&args.train, &ImportOptions { asf: args.asf.clone(), ..ImportOptions::default() })?;
+            let training = load_motions(&args.train, &ImportOptions { skeleton: args.skeleton.clone(), ..ImportOptions::default() })?;
             Some(ExemplarDatabase::build(&training, 1.0 / args.fps, RegressionConfig::default())?)
         }
         _ => None,

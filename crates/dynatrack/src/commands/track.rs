@@ -33,9 +33,10 @@ pub struct TrackArgs {
     /// Training motions (files or folders) for the mocap and physics priors and the noise.
     #[arg(long, num_args = 1..)]
     train: Vec<PathBuf>,
-    /// The ASF skeleton of `.amc` training files [default: beside each file].
-    #[arg(long)]
-    asf: Option<PathBuf>,
+    /// The skeleton of `.amc` (ASF) or DeepMimic `.txt` (character) training files [default:
+    /// found beside each file, as `import` does].
+    #[arg(long, alias = "asf")]
+    skeleton: Option<PathBuf>,
     /// Initial pose `MOTION.motion.json[:FRAME]` [default: the sequence's ground truth at its first frame].
     #[arg(long)]
     init: Option<String>,
@@ -114,7 +115,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
     if let Some(n) = args.particles {
         config.particles = n;
     }
-    let training = if args.train.is_empty() { Vec::new() } else { load_motions(&args.train, &ImportOptions { asf: args.asf.clone(), ..ImportOptions::default() })? };
+    let training = if args.train.is_empty() { Vec::new() } else { load_motions(&args.train, &ImportOptions { skeleton: args.skeleton.clone(), ..ImportOptions::default() })? };
     let request = TrackRequest {
         config: config.clone(),
         training,
