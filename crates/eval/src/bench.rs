@@ -55,6 +55,13 @@ pub struct MethodResult {
     pub frames_per_s: f64,
     /// Number of runs (sequences × seeds).
     pub runs: usize,
+    /// Absolute error per sequence (by folder name) over its seeds, mm.
+    pub sequences: std::collections::BTreeMap<String, MeanStd>,
+}
+
+/// A sequence's name in the results: its folder's.
+fn sequence_name(sequence: &Sequence) -> String {
+    sequence.dir.file_name().map_or_else(|| sequence.dir.display().to_string(), |n| n.to_string_lossy().into_owned())
 }
 
 /// Runs every method on every sequence for `seeds` seeds with `particles` particles (None: the
@@ -73,7 +80,9 @@ pub fn bench(
     for (name, method) in methods {
         let (mut abs, mut rel, mut speed) = (Vec::new(), Vec::new(), Vec::new());
         let mut plausibility = Plausibility::default();
+        let mut per_sequence = std::collections::BTreeMap::new();
         for sequence in sequences {
+            let mut sequence_abs = Vec::new();
             for seed in 1..=seeds as u64 {
                 let mut config = TrackConfig::new(method.prior, method.filter, sequence.cameras.len());
                 config.seed = seed;
@@ -85,6 +94,7 @@ pub fn bench(
                 if let (Some(a), Some(r)) = (outcome.abs_mm(), outcome.rel_mm()) {
                     abs.push(a.0);
                     rel.push(r.0);
+                    sequence_abs.push(a.0);
                 }
                 speed.push(outcome.frames_per_s());
                 let p = outcome.plausibility;
@@ -95,6 +105,9 @@ pub fn bench(
                 done += 1;
                 progress(done, total);
             }
+            if !sequence_abs.is_empty() {
+                per_sequence.insert(sequence_name(sequence), mean_std(&sequence_abs).into());
+            }
         }
         let runs = speed.len().max(1) as f64;
         plausibility.penetration_mm /= runs;
@@ -103,7 +116,7 @@ pub fn bench(
         plausibility.jitter /= runs;
         results.insert(
             name.clone(),
-            MethodResult { abs_mm: mean_std(&abs).into(), rel_mm: mean_std(&rel).into(), plausibility, frames_per_s: mean_std(&speed).0, runs: speed.len() },
+            MethodResult { abs_mm: mean_std(&abs).into(), rel_mm: mean_std(&rel).into(), plausibility, frames_per_s: mean_std(&speed).0, runs: speed.len(), sequences: per_sequence },
         );
     }
     Ok(results)
@@ -120,6 +133,36 @@ pub fn bench_markdown(results: &std::collections::BTreeMap<String, MethodResult>
                 r.abs_mm.mean, r.abs_mm.std, r.rel_mm.mean, r.rel_mm.std, p.penetration_mm, p.float_mm, p.skate_mm_per_frame, p.jitter, r.frames_per_s
             ));
         }
+    }
+    text.push_str(&per_sequence_markdown(results, methods));
+    text
+}
+
+/// The absolute error of every method on every sequence, and how much lower the physics prior's
+/// is than each other method's (`1 − physics / other`), as a markdown table.
+fn per_sequence_markdown(results: &std::collections::BTreeMap<String, MethodResult>, methods: &[(String, Method)]) -> String {
+    let names: std::collections::BTreeSet<&String> = results.values().flat_map(|r| r.sequences.keys()).collect();
+    if names.is_empty() {
+        return String::new();
+    }
+    let present: Vec<&String> = methods.iter().map(|(n, _)| n).filter(|n| results.contains_key(*n)).collect();
+    let mut text = format!("\n| sequence | {} |\n|---|{}\n", present.iter().map(|n| format!("{n} abs (mm)")).collect::<Vec<_>>().join(" | "), "---|".repeat(present.len()));
+    for sequence in names {
+        let physics = results.get("physics").and_then(|r| r.sequences.get(sequence)).map(|e| e.mean);
+        let cells: Vec<String> = present
+            .iter()
+            .map(|name| match results[*name].sequences.get(sequence) {
+                Some(e) => match physics.filter(|_| name.as_str() != "physics") {
+                    Some(p) => format!("{:.1} ± {:.1} ({:+.0} %)", e.mean, e.std, 100.0 * (p / e.mean - 1.0)),
+                    None => format!("{:.1} ± {:.1}", e.mean, e.std),
+                },
+                None => "–".into(),
+            })
+            .collect();
+        text.push_str(&format!("| {sequence} | {} |\n", cells.join(" | ")));
+    }
+    if results.contains_key("physics") {
+        text.push_str("\n(In parentheses: the physics prior's error relative to that method's.)\n");
     }
     text
 }
