@@ -26,4 +26,4 @@ printf '| truth | | 0 | 0 | | %s |\n' "$("$bin" eval "$out/walk4/truth.motion.js
 "$bin" synth --motion "$out/jog.motion.json" --rig ring4 --fps 30 --noise high --shape-jitter 0.1 --seed 6 --out "$out/jog4" >/dev/null
 "$bin" synth --motion "$out/walk.motion.json" --rig mono --fps 30 --noise high --shape-jitter 0.1 --seed 5 --out "$out/walk1" >/dev/null
 "$bin" bench "$out/walk4" "$out/jog4" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 3 --particles 250 --out "$out/bench4"
-"$bin" bench "$out/walk1" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 2 --particles 250 --methods physics,pf-smooth,apf5-smooth,pf-mocap --out "$out/bench1"
+"$bin" bench "$out/walk1" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 3 --methods physics,pf-smooth,apf5-smooth,pf-mocap --out "$out/bench1"
