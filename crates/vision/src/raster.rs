@@ -83,7 +83,8 @@ pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask
             }
             true
         };
-        let filled = match &attached.shape {
+        // A shape reaching behind the camera is left out.
+        match &attached.shape {
             VisualShape::TaperedCylinder { start, end, start_radii, end_radii, major_direction } => {
                 let (s, e) = (origin + rotation * start, origin + rotation * end);
                 let axis = (e - s).normalize();
@@ -91,7 +92,7 @@ pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask
                 let major = (major - axis * axis.dot(&major)).normalize();
                 let minor = axis.cross(&major);
                 let (major, minor) = (to_camera * major, to_camera * minor);
-                [(s, start_radii), (e, end_radii)].into_iter().all(|(center, radii)| {
+                let in_front = [(s, start_radii), (e, end_radii)].into_iter().all(|(center, radii)| {
                     let center = camera.to_camera(&center);
                     // The side's normal (b cos φ, a sin φ) is square to the view (the centre, in
                     // camera coordinates) at φ0 and φ0 + π: (cos φ0, sin φ0) ∝ (a v·minor, −b v·major).
@@ -103,7 +104,8 @@ pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask
                     let a = major * cos_phase + minor * sin_phase;
                     let b = minor * cos_phase - major * sin_phase;
                     outline(center, a, b, &UNIT_CIRCLE_CAP)
-                }) && {
+                });
+                if in_front {
                     // The image of each cap is a convex polygon in order: sorting each by x is a
                     // merge of its two chains, and the two caps merge in turn.
                     let (near, far) = scratch.points.split_at(CAP_POINTS);
@@ -115,7 +117,6 @@ pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask
                     merge_x_sorted(near, far, &mut scratch.points);
                     convex_hull(&mut scratch.points, &mut scratch.hull);
                     fill_convex(&scratch.hull, mask);
-                    true
                 }
             }
             VisualShape::Ellipsoid { center, semi_axes } => {
@@ -125,9 +126,8 @@ pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask
                 // The camera centre (the origin) in the unit-sphere coordinates: −M⁻¹ c.
                 let eye_unit = -(rotation_to_camera.transpose() * c).component_div(semi_axes);
                 let distance_squared = eye_unit.norm_squared();
-                if distance_squared <= 1.0 {
-                    false
-                } else {
+                // (A camera inside the ellipsoid sees no outline.)
+                if distance_squared > 1.0 {
                     let axis = eye_unit / distance_squared.sqrt();
                     let rim_center = eye_unit / distance_squared;
                     let rim_radius = (1.0 - 1.0 / distance_squared).sqrt();
@@ -136,15 +136,12 @@ pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask
                     let v = axis.cross(&u);
                     let unit_to_camera = |w: Vector3<f64>| rotation_to_camera * w.component_mul(semi_axes);
                     // The rim's image is a convex polygon in order already.
-                    outline(c + unit_to_camera(rim_center), unit_to_camera(u * rim_radius), unit_to_camera(v * rim_radius), &UNIT_CIRCLE_RIM) && {
+                    if outline(c + unit_to_camera(rim_center), unit_to_camera(u * rim_radius), unit_to_camera(v * rim_radius), &UNIT_CIRCLE_RIM) {
                         fill_convex(&scratch.points, mask);
-                        true
                     }
                 }
             }
-        };
-        // A shape reaching behind the camera is left out.
-        let _ = filled;
+        }
     }
 }
 
