@@ -27,9 +27,10 @@ pub struct DemoArgs {
     /// `cmu-asfamc/02`, trained on 02_02, tested on 02_01).
     #[arg(long)]
     mocap: Option<PathBuf>,
-    /// Particles per filter (per layer for the annealed filter).
-    #[arg(long, default_value_t = 100)]
-    particles: usize,
+    /// Particles per filter (per layer for the annealed filter) [default: the paper's, 250 with
+    /// 4 views and 1000 with one].
+    #[arg(long)]
+    particles: Option<usize>,
 }
 
 /// Runs the command.
@@ -70,7 +71,9 @@ pub fn run(args: DemoArgs) -> Result<()> {
         let sequence = Sequence::load(&dir)?;
         for (method, prior, filter) in [("physics PF", Prior::Physics, Filter::Pf), ("smooth APF 5", Prior::Smooth, Filter::Apf { layers: 5 })] {
             let mut config = TrackConfig::new(prior, filter, cameras.len());
-            config.particles = args.particles;
+            if let Some(n) = args.particles {
+                config.particles = n;
+            }
             let request = TrackRequest { config, training: training.clone(), figure: None, start: None };
             let outcome = track_sequence(&sequence, &request, |_| {})?;
             let (abs, rel) = (outcome.abs_mm().unwrap_or((f64::NAN, 0.0)), outcome.rel_mm().unwrap_or((f64::NAN, 0.0)));
