@@ -55,7 +55,6 @@ fn passive_drop_lands_with_an_impact_and_comes_to_rest() {
     for _ in 0..(4.0 / frame) as usize {
         let report = sim.step(frame, &mut Passive).unwrap();
         impacts += report.impact as usize;
-        if report.max_penetration_m > 0.006 { eprintln!("t {:.3} pen {:.4} contacts {:?}", sim.state().q[2], report.max_penetration_m, sim.scene_contacts().iter().map(|c| (c.segment, (c.depth_m*1000.0).round(), (c.approach_speed_m_s*10.0).round()/10.0)).collect::<Vec<_>>()); }
         max_penetration = max_penetration.max(report.max_penetration_m);
         let state = sim.state();
         for d in body::ROOT_DOF_COUNT..DOF_COUNT {
