@@ -94,6 +94,25 @@ impl Motion {
         path / self.duration_s()
     }
 
+    /// The motion moved horizontally so that the box around its root's path is centred on the
+    /// origin (where the built-in camera rigs look).
+    pub fn centered(&self) -> Motion {
+        let (mut low, mut high) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for q in &self.frames {
+            for axis in 0..2 {
+                low[axis] = low[axis].min(q[axis]);
+                high[axis] = high[axis].max(q[axis]);
+            }
+        }
+        let mut moved = self.clone();
+        for q in &mut moved.frames {
+            for axis in 0..2 {
+                q[axis] -= 0.5 * (low[axis] + high[axis]);
+            }
+        }
+        moved
+    }
+
     /// The pose at time `t_s` (clamped to the motion), interpolated between frames: linearly for
     /// translations, hinges and saddles, by quaternion slerp for the root rotation and ball joints.
     pub fn pose_at(&self, t_s: f64) -> Q {

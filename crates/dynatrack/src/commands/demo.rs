@@ -2,8 +2,10 @@
 //! normative gait curves (training: 8 s at 1.2 m/s; test: 3 s at 1.1 m/s from another phase,
 //! rendered with a person of jittered shape), a passive fall off a 0.5 m ledge, silhouettes in a
 //! 4-view and a 1-view rig with background-subtraction noise, each tracked with the physics
-//! prior and with the annealed filter with the smooth prior; a comparison table at the end.
+//! prior and with the annealed filter with the smooth prior, each with its outputs and
+//! `report.html` (`<sequence>/<method>/`); a comparison table at the end.
 
+use super::track::write_track_outputs;
 use crate::output::write_atomically;
 use anyhow::Result;
 use body::Figure;
@@ -16,6 +18,9 @@ use std::fmt::Write;
 use std::path::PathBuf;
 use track::{Filter, Prior, TrackConfig};
 use vision::{rig, Sequence};
+
+/// Overlays of every this many frames in the demo's reports.
+const OVERLAY_EVERY: usize = 15;
 
 /// Options of `dynatrack demo`.
 #[derive(clap::Args)]
@@ -45,7 +50,8 @@ pub fn run(args: DemoArgs) -> Result<()> {
         }
         None => {
             let figure = Figure::default();
-            (vec![normative_walk(&figure, 8.0, 1.2, 0.0, 60.0)?], normative_walk(&figure, 3.0, 1.1, 0.37, 60.0)?)
+            // The test walk crosses the middle of the rigs' capture area.
+            (vec![normative_walk(&figure, 8.0, 1.2, 0.0, 60.0)?], normative_walk(&figure, 3.0, 1.1, 0.37, 60.0)?.centered())
         }
     };
     println!("training motions: {} ({:.1} s); test motion {:.1} s at {:.2} m/s", training.len(), training.iter().map(Motion::duration_s).sum::<f64>(), test.duration_s(), test.mean_horizontal_speed_m_s());
@@ -69,13 +75,15 @@ pub fn run(args: DemoArgs) -> Result<()> {
         let cameras = rig(rig_name).unwrap_or_default();
         synthesize(&test, &cameras, &options, &dir, |_, _| {})?;
         let sequence = Sequence::load(&dir)?;
-        for (method, prior, filter) in [("physics PF", Prior::Physics, Filter::Pf), ("smooth APF 5", Prior::Smooth, Filter::Apf { layers: 5 })] {
+        for (method, slug, prior, filter) in [("physics PF", "physics-pf", Prior::Physics, Filter::Pf), ("smooth APF 5", "smooth-apf5", Prior::Smooth, Filter::Apf { layers: 5 })] {
             let mut config = TrackConfig::new(prior, filter, cameras.len());
             if let Some(n) = args.particles {
                 config.particles = n;
             }
             let request = TrackRequest { config, training: training.clone(), figure: None, start: None };
             let outcome = track_sequence(&sequence, &request, |_| {})?;
+            // The track's outputs and report, as `dynatrack track` writes them.
+            write_track_outputs(&dir.join(slug), &format!("{name}: {method}"), &sequence, &outcome, &request.config, OVERLAY_EVERY)?;
             let (abs, rel) = (outcome.abs_mm().unwrap_or((f64::NAN, 0.0)), outcome.rel_mm().unwrap_or((f64::NAN, 0.0)));
             let line = format!("| {name} | {method} | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.1} |", abs.0, abs.1, rel.0, rel.1, outcome.frames_per_s());
             println!("{line}");

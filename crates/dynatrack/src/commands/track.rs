@@ -4,7 +4,7 @@ use crate::output::{progress, write_atomically};
 use anyhow::{Context, Result};
 use body::Figure;
 use eval::metrics::{mean_std, MeanStd};
-use eval::tracking::{track_sequence, TrackRequest};
+use eval::tracking::{track_sequence, TrackOutcome, TrackRequest};
 use mocap::{load_motions, write_bvh, write_tracks_at, ImportOptions, Motion};
 use std::path::PathBuf;
 use track::{Filter, Prior, TrackConfig};
@@ -125,62 +125,8 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let bar = progress(sequence.len() as u64, "tracking", args.json);
     let outcome = track_sequence(&sequence, &request, |f| bar.set_position(f as u64))?;
     bar.finish_and_clear();
-    let (track, figure) = (&outcome.track, &outcome.figure);
-    let metrics = outcome.errors_mm.as_ref().map(|(abs, rel)| {
-        let ((am, asd), (rm, rsd)) = (mean_std(abs), mean_std(rel));
-        Metrics {
-            times_s: track.times_s.clone(),
-            abs_mm: abs.clone(),
-            rel_mm: rel.clone(),
-            abs_mean_mm: am,
-            abs_std_mm: asd,
-            rel_mean_mm: rm,
-            rel_std_mm: rsd,
-            plausibility: outcome.plausibility,
-        }
-    });
-
-    // Outputs go to a staging folder renamed at the end: nothing half-written.
-    let staging = args.out.with_extension("partial");
-    std::fs::create_dir_all(&staging).with_context(|| format!("cannot create {}", staging.display()))?;
-    let motion = Motion::new(figure.clone(), 1.0 / sequence.nominal_frame_s(), track.poses.clone())?;
-    write_atomically(&staging.join("track.motion.json"), motion.to_json().as_bytes())?;
-    write_atomically(&staging.join("track.bvh"), write_bvh(&motion).as_bytes())?;
-    write_atomically(&staging.join("track.joints.csv"), write_tracks_at(figure, &track.poses, &track.times_s).as_bytes())?;
-    if let Some(m) = &metrics {
-        write_atomically(&staging.join("metrics.json"), serde_json::to_string_pretty(m)?.as_bytes())?;
-    }
-    let mut overlays = Vec::new();
-    if args.overlay_every > 0 {
-        std::fs::create_dir_all(staging.join("overlays"))?;
-        let mut raster = vision::RasterScratch::default();
-        for f in (0..sequence.len()).step_by(args.overlay_every) {
-            let frames = figure.forward(&track.poses[f]);
-            for (mask, camera) in sequence.masks(f)?.iter().zip(&sequence.cameras) {
-                let mut model = vision::Mask::new(camera.width, camera.height);
-                vision::render_silhouette(figure, &frames, camera, &mut model, &mut raster);
-                let name = format!("overlays/{}_{f:06}.png", camera.name);
-                let path = staging.join(&name);
-                mask.overlay(&model).save(&path).with_context(|| format!("cannot write {}", path.display()))?;
-                overlays.push(name);
-            }
-        }
-    }
-    let config_json = serde_json::to_string_pretty(&config)?;
-    let report = eval::report::html_report(&eval::report::ReportInput {
-        title: &args.sequence.display().to_string(),
-        times_s: &track.times_s,
-        errors_mm: outcome.errors_mm.as_ref().map(|(a, r)| (a.as_slice(), r.as_slice())),
-        plausibility: &outcome.plausibility,
-        frames_per_s: outcome.frames_per_s(),
-        config_json: &config_json,
-        overlays: &overlays,
-    });
-    write_atomically(&staging.join("report.html"), report.as_bytes())?;
-    if args.out.exists() {
-        std::fs::remove_dir_all(&args.out).with_context(|| format!("cannot replace {}", args.out.display()))?;
-    }
-    std::fs::rename(&staging, &args.out).with_context(|| format!("cannot write {}", args.out.display()))?;
+    write_track_outputs(&args.out, &args.sequence.display().to_string(), &sequence, &outcome, &config, args.overlay_every)?;
+    let track = &outcome.track;
 
     let summary = TrackSummary {
         frames: track.poses.len(),
@@ -205,5 +151,68 @@ pub fn run(args: TrackArgs) -> Result<()> {
             p.penetration_mm, p.float_mm, p.skate_mm_per_frame, p.jitter, args.out.display()
         );
     }
+    Ok(())
+}
+
+/// Writes a track's outputs into `out` (replacing it; nothing half-written): the motion, BVH and
+/// joint-track CSV, `metrics.json` with ground truth, overlays of every `overlay_every`-th frame
+/// (0: none) and `report.html` titled `title`.
+pub fn write_track_outputs(out: &std::path::Path, title: &str, sequence: &Sequence, outcome: &TrackOutcome, config: &TrackConfig, overlay_every: usize) -> Result<()> {
+    let (track, figure) = (&outcome.track, &outcome.figure);
+    let metrics = outcome.errors_mm.as_ref().map(|(abs, rel)| {
+        let ((am, asd), (rm, rsd)) = (mean_std(abs), mean_std(rel));
+        Metrics {
+            times_s: track.times_s.clone(),
+            abs_mm: abs.clone(),
+            rel_mm: rel.clone(),
+            abs_mean_mm: am,
+            abs_std_mm: asd,
+            rel_mean_mm: rm,
+            rel_std_mm: rsd,
+            plausibility: outcome.plausibility,
+        }
+    });
+
+    // Outputs go to a staging folder renamed at the end: nothing half-written.
+    let staging = out.with_extension("partial");
+    std::fs::create_dir_all(&staging).with_context(|| format!("cannot create {}", staging.display()))?;
+    let motion = Motion::new(figure.clone(), 1.0 / sequence.nominal_frame_s(), track.poses.clone())?;
+    write_atomically(&staging.join("track.motion.json"), motion.to_json().as_bytes())?;
+    write_atomically(&staging.join("track.bvh"), write_bvh(&motion).as_bytes())?;
+    write_atomically(&staging.join("track.joints.csv"), write_tracks_at(figure, &track.poses, &track.times_s).as_bytes())?;
+    if let Some(m) = &metrics {
+        write_atomically(&staging.join("metrics.json"), serde_json::to_string_pretty(m)?.as_bytes())?;
+    }
+    let mut overlays = Vec::new();
+    if overlay_every > 0 {
+        std::fs::create_dir_all(staging.join("overlays"))?;
+        let mut raster = vision::RasterScratch::default();
+        for f in (0..sequence.len()).step_by(overlay_every) {
+            let frames = figure.forward(&track.poses[f]);
+            for (mask, camera) in sequence.masks(f)?.iter().zip(&sequence.cameras) {
+                let mut model = vision::Mask::new(camera.width, camera.height);
+                vision::render_silhouette(figure, &frames, camera, &mut model, &mut raster);
+                let name = format!("overlays/{}_{f:06}.png", camera.name);
+                let path = staging.join(&name);
+                mask.overlay(&model).save(&path).with_context(|| format!("cannot write {}", path.display()))?;
+                overlays.push(name);
+            }
+        }
+    }
+    let config_json = serde_json::to_string_pretty(config)?;
+    let report = eval::report::html_report(&eval::report::ReportInput {
+        title,
+        times_s: &track.times_s,
+        errors_mm: outcome.errors_mm.as_ref().map(|(a, r)| (a.as_slice(), r.as_slice())),
+        plausibility: &outcome.plausibility,
+        frames_per_s: outcome.frames_per_s(),
+        config_json: &config_json,
+        overlays: &overlays,
+    });
+    write_atomically(&staging.join("report.html"), report.as_bytes())?;
+    if out.exists() {
+        std::fs::remove_dir_all(out).with_context(|| format!("cannot replace {}", out.display()))?;
+    }
+    std::fs::rename(&staging, out).with_context(|| format!("cannot write {}", out.display()))?;
     Ok(())
 }
