@@ -96,7 +96,10 @@ pub fn read_deepmimic(character_path: &Path, motion_path: &Path, up: UpAxis) -> 
     }
     let text = std::fs::read_to_string(motion_path).map_err(|e| MocapError::io(motion_path, e))?;
     let motion: MotionFile = serde_json::from_str(&text).map_err(|e| MocapError::format(motion_path, format!("not a DeepMimic motion: {e}")))?;
-    let values: usize = 1 + joints.iter().map(|j| joint_values(j, character_path)).sum::<Result<usize, _>>()?;
+    // Numbers each joint reads from a frame, and where they start (after the frame's duration).
+    let counts: Vec<usize> = joints.iter().map(|j| joint_values(j, character_path)).collect::<Result<_, _>>()?;
+    let starts: Vec<usize> = counts.iter().scan(1, |at, &n| Some(std::mem::replace(at, *at + n))).collect();
+    let values = 1 + counts.iter().sum::<usize>();
     if motion.frames.len() < 2 {
         return Err(MocapError::format(motion_path, "a motion needs at least 2 frames"));
     }
@@ -133,8 +136,7 @@ pub fn read_deepmimic(character_path: &Path, motion_path: &Path, up: UpAxis) -> 
     let pose = |frame: &[f64]| -> Vec<Vector3<f64>> {
         let mut rotation = vec![UnitQuaternion::identity(); joints.len()];
         let mut position = vec![Vector3::zeros(); joints.len()];
-        let mut at = 1;
-        for (index, joint) in joints.iter().enumerate() {
+        for (index, (joint, &at)) in joints.iter().zip(&starts).enumerate() {
             let quaternion = |at: usize| UnitQuaternion::from_quaternion(Quaternion::new(frame[at], frame[at + 1], frame[at + 2], frame[at + 3]));
             let local = match joint.kind.as_str() {
                 "none" => {
@@ -145,7 +147,6 @@ pub fn read_deepmimic(character_path: &Path, motion_path: &Path, up: UpAxis) -> 
                 "revolute" => UnitQuaternion::from_axis_angle(&Vector3::z_axis(), frame[at]),
                 _ => UnitQuaternion::identity(),
             };
-            at += joint_values(joint, character_path).unwrap_or(0);
             if index > 0 {
                 let parent = joint.parent as usize;
                 position[index] = position[parent] + rotation[parent] * offset(joint);
@@ -161,12 +162,10 @@ pub fn read_deepmimic(character_path: &Path, motion_path: &Path, up: UpAxis) -> 
     // The rest pose: the root at the origin, every rotation the identity.
     let mut rest_frame = vec![0.0; values];
     rest_frame[4] = 1.0;
-    let mut at = 1;
-    for joint in &joints {
+    for (joint, &at) in joints.iter().zip(&starts) {
         if joint.kind == "spherical" {
             rest_frame[at] = 1.0;
         }
-        at += joint_values(joint, character_path)?;
     }
     let mut names: Vec<String> = joints.iter().map(|j| j.name.clone()).collect();
     names.extend(ends.iter().map(|(name, _, _)| name.clone()));
