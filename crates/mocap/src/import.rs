@@ -25,7 +25,7 @@ pub struct ImportOptions {
     pub skeleton: Option<PathBuf>,
     /// Resample the fitted motion to this rate, frames per second.
     pub fps: Option<f64>,
-    /// The file's up axis (default: y for BVH and ASF/AMC, z for CSV).
+    /// The file's up axis (default: y for BVH, ASF/AMC and DeepMimic, z for CSV).
     pub up: Option<UpAxis>,
     /// The file's length unit (default: detected from the skeleton's height, or the ASF's own).
     pub unit: Option<LengthUnit>,

@@ -18,7 +18,7 @@ pub struct ImportArgs {
     /// Resample the fitted motion to this many frames per second.
     #[arg(long)]
     fps: Option<f64>,
-    /// The file's up axis [default: y for BVH and ASF/AMC, z for CSV].
+    /// The file's up axis [default: y for BVH, ASF/AMC and DeepMimic, z for CSV].
     #[arg(long, value_parser = ["y", "z"])]
     up: Option<String>,
     /// The file's length unit: m, cm, mm, in or cmu [default: detected from the skeleton's height].
