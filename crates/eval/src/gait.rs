@@ -10,7 +10,9 @@
 //! The root then follows the feet, so that the standing foot does not slide: a standing foot (by gait phase, the
 //! first 60 % of its cycle from heel strike) pivots about its lowest sole point, which stays where
 //! it is from frame to frame (without ankles, the other foot of a double support slides),
-//! and the root's height puts the lowest sole point on the ground. The cadence is then set so
+//! and the root's height puts the lowest sole point on the ground (without ankles to lift it, a
+//! swinging toe can pass up to a few centimetres lower than the standing foot, which then floats
+//! for those frames). The cadence is then set so
 //! that the walk has the speed asked for: at 1.1 m/s the stride comes out at 1.21 m and the
 //! cadence at 0.91 strides/s (healthy adults: about 1.3 m and 0.85).
 
