@@ -116,7 +116,9 @@ impl Target {
             Target::Shoulder(s) => sided(s, "upper_arm", "humerus", &["Arm", "Shoulder", "UpperArm"], "shoulder"),
             Target::Elbow(s) => sided(s, "forearm", "radius", &["ForeArm", "Elbow", "LowerArm"], "elbow"),
             Target::Wrist(s) => sided(s, "hand", "wrist", &["Hand", "Wrist"], "wrist"),
-            Target::Lumbar => vec!["torso".into(), "chest".into()],
+            // CMU's ASF `upperback` starts where `lowerback` ends; its BVH conversions call that
+            // joint `Spine` or `Chest`; `Ab` is other BVH skeletons' lumbar joint.
+            Target::Lumbar => ["torso", "upperback", "Spine", "Ab", "Chest", "chest"].map(String::from).to_vec(),
             Target::Neck => vec!["lowerneck".into(), "Neck".into(), "head".into(), "neck".into()],
             Target::HeadTop => vec!["head_end".into(), "Head_end".into(), "neck_end".into()],
         }

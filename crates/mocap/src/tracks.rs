@@ -206,7 +206,7 @@ fn initial_dimensions(tracks: &Tracks) -> Result<Dimensions, MocapError> {
 /// Frames used to refine the dimensions: at most this many, spread over the motion.
 const REFINE_FRAMES: usize = 40;
 /// Iterations of the joint adjustment of poses and dimensions.
-const ADJUST_ITERATIONS: usize = 50;
+const ADJUST_ITERATIONS: usize = 100;
 
 /// Fits the dimensions and the poses to marker tracks: an estimate from marker distances, the
 /// poses of a spread of frames by IK, then a joint Levenberg–Marquardt adjustment of those poses
