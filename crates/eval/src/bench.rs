@@ -185,3 +185,23 @@ pub fn bench_svg(results: &std::collections::BTreeMap<String, MethodResult>, met
     svg.push_str("</svg>\n");
     svg
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn result(walk: f64, jog: f64) -> MethodResult {
+        let sequences = [("walk4".to_string(), MeanStd { mean: walk, std: 1.0 }), ("jog4".to_string(), MeanStd { mean: jog, std: 2.0 })].into_iter().collect();
+        let overall = MeanStd { mean: 0.5 * (walk + jog), std: 0.0 };
+        MethodResult { abs_mm: overall, rel_mm: overall, plausibility: Plausibility::default(), frames_per_s: 1.0, runs: 2, sequences }
+    }
+
+    #[test]
+    fn the_markdown_compares_every_method_with_the_physics_prior_per_sequence() {
+        let methods: Vec<(String, Method)> = ["physics", "pf-smooth"].iter().map(|n| (n.to_string(), Method::parse(n).unwrap())).collect();
+        let results = [("physics".to_string(), result(40.0, 90.0)), ("pf-smooth".to_string(), result(100.0, 90.0))].into_iter().collect();
+        let text = bench_markdown(&results, &methods);
+        assert!(text.contains("| walk4 | 40.0 ± 1.0 | 100.0 ± 1.0 (-60 %) |"), "{text}");
+        assert!(text.contains("| jog4 | 90.0 ± 2.0 | 90.0 ± 2.0 (+0 %) |"), "{text}");
+    }
+}
