@@ -114,7 +114,7 @@ pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask
                     push_x_sorted_convex(far, &mut scratch.sorted);
                     let (near, far) = scratch.sorted.split_at(CAP_POINTS);
                     scratch.points.clear();
-                    merge_x_sorted(near, far, &mut scratch.points);
+                    merge_x_sorted(near.iter().copied(), far.iter().copied(), &mut scratch.points);
                     convex_hull(&mut scratch.points, &mut scratch.hull);
                     fill_convex(&scratch.hull, mask);
                 }
@@ -145,46 +145,44 @@ pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask
     }
 }
 
+/// Indices of the vertices with the smallest and the largest `coordinate` (the first of ties).
+fn extreme_vertices(polygon: &[Vector2<f64>], coordinate: impl Fn(&Vector2<f64>) -> f64) -> (usize, usize) {
+    let (mut low, mut high) = (0, 0);
+    for (i, p) in polygon.iter().enumerate() {
+        if coordinate(p) < coordinate(&polygon[low]) {
+            low = i;
+        }
+        if coordinate(p) > coordinate(&polygon[high]) {
+            high = i;
+        }
+    }
+    (low, high)
+}
+
 /// Appends the vertices of a convex polygon (in cyclic order, either orientation) sorted by x:
 /// the two chains from its leftmost to its rightmost vertex are each monotone in x, and merge.
 fn push_x_sorted_convex(polygon: &[Vector2<f64>], out: &mut Vec<Vector2<f64>>) {
     let n = polygon.len();
-    let (mut left, mut right) = (0, 0);
-    for (i, p) in polygon.iter().enumerate() {
-        if p.x < polygon[left].x {
-            left = i;
-        }
-        if p.x > polygon[right].x {
-            right = i;
-        }
-    }
+    let (left, right) = extreme_vertices(polygon, |p| p.x);
     let wrap = |i: usize| if i >= n { i - n } else { i };
     let forward = wrap(right + n - left);
-    let ahead = |k: usize| polygon[wrap(left + k)];
-    let behind = |k: usize| polygon[wrap(left + n - k)];
-    let (ahead_count, behind_end) = (forward + 1, n - forward);
-    let (mut i, mut j) = (0, 1);
-    while i < ahead_count || j < behind_end {
-        if j >= behind_end || (i < ahead_count && ahead(i).x <= behind(j).x) {
-            out.push(ahead(i));
-            i += 1;
-        } else {
-            out.push(behind(j));
-            j += 1;
-        }
-    }
+    let ahead = (0..=forward).map(|k| polygon[wrap(left + k)]);
+    let behind = (1..n - forward).map(|k| polygon[wrap(left + n - k)]);
+    merge_x_sorted(ahead, behind, out);
 }
 
 /// Merges two runs sorted by x into `out`.
-fn merge_x_sorted(a: &[Vector2<f64>], b: &[Vector2<f64>], out: &mut Vec<Vector2<f64>>) {
-    let (mut i, mut j) = (0, 0);
-    while i < a.len() || j < b.len() {
-        if j >= b.len() || (i < a.len() && a[i].x <= b[j].x) {
-            out.push(a[i]);
-            i += 1;
-        } else {
-            out.push(b[j]);
-            j += 1;
+fn merge_x_sorted(a: impl Iterator<Item = Vector2<f64>>, b: impl Iterator<Item = Vector2<f64>>, out: &mut Vec<Vector2<f64>>) {
+    let (mut a, mut b) = (a.peekable(), b.peekable());
+    loop {
+        let next = match (a.peek(), b.peek()) {
+            (Some(x), Some(y)) if x.x > y.x => b.next(),
+            (Some(_), _) => a.next(),
+            (None, _) => b.next(),
+        };
+        match next {
+            Some(p) => out.push(p),
+            None => break,
         }
     }
 }
@@ -232,15 +230,7 @@ fn fill_convex(polygon: &[Vector2<f64>], mask: &mut Mask) {
     if n < 3 {
         return;
     }
-    let (mut top, mut bottom) = (0, 0);
-    for (i, p) in polygon.iter().enumerate() {
-        if p.y < polygon[top].y {
-            top = i;
-        }
-        if p.y > polygon[bottom].y {
-            bottom = i;
-        }
-    }
+    let (top, bottom) = extreme_vertices(polygon, |p| p.y);
     let first_row = polygon[top].y.ceil().max(0.0) as i64;
     let last_row = polygon[bottom].y.floor().min(mask.height() as f64 - 1.0) as i64;
     if first_row > last_row {
