@@ -138,7 +138,7 @@ impl PhysicsModel {
         silence_mujoco_warnings();
         let xml = mjcf(figure, scene, config);
         let model = MjModel::from_xml_string(&xml).map_err(|e| PhysicsError::Model(e.to_string()))?;
-        let body_segment = |body_id: usize| if body_id == 0 { None } else { Segment::ALL.get(body_id - 1).copied() };
+        let body_segment = |body_id: usize| Segment::ALL.iter().copied().find(|&s| segment_body(s) == body_id);
         let geom_part = model
             .geom_bodyid()
             .iter()
@@ -194,6 +194,15 @@ pub struct Simulator<'m> {
 }
 
 const ROOT_QPOS: usize = 7;
+
+/// MuJoCo's body id of the pelvis (body 0 is the world).
+const FIGURE_ROOT_BODY: usize = 1;
+
+/// MuJoCo's body id of a segment: the MJCF lists the bodies depth first, which is the order of
+/// [`Segment::ALL`].
+fn segment_body(segment: Segment) -> usize {
+    FIGURE_ROOT_BODY + segment.index()
+}
 
 impl<'m> Simulator<'m> {
     /// A simulator on `model`.
@@ -283,7 +292,7 @@ impl<'m> Simulator<'m> {
                 self.set_servo_targets(&state, &target);
             }
             self.data.step1();
-            self.scan_scene_contacts(&state, &mut report);
+            self.scan_scene_contacts(&mut report);
             self.data.step2();
             self.check_finite()?;
         }
@@ -338,9 +347,13 @@ impl<'m> Simulator<'m> {
         }
     }
 
-    fn scan_scene_contacts(&mut self, state: &State, report: &mut StepReport) {
+    fn scan_scene_contacts(&mut self, report: &mut StepReport) {
         self.contacts.clear();
-        let mut velocities = None;
+        // MuJoCo's body velocities after `mj_step1`: `cvel` is each body's (ω, v) at the figure's
+        // subtree centre of mass (the root body's), in world axes.
+        let cvel = self.data.cvel();
+        let reference = self.data.subtree_com()[FIGURE_ROOT_BODY];
+        let reference = Vector3::new(reference[0], reference[1], reference[2]);
         for contact in self.data.contact() {
             let parts = [&self.model.geom_part[contact.geom[0] as usize], &self.model.geom_part[contact.geom[1] as usize]];
             let (segment, sign) = match parts {
@@ -348,16 +361,10 @@ impl<'m> Simulator<'m> {
                 [ContactPart::Scene(_), ContactPart::Segment(s)] => (*s, -1.0),
                 _ => continue,
             };
-            let figure = &self.model.figure;
-            let (frames, segment_velocities) = velocities.get_or_insert_with(|| {
-                let frames = figure.forward(&state.q);
-                let v = frames.segment_velocities(&state.qdot);
-                (frames, v)
-            });
             let position = Vector3::new(contact.pos[0], contact.pos[1], contact.pos[2]);
             let normal = Vector3::new(contact.frame[0], contact.frame[1], contact.frame[2]);
-            let v = segment_velocities[segment.index()];
-            let point_velocity = v.linear + v.angular.cross(&(position - frames.origin[segment.index()]));
+            let v = &cvel[segment_body(segment)];
+            let point_velocity = Vector3::new(v[3], v[4], v[5]) + Vector3::new(v[0], v[1], v[2]).cross(&(position - reference));
             // The normal points from geom 0 to geom 1: a segment listed first approaches along it.
             let approach = sign * point_velocity.dot(&normal);
             let depth = -contact.dist;

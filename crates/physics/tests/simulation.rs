@@ -73,6 +73,35 @@ fn passive_drop_lands_with_an_impact_and_comes_to_rest() {
 }
 
 #[test]
+fn contact_approach_speeds_are_the_touching_points_velocities() {
+    // A figure 2 mm into the ground, moving down and turning: each contact's approach speed is
+    // the downward velocity of its point, as the figure's own kinematics gives it.
+    let model = model(Scene::flat());
+    let figure = model.figure();
+    let mut sim = Simulator::new(&model).unwrap();
+    let mut q = figure.neutral_pose();
+    q[2] -= 0.002;
+    let mut qdot = [0.0; DOF_COUNT];
+    qdot[2] = -1.5;
+    qdot[4] = 0.8;
+    qdot[5] = -1.1;
+    qdot[dof("lknee_y")] = 2.0;
+    qdot[dof("rhip_y")] = -1.0;
+    sim.set_state(&State { q, qdot });
+    let report = sim.step(model.config().timestep_s, &mut Passive).unwrap();
+    let frames = figure.forward(&q);
+    let velocities = frames.segment_velocities(&qdot);
+    let contacts = sim.scene_contacts();
+    assert!(contacts.len() >= 2, "only {} contacts", contacts.len());
+    for contact in contacts {
+        let i = contact.segment.index();
+        let expected = -(velocities[i].linear + velocities[i].angular.cross(&(contact.position - frames.origin[i]))).z;
+        assert!((contact.approach_speed_m_s - expected).abs() < 1e-9, "{}: {} vs {expected} m/s", contact.segment.name(), contact.approach_speed_m_s);
+    }
+    assert!(report.impact, "a 1.5 m/s landing is an impact");
+}
+
+#[test]
 fn same_inputs_give_identical_outputs_on_one_and_two_threads() {
     let model = model(Scene::flat());
     let starts: Vec<State> = (0..8)
