@@ -5,7 +5,6 @@ use body::{Figure, DOF_COUNT};
 use control::*;
 use mocap::Motion;
 use physics::{PhysicsConfig, PhysicsModel, Scene, Simulator, State};
-use std::path::{Path, PathBuf};
 
 fn swinging_motion() -> Motion {
     let figure = Figure::default();
@@ -59,12 +58,8 @@ fn a_narrow_kernel_recalls_the_exemplar_successor() {
 
 #[test]
 fn replay_of_a_training_walk_keeps_walking_for_5_seconds() {
-    let dir = std::env::var_os("DYNATRACK_DATA").map(PathBuf::from).unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"));
+    let Some(dir) = testdata::shared_data("mocap") else { return };
     let mocap_dir = dir.join("mocap");
-    if !mocap_dir.is_dir() {
-        eprintln!("SKIPPED: no shared data at {} (set DYNATRACK_DATA)", dir.display());
-        return;
-    }
     // Five walks: the replayed one and four others (CMU subjects 2, 3 and 131).
     let files = ["cmu-asfamc/02/02_01.amc", "cmu-asfamc/02/02_02.amc", "cmu-asfamc/03/03_01.amc", "bvh/131_01.bvh", "bvh/131_02.bvh"].map(|f| mocap_dir.join(f));
     let motions = mocap::load_motions(&files, &mocap::ImportOptions::default()).unwrap();

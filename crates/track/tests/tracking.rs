@@ -97,12 +97,8 @@ fn the_filters_follow_a_synthetic_walk() {
 
 #[test]
 fn physics_beats_the_plain_filter_on_a_captured_walk() {
-    let dir = std::env::var_os("DYNATRACK_DATA").map(std::path::PathBuf::from).unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"));
+    let Some(dir) = testdata::shared_data("mocap/cmu-asfamc") else { return };
     let cmu = dir.join("mocap/cmu-asfamc");
-    if !cmu.is_dir() {
-        eprintln!("SKIPPED: no shared data at {} (set DYNATRACK_DATA)", dir.display());
-        return;
-    }
     let options = mocap::ImportOptions::default();
     let walk = mocap::load_motions(&[cmu.join("02/02_01.amc")], &options).unwrap().remove(0);
     let training = mocap::load_motions(&[cmu.join("02/02_02.amc"), cmu.join("03/03_01.amc")], &options).unwrap();

@@ -7,15 +7,7 @@ use std::path::{Path, PathBuf};
 use vision::*;
 
 fn data_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("DYNATRACK_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"));
-    if dir.join("real").is_dir() {
-        Some(dir)
-    } else {
-        eprintln!("SKIPPED: no shared data at {} (set DYNATRACK_DATA)", dir.display());
-        None
-    }
+    testdata::shared_data("real")
 }
 
 fn temp_dir(name: &str) -> PathBuf {
