@@ -21,19 +21,13 @@ pub struct Method {
 
 impl Method {
     /// Parses a method name: `physics` (the physics prior with the particle filter), or
-    /// `pf-<prior>` / `apf<layers>-<prior>` with prior `smooth`, `constvel`, `mocap` or `physics`.
+    /// `pf-<prior>` / `apf<layers>-<prior>` with a prior of [`Prior::NAMES`].
     pub fn parse(name: &str) -> Option<Method> {
         if name == "physics" {
             return Some(Method { prior: Prior::Physics, filter: Filter::Pf });
         }
         let (filter, prior) = name.split_once('-')?;
-        let prior = match prior {
-            "smooth" => Prior::Smooth,
-            "constvel" => Prior::ConstVel,
-            "mocap" => Prior::Mocap,
-            "physics" => Prior::Physics,
-            _ => return None,
-        };
+        let prior = Prior::from_name(prior)?;
         let filter = match filter {
             "pf" => Filter::Pf,
             apf => Filter::Apf { layers: apf.strip_prefix("apf")?.parse().ok().filter(|&l: &usize| l > 0)? },

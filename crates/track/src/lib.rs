@@ -35,6 +35,20 @@ pub enum Prior {
     Mocap,
     /// The simulation of Algorithm 1.
     Physics,
+    /// The simulation with the passive policy only (§4.8 of the paper: no motor forces and no
+    /// training motions); all of the noise goes on the simulated state.
+    Passive,
+}
+
+impl Prior {
+    /// The names of the priors on the command line, in the order of [`Prior::from_name`].
+    pub const NAMES: [&'static str; 5] = ["physics", "passive", "smooth", "constvel", "mocap"];
+
+    /// The prior of a command-line name.
+    pub fn from_name(name: &str) -> Option<Prior> {
+        let priors = [Prior::Physics, Prior::Passive, Prior::Smooth, Prior::ConstVel, Prior::Mocap];
+        Prior::NAMES.iter().position(|&n| n == name).map(|i| priors[i])
+    }
 }
 
 /// The filter.
@@ -241,27 +255,31 @@ impl<'a> Tracker<'a> {
                 let next = noisy(desired, 1.0, rng);
                 kinematic(next, worker)
             }
-            Prior::Physics => {
-                let (Some(simulator), Some(controller), Some(db)) = (worker.simulator.as_mut(), worker.controller.as_mut(), self.database) else {
+            Prior::Physics | Prior::Passive => {
+                let Some(simulator) = worker.simulator.as_mut() else {
                     return *particle;
                 };
                 simulator.set_state(&particle.state);
-                let report = match particle.policy {
-                    Policy::Active => {
+                let report = match (particle.policy, worker.controller.as_mut(), self.database) {
+                    (Policy::Active, Some(controller), Some(db)) => {
                         let desired = noisy(db.predict(q, qdot, &mut worker.scratch), self.config.rho, rng);
                         controller.set_target(&desired);
                         simulator.step(dt, controller)
                     }
-                    Policy::Passive => simulator.step(dt, &mut physics::Passive),
+                    _ => simulator.step(dt, &mut physics::Passive),
                 };
                 let Ok(report) = report else {
                     // A diverged particle keeps its state; its likelihood decides its fate.
                     return *particle;
                 };
                 let simulated = simulator.state();
-                let next_q = noisy(simulated.q, 1.0 - self.config.rho, rng);
+                // The physics prior put a share ρ of the noise on the desired pose (Algorithm 1,
+                // line 5) and puts the rest on the state (line 10); the passive prior has no
+                // desired pose.
+                let state_share = if self.config.prior == Prior::Passive { 1.0 } else { 1.0 - self.config.rho };
+                let next_q = noisy(simulated.q, state_share, rng);
                 let next_qdot: Q = std::array::from_fn(|d| simulated.qdot[d] + (next_q[d] - simulated.q[d]) / dt);
-                let policy = next_policy(&self.config.switching, report.impact, rng);
+                let policy = if self.config.prior == Prior::Passive { Policy::Passive } else { next_policy(&self.config.switching, report.impact, rng) };
                 // The simulation resolves contacts itself: its poses are valid by construction.
                 Particle { state: State { q: next_q, qdot: next_qdot }, policy, valid: true }
             }
@@ -285,7 +303,8 @@ impl<'a> Tracker<'a> {
         let times = &sequence.times_s;
         let nominal = sequence.nominal_frame_s();
         let n = self.config.particles;
-        let mut particles = vec![Particle { state: start, policy: Policy::Active, valid: true }; n];
+        let policy = if self.config.prior == Prior::Passive { Policy::Passive } else { Policy::Active };
+        let mut particles = vec![Particle { state: start, policy, valid: true }; n];
         let mut weights = vec![1.0 / n as f64; n];
         let mut poses = vec![start.q];
         let mut timing = Timing::default();

@@ -32,7 +32,10 @@ pub fn sigma_from_training(prior: Prior, motions: &[Motion], frame_s: f64, datab
             let (previous, q, next) = (&frames[f - 1], &frames[f], &frames[f + 1]);
             let predicted: Q = match (prior, database) {
                 (Prior::Smooth, _) => *q,
-                (Prior::ConstVel, _) => std::array::from_fn(|d| 2.0 * q[d] - previous[d]),
+                // Over one frame the passive simulation is close to constant velocity (gravity
+                // changes a falling body's position by g·Δt²/2, 5 mm at 1/30 s), so its noise is
+                // estimated as constant velocity's.
+                (Prior::ConstVel | Prior::Passive, _) => std::array::from_fn(|d| 2.0 * q[d] - previous[d]),
                 (Prior::Mocap | Prior::Physics, Some(db)) => {
                     let qdot: Q = std::array::from_fn(|d| (q[d] - previous[d]) / frame_s);
                     let mut p = db.predict(q, &qdot, &mut scratch);

@@ -120,3 +120,36 @@ fn physics_beats_the_plain_filter_on_a_captured_walk() {
     assert!(physics < 100.0, "physics prior: {physics:.1} mm");
     assert!(physics < smooth, "physics {physics:.1} mm, smooth {smooth:.1} mm");
 }
+
+#[test]
+fn the_passive_prior_needs_no_training_and_follows_a_fall() {
+    // A figure stepping off a 0.5 m ledge at 1 m/s and falling passively: 1.2 s, the landing
+    // included (§4.8 of the paper).
+    let figure = Figure::default();
+    let scene = Scene::ledge(0.5);
+    let model = physics::PhysicsModel::new(&figure, &scene, &physics::PhysicsConfig::default()).unwrap();
+    let mut simulator = physics::Simulator::new(&model).unwrap();
+    let mut state = State::at_rest(scene.standing_pose(&figure, -0.15, 0.0));
+    state.qdot[0] = 1.0;
+    let fall = physics::rollout(&mut simulator, &state, 36, 1.0 / 30.0, &mut physics::Passive, |_| {}).unwrap();
+    assert!(fall.impacts > 0, "the fall has no landing");
+    let motion = Motion::new(figure.clone(), 30.0, fall.states.iter().map(|s| s.q).collect()).unwrap();
+    let out = std::env::temp_dir().join(format!("dynatrack-track-{}-fall", std::process::id()));
+    let options = SynthOptions { fps: 30.0, shape_jitter: 0.0, noise: Noise::Low, seed: 4, scene: "ledge:0.5".into() };
+    synthesize(&motion, &rig("ring4").unwrap(), &options, &out, |_, _| {}).unwrap();
+    let sequence = Sequence::load(&out).unwrap();
+    // Each prior's noise from the same walk, as `track` estimates it.
+    let training = vec![walk(3.0, 1.1, 0.0)];
+    let error = |prior: Prior| {
+        let sigma = sigma_from_training(prior, &training, 1.0 / 30.0, None);
+        let mut config = TrackConfig::new(prior, Filter::Pf, 4);
+        config.particles = 100;
+        let tracker = Tracker::new(&sequence, &figure, &scene, config, None, sigma).unwrap();
+        mean_error_mm(&sequence, &figure, &tracker.run(start(&sequence), |_| {}).unwrap().poses)
+    };
+    let (passive, smooth) = (error(Prior::Passive), error(Prior::Smooth));
+    // The pelvis drops by 1.2 m: a track that lags the fall is hundreds of mm off (the smooth
+    // prior's, about 450 mm); the passive simulation follows it within a few cm (about 16 mm).
+    assert!(passive < 50.0, "passive prior: {passive:.1} mm");
+    assert!(passive < smooth, "passive {passive:.1} mm, smooth {smooth:.1} mm");
+}

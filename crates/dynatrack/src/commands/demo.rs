@@ -1,9 +1,10 @@
 //! `dynatrack demo`: the whole pipeline on data it makes itself. A walking motion from
 //! normative gait curves (training: 8 s at 1.2 m/s; test: 3 s at 1.1 m/s from another phase,
-//! rendered with a person of jittered shape), a passive fall off a 0.5 m ledge, silhouettes in a
-//! 4-view and a 1-view rig with background-subtraction noise, each tracked with the physics
-//! prior and with the annealed filter with the smooth prior, each with its outputs and
-//! `report.html` (`<sequence>/<method>/`); a comparison table at the end.
+//! rendered with a person of jittered shape) and a 2 s passive fall off a 0.5 m ledge (§4.8 of
+//! the paper: an impact the walking exemplars know nothing of), both as silhouettes in a 4-view
+//! and a 1-view rig with background-subtraction noise, each tracked with the physics prior and
+//! with the annealed filter with the smooth prior (the fall also with the passive prior), each
+//! with its outputs and `report.html` (`<sequence>/<method>/`); a comparison table at the end.
 
 use super::track::write_track_outputs;
 use crate::output::write_atomically;
@@ -21,6 +22,15 @@ use vision::{rig, Sequence};
 
 /// Overlays of every this many frames in the demo's reports.
 const OVERLAY_EVERY: usize = 15;
+
+/// A method of the demo: its name in the table, its folder, its prior and filter.
+type Method = (&'static str, &'static str, Prior, Filter);
+const PHYSICS_PF: Method = ("physics PF", "physics-pf", Prior::Physics, Filter::Pf);
+const PASSIVE_PF: Method = ("passive PF", "passive-pf", Prior::Passive, Filter::Pf);
+const SMOOTH_APF5: Method = ("smooth APF 5", "smooth-apf5", Prior::Smooth, Filter::Apf { layers: 5 });
+
+/// The scene of the demo's fall: a 0.5 m ledge, its edge at x = 0, the rigs' centre.
+const LEDGE: &str = "ledge:0.5";
 
 /// Options of `dynatrack demo`.
 #[derive(clap::Args)]
@@ -58,24 +68,34 @@ pub fn run(args: DemoArgs) -> Result<()> {
     write_atomically(&args.out.join("walk.motion.json"), test.to_json().as_bytes())?;
 
     // A passive fall off a ledge, simulated.
-    let ledge = Scene::ledge(0.5);
+    let ledge = Scene::resolve(LEDGE)?;
     let model = PhysicsModel::new(test.figure(), &ledge, &PhysicsConfig::default())?;
     let mut simulator = Simulator::new(&model)?;
     let mut start = State::at_rest(ledge.standing_pose(test.figure(), -0.15, 0.0));
     start.qdot[0] = 1.0;
-    let fall = rollout(&mut simulator, &start, 90, 1.0 / 30.0, &mut Passive, |_| {})?;
+    let fall = rollout(&mut simulator, &start, 60, 1.0 / 30.0, &mut Passive, |_| {})?;
     let fall_motion = Motion::new(test.figure().clone(), 30.0, fall.states.iter().map(|s| s.q).collect())?;
     write_atomically(&args.out.join("ledge-fall.motion.json"), fall_motion.to_json().as_bytes())?;
     println!("ledge fall: {} impact frames, pelvis from {:.2} m to {:.2} m", fall.impacts, start.q[2], fall.final_root_height_m());
 
     let mut table = String::from("| sequence | method | abs error (mm) | rel error (mm) | frames/s |\n|---|---|---|---|---|\n");
-    for (name, rig_name) in [("walk-4view", "ring4"), ("walk-1view", "mono")] {
+    // The walks with the physics prior and the smooth APF; the fall also with the passive prior,
+    // which the walking exemplars (and so the physics prior's active policy) know nothing of.
+    let walk_methods = [PHYSICS_PF, SMOOTH_APF5];
+    let fall_methods = [PHYSICS_PF, PASSIVE_PF, SMOOTH_APF5];
+    let sequences = [
+        ("walk-4view", &test, "ring4", "flat", &walk_methods[..]),
+        ("walk-1view", &test, "mono", "flat", &walk_methods[..]),
+        ("ledge-4view", &fall_motion, "ring4", LEDGE, &fall_methods[..]),
+        ("ledge-1view", &fall_motion, "mono", LEDGE, &fall_methods[..]),
+    ];
+    for (name, motion, rig_name, scene, methods) in sequences {
         let dir = args.out.join(name);
-        let options = SynthOptions { fps: 30.0, shape_jitter: 0.05, noise: Noise::Low, seed: 7, scene: "flat".into() };
+        let options = SynthOptions { fps: 30.0, shape_jitter: 0.05, noise: Noise::Low, seed: 7, scene: scene.into() };
         let cameras = rig(rig_name).unwrap_or_default();
-        synthesize(&test, &cameras, &options, &dir, |_, _| {})?;
+        synthesize(motion, &cameras, &options, &dir, |_, _| {})?;
         let sequence = Sequence::load(&dir)?;
-        for (method, slug, prior, filter) in [("physics PF", "physics-pf", Prior::Physics, Filter::Pf), ("smooth APF 5", "smooth-apf5", Prior::Smooth, Filter::Apf { layers: 5 })] {
+        for &(method, slug, prior, filter) in methods {
             let mut config = TrackConfig::new(prior, filter, cameras.len());
             if let Some(n) = args.particles {
                 config.particles = n;

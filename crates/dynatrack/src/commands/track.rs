@@ -15,8 +15,10 @@ use vision::Sequence;
 pub struct TrackArgs {
     /// The sequence folder (with `sequence.json`).
     sequence: PathBuf,
-    /// Motion prior [default: physics, or the config file's].
-    #[arg(long, value_parser = ["physics", "smooth", "constvel", "mocap"])]
+    /// Motion prior: physics (Algorithm 1), passive (the simulation without motor forces or
+    /// training, §4.8), smooth, constvel or mocap (kinematic) [default: physics, or the config
+    /// file's].
+    #[arg(long, value_parser = Prior::NAMES)]
     prior: Option<String>,
     /// Filter: pf (particle filter) or apf (annealed particle filter) [default: pf, or the config file's].
     #[arg(long, value_parser = ["pf", "apf"])]
@@ -83,16 +85,6 @@ struct Metrics {
     plausibility: eval::plausibility::Plausibility,
 }
 
-/// The prior named on the command line.
-pub fn parse_prior(name: &str) -> Prior {
-    match name {
-        "smooth" => Prior::Smooth,
-        "constvel" => Prior::ConstVel,
-        "mocap" => Prior::Mocap,
-        _ => Prior::Physics,
-    }
-}
-
 /// Runs the command.
 pub fn run(args: TrackArgs) -> Result<()> {
     let sequence = Sequence::load(&args.sequence)?;
@@ -104,7 +96,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         None => TrackConfig::new(Prior::Physics, Filter::Pf, sequence.cameras.len()),
     };
     if let Some(prior) = &args.prior {
-        config.prior = parse_prior(prior);
+        config.prior = Prior::from_name(prior).ok_or_else(|| anyhow::anyhow!("--prior {prior}: not one of {}", Prior::NAMES.join(", ")))?;
     }
     match args.filter.as_deref() {
         Some("apf") => config.filter = Filter::Apf { layers: args.layers },
