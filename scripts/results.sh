@@ -27,3 +27,10 @@ printf '| truth | | 0 | 0 | | %s |\n' "$("$bin" eval "$out/walk4/truth.motion.js
 "$bin" synth --motion "$out/walk.motion.json" --rig mono --fps 30 --noise high --shape-jitter 0.1 --seed 5 --out "$out/walk1" >/dev/null
 "$bin" bench "$out/walk4" "$out/jog4" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 3 --particles 250 --out "$out/bench4"
 "$bin" bench "$out/walk1" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 3 --methods physics,pf-smooth,apf5-smooth,pf-mocap --out "$out/bench1"
+# Stairs (the paper's §4.7): the same walk carried onto three 0.12 m steps (scripts/stairs-02_01.json,
+# along the walk's direction, the treads placed under its footfalls); the priors trained on level walks.
+for rig in ring4:stairs4 mono:stairs1; do
+    "$bin" synth --motion "$out/walk.motion.json" --rig "${rig%%:*}" --scene scripts/stairs-02_01.json --onto-scene --fps 30 --noise high --shape-jitter 0.1 --seed 5 --out "$out/${rig##*:}" >/dev/null
+done
+"$bin" bench "$out/stairs4" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 3 --particles 250 --methods physics,pf-smooth,apf5-smooth,apf5-mocap --out "$out/bench-stairs4"
+"$bin" bench "$out/stairs1" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 3 --methods physics,pf-smooth,apf5-smooth,apf5-mocap --out "$out/bench-stairs1"

@@ -10,6 +10,7 @@ pub mod plausibility;
 pub mod prediction;
 pub mod report;
 pub mod synth;
+pub mod terrain;
 pub mod tracking;
 
 /// What can go wrong in an evaluation.

@@ -83,10 +83,10 @@ impl Scene {
         Scene { ground: Ground { height_m: 0.0, friction: DEFAULT_FRICTION }, boxes: Vec::new() }
     }
 
-    /// A flight of `count` steps going up along +x from x = 1 m, each `rise_m` high and `run_m`
-    /// deep, 2 m wide, with a 1 m landing at the top.
-    pub fn stairs(count: usize, rise_m: f64, run_m: f64) -> Self {
-        let start_x = 1.0;
+    /// A flight of `count` steps going up along +x from x = `start_x_m`, each `rise_m` high and
+    /// `run_m` deep, 2 m wide, with a 1 m landing at the top.
+    pub fn stairs(count: usize, rise_m: f64, run_m: f64, start_x_m: f64) -> Self {
+        let start_x = start_x_m;
         let boxes = (0..count)
             .map(|i| {
                 let top = (i + 1) as f64 * rise_m;
@@ -115,7 +115,7 @@ impl Scene {
         }
     }
 
-    /// A built-in scene by name (`flat`, `stairs[:COUNT:RISE:RUN]`, `ledge[:HEIGHT]`), or a JSON
+    /// A built-in scene by name (`flat`, `stairs[:COUNT:RISE:RUN:START_X]`, `ledge[:HEIGHT]`), or a JSON
     /// scene file.
     pub fn resolve(name_or_path: &str) -> Result<Self, PhysicsError> {
         let mut parts = name_or_path.split(':');
@@ -131,12 +131,16 @@ impl Scene {
         };
         let scene = match name {
             "flat" if numbers.is_empty() => Scene::flat(),
-            "stairs" if numbers.len() <= 3 => {
+            "stairs" if numbers.len() <= 4 => {
                 let count = parse(0, 4.0, "step count")?;
                 if count.fract() != 0.0 || count > 100.0 {
                     return Err(PhysicsError::Scene(format!("scene `{name_or_path}`: step count must be a whole number up to 100")));
                 }
-                Scene::stairs(count as usize, parse(1, 0.17, "rise")?, parse(2, 0.30, "run")?)
+                let start_x = match numbers.get(3) {
+                    None => 1.0,
+                    Some(text) => text.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| PhysicsError::Scene(format!("scene `{name_or_path}`: start `{text}` is not a number")))?,
+                };
+                Scene::stairs(count as usize, parse(1, 0.17, "rise")?, parse(2, 0.30, "run")?, start_x)
             }
             "ledge" if numbers.len() <= 1 => Scene::ledge(parse(0, 0.5, "height")?),
             _ => return Scene::load(Path::new(name_or_path)),
@@ -204,6 +208,10 @@ mod tests {
         assert!((stairs.support_height_m(1.1, 0.0) - 0.2).abs() < 1e-12);
         assert!((stairs.support_height_m(1.6, 0.0) - 0.6).abs() < 1e-12);
         assert_eq!(stairs.support_height_m(0.5, 0.0), 0.0);
+        let shifted = Scene::resolve("stairs:3:0.2:0.25:-0.5").unwrap();
+        assert!((shifted.support_height_m(-0.4, 0.0) - 0.2).abs() < 1e-12);
+        assert_eq!(shifted.support_height_m(-0.6, 0.0), 0.0);
+        assert!(Scene::resolve("stairs:3:0.2:0.25:x").is_err());
         let ledge = Scene::resolve("ledge:0.8").unwrap();
         assert!((ledge.support_height_m(-0.1, 0.0) - 0.8).abs() < 1e-12);
         assert_eq!(ledge.support_height_m(0.1, 0.0), 0.0);
@@ -215,7 +223,7 @@ mod tests {
 
     #[test]
     fn json_round_trip_and_field_errors() {
-        let scene = Scene::stairs(2, 0.15, 0.3);
+        let scene = Scene::stairs(2, 0.15, 0.3, 1.0);
         let back: Scene = serde_json::from_str(&scene.to_json()).unwrap();
         assert_eq!(back, scene);
         let dir = std::env::temp_dir().join(format!("dynatrack-scene-{}", std::process::id()));

@@ -23,6 +23,11 @@ pub struct SynthArgs {
     /// Scene: `flat`, `stairs[:…]`, `ledge[:…]` or a scene JSON file.
     #[arg(long, default_value = "flat")]
     scene: String,
+    /// Carry the motion (a walk on level ground) onto the scene's surface first: each standing
+    /// foot raised to the surface under it, swings lifted over the edges, the knees bent to
+    /// reach (the stairs experiment of the paper's §4.7).
+    #[arg(long)]
+    onto_scene: bool,
     /// Frame rate of the video, frames per second.
     #[arg(long, default_value_t = 30.0)]
     fps: f64,
@@ -45,7 +50,10 @@ pub struct SynthArgs {
 
 /// Runs the command.
 pub fn run(args: SynthArgs) -> Result<()> {
-    let motion = Motion::load(&args.motion)?;
+    let mut motion = Motion::load(&args.motion)?;
+    if args.onto_scene {
+        motion = eval::terrain::onto_scene(&motion, &physics::Scene::resolve(&args.scene)?)?;
+    }
     let cameras = match (&args.cameras, &args.rig) {
         (Some(path), _) => load_cameras_json(path)?,
         (None, Some(name)) => match rig(name) {
