@@ -115,7 +115,6 @@ impl<'a> PoseController<'a> {
             let m = &self.figure.markers()[marker];
             let z = frames.point(m.segment, &m.offset);
             let target = self.cleared(&z, target);
-            let target = &target;
             let jacobian = frames.point_jacobian(m.segment, &z);
             toes.fixed_view_mut::<3, JOINTS>(3 * t, 0).copy_from(&jacobian.fixed_columns::<JOINTS>(ROOT_DOF_COUNT));
             let root_part = jacobian.fixed_columns::<ROOT_DOF_COUNT>(0);
