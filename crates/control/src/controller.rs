@@ -114,7 +114,6 @@ impl<'a> PoseController<'a> {
         for (t, (marker, target)) in [LEFT_TOE, RIGHT_TOE].into_iter().zip(&self.toe_targets).enumerate() {
             let m = &self.figure.markers()[marker];
             let z = frames.point(m.segment, &m.offset);
-            let target = self.cleared(&z, target);
             let jacobian = frames.point_jacobian(m.segment, &z);
             toes.fixed_view_mut::<3, JOINTS>(3 * t, 0).copy_from(&jacobian.fixed_columns::<JOINTS>(ROOT_DOF_COUNT));
             let root_part = jacobian.fixed_columns::<ROOT_DOF_COUNT>(0);
@@ -123,41 +122,6 @@ impl<'a> PoseController<'a> {
         solve_boxed(&toes, &wanted, &SVector::from(desired), &lower, &upper)
     }
 }
-
-impl PoseController<'_> {
-    /// The toe target lifted over a higher surface on the way to it (Fig. 6, step 3): when the
-    /// scene rises anywhere between the toe and [`TOE_LOOKAHEAD_M`] beyond its target (a step's
-    /// riser ahead), the target is raised to [`TOE_CLEARANCE_M`] above the highest point, so that
-    /// the swinging toe goes over the edge instead of into it.
-    fn cleared(&self, toe: &Vector3<f64>, target: &Vector3<f64>) -> Vector3<f64> {
-        let (from, to) = (toe.xy(), target.xy());
-        let way = to - from;
-        let length = way.norm();
-        if length < 1e-9 {
-            return *target;
-        }
-        let end = to + way * (TOE_LOOKAHEAD_M / length);
-        let under_target = self.scene.support_height_m(to.x, to.y);
-        let highest = (0..=TOE_PATH_SAMPLES)
-            .map(|k| from + (end - from) * (k as f64 / TOE_PATH_SAMPLES as f64))
-            .map(|p| self.scene.support_height_m(p.x, p.y))
-            .fold(under_target, f64::max);
-        let mut cleared = *target;
-        if highest > under_target {
-            cleared.z = cleared.z.max(highest + TOE_CLEARANCE_M);
-        }
-        cleared
-    }
-}
-
-/// How far beyond its target a swinging toe looks for a rise of the scene, m (about half a foot).
-pub const TOE_LOOKAHEAD_M: f64 = 0.12;
-
-/// Height above a rise ahead that a toe target is lifted to, m.
-pub const TOE_CLEARANCE_M: f64 = 0.02;
-
-/// Points sampled on the way from a toe to beyond its target.
-const TOE_PATH_SAMPLES: usize = 6;
 
 /// Rows of the toe objective: 3 per toe marker.
 const TOE_ROWS: usize = 6;
@@ -218,27 +182,6 @@ impl Controller for PoseController<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn a_toe_target_before_a_riser_is_lifted_over_it_and_left_alone_on_the_level() {
-        let figure = Figure::default();
-        // A 0.12 m step whose riser is at x = 1.
-        let stairs = Scene::stairs(1, 0.12, 0.5, 1.0);
-        let controller = PoseController::new(&figure, &stairs, ControllerConfig::default(), ControllerKind::Hybrid);
-        let toe = Vector3::new(0.85, 0.0, 0.03);
-        // The target falls short of the riser, but the toe is about to reach it.
-        let target = Vector3::new(0.92, 0.0, 0.04);
-        let lifted = controller.cleared(&toe, &target);
-        assert!((lifted.z - (0.12 + TOE_CLEARANCE_M)).abs() < 1e-12, "lifted to {}", lifted.z);
-        assert_eq!(lifted.xy(), target.xy());
-        // Far from the riser, and on the step itself, nothing changes.
-        assert_eq!(controller.cleared(&Vector3::new(0.2, 0.0, 0.03), &Vector3::new(0.3, 0.0, 0.04)), Vector3::new(0.3, 0.0, 0.04));
-        let on_step = Vector3::new(1.2, 0.0, 0.13);
-        assert_eq!(controller.cleared(&Vector3::new(1.1, 0.0, 0.13), &on_step), on_step);
-        let flat = Scene::flat();
-        let level = PoseController::new(&figure, &flat, ControllerConfig::default(), ControllerKind::Hybrid);
-        assert_eq!(level.cleared(&toe, &target), target);
-    }
 
     #[test]
     fn feasible_objectives_are_met_and_limits_respected() {
