@@ -62,9 +62,12 @@ pub fn onto_scene(walk: &Motion, scene: &Scene) -> Result<Motion, EvalError> {
     Motion::new(figure.clone(), walk.fps(), moved).map_err(EvalError::from)
 }
 
-/// The fit of the figure to its markers, the knees left out (free to bend); for each point of
-/// the problem, the marker it follows and the foot it moves with (None: the upper body).
-fn ik_problem(figure: &Figure) -> Result<(IkProblem<'_>, Vec<(usize, Option<usize>)>), EvalError> {
+/// A marker the fit follows: its index, and the foot it moves with (None: the upper body).
+type Followed = (usize, Option<usize>);
+
+/// The fit of the figure to its markers, the knees left out (free to bend), and the marker each
+/// point of the problem follows.
+fn ik_problem(figure: &Figure) -> Result<(IkProblem<'_>, Vec<Followed>), EvalError> {
     let index = |name: &str| marker_index(name).ok_or_else(|| EvalError::Invalid(format!("no marker `{name}`")));
     let foot_markers = [[index("lank")?, LEFT_TOE, HEELS[0]], [index("rank")?, RIGHT_TOE, HEELS[1]]];
     let knees = [index("lkne")?, index("rkne")?];
