@@ -34,19 +34,27 @@ for rig in ring4:stairs4 mono:stairs1; do
 done
 "$bin" bench "$out/stairs4" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 3 --particles 250 --methods physics,pf-smooth,apf5-smooth,apf5-mocap --out "$out/bench-stairs4"
 "$bin" bench "$out/stairs1" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 3 --methods physics,pf-smooth,apf5-smooth,apf5-mocap --out "$out/bench-stairs1"
-# The noise split (the paper's Fig. 7): the share ρ of the physics prior's noise put on the
-# desired pose (the rest on the simulated state), 3 seeds each.
-printf '| ρ | walk, 4 views, abs (mm) | jog, 4 views, abs (mm) |\n|---|---|---|\n'
-for rho in 0 0.25 0.5 0.75 1; do
-    printf 'rho = %s\n' "$rho" > "$out/rho.toml"
-    row="| $rho |"
-    for seq in walk4 jog4; do
-        errors=""
-        for seed in 1 2 3; do
-            errors="$errors $("$bin" track "$out/$seq" --prior physics --filter pf --particles 250 --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" \
-                --seed "$seed" --config "$out/rho.toml" --out "$out/track-rho" --json | python3 -c "import json,sys; print(json.load(sys.stdin)['abs_mm']['mean'])")"
+# The physics prior with one setting varied (a TOML line with {} for the value), 3 seeds on the
+# 4-view walk and jog: one markdown row per value, mean ± standard deviation of the absolute error.
+physics_sweep() {
+    local setting="$1"; shift
+    for value in "$@"; do
+        printf '%s\n' "${setting//\{\}/$value}" > "$out/sweep.toml"
+        local row="| $value |"
+        for seq in walk4 jog4; do
+            local errors=""
+            for seed in 1 2 3; do
+                errors="$errors $("$bin" track "$out/$seq" --prior physics --filter pf --particles 250 --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" \
+                    --seed "$seed" --config "$out/sweep.toml" --out "$out/track-sweep" --json | python3 -c "import json,sys; print(json.load(sys.stdin)['abs_mm']['mean'])")"
+            done
+            row="$row $(python3 -c "import statistics as s, sys; v=[float(x) for x in sys.argv[1:]]; print('%.1f ± %.1f' % (s.mean(v), s.pstdev(v)))" $errors) |"
         done
-        row="$row $(python3 -c "import statistics as s, sys; v=[float(x) for x in sys.argv[1:]]; print('%.1f ± %.1f' % (s.mean(v), s.pstdev(v)))" $errors) |"
+        echo "$row"
     done
-    echo "$row"
-done
+}
+# The noise split (the paper's Fig. 7): the share ρ of the noise put on the desired pose.
+printf '| ρ | walk, 4 views, abs (mm) | jog, 4 views, abs (mm) |\n|---|---|---|\n'
+physics_sweep 'rho = {}' 0 0.25 0.5 0.75 1
+# Policy switching (the paper's Table 1): p(A | no impact).
+printf '| p(A) | walk, 4 views, abs (mm) | jog, 4 views, abs (mm) |\n|---|---|---|\n'
+physics_sweep $'[switching]\np_active = {}' 0.95 0.9 0.75 0.5 0.25 0
