@@ -11,6 +11,12 @@ cmu="$data/mocap/cmu-asfamc"
 mkdir -p "$out"
 "$bin" predict --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --test "$cmu/02/02_01.amc" --out "$out/predict"
 "$bin" import "$cmu/02/02_01.amc" --out "$out/walk.motion.json" >/dev/null
+# Replay with the hybrid and the joint-only controller (trained with and without the walk itself).
+bvh="$data/mocap/bvh"
+for controller in hybrid joint; do
+    "$bin" replay "$cmu/02/02_01.amc" --train "$cmu/02/02_01.amc" "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" "$bvh/131_01.bvh" "$bvh/131_02.bvh" --seconds 5 --controller "$controller"
+    "$bin" replay "$cmu/02/02_01.amc" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --controller "$controller"
+done
 "$bin" synth --motion "$out/walk.motion.json" --rig ring4 --fps 30 --noise high --shape-jitter 0.1 --seed 5 --out "$out/walk4" >/dev/null
 printf '| method | particles | abs (mm) | rel (mm) | frames/s | penetration (mm) | floating (mm) | foot skate (mm/frame) | jitter |\n|---|---|---|---|---|---|---|---|---|\n'
 for particles in 100 250; do
