@@ -38,6 +38,7 @@ printf '| truth | | 0 | 0 | | %s |\n' "$("$bin" eval "$out/walk4/truth.motion.js
 for rig in ring4:stairs4 mono:stairs1; do
     "$bin" synth --motion "$out/walk.motion.json" --rig "${rig%%:*}" --scene scripts/stairs-02_01.json --onto-scene --fps 30 --noise high --shape-jitter 0.1 --seed 5 --out "$out/${rig##*:}" >/dev/null
 done
+"$bin" replay "$out/stairs4/truth.motion.json" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --scene scripts/stairs-02_01.json
 "$bin" bench "$out/stairs4" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 3 --particles 250 --methods physics,pf-smooth,apf5-smooth,apf5-mocap --out "$out/bench-stairs4"
 "$bin" bench "$out/stairs1" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 3 --methods physics,pf-smooth,apf5-smooth,apf5-mocap --out "$out/bench-stairs1"
 # The physics prior with one setting varied (a TOML line with {} for the value), 3 seeds on the

@@ -29,7 +29,7 @@ fn benches(c: &mut Criterion) {
     let database = ExemplarDatabase::build(std::slice::from_ref(&motion), 1.0 / 60.0, RegressionConfig::default()).unwrap();
     let (q, qdot) = (motion.frames()[1234], motion.velocity(1234));
     let mut scratch = QueryScratch::default();
-    c.bench_function(&format!("exemplar_query_{}_exemplars", database.len()), |b| b.iter(|| database.predict(black_box(&q), &qdot, &mut scratch)));
+    c.bench_function(&format!("exemplar_query_{}_exemplars", database.len()), |b| b.iter(|| database.predict(black_box(&q), &qdot, 0.0, &mut scratch)));
     let figure = motion.figure().clone();
     let scene = Scene::flat();
     let mut controller = PoseController::new(&figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid);
@@ -41,7 +41,7 @@ fn benches(c: &mut Criterion) {
     c.bench_function("active_particle_frame_1_60s", |b| {
         b.iter(|| {
             simulator.set_state(&state);
-            controller.set_target(&database.predict(&state.q, &state.qdot, &mut scratch));
+            controller.set_target(&database.predict(&state.q, &state.qdot, 0.0, &mut scratch));
             simulator.step(1.0 / 60.0, &mut controller).unwrap()
         })
     });

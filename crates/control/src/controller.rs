@@ -85,6 +85,12 @@ impl<'a> PoseController<'a> {
         }
     }
 
+    /// The ground under the feet of a figure in pose `q` (see [`Scene::ground_under_feet_m`]),
+    /// m: where the exemplar prior's level walking is put.
+    pub fn ground_m(&self, q: &Q) -> f64 {
+        self.scene.ground_under_feet_m(self.figure, q)
+    }
+
     /// The desired pose.
     pub fn target(&self) -> &Q {
         &self.desired
@@ -114,14 +120,53 @@ impl<'a> PoseController<'a> {
         for (t, (marker, target)) in [LEFT_TOE, RIGHT_TOE].into_iter().zip(&self.toe_targets).enumerate() {
             let m = &self.figure.markers()[marker];
             let z = frames.point(m.segment, &m.offset);
+            // A toe facing a rise is lifted over it, and its rows weigh more than the joints'.
+            let (target, weight) = match self.lifted(&z, target, q[3]) {
+                Some(lifted) => (lifted, TOE_PRIORITY),
+                None => (*target, 1.0),
+            };
             let jacobian = frames.point_jacobian(m.segment, &z);
-            toes.fixed_view_mut::<3, JOINTS>(3 * t, 0).copy_from(&jacobian.fixed_columns::<JOINTS>(ROOT_DOF_COUNT));
+            toes.fixed_view_mut::<3, JOINTS>(3 * t, 0).copy_from(&(jacobian.fixed_columns::<JOINTS>(ROOT_DOF_COUNT) * weight));
             let root_part = jacobian.fixed_columns::<ROOT_DOF_COUNT>(0);
-            wanted.fixed_rows_mut::<3>(3 * t).copy_from(&(-rate_alpha * (z - target) - root_part * root_rate));
+            wanted.fixed_rows_mut::<3>(3 * t).copy_from(&((-rate_alpha * (z - target) - root_part * root_rate) * weight));
         }
         solve_boxed(&toes, &wanted, &SVector::from(desired), &lower, &upper)
     }
 }
+
+impl PoseController<'_> {
+    /// The toe target lifted over a rise of the scene ahead of the toe (Fig. 6, step 3, for
+    /// steps): when the surface within [`TOE_LOOKAHEAD_M`] ahead of the toe, along the figure's
+    /// heading (rad), is higher than the surface under it, the target raised to
+    /// [`TOE_CLEARANCE_M`] above that rise; None when nothing rises ahead or the target is
+    /// higher already.
+    fn lifted(&self, toe: &Vector3<f64>, target: &Vector3<f64>, heading: f64) -> Option<Vector3<f64>> {
+        let forward = nalgebra::Vector2::new(heading.cos(), heading.sin());
+        let under_toe = self.scene.support_height_m(toe.x, toe.y);
+        let highest = (1..=TOE_LOOKAHEAD_SAMPLES)
+            .map(|k| toe.xy() + forward * (TOE_LOOKAHEAD_M * k as f64 / TOE_LOOKAHEAD_SAMPLES as f64))
+            .map(|p| self.scene.support_height_m(p.x, p.y))
+            .fold(under_toe, f64::max);
+        let clear = highest + TOE_CLEARANCE_M;
+        (highest > under_toe && clear > target.z).then(|| Vector3::new(target.x, target.y, clear))
+    }
+}
+
+/// How far ahead of a toe the scene is searched for a rise, m. With the next two constants,
+/// chosen on replays of a CMU walk carried onto stairs (`synth --onto-scene`): the replay that
+/// stalls at the first 12 cm riser without them climbs two of its three steps, and all three of
+/// 9 cm steps (4.4 m covered instead of 0.5 m).
+pub const TOE_LOOKAHEAD_M: f64 = 0.2;
+
+/// Height above a rise ahead that a toe target is lifted to, m.
+pub const TOE_CLEARANCE_M: f64 = 0.03;
+
+/// Weight of a lifted toe's rows against the joint rows: the level-walking exemplars' joint
+/// angles would otherwise keep the foot low.
+pub const TOE_PRIORITY: f64 = 30.0;
+
+/// Points sampled ahead of a toe.
+const TOE_LOOKAHEAD_SAMPLES: usize = 6;
 
 /// Rows of the toe objective: 3 per toe marker.
 const TOE_ROWS: usize = 6;
@@ -182,6 +227,25 @@ impl Controller for PoseController<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_toe_facing_a_riser_is_lifted_over_it_and_left_alone_elsewhere() {
+        let figure = Figure::default();
+        // A 0.12 m step whose riser is at x = 1, the figure heading along +x.
+        let stairs = Scene::stairs(1, 0.12, 0.5, 1.0);
+        let controller = PoseController::new(&figure, &stairs, ControllerConfig::default(), ControllerKind::Hybrid);
+        let target = Vector3::new(0.95, 0.0, 0.05);
+        let lifted = controller.lifted(&Vector3::new(0.9, 0.0, 0.04), &target, 0.0).expect("a riser 10 cm ahead");
+        assert!((lifted.z - (0.12 + TOE_CLEARANCE_M)).abs() < 1e-12, "lifted to {}", lifted.z);
+        assert_eq!(lifted.xy(), target.xy());
+        // Heading away from the riser, far from it, on the step itself, or on level ground: no lift.
+        assert_eq!(controller.lifted(&Vector3::new(0.9, 0.0, 0.04), &target, std::f64::consts::PI), None);
+        assert_eq!(controller.lifted(&Vector3::new(0.2, 0.0, 0.04), &target, 0.0), None);
+        assert_eq!(controller.lifted(&Vector3::new(1.2, 0.0, 0.13), &Vector3::new(1.3, 0.0, 0.13), 0.0), None);
+        let flat = Scene::flat();
+        let level = PoseController::new(&figure, &flat, ControllerConfig::default(), ControllerKind::Hybrid);
+        assert_eq!(level.lifted(&Vector3::new(0.9, 0.0, 0.04), &target, 0.0), None);
+    }
 
     #[test]
     fn feasible_objectives_are_met_and_limits_respected() {

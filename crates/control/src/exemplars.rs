@@ -301,9 +301,14 @@ impl ExemplarDatabase {
         (0..self.len()).map(|i| self.distance_bounded(i, &scratch.pose, &scratch.velocity, f64::INFINITY)).collect()
     }
 
-    /// The desired next pose q_d for a dynamic pose (eq. 3), in its global frame.
-    pub fn predict(&self, q: &Q, qdot: &Q, scratch: &mut QueryScratch) -> Q {
-        self.search(q, qdot, scratch);
+    /// The desired next pose q_d for a dynamic pose (eq. 3), in its global frame, for a figure
+    /// whose ground is at height `ground_m` (the training motions' is at z = 0): the root height
+    /// is taken above that ground, and q_d put back on it, so that a walk up a step is matched to
+    /// level walking.
+    pub fn predict(&self, q: &Q, qdot: &Q, ground_m: f64, scratch: &mut QueryScratch) -> Q {
+        let mut level = *q;
+        level[2] -= ground_m;
+        self.search(&level, qdot, scratch);
         let neighbours = &scratch.best;
         let sigma = (self.config.kernel_scale * neighbours.last().map_or(1.0, |n| n.0)).max(1e-12);
         let weight = |d: f64| (-(d * d) / (2.0 * sigma * sigma)).exp();
@@ -315,6 +320,8 @@ impl ExemplarDatabase {
                 *slot += w * value;
             }
         }
-        absolute_next(q, &relative)
+        let mut next = absolute_next(&level, &relative);
+        next[2] += ground_m;
+        next
     }
 }

@@ -20,7 +20,8 @@ pub fn active_rollout(
     let (mut impacts, mut max_penetration_m) = (0, 0.0f64);
     let mut state = *start;
     for frame in 0..frames {
-        controller.set_target(&database.predict(&state.q, &state.qdot, &mut scratch));
+        let ground = controller.ground_m(&state.q);
+        controller.set_target(&database.predict(&state.q, &state.qdot, ground, &mut scratch));
         let report = simulator.step(database.frame_s(), controller)?;
         impacts += usize::from(report.impact);
         max_penetration_m = max_penetration_m.max(report.max_penetration_m);

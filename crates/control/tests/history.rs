@@ -29,7 +29,7 @@ fn a_step_does_not_depend_on_earlier_ones() {
     let fresh = || (Simulator::new(&model).unwrap(), PoseController::new(&figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid), QueryScratch::default());
     let active = |sim: &mut Simulator, controller: &mut PoseController, scratch: &mut QueryScratch, s: &State, dt: f64| {
         sim.set_state(s);
-        controller.set_target(&database.predict(&s.q, &s.qdot, scratch));
+        controller.set_target(&database.predict(&s.q, &s.qdot, 0.0, scratch));
         sim.step(dt, controller).unwrap();
         sim.state()
     };

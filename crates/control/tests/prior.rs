@@ -48,12 +48,31 @@ fn a_narrow_kernel_recalls_the_exemplar_successor() {
     let mut scratch = QueryScratch::default();
     for f in [3, 20, 40] {
         let (q, qdot) = (motion.frames()[f], motion.velocity(f));
-        let predicted = database.predict(&q, &qdot, &mut scratch);
+        let predicted = database.predict(&q, &qdot, 0.0, &mut scratch);
         let next = motion.frames()[f + 1];
         for d in 0..DOF_COUNT {
             assert!((predicted[d] - next[d]).abs() < 1e-9, "frame {f} dof {d}: {} vs {}", predicted[d], next[d]);
         }
     }
+}
+
+#[test]
+fn the_regression_is_the_same_above_a_raised_ground() {
+    // A figure 0.3 m up (on a step) with its ground given gets level walking raised by 0.3 m.
+    let database = ExemplarDatabase::build(&[swinging_motion()], 1.0 / 30.0, RegressionConfig::default()).unwrap();
+    let mut scratch = QueryScratch::default();
+    let (q, qdot) = (swinging_motion().frames()[30], swinging_motion().velocity(30));
+    let level = database.predict(&q, &qdot, 0.0, &mut scratch);
+    let mut raised = q;
+    raised[2] += 0.3;
+    let up = database.predict(&raised, &qdot, 0.3, &mut scratch);
+    for d in 0..DOF_COUNT {
+        let expected = level[d] + if d == 2 { 0.3 } else { 0.0 };
+        assert!((up[d] - expected).abs() < 1e-9, "dof {d}: {} vs {expected}", up[d]);
+    }
+    // Without its ground the raised figure is matched to other exemplars, farther off.
+    let unaware = database.predict(&raised, &qdot, 0.0, &mut scratch);
+    assert!((unaware[2] - raised[2]).abs() > (up[2] - raised[2]).abs() + 0.1, "root height {} against {}", unaware[2], up[2]);
 }
 
 #[test]

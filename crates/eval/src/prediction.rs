@@ -151,7 +151,8 @@ impl Predictor<'_> {
                 let (mut q, mut qdot) = (start.q, start.qdot);
                 let mut out = vec![q];
                 for _ in 0..steps {
-                    let mut next = self.database.predict(&q, &qdot, &mut scratch);
+                    // The prediction experiment is on level ground at z = 0.
+                    let mut next = self.database.predict(&q, &qdot, 0.0, &mut scratch);
                     next[..3].copy_from_slice(&q[..3]);
                     qdot = std::array::from_fn(|d| (next[d] - q[d]) / h);
                     q = next;

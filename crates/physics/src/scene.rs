@@ -181,6 +181,24 @@ impl Scene {
         self.boxes.iter().filter(|b| b.covers(x, y)).map(SceneBox::top_m).fold(self.ground.height_m, f64::max)
     }
 
+    /// The ground a figure in pose `q` walks on: the lower of the surfaces under the middles of
+    /// its two soles, m. On level ground the ground's height; with one foot up a step, the
+    /// surface under the other.
+    pub fn ground_under_feet_m(&self, figure: &body::Figure, q: &body::Q) -> f64 {
+        use body::markers::{HEELS, LEFT_TOE, RIGHT_TOE};
+        if self.boxes.is_empty() {
+            return self.ground.height_m;
+        }
+        let markers = figure.marker_positions(q);
+        [(LEFT_TOE, HEELS[0]), (RIGHT_TOE, HEELS[1])]
+            .iter()
+            .map(|&(toe, heel)| {
+                let middle = 0.5 * (markers[toe] + markers[heel]);
+                self.support_height_m(middle.x, middle.y)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// `figure` standing still in its zero pose on the surface under (x, y), facing +x.
     pub fn standing_pose(&self, figure: &body::Figure, x: f64, y: f64) -> body::Q {
         let mut q = figure.neutral_pose();
@@ -208,6 +226,10 @@ mod tests {
         assert!((stairs.support_height_m(1.1, 0.0) - 0.2).abs() < 1e-12);
         assert!((stairs.support_height_m(1.6, 0.0) - 0.6).abs() < 1e-12);
         assert_eq!(stairs.support_height_m(0.5, 0.0), 0.0);
+        let figure = body::Figure::default();
+        let on_second_step = stairs.standing_pose(&figure, 1.3, 0.0);
+        assert!((stairs.ground_under_feet_m(&figure, &on_second_step) - 0.4).abs() < 1e-12);
+        assert_eq!(Scene::flat().ground_under_feet_m(&figure, &on_second_step), 0.0);
         let shifted = Scene::resolve("stairs:3:0.2:0.25:-0.5").unwrap();
         assert!((shifted.support_height_m(-0.4, 0.0) - 0.2).abs() < 1e-12);
         assert_eq!(shifted.support_height_m(-0.6, 0.0), 0.0);

@@ -250,7 +250,8 @@ impl<'a> Tracker<'a> {
             Prior::Smooth => kinematic(noisy(*q, 1.0, rng), worker),
             Prior::ConstVel => kinematic(noisy(std::array::from_fn(|d| q[d] + dt * qdot[d]), 1.0, rng), worker),
             Prior::Mocap => {
-                let mut desired = self.database.map_or(*q, |db| db.predict(q, qdot, &mut worker.scratch));
+                let ground = self.scene.ground_under_feet_m(self.figure, q);
+                let mut desired = self.database.map_or(*q, |db| db.predict(q, qdot, ground, &mut worker.scratch));
                 desired[..3].copy_from_slice(&q[..3]);
                 let next = noisy(desired, 1.0, rng);
                 kinematic(next, worker)
@@ -262,7 +263,8 @@ impl<'a> Tracker<'a> {
                 simulator.set_state(&particle.state);
                 let report = match (particle.policy, worker.controller.as_mut(), self.database) {
                     (Policy::Active, Some(controller), Some(db)) => {
-                        let desired = noisy(db.predict(q, qdot, &mut worker.scratch), self.config.rho, rng);
+                        let ground = controller.ground_m(q);
+                        let desired = noisy(db.predict(q, qdot, ground, &mut worker.scratch), self.config.rho, rng);
                         controller.set_target(&desired);
                         simulator.step(dt, controller)
                     }

@@ -38,7 +38,8 @@ pub fn sigma_from_training(prior: Prior, motions: &[Motion], frame_s: f64, datab
                 (Prior::ConstVel | Prior::Passive, _) => std::array::from_fn(|d| 2.0 * q[d] - previous[d]),
                 (Prior::Mocap | Prior::Physics, Some(db)) => {
                     let qdot: Q = std::array::from_fn(|d| (q[d] - previous[d]) / frame_s);
-                    let mut p = db.predict(q, &qdot, &mut scratch);
+                    // The training motions are on level ground at z = 0.
+                    let mut p = db.predict(q, &qdot, 0.0, &mut scratch);
                     if prior == Prior::Mocap {
                         p[..3].copy_from_slice(&q[..3]);
                     }
