@@ -153,9 +153,9 @@ impl PoseController<'_> {
 }
 
 /// How far ahead of a toe the scene is searched for a rise, m. With the next two constants,
-/// chosen on replays of a CMU walk carried onto stairs (`synth --onto-scene`): the replay that
-/// stalls at the first 12 cm riser without them climbs two of its three steps, and all three of
-/// 9 cm steps (4.4 m covered instead of 0.5 m).
+/// chosen on replays of a CMU walk carried onto stairs (`synth --onto-scene`, the exemplars
+/// queried above the ground under the feet): the replay climbs all three of 9 cm steps (4.4 m
+/// covered instead of 0.5 m); on 12 and 15 cm risers it gets 0.7 and 0.9 m instead of 0.3 and 0.4.
 pub const TOE_LOOKAHEAD_M: f64 = 0.2;
 
 /// Height above a rise ahead that a toe target is lifted to, m.

@@ -86,13 +86,12 @@ impl Scene {
     /// A flight of `count` steps going up along +x from x = `start_x_m`, each `rise_m` high and
     /// `run_m` deep, 2 m wide, with a 1 m landing at the top.
     pub fn stairs(count: usize, rise_m: f64, run_m: f64, start_x_m: f64) -> Self {
-        let start_x = start_x_m;
         let boxes = (0..count)
             .map(|i| {
                 let top = (i + 1) as f64 * rise_m;
                 let depth = if i + 1 == count { run_m + 1.0 } else { run_m };
                 SceneBox {
-                    center_m: [start_x + i as f64 * run_m + 0.5 * depth, 0.0, 0.5 * top],
+                    center_m: [start_x_m + i as f64 * run_m + 0.5 * depth, 0.0, 0.5 * top],
                     half_extents_m: [0.5 * depth, 1.0, 0.5 * top],
                     yaw_rad: 0.0,
                     friction: DEFAULT_FRICTION,
