@@ -24,6 +24,8 @@ pub const LEFT_TOE: usize = EVAL_MARKER_COUNT;
 pub const RIGHT_TOE: usize = EVAL_MARKER_COUNT + 2;
 /// Indices of the heel markers.
 pub const HEELS: [usize; 2] = [EVAL_MARKER_COUNT + 1, EVAL_MARKER_COUNT + 3];
+/// The sole markers of each foot (toe, heel), left foot first.
+pub const SOLES: [[usize; 2]; 2] = [[LEFT_TOE, HEELS[0]], [RIGHT_TOE, HEELS[1]]];
 
 /// A named point fixed in a segment.
 #[derive(Clone, Debug, PartialEq)]

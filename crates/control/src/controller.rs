@@ -141,6 +141,10 @@ impl PoseController<'_> {
     /// [`TOE_CLEARANCE_M`] above that rise; None when nothing rises ahead or the target is
     /// higher already.
     fn lifted(&self, toe: &Vector3<f64>, target: &Vector3<f64>, heading: f64) -> Option<Vector3<f64>> {
+        if self.scene.boxes.is_empty() {
+            // Level ground: nothing rises (and nothing is computed on this per-step path).
+            return None;
+        }
         let forward = nalgebra::Vector2::new(heading.cos(), heading.sin());
         let under_toe = self.scene.support_height_m(toe.x, toe.y);
         let highest = (1..=TOE_LOOKAHEAD_SAMPLES)

@@ -16,7 +16,7 @@
 //! that the walk has the speed asked for: at 1.1 m/s the stride comes out at 1.21 m and the
 //! cadence at 0.91 strides/s (healthy adults: about 1.3 m and 0.85).
 
-use body::markers::{HEELS, LEFT_TOE, RIGHT_TOE};
+use body::markers::SOLES;
 use body::{Figure, Q};
 use mocap::Motion;
 
@@ -61,13 +61,12 @@ fn planted(figure: &Figure, cycles: Vec<f64>) -> Vec<Q> {
     let mut frames: Vec<Q> = cycles.iter().map(|&c| joint_pose(figure, c)).collect();
     // Which feet are on the ground, by gait phase (left, right).
     let stance = |c: f64| [c.rem_euclid(1.0) < STANCE_SHARE, (c + 0.5).rem_euclid(1.0) < STANCE_SHARE];
-    let soles = [[LEFT_TOE, HEELS[0]], [RIGHT_TOE, HEELS[1]]];
     // Sole points relative to the root's position (the root turns only with the legs).
     let local = |q: &Q| {
         let mut at_origin = *q;
         at_origin[..3].fill(0.0);
         let markers = figure.marker_positions(&at_origin);
-        soles.map(|foot| foot.map(|m| markers[m]))
+        SOLES.map(|foot| foot.map(|m| markers[m]))
     };
     // The lowest sole point among the feet allowed: (foot, point, position).
     let lowest = |feet: &[[nalgebra::Vector3<f64>; 2]; 2], allowed: [bool; 2]| {
@@ -111,13 +110,13 @@ mod tests {
         assert!((speed - 1.1).abs() < 0.05, "speed {speed:.3} m/s");
         let markers: Vec<_> = walk.frames().iter().map(|q| figure.marker_positions(q)).collect();
         assert_eq!(markers[0].len(), MARKER_COUNT);
-        let soles = [LEFT_TOE, HEELS[0], RIGHT_TOE, HEELS[1]];
+        let soles = SOLES.as_flattened();
         let mut planted_slides = Vec::new();
         for (f, pair) in markers.windows(2).enumerate() {
             let lowest = soles.iter().map(|&s| pair[1][s].z).fold(f64::INFINITY, f64::min);
             assert!(lowest.abs() < 1e-9, "frame {}: the lowest sole point is {lowest} m from the ground", f + 1);
             // The sole point on the ground in both frames stays put (a pivot, not a slide).
-            for &s in &soles {
+            for &s in soles {
                 if pair[0][s].z.abs() < 1e-9 && pair[1][s].z.abs() < 1e-9 {
                     planted_slides.push((pair[1][s] - pair[0][s]).xy().norm());
                 }

@@ -13,7 +13,7 @@
 //!   `p[f+1] − 3 p[f] + 3 p[f−1] − p[f−2]`, averaged over markers and frames (frames are taken
 //!   as they come, even when some were dropped).
 
-use body::markers::{HEELS, LEFT_TOE, RIGHT_TOE};
+use body::markers::SOLES;
 use body::{Figure, Q};
 use nalgebra::Vector3;
 use physics::Scene;
@@ -41,7 +41,7 @@ pub fn plausibility(figure: &Figure, poses: &[Q], scene: &Scene) -> Plausibility
     }
     let markers: Vec<Vec<Vector3<f64>>> = poses.iter().map(|q| figure.marker_positions(q)).collect();
     let height = |p: &Vector3<f64>| p.z - scene.support_height_m(p.x, p.y);
-    let soles = [LEFT_TOE, HEELS[0], RIGHT_TOE, HEELS[1]];
+    let soles = SOLES.as_flattened();
     let frames = markers.len() as f64;
     let penetration = markers.iter().map(|m| m.iter().map(|p| (-height(p)).max(0.0)).fold(0.0, f64::max)).sum::<f64>() / frames;
     let float = markers
@@ -51,7 +51,7 @@ pub fn plausibility(figure: &Figure, poses: &[Q], scene: &Scene) -> Plausibility
         / frames;
     let (mut skate, mut pairs) = (0.0, 0usize);
     for w in markers.windows(2) {
-        for &s in &soles {
+        for &s in soles {
             if height(&w[0][s]) < CONTACT_TOLERANCE_M && height(&w[1][s]) < CONTACT_TOLERANCE_M {
                 skate += (w[1][s] - w[0][s]).xy().norm();
                 pairs += 1;

@@ -11,7 +11,7 @@
 //! went into the surface.
 
 use crate::EvalError;
-use body::markers::{marker_index, HEELS, LEFT_TOE, RIGHT_TOE};
+use body::markers::{marker_index, HEELS, LEFT_TOE, RIGHT_TOE, SOLES};
 use body::Figure;
 use mocap::fit::IkProblem;
 use mocap::Motion;
@@ -36,8 +36,7 @@ pub fn onto_scene(walk: &Motion, scene: &Scene) -> Result<Motion, EvalError> {
     }
     let dt = 1.0 / walk.fps();
     let markers: Vec<Vec<Vector3<f64>>> = frames.iter().map(|q| figure.marker_positions(q)).collect();
-    let soles = [[LEFT_TOE, HEELS[0]], [RIGHT_TOE, HEELS[1]]];
-    let feet: [Vec<f64>; 2] = std::array::from_fn(|foot| foot_heights(&markers, soles[foot], scene, dt));
+    let feet: [Vec<f64>; 2] = std::array::from_fn(|foot| foot_heights(&markers, SOLES[foot], scene, dt));
     let (mut q, mut moved) = (frames[0], Vec::with_capacity(frames.len()));
     let (problem, followed) = ik_problem(figure)?;
     for (f, level) in frames.iter().enumerate() {
@@ -55,7 +54,7 @@ pub fn onto_scene(walk: &Motion, scene: &Scene) -> Result<Motion, EvalError> {
         // Without ankles a fitted foot can pitch differently from the level walk's: lift the
         // figure out of the surface where a sole point went into it.
         let markers = figure.marker_positions(&q);
-        let deepest = [LEFT_TOE, HEELS[0], RIGHT_TOE, HEELS[1]].iter().map(|&m| markers[m].z - scene.support_height_m(markers[m].x, markers[m].y)).fold(0.0, f64::min);
+        let deepest = SOLES.as_flattened().iter().map(|&m| markers[m].z - scene.support_height_m(markers[m].x, markers[m].y)).fold(0.0, f64::min);
         q[2] -= deepest;
         moved.push(q);
     }
@@ -139,7 +138,7 @@ mod tests {
         let stairs = Scene::stairs(3, 0.12, 0.6, 0.8);
         let climb = onto_scene(&walk, &stairs).unwrap();
         assert_eq!(climb.len(), walk.len());
-        let soles = [LEFT_TOE, HEELS[0], RIGHT_TOE, HEELS[1]];
+        let soles = SOLES.as_flattened();
         let mut lowest_gaps = Vec::new();
         for q in climb.frames() {
             let markers = figure.marker_positions(q);

@@ -184,14 +184,13 @@ impl Scene {
     /// its two soles, m. On level ground the ground's height; with one foot up a step, the
     /// surface under the other.
     pub fn ground_under_feet_m(&self, figure: &body::Figure, q: &body::Q) -> f64 {
-        use body::markers::{HEELS, LEFT_TOE, RIGHT_TOE};
         if self.boxes.is_empty() {
             return self.ground.height_m;
         }
         let markers = figure.marker_positions(q);
-        [(LEFT_TOE, HEELS[0]), (RIGHT_TOE, HEELS[1])]
+        body::markers::SOLES
             .iter()
-            .map(|&(toe, heel)| {
+            .map(|&[toe, heel]| {
                 let middle = 0.5 * (markers[toe] + markers[heel]);
                 self.support_height_m(middle.x, middle.y)
             })
