@@ -242,3 +242,31 @@ mod tests {
         assert!(!collision_exempt(Segment::LShank, Segment::RShank));
     }
 }
+
+#[cfg(test)]
+mod mirror_tests {
+    use super::*;
+    use crate::markers::{EVAL_MARKER_NAMES, FOOT_MARKER_NAMES};
+    use crate::skeleton::mirrored_pose;
+
+    #[test]
+    fn a_mirrored_pose_puts_every_marker_at_its_partners_mirror_image() {
+        let figure = Figure::default();
+        let names: Vec<&str> = EVAL_MARKER_NAMES.iter().chain(FOOT_MARKER_NAMES.iter()).copied().collect();
+        let partner = |name: &str| {
+            let swapped = match name.as_bytes()[0] {
+                b'l' => format!("r{}", &name[1..]),
+                b'r' => format!("l{}", &name[1..]),
+                _ => name.to_string(),
+            };
+            names.iter().position(|n| *n == swapped).unwrap_or_else(|| names.iter().position(|n| *n == name).unwrap())
+        };
+        let q: [f64; DOF_COUNT] = std::array::from_fn(|d| if d == 2 { 0.9 } else { 0.05 + 0.02 * (d as f64 * 1.7).sin() });
+        let (original, mirrored) = (figure.marker_positions(&q), figure.marker_positions(&mirrored_pose(&q)));
+        for (i, name) in names.iter().enumerate() {
+            let p = original[i];
+            let m = mirrored[partner(name)];
+            assert!((m - nalgebra::Vector3::new(p.x, -p.y, p.z)).norm() < 1e-9, "{name}: {p} mirrored is {m}");
+        }
+    }
+}

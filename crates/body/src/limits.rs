@@ -68,11 +68,11 @@ impl Default for JointLimits {
         let mut limits = JointLimits::unbounded();
         for (name, lower, upper) in LEFT_AND_CENTRE_DEFAULTS {
             limits.set(name, lower, upper);
-            if let Some(side) = name.strip_prefix('l') {
-                let mirrored = format!("r{side}");
-                let flips = name.ends_with("_x") || name.ends_with("_z");
-                let (mirror_lower, mirror_upper) = if flips { (-upper, -lower) } else { (lower, upper) };
-                limits.set(&mirrored, mirror_lower, mirror_upper);
+            if let (true, Some(dof)) = (name.starts_with('l'), crate::skeleton::dof_index(name)) {
+                let (mirrored, sign) = crate::skeleton::mirrored_dof(dof);
+                let (mirror_lower, mirror_upper) = if sign < 0.0 { (-upper, -lower) } else { (lower, upper) };
+                limits.lower[mirrored] = mirror_lower;
+                limits.upper[mirrored] = mirror_upper;
             }
         }
         limits

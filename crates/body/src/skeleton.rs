@@ -275,6 +275,34 @@ pub fn dof_segment(dof: usize) -> Segment {
         .unwrap_or(Segment::Pelvis)
 }
 
+/// The DOF that `dof` becomes in the figure mirrored through its sagittal plane (world y → −y),
+/// and the sign its value takes there: left and right swap, and rotations about x and z (and the
+/// lateral translation) change sign, since `M R_z(a) R_x(b) R_y(c) M = R_z(−a) R_x(−b) R_y(c)`
+/// for `M = diag(1, −1, 1)`; rotations about y (flexion, pitch) keep theirs.
+pub fn mirrored_dof(dof: usize) -> (usize, f64) {
+    let name = DOF_NAMES[dof];
+    let lateral = match name.strip_prefix("root_") {
+        Some(root) => root == "ty" || root == "rx" || root == "rz",
+        None => name.ends_with("_x") || name.ends_with("_z"),
+    };
+    let partner = match (name.strip_prefix('l'), name.strip_prefix('r')) {
+        (Some(side), _) => dof_index(&format!("r{side}")),
+        (_, Some(side)) if !name.starts_with("root_") => dof_index(&format!("l{side}")),
+        _ => None,
+    };
+    (partner.unwrap_or(dof), if lateral { -1.0 } else { 1.0 })
+}
+
+/// A pose mirrored through the figure's sagittal plane (see [`mirrored_dof`]).
+pub fn mirrored_pose(q: &[f64; DOF_COUNT]) -> [f64; DOF_COUNT] {
+    let mut out = [0.0; DOF_COUNT];
+    for (dof, value) in q.iter().enumerate() {
+        let (to, sign) = mirrored_dof(dof);
+        out[to] = sign * value;
+    }
+    out
+}
+
 /// Whether a DOF is one of the root's three translations.
 pub fn is_translation_dof(dof: usize) -> bool {
     dof < 3
@@ -283,6 +311,23 @@ pub fn is_translation_dof(dof: usize) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mirroring_swaps_sides_flips_lateral_axes_and_is_an_involution() {
+        let q: [f64; DOF_COUNT] = std::array::from_fn(|d| 0.1 + 0.01 * d as f64);
+        let m = mirrored_pose(&q);
+        let at = |name: &str| dof_index(name).unwrap();
+        assert_eq!(m[at("rhip_y")], q[at("lhip_y")]);
+        assert_eq!(m[at("lhip_x")], -q[at("rhip_x")]);
+        assert_eq!(m[at("relb_y")], q[at("lelb_y")]);
+        assert_eq!(m[at("root_ty")], -q[at("root_ty")]);
+        assert_eq!(m[at("root_tx")], q[at("root_tx")]);
+        assert_eq!(m[at("root_tz")], q[at("root_tz")]);
+        assert_eq!(m[at("root_rz")], -q[at("root_rz")]);
+        assert_eq!(m[at("root_ry")], q[at("root_ry")]);
+        assert_eq!(m[at("spine_x")], -q[at("spine_x")]);
+        assert_eq!(mirrored_pose(&m), q);
+    }
 
     #[test]
     fn joints_cover_every_dof_once_in_order() {

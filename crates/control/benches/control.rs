@@ -26,7 +26,7 @@ fn training() -> Motion {
 
 fn benches(c: &mut Criterion) {
     let motion = training();
-    let database = ExemplarDatabase::build(std::slice::from_ref(&motion), 1.0 / 60.0, RegressionConfig::default()).unwrap();
+    let database = ExemplarDatabase::build(std::slice::from_ref(&motion), 1.0 / 60.0, RegressionConfig::default(), motion.figure()).unwrap();
     let (q, qdot) = (motion.frames()[1234], motion.velocity(1234));
     let mut scratch = QueryScratch::default();
     c.bench_function(&format!("exemplar_query_{}_exemplars", database.len()), |b| b.iter(|| database.predict(black_box(&q), &qdot, 0.0, &mut scratch)));

@@ -25,12 +25,27 @@
 //! same setting suits dense and sparse training data).
 
 use crate::ControlError;
-use body::{DOF_COUNT, Q, ROOT_DOF_COUNT};
+use body::{Figure, DOF_COUNT, Q, ROOT_DOF_COUNT};
 use mocap::Motion;
 use nalgebra::{DMatrix, DVector};
 
 /// Weight of the mean variance in the shrunk covariances.
 pub const COVARIANCE_SHRINKAGE: f64 = 0.1;
+
+impl std::str::FromStr for Proposal {
+    type Err = ControlError;
+
+    fn from_str(name: &str) -> Result<Self, ControlError> {
+        match name {
+            "blend" => Ok(Proposal::Blend),
+            "follow" => Ok(Proposal::Follow),
+            other => Err(ControlError::Training(format!("unknown proposal `{other}` (blend or follow)"))),
+        }
+    }
+}
+
+/// Frames an exemplar that the follower jumps to must have after it in its training motion.
+pub const FOLLOWED_FRAMES_AFTER_A_JUMP: usize = 10;
 
 /// Number of pose features.
 pub const POSE_FEATURES: usize = 3 + (DOF_COUNT - ROOT_DOF_COUNT);
@@ -47,52 +62,75 @@ pub struct RegressionConfig {
     pub k: usize,
     /// Kernel width σ as a multiple of the k-th neighbour's distance.
     pub kernel_scale: f64,
+    /// Whether every training motion is also added mirrored left to right.
+    pub mirror: bool,
+    /// How the active policy proposes q_d ([`ExemplarDatabase::propose`]).
+    pub proposal: Proposal,
+    /// Following ([`ExemplarDatabase::follow`]): the followed exemplar's successor is kept while
+    /// its distance is at most this multiple of the nearest exemplar's.
+    pub switch_ratio: f64,
+}
+
+/// How the active policy proposes its desired pose.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Proposal {
+    /// The kernel blend of the nearest exemplars' next poses (eq. 3, the paper's).
+    Blend,
+    /// The next pose of one exemplar followed through time ([`ExemplarDatabase::follow`]).
+    Follow,
 }
 
 impl Default for RegressionConfig {
     fn default() -> Self {
-        RegressionConfig { w: 0.9, k: 8, kernel_scale: 0.5 }
+        RegressionConfig { w: 0.9, k: 8, kernel_scale: 0.5, mirror: false, proposal: Proposal::Blend, switch_ratio: 1.5 }
     }
 }
 
-/// Pose features of `q`.
-fn pose_features(q: &Q) -> [f64; POSE_FEATURES] {
+/// Pose features of `q` for a figure whose standing root height is `scale_m`.
+fn pose_features(q: &Q, scale_m: f64) -> [f64; POSE_FEATURES] {
     let mut f = [0.0; POSE_FEATURES];
-    f[0] = q[2];
+    f[0] = q[2] / scale_m;
     f[1] = q[4];
     f[2] = q[5];
     f[3..].copy_from_slice(&q[ROOT_DOF_COUNT..]);
     f
 }
 
-/// Velocity features of `qdot` at heading `heading`.
-fn velocity_features(heading: f64, qdot: &Q) -> [f64; VELOCITY_FEATURES] {
+/// Velocity features of `qdot` at heading `heading` (rad) for a figure whose standing root height
+/// is `scale_m`: root speeds in standing root heights per second.
+fn velocity_features(heading: f64, qdot: &Q, scale_m: f64) -> [f64; VELOCITY_FEATURES] {
     let (s, c) = heading.sin_cos();
     let mut f = [0.0; VELOCITY_FEATURES];
-    f[0] = c * qdot[0] + s * qdot[1];
-    f[1] = -s * qdot[0] + c * qdot[1];
-    f[2..6].copy_from_slice(&qdot[2..6]);
+    f[0] = (c * qdot[0] + s * qdot[1]) / scale_m;
+    f[1] = (-s * qdot[0] + c * qdot[1]) / scale_m;
+    f[2] = qdot[2] / scale_m;
+    f[3..6].copy_from_slice(&qdot[3..6]);
     f[6..].copy_from_slice(&qdot[ROOT_DOF_COUNT..]);
     f
 }
 
-/// The next pose relative to the current one (see the module documentation).
-fn relative_next(current: &Q, next: &Q) -> Q {
+/// The next pose relative to the current one (see the module documentation), lengths in
+/// standing root heights `scale_m`.
+fn relative_next(current: &Q, next: &Q, scale_m: f64) -> Q {
     let (s, c) = current[3].sin_cos();
     let (dx, dy) = (next[0] - current[0], next[1] - current[1]);
     let mut out = *next;
-    out[0] = c * dx + s * dy;
-    out[1] = -s * dx + c * dy;
+    out[0] = (c * dx + s * dy) / scale_m;
+    out[1] = (-s * dx + c * dy) / scale_m;
+    out[2] = next[2] / scale_m;
     out[3] = next[3] - current[3];
     out
 }
 
-/// A relative next pose put back into the global frame of `current`.
-fn absolute_next(current: &Q, relative: &Q) -> Q {
+/// A relative next pose put back into the global frame of `current`, for a figure whose
+/// standing root height is `scale_m`.
+fn absolute_next(current: &Q, relative: &Q, scale_m: f64) -> Q {
     let (s, c) = current[3].sin_cos();
     let mut out = *relative;
-    out[0] = current[0] + c * relative[0] - s * relative[1];
-    out[1] = current[1] + s * relative[0] + c * relative[1];
+    out[0] = current[0] + scale_m * (c * relative[0] - s * relative[1]);
+    out[1] = current[1] + scale_m * (s * relative[0] + c * relative[1]);
+    out[2] = scale_m * relative[2];
     out[3] = current[3] + relative[3];
     out
 }
@@ -171,6 +209,12 @@ pub struct ExemplarDatabase {
     velocities: Vec<f64>,
     /// Relative next poses.
     outputs: Vec<Q>,
+    /// The exemplar one frame later in the same training motion, if any.
+    successors: Vec<Option<usize>>,
+    /// Frames left after each exemplar in its training motion.
+    remaining: Vec<usize>,
+    /// Standing root height of the figure that follows the exemplars, m.
+    follower_scale_m: f64,
 }
 
 /// Reusable buffers of a query.
@@ -184,20 +228,33 @@ pub struct QueryScratch {
 }
 
 impl ExemplarDatabase {
-    /// Exemplars from training motions, each resampled to `1 / frame_s` frames per second (the
-    /// rate the prior steps at), velocities by central differences.
-    pub fn build(motions: &[Motion], frame_s: f64, config: RegressionConfig) -> Result<Self, ControlError> {
+    /// Exemplars from training motions (and their mirror images, if configured), each resampled
+    /// to `1 / frame_s` frames per second (the rate the prior steps at), velocities by central
+    /// differences, for `follower` to follow: lengths are compared and proposed in units of each
+    /// figure's standing root height, so people of other sizes share exemplars. The training
+    /// motions' ground is z = 0. (Estimating each training frame's ground from its lowest sole
+    /// point was tried: it makes CMU 03_01's walk over obstacles look like level walking, whose
+    /// exemplars then get matched, and 4-view tracking of 02_01 went from 36 to 84 mm.)
+    pub fn build(motions: &[Motion], frame_s: f64, config: RegressionConfig, follower: &Figure) -> Result<Self, ControlError> {
         if !(frame_s > 0.0) {
             return Err(ControlError::Training(format!("frame duration {frame_s} s must be positive")));
         }
-        let (mut pose_rows, mut velocity_rows, mut outputs) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut pose_rows, mut velocity_rows, mut outputs, mut successors, mut remaining) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for motion in motions {
             let motion = motion.resampled(1.0 / frame_s).map_err(|e| ControlError::Training(e.to_string()))?;
-            for f in 0..motion.len().saturating_sub(1) {
-                let q = motion.frames()[f];
-                pose_rows.push(pose_features(&q).to_vec());
-                velocity_rows.push(velocity_features(q[3], &motion.velocity(f)).to_vec());
-                outputs.push(relative_next(&q, &motion.frames()[f + 1]));
+            let scale_m = motion.figure().dimensions().standing_root_height_m();
+            let mirrored = if config.mirror { Some(motion.mirrored()) } else { None };
+            for version in std::iter::once(&motion).chain(mirrored.as_ref()) {
+                let frames = version.frames();
+                let count = frames.len().saturating_sub(1);
+                for f in 0..count {
+                    let q = frames[f];
+                    pose_rows.push(pose_features(&q, scale_m).to_vec());
+                    velocity_rows.push(velocity_features(q[3], &version.velocity(f), scale_m).to_vec());
+                    outputs.push(relative_next(&q, &frames[f + 1], scale_m));
+                    successors.push((f + 1 < count).then_some(outputs.len()));
+                    remaining.push(count - 1 - f);
+                }
             }
         }
         if outputs.len() < config.k.max(2) {
@@ -211,7 +268,8 @@ impl ExemplarDatabase {
             pose_whitening.apply(p, &mut poses[i * POSE_FEATURES..(i + 1) * POSE_FEATURES]);
             velocity_whitening.apply(v, &mut velocities[i * VELOCITY_FEATURES..(i + 1) * VELOCITY_FEATURES]);
         }
-        Ok(ExemplarDatabase { config, frame_s, pose_whitening, velocity_whitening, poses, velocities, outputs })
+        let follower_scale_m = follower.dimensions().standing_root_height_m();
+        Ok(ExemplarDatabase { config, frame_s, pose_whitening, velocity_whitening, poses, velocities, outputs, successors, remaining, follower_scale_m })
     }
 
     /// Number of exemplars.
@@ -243,8 +301,8 @@ impl ExemplarDatabase {
     fn whiten_query(&self, q: &Q, qdot: &Q, scratch: &mut QueryScratch) {
         scratch.pose.resize(POSE_FEATURES, 0.0);
         scratch.velocity.resize(VELOCITY_FEATURES, 0.0);
-        self.pose_whitening.apply(&pose_features(q), &mut scratch.pose);
-        self.velocity_whitening.apply(&velocity_features(q[3], qdot), &mut scratch.velocity);
+        self.pose_whitening.apply(&pose_features(q, self.follower_scale_m), &mut scratch.pose);
+        self.velocity_whitening.apply(&velocity_features(q[3], qdot, self.follower_scale_m), &mut scratch.velocity);
     }
 
     /// The distance of eq. 4 to exemplar `i`, or infinity once it is certain to exceed `bound`.
@@ -269,12 +327,13 @@ impl ExemplarDatabase {
 
     /// The k nearest exemplars to a dynamic pose: (distance, index), nearest first.
     pub fn neighbours(&self, q: &Q, qdot: &Q, scratch: &mut QueryScratch) -> Vec<(f64, usize)> {
-        self.search(q, qdot, scratch);
+        self.search(q, qdot, 0, scratch);
         scratch.best.clone()
     }
 
-    /// The k-nearest-neighbour search, leaving its result in `scratch.best`.
-    fn search(&self, q: &Q, qdot: &Q, scratch: &mut QueryScratch) {
+    /// The k-nearest-neighbour search over the exemplars with at least `min_remaining` frames
+    /// after them in their motion, leaving its result in `scratch.best`.
+    fn search(&self, q: &Q, qdot: &Q, min_remaining: usize, scratch: &mut QueryScratch) {
         self.whiten_query(q, qdot, scratch);
         let k = self.config.k.min(self.len());
         let QueryScratch { pose, velocity, best, start } = scratch;
@@ -283,6 +342,9 @@ impl ExemplarDatabase {
         // in time order: from the last query's nearest exemplar, the bound tightens at once.
         let start_at = (*start).min(self.len());
         for i in (start_at..self.len()).chain(0..start_at) {
+            if self.remaining[i] < min_remaining {
+                continue;
+            }
             let bound = if best.len() == k { best[k - 1].0 } else { f64::INFINITY };
             let d = self.distance_bounded(i, pose, velocity, bound);
             if d < bound {
@@ -306,9 +368,8 @@ impl ExemplarDatabase {
     /// is taken above that ground, and q_d put back on it, so that a walk up a step is matched to
     /// level walking.
     pub fn predict(&self, q: &Q, qdot: &Q, ground_m: f64, scratch: &mut QueryScratch) -> Q {
-        let mut level = *q;
-        level[2] -= ground_m;
-        self.search(&level, qdot, scratch);
+        let level = lowered(q, ground_m);
+        self.search(&level, qdot, 0, scratch);
         let neighbours = &scratch.best;
         let sigma = (self.config.kernel_scale * neighbours.last().map_or(1.0, |n| n.0)).max(1e-12);
         let weight = |d: f64| (-(d * d) / (2.0 * sigma * sigma)).exp();
@@ -320,8 +381,60 @@ impl ExemplarDatabase {
                 *slot += w * value;
             }
         }
-        let mut next = absolute_next(&level, &relative);
+        self.placed(&level, &relative, ground_m)
+    }
+
+    /// The desired next pose of a figure that follows one exemplar through time (the active
+    /// policy's q_d, beyond eq. 3): the exemplar one frame after the one followed last (`cursor`)
+    /// is followed while its distance (eq. 4) is at most [`RegressionConfig::switch_ratio`] times
+    /// the nearest exemplar's, otherwise the nearest of those with at least
+    /// [`FOLLOWED_FRAMES_AFTER_A_JUMP`] frames after them is (an exemplar at the end of its
+    /// motion would be a dead end, where the body stands still); q_d is its next pose, put in the query's
+    /// frame as [`ExemplarDatabase::predict`] does. `cursor` is None at the start and is updated.
+    ///
+    /// Why: the kernel blend of eq. 3 is memoryless. Once the simulated body is slightly off the
+    /// training poses, the blend of several neighbours' next poses is a pose the body is nearly
+    /// in, the controller reaches it, and the next query finds the same neighbours: the walk
+    /// stalls at a fixed point (measured on CMU 16_11: 2.1 of 4.3 m in 4 s). A followed exemplar
+    /// moves on one frame every frame, whether the body keeps up or not, as the capture itself
+    /// does when it is the desired pose (which replays every walk tried).
+    pub fn follow(&self, q: &Q, qdot: &Q, ground_m: f64, cursor: &mut Option<usize>, scratch: &mut QueryScratch) -> Q {
+        let level = lowered(q, ground_m);
+        self.search(&level, qdot, FOLLOWED_FRAMES_AFTER_A_JUMP, scratch);
+        if scratch.best.is_empty() {
+            // Every training motion is shorter than that: any exemplar will do.
+            self.search(&level, qdot, 0, scratch);
+        }
+        let (nearest_distance, nearest) = scratch.best.first().copied().unwrap_or((0.0, 0));
+        let successor = cursor.and_then(|c| self.successors.get(c).copied().flatten());
+        let followed = match successor {
+            Some(next) if self.distance_bounded(next, &scratch.pose, &scratch.velocity, f64::INFINITY) <= self.config.switch_ratio * nearest_distance => next,
+            _ => nearest,
+        };
+        *cursor = Some(followed);
+        self.placed(&level, &self.outputs[followed], ground_m)
+    }
+
+    /// The active policy's desired next pose by the configured [`Proposal`]: [`Self::predict`]
+    /// or [`Self::follow`] (which alone reads and updates `cursor`).
+    pub fn propose(&self, q: &Q, qdot: &Q, ground_m: f64, cursor: &mut Option<usize>, scratch: &mut QueryScratch) -> Q {
+        match self.config.proposal {
+            Proposal::Blend => self.predict(q, qdot, ground_m, scratch),
+            Proposal::Follow => self.follow(q, qdot, ground_m, cursor, scratch),
+        }
+    }
+
+    /// A relative next pose put in the frame of the level query `level` and back on `ground_m`.
+    fn placed(&self, level: &Q, relative: &Q, ground_m: f64) -> Q {
+        let mut next = absolute_next(level, relative, self.follower_scale_m);
         next[2] += ground_m;
         next
     }
+}
+
+/// `q` with its root height taken above `ground_m`.
+fn lowered(q: &Q, ground_m: f64) -> Q {
+    let mut level = *q;
+    level[2] -= ground_m;
+    level
 }

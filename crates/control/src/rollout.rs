@@ -1,5 +1,6 @@
-//! Rolling the active policy out: every frame, q_d from the regression at the frame's start
-//! state, then the controller following it through the physics for the frame.
+//! Rolling the active policy out: every frame, q_d proposed by the exemplars at the frame's start
+//! state ([`ExemplarDatabase::propose`]), then the controller following it through the physics
+//! for the frame.
 
 use crate::{ControlError, ExemplarDatabase, PoseController, QueryScratch};
 use physics::{Rollout, Simulator, State};
@@ -15,13 +16,14 @@ pub fn active_rollout(
     mut progress: impl FnMut(usize),
 ) -> Result<Rollout, ControlError> {
     let mut scratch = QueryScratch::default();
+    let mut cursor = None;
     simulator.set_state(start);
     let mut states = vec![*start];
     let (mut impacts, mut max_penetration_m) = (0, 0.0f64);
     let mut state = *start;
     for frame in 0..frames {
         let ground = controller.ground_m(&state.q);
-        controller.set_target(&database.predict(&state.q, &state.qdot, ground, &mut scratch));
+        controller.set_target(&database.propose(&state.q, &state.qdot, ground, &mut cursor, &mut scratch));
         let report = simulator.step(database.frame_s(), controller)?;
         impacts += usize::from(report.impact);
         max_penetration_m = max_penetration_m.max(report.max_penetration_m);

@@ -21,7 +21,7 @@ fn a_step_does_not_depend_on_earlier_ones() {
         })
         .collect();
     let training = vec![mocap::Motion::new(figure.clone(), 30.0, frames).unwrap()];
-    let database = ExemplarDatabase::build(&training, 1.0 / 30.0, RegressionConfig::default()).unwrap();
+    let database = ExemplarDatabase::build(&training, 1.0 / 30.0, RegressionConfig::default(), &figure).unwrap();
     let scene = Scene::flat();
     let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default()).unwrap();
     let state_at = |f: usize| State { q: training[0].frames()[f], qdot: training[0].velocity(f) };

@@ -25,7 +25,7 @@ fn swinging_motion() -> Motion {
 
 #[test]
 fn neighbour_search_is_exact() {
-    let database = ExemplarDatabase::build(&[swinging_motion()], 1.0 / 30.0, RegressionConfig::default()).unwrap();
+    let database = ExemplarDatabase::build(&[swinging_motion()], 1.0 / 30.0, RegressionConfig::default(), &Figure::default()).unwrap();
     let mut scratch = QueryScratch::default();
     let mut q = swinging_motion().frames()[17];
     q[7] += 0.05;
@@ -44,7 +44,7 @@ fn neighbour_search_is_exact() {
 fn a_narrow_kernel_recalls_the_exemplar_successor() {
     let motion = swinging_motion().resampled(30.0).unwrap();
     let config = RegressionConfig { kernel_scale: 1e-3, ..RegressionConfig::default() };
-    let database = ExemplarDatabase::build(&[motion.clone()], 1.0 / 30.0, config).unwrap();
+    let database = ExemplarDatabase::build(&[motion.clone()], 1.0 / 30.0, config, motion.figure()).unwrap();
     let mut scratch = QueryScratch::default();
     for f in [3, 20, 40] {
         let (q, qdot) = (motion.frames()[f], motion.velocity(f));
@@ -59,7 +59,7 @@ fn a_narrow_kernel_recalls_the_exemplar_successor() {
 #[test]
 fn the_regression_is_the_same_above_a_raised_ground() {
     // A figure 0.3 m up (on a step) with its ground given gets level walking raised by 0.3 m.
-    let database = ExemplarDatabase::build(&[swinging_motion()], 1.0 / 30.0, RegressionConfig::default()).unwrap();
+    let database = ExemplarDatabase::build(&[swinging_motion()], 1.0 / 30.0, RegressionConfig::default(), &Figure::default()).unwrap();
     let mut scratch = QueryScratch::default();
     let (q, qdot) = (swinging_motion().frames()[30], swinging_motion().velocity(30));
     let level = database.predict(&q, &qdot, 0.0, &mut scratch);
@@ -82,7 +82,7 @@ fn replay_of_a_training_walk_keeps_walking_for_5_seconds() {
     // Five walks: the replayed one and four others (CMU subjects 2, 3 and 131).
     let files = ["cmu-asfamc/02/02_01.amc", "cmu-asfamc/02/02_02.amc", "cmu-asfamc/03/03_01.amc", "bvh/131_01.bvh", "bvh/131_02.bvh"].map(|f| mocap_dir.join(f));
     let motions = mocap::load_motions(&files, &mocap::ImportOptions::default()).unwrap();
-    let database = ExemplarDatabase::build(&motions, 1.0 / 30.0, RegressionConfig::default()).unwrap();
+    let database = ExemplarDatabase::build(&motions, 1.0 / 30.0, RegressionConfig::default(), motions[0].figure()).unwrap();
     let figure = motions[0].figure().clone();
     let scene = Scene::flat();
     let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default()).unwrap();

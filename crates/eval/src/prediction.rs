@@ -133,13 +133,13 @@ impl Default for PredictionOptions {
     }
 }
 
-struct Predictor<'a> {
-    database: &'a ExemplarDatabase,
+struct Predictor {
+    database: ExemplarDatabase,
     model: PhysicsModel,
     scene: Scene,
 }
 
-impl Predictor<'_> {
+impl Predictor {
     /// Poses at every step up to `steps` ahead with one prior, from `start`.
     fn predict(&self, prior: &str, start: &State, steps: usize) -> Result<Vec<body::Q>, EvalError> {
         let h = PREDICTION_STEP_S;
@@ -164,7 +164,7 @@ impl Predictor<'_> {
                 let mut simulator = Simulator::new(&self.model)?;
                 let figure = self.model.figure();
                 let mut controller = PoseController::new(figure, &self.scene, ControllerConfig::default(), ControllerKind::Hybrid);
-                active_rollout(&mut simulator, self.database, &mut controller, start, steps, |_| {})
+                active_rollout(&mut simulator, &self.database, &mut controller, start, steps, |_| {})
                     .map_err(|e| EvalError::Invalid(e.to_string()))?
                     .states
                     .iter()
@@ -181,7 +181,6 @@ impl Predictor<'_> {
 
 /// Runs the experiment: the exemplar prior from `training`, starts from `tests`.
 pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &PredictionOptions, mut progress: impl FnMut(usize, usize)) -> Result<PredictionReport, EvalError> {
-    let database = ExemplarDatabase::build(training, PREDICTION_STEP_S, RegressionConfig::default()).map_err(|e| EvalError::Invalid(e.to_string()))?;
     let steps_of = |h: f64| ((h / PREDICTION_STEP_S).round() as usize).max(1);
     let max_steps = options.horizons_s.iter().map(|&h| steps_of(h)).max().unwrap_or(1).max(steps_of(options.noise_horizon_s));
     let mut sums: std::collections::BTreeMap<String, (Vec<Vec<f64>>, Vec<Vec<f64>>)> =
@@ -199,7 +198,10 @@ pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &Pr
         .collect();
     let predictors: Vec<Predictor> = motions
         .iter()
-        .map(|motion| Ok(Predictor { database: &database, model: PhysicsModel::new(motion.figure(), &Scene::flat(), &PhysicsConfig::default())?, scene: Scene::flat() }))
+        .map(|motion| {
+            let database = ExemplarDatabase::build(training, PREDICTION_STEP_S, RegressionConfig::default(), motion.figure()).map_err(|e| EvalError::Invalid(e.to_string()))?;
+            Ok(Predictor { database, model: PhysicsModel::new(motion.figure(), &Scene::flat(), &PhysicsConfig::default())?, scene: Scene::flat() })
+        })
         .collect::<Result<_, EvalError>>()?;
     let phases: Vec<Vec<Option<f64>>> = motions.iter().map(gait_phases).collect();
     let total = starts.len();

@@ -6,7 +6,7 @@ use crate::metrics::{marker_errors_mm, mean_std};
 use crate::plausibility::{plausibility, Plausibility};
 use crate::EvalError;
 use body::Figure;
-use control::{ExemplarDatabase, RegressionConfig};
+use control::ExemplarDatabase;
 use mocap::Motion;
 use physics::{Scene, State};
 use track::{default_sigma, sigma_from_training, Track, TrackConfig, Tracker};
@@ -103,7 +103,7 @@ pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: imp
     let database = if request.training.is_empty() {
         None
     } else {
-        Some(ExemplarDatabase::build(&request.training, frame_s, RegressionConfig::default()).map_err(|e| EvalError::Invalid(e.to_string()))?)
+        Some(ExemplarDatabase::build(&request.training, frame_s, request.config.regression, &figure).map_err(|e| EvalError::Invalid(e.to_string()))?)
     };
     let sigma = if request.training.is_empty() {
         default_sigma().map(|s| s * (frame_s * 30.0).sqrt())

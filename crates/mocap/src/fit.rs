@@ -98,24 +98,26 @@ impl Target {
     }
 
     /// Source names tried in order: the figure's own BVH, CMU ASF bones, CMU-derived BVH
-    /// conversions (two naming schemes), common BVH names and DeepMimic's humanoid.
+    /// conversions (two naming schemes), common BVH names, DeepMimic's humanoid and Daz/Poser's
+    /// skeleton (`lThigh`, `lShin`, `lShldr`, ..., as in cgspeed's Daz-friendly CMU release).
     fn aliases(self) -> Vec<String> {
-        let sided = |side: Side, ours: &str, asf: &str, bvh: &[&str], deepmimic: &str| {
+        let sided = |side: Side, ours: &str, asf: &str, bvh: &[&str], deepmimic: &str, daz: &str| {
             let (l, word, lower) = if side == Side::Left { ("l", "Left", "left") } else { ("r", "Right", "right") };
             let mut names = vec![format!("{l}_{ours}"), format!("{l}{asf}")];
             names.extend(bvh.iter().map(|b| format!("{word}{b}")));
             names.push(format!("{lower}_{deepmimic}"));
+            names.push(format!("{l}{daz}"));
             names
         };
         match self {
-            Target::Hip(s) => sided(s, "thigh", "femur", &["UpLeg", "Hip", "UpperLeg", "Thigh"], "hip"),
-            Target::Knee(s) => sided(s, "shank", "tibia", &["Leg", "Knee", "LowerLeg", "Shin"], "knee"),
-            Target::Ankle(s) => sided(s, "foot", "foot", &["Foot", "Ankle"], "ankle"),
-            Target::ToeTip(s) => sided(s, "foot_end", "toes_end", &["ToeBase_end", "Toe_end", "Toes_end"], "ankle_end"),
-            Target::Clavicle(s) => sided(s, "clavicle", "clavicle", &["Collar"], "clavicle"),
-            Target::Shoulder(s) => sided(s, "upper_arm", "humerus", &["Arm", "Shoulder", "UpperArm"], "shoulder"),
-            Target::Elbow(s) => sided(s, "forearm", "radius", &["ForeArm", "Elbow", "LowerArm"], "elbow"),
-            Target::Wrist(s) => sided(s, "hand", "wrist", &["Hand", "Wrist"], "wrist"),
+            Target::Hip(s) => sided(s, "thigh", "femur", &["UpLeg", "Hip", "UpperLeg", "Thigh"], "hip", "Thigh"),
+            Target::Knee(s) => sided(s, "shank", "tibia", &["Leg", "Knee", "LowerLeg", "Shin"], "knee", "Shin"),
+            Target::Ankle(s) => sided(s, "foot", "foot", &["Foot", "Ankle"], "ankle", "Foot"),
+            Target::ToeTip(s) => sided(s, "foot_end", "toes_end", &["ToeBase_end", "Toe_end", "Toes_end"], "ankle_end", "Foot_end"),
+            Target::Clavicle(s) => sided(s, "clavicle", "clavicle", &["Collar"], "clavicle", "Collar"),
+            Target::Shoulder(s) => sided(s, "upper_arm", "humerus", &["Arm", "Shoulder", "UpperArm"], "shoulder", "Shldr"),
+            Target::Elbow(s) => sided(s, "forearm", "radius", &["ForeArm", "Elbow", "LowerArm"], "elbow", "ForeArm"),
+            Target::Wrist(s) => sided(s, "hand", "wrist", &["Hand", "Wrist"], "wrist", "Hand"),
             // CMU's ASF `upperback` starts where `lowerback` ends; its BVH conversions call that
             // joint `Spine` or `Chest`; `Ab` is other BVH skeletons' lumbar joint.
             Target::Lumbar => ["torso", "upperback", "Spine", "Ab", "Chest", "chest"].map(String::from).to_vec(),

@@ -85,6 +85,12 @@ impl Motion {
         std::array::from_fn(|d| (self.frames[b][d] - self.frames[a][d]) / dt)
     }
 
+    /// This motion mirrored through the figure's sagittal plane (left and right swapped, see
+    /// [`body::skeleton::mirrored_pose`]); the figure is left-right symmetric, so it is kept.
+    pub fn mirrored(&self) -> Motion {
+        Motion { figure: self.figure.clone(), fps: self.fps, frames: self.frames.iter().map(body::skeleton::mirrored_pose).collect() }
+    }
+
     /// Mean horizontal speed of the root over the motion, m/s.
     pub fn mean_horizontal_speed_m_s(&self) -> f64 {
         if self.frames.len() < 2 {

@@ -22,7 +22,7 @@ fn frames(c: &mut Criterion) {
     synthesize(&test, &rig("ring4").unwrap(), &options, &dir, |_, _| {}).unwrap();
     let sequence = Sequence::load(&dir).unwrap();
     let scene = Scene::flat();
-    let database = ExemplarDatabase::build(&training, 1.0 / 30.0, RegressionConfig::default()).unwrap();
+    let database = ExemplarDatabase::build(&training, 1.0 / 30.0, RegressionConfig::default(), &figure).unwrap();
     let start = State { q: test.frames()[0], qdot: test.velocity(0) };
     let transitions = (sequence.len() - 1) as u32;
     let mut group = c.benchmark_group("tracker_frame_250_particles_4_views");

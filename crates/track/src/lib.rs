@@ -12,7 +12,7 @@ mod noise;
 pub use noise::{default_sigma, sigma_from_training, MIN_SIGMA, NOISE_QUANTILE};
 
 use body::{Figure, DOF_COUNT, Q};
-use control::{next_policy, ControllerConfig, ControllerKind, ExemplarDatabase, Policy, PoseController, QueryScratch, SwitchingConfig};
+use control::{next_policy, ControllerConfig, ControllerKind, ExemplarDatabase, Policy, PoseController, QueryScratch, RegressionConfig, SwitchingConfig};
 use physics::{PhysicsConfig, PhysicsModel, Scene, Simulator, State};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -65,7 +65,7 @@ pub enum Filter {
 }
 
 /// Every setting of a tracking run, with the paper's defaults; loadable from TOML (every field
-/// optional, sections `likelihood`, `switching`, `controller`, `physics`).
+/// optional, sections `likelihood`, `switching`, `controller`, `regression`, `physics`).
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TrackConfig {
@@ -89,6 +89,8 @@ pub struct TrackConfig {
     pub switching: SwitchingConfig,
     /// The controller.
     pub controller: ControllerConfig,
+    /// The exemplar regression (mocap and physics priors).
+    pub regression: RegressionConfig,
     /// The physics.
     pub physics: PhysicsConfig,
 }
@@ -113,6 +115,7 @@ impl TrackConfig {
             likelihood: LikelihoodConfig::default(),
             switching: SwitchingConfig::default(),
             controller: ControllerConfig::default(),
+            regression: RegressionConfig::default(),
             physics: PhysicsConfig::default(),
         }
     }
@@ -160,6 +163,8 @@ pub struct Timing {
 struct Particle {
     state: State,
     policy: Policy,
+    /// The exemplar the active policy followed last, when it follows one ([`ExemplarDatabase::follow`]).
+    cursor: Option<usize>,
     /// False for a pose that penetrates itself or the scene: it gets no weight.
     valid: bool,
 }
@@ -244,7 +249,7 @@ impl<'a> Tracker<'a> {
         let kinematic = |next: Q, worker: &mut Worker| -> Particle {
             let qdot: Q = std::array::from_fn(|d| (next[d] - q[d]) / dt);
             let valid = worker.simulator.as_mut().is_none_or(|s| s.penetrations(&next, PENETRATION_TOLERANCE_M).is_empty());
-            Particle { state: State { q: next, qdot }, policy: particle.policy, valid }
+            Particle { state: State { q: next, qdot }, valid, ..*particle }
         };
         match self.config.prior {
             Prior::Smooth => kinematic(noisy(*q, 1.0, rng), worker),
@@ -261,10 +266,11 @@ impl<'a> Tracker<'a> {
                     return *particle;
                 };
                 simulator.set_state(&particle.state);
+                let mut cursor = particle.cursor;
                 let report = match (particle.policy, worker.controller.as_mut(), self.database) {
                     (Policy::Active, Some(controller), Some(db)) => {
                         let ground = controller.ground_m(q);
-                        let desired = noisy(db.predict(q, qdot, ground, &mut worker.scratch), self.config.rho, rng);
+                        let desired = noisy(db.propose(q, qdot, ground, &mut cursor, &mut worker.scratch), self.config.rho, rng);
                         controller.set_target(&desired);
                         simulator.step(dt, controller)
                     }
@@ -283,7 +289,7 @@ impl<'a> Tracker<'a> {
                 let next_qdot: Q = std::array::from_fn(|d| simulated.qdot[d] + (next_q[d] - simulated.q[d]) / dt);
                 let policy = if self.config.prior == Prior::Passive { Policy::Passive } else { next_policy(&self.config.switching, report.impact, rng) };
                 // The simulation resolves contacts itself: its poses are valid by construction.
-                Particle { state: State { q: next_q, qdot: next_qdot }, policy, valid: true }
+                Particle { state: State { q: next_q, qdot: next_qdot }, policy, cursor, valid: true }
             }
         }
     }
@@ -306,7 +312,7 @@ impl<'a> Tracker<'a> {
         let nominal = sequence.nominal_frame_s();
         let n = self.config.particles;
         let policy = if self.config.prior == Prior::Passive { Policy::Passive } else { Policy::Active };
-        let mut particles = vec![Particle { state: start, policy, valid: true }; n];
+        let mut particles = vec![Particle { state: start, policy, cursor: None, valid: true }; n];
         let mut weights = vec![1.0 / n as f64; n];
         let mut poses = vec![start.q];
         let mut timing = Timing::default();
@@ -400,7 +406,7 @@ impl<'a> Tracker<'a> {
         }
         self.figure.limits().clamp(&mut q);
         let qdot: Q = std::array::from_fn(|d| particle.state.qdot[d] + (q[d] - particle.state.q[d]) / dt);
-        Particle { state: State { q, qdot }, policy: particle.policy, valid: particle.valid }
+        Particle { state: State { q, qdot }, ..*particle }
     }
 }
 
@@ -479,7 +485,7 @@ mod tests {
             .map(|i| {
                 let mut q = [0.0; DOF_COUNT];
                 q[0] = i as f64;
-                Particle { state: State::at_rest(q), policy: Policy::Active, valid: true }
+                Particle { state: State::at_rest(q), policy: Policy::Active, cursor: None, valid: true }
             })
             .collect();
         let out = resample(&particles, &[0.0, 0.5, 0.5, 0.0], &mut stream(1, 1, 1, 1));

@@ -3,6 +3,13 @@
 //! and the truth, so that the noise covers what the prior gets wrong. The physics prior splits
 //! that variance between the desired pose (Σ_d, Algorithm 1 line 5) and the simulated state
 //! (Σ_s, line 10) by ρ: `σ_d² = ρ σ²`, `σ_s² = (1 − ρ) σ²`.
+//!
+//! The errors are measured in sample, with the kernel regression of eq. 3 for both exemplar
+//! priors. Measured out of sample (each training motion predicted by the others' exemplars, the
+//! physics prior's by the followed exemplar): across people the per-frame "error" is mostly a
+//! constant difference of style (σ of 0.5-1.9 rad on the arms and legs, 0.2 m on the root
+//! height), and tracking CMU 02_01 in 4 views trained on subjects 3, 16 and 131 went from 94 to
+//! 327 mm (physics) and from 72 to 151 mm (mocap, APF 5).
 
 use crate::Prior;
 use body::{DOF_COUNT, Q};

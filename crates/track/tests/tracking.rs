@@ -61,7 +61,7 @@ fn same_seed_same_track_on_one_and_two_threads() {
     let figure = Figure::default();
     let scene = Scene::flat();
     let training = vec![walk(3.0, 1.1, 0.0)];
-    let database = ExemplarDatabase::build(&training, 1.0 / 30.0, RegressionConfig::default()).unwrap();
+    let database = ExemplarDatabase::build(&training, 1.0 / 30.0, RegressionConfig::default(), &figure).unwrap();
     let sigma = sigma_from_training(Prior::Physics, &training, 1.0 / 30.0, Some(&database));
     let mut config = TrackConfig::new(Prior::Physics, Filter::Pf, 4);
     config.particles = 24;
@@ -82,7 +82,7 @@ fn the_filters_follow_a_synthetic_walk() {
     let figure = Figure::default();
     let scene = Scene::flat();
     let training = vec![walk(3.0, 1.1, 0.0)];
-    let database = ExemplarDatabase::build(&training, 1.0 / 30.0, RegressionConfig::default()).unwrap();
+    let database = ExemplarDatabase::build(&training, 1.0 / 30.0, RegressionConfig::default(), &figure).unwrap();
     for prior in [Prior::Smooth, Prior::Mocap] {
         let sigma = sigma_from_training(prior, &training, 1.0 / 30.0, Some(&database));
         let mut config = TrackConfig::new(prior, Filter::Pf, 4);

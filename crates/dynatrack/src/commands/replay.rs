@@ -3,7 +3,7 @@
 
 use crate::output::progress;
 use anyhow::{bail, Result};
-use control::{active_rollout, ControllerConfig, ControllerKind, ExemplarDatabase, PoseController, RegressionConfig};
+use control::{active_rollout, ControllerConfig, ControllerKind, ExemplarDatabase, PoseController, Proposal, RegressionConfig};
 use eval::metrics::{marker_errors_mm, mean_std};
 use mocap::{load_motions, ImportOptions, Motion};
 use physics::{PhysicsConfig, PhysicsModel, Scene, Simulator, State};
@@ -27,6 +27,14 @@ pub struct ReplayArgs {
     /// The controller: hybrid (joints and toes) or joint (joints only).
     #[arg(long, default_value = "hybrid", value_parser = ["hybrid", "joint"])]
     controller: String,
+    /// How the active policy proposes its desired pose: `blend` (the kernel regression of the
+    /// paper's eq. 3, as the tracker runs it by default) or `follow` (one exemplar followed
+    /// through time).
+    #[arg(long, default_value = "blend")]
+    proposal: Proposal,
+    /// Mirror every training motion left to right too.
+    #[arg(long)]
+    mirror: bool,
     /// Frame rate of the prior, frames per second.
     #[arg(long, default_value_t = 30.0)]
     fps: f64,
@@ -68,9 +76,9 @@ pub fn run(args: ReplayArgs) -> Result<()> {
         bail!("--fps {} must be positive", args.fps);
     }
     let frame_s = 1.0 / args.fps;
-    let database = ExemplarDatabase::build(&training, frame_s, RegressionConfig::default())?;
-    let scene = Scene::resolve(&args.scene)?;
     let figure = motion.figure().clone();
+    let database = ExemplarDatabase::build(&training, frame_s, RegressionConfig { proposal: args.proposal, mirror: args.mirror, ..RegressionConfig::default() }, &figure)?;
+    let scene = Scene::resolve(&args.scene)?;
     let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default())?;
     let mut simulator = Simulator::new(&model)?;
     let kind = if args.controller == "joint" { ControllerKind::Joint } else { ControllerKind::Hybrid };

@@ -94,7 +94,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     let database = match (args.policy, args.train.is_empty()) {
         (Policy::Active, false) => {
             let training = load_motions(&args.train, &ImportOptions { skeleton: args.skeleton.clone(), ..ImportOptions::default() })?;
-            Some(ExemplarDatabase::build(&training, 1.0 / args.fps, RegressionConfig::default())?)
+            Some(ExemplarDatabase::build(&training, 1.0 / args.fps, RegressionConfig::default(), &figure)?)
         }
         _ => None,
     };
