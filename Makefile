@@ -16,8 +16,9 @@ build: mujoco
 demo: build
 	$(BIN) demo --out out/demo
 
+# The tests, and a summary line of those skipped for want of the shared data (scripts/test.sh).
 test: mujoco
-	$(CARGO) test --workspace
+	CARGO=$(CARGO) bash scripts/test.sh
 
 bench: mujoco
 	$(CARGO) bench --workspace

@@ -294,13 +294,6 @@ impl ExemplarDatabase {
         *start = best.first().map_or(0, |&(_, i)| i);
     }
 
-    /// Distances to every exemplar by the plain formula, for checking the search.
-    pub fn all_distances(&self, q: &Q, qdot: &Q) -> Vec<f64> {
-        let mut scratch = QueryScratch::default();
-        self.whiten_query(q, qdot, &mut scratch);
-        (0..self.len()).map(|i| self.distance_bounded(i, &scratch.pose, &scratch.velocity, f64::INFINITY)).collect()
-    }
-
     /// The desired next pose q_d for a dynamic pose (eq. 3), in its global frame, for a figure
     /// whose ground is at height `ground_m` (the training motions' is at z = 0): the root height
     /// is taken above that ground, and q_d put back on it, so that a walk up a step is matched to

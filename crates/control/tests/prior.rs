@@ -1,9 +1,10 @@
-//! The exemplar prior: exact neighbours, exact recall of a training successor, and replay of a
-//! training walk in the physics.
+//! The exemplar prior: its neighbours against eq. 4 by brute force, exact recall of a training
+//! successor, and replay of a captured walk in the physics.
 
 use body::{Figure, DOF_COUNT};
 use control::*;
 use mocap::Motion;
+use nalgebra::{DMatrix, DVector};
 use physics::{PhysicsConfig, PhysicsModel, Scene, Simulator, State};
 
 fn swinging_motion() -> Motion {
@@ -23,20 +24,59 @@ fn swinging_motion() -> Motion {
     Motion::new(figure, 60.0, frames).unwrap()
 }
 
+/// Eq. 4 computed independently of the database: the features as the module documents them (root
+/// height, roll and pitch, joint angles; root velocity in the heading frame, the other root rates,
+/// joint rates), their covariances shrunk towards the mean variance, and Mahalanobis distances
+/// solved against those covariances directly (no whitening, no principal axes, no pruning).
+fn brute_force_distances(training: &Motion, frame_s: f64, config: &RegressionConfig, q: &body::Q, qdot: &body::Q) -> Vec<f64> {
+    let pose = |q: &body::Q| DVector::from_iterator(POSE_FEATURES, [q[2], q[4], q[5]].into_iter().chain(q[6..].iter().copied()));
+    let velocity = |heading: f64, v: &body::Q| {
+        let (s, c) = heading.sin_cos();
+        let root = [c * v[0] + s * v[1], -s * v[0] + c * v[1], v[2], v[3], v[4], v[5]];
+        DVector::from_iterator(VELOCITY_FEATURES, root.into_iter().chain(v[6..].iter().copied()))
+    };
+    let motion = training.resampled(1.0 / frame_s).unwrap();
+    let exemplars = 0..motion.len() - 1;
+    let poses: Vec<DVector<f64>> = exemplars.clone().map(|f| pose(&motion.frames()[f])).collect();
+    let velocities: Vec<DVector<f64>> = exemplars.map(|f| velocity(motion.frames()[f][3], &motion.velocity(f))).collect();
+    let inverse_covariance = |rows: &[DVector<f64>]| {
+        let n = rows.len() as f64;
+        let mean = rows.iter().sum::<DVector<f64>>() / n;
+        let covariance = rows.iter().map(|r| (r - &mean) * (r - &mean).transpose()).sum::<DMatrix<f64>>() / (n - 1.0);
+        let dims = covariance.nrows();
+        let shrunk = &covariance * (1.0 - COVARIANCE_SHRINKAGE) + DMatrix::identity(dims, dims) * (COVARIANCE_SHRINKAGE * covariance.trace() / dims as f64);
+        shrunk.try_inverse().unwrap()
+    };
+    let (pose_inverse, velocity_inverse) = (inverse_covariance(&poses), inverse_covariance(&velocities));
+    let mahalanobis = |inverse: &DMatrix<f64>, a: &DVector<f64>, b: &DVector<f64>| ((a - b).transpose() * inverse * (a - b))[(0, 0)].sqrt();
+    let (query_pose, query_velocity) = (pose(q), velocity(q[3], qdot));
+    poses
+        .iter()
+        .zip(&velocities)
+        .map(|(p, v)| config.w * mahalanobis(&pose_inverse, p, &query_pose) + (1.0 - config.w) * mahalanobis(&velocity_inverse, v, &query_velocity))
+        .collect()
+}
+
 #[test]
-fn neighbour_search_is_exact() {
-    let database = ExemplarDatabase::build(&[swinging_motion()], 1.0 / 30.0, RegressionConfig::default()).unwrap();
+fn neighbour_search_is_eq_4_by_brute_force() {
+    let (training, frame_s, config) = (swinging_motion(), 1.0 / 30.0, RegressionConfig::default());
+    let database = ExemplarDatabase::build(&[training.clone()], frame_s, config).unwrap();
     let mut scratch = QueryScratch::default();
-    let mut q = swinging_motion().frames()[17];
-    q[7] += 0.05;
-    let qdot = [0.2; DOF_COUNT];
-    let found = database.neighbours(&q, &qdot, &mut scratch);
-    let mut all: Vec<(f64, usize)> = database.all_distances(&q, &qdot).into_iter().enumerate().map(|(i, d)| (d, i)).collect();
-    all.sort_by(|a, b| a.0.total_cmp(&b.0));
-    assert_eq!(found.len(), 8);
-    for (a, b) in found.iter().zip(&all) {
-        assert_eq!(a.1, b.1);
-        assert!((a.0 - b.0).abs() < 1e-12);
+    // Two queries in a row (the search starts from the previous one's nearest): one off a
+    // training pose, one moving differently from every exemplar.
+    for (frame, offset, rate) in [(17, 0.05, 0.2), (40, -0.1, -0.5)] {
+        let mut q = training.frames()[frame];
+        q[7] += offset;
+        let qdot = [rate; DOF_COUNT];
+        let found = database.neighbours(&q, &qdot, &mut scratch);
+        let mut all: Vec<(f64, usize)> = brute_force_distances(&training, frame_s, &config, &q, &qdot).into_iter().enumerate().map(|(i, d)| (d, i)).collect();
+        all.sort_by(|a, b| a.0.total_cmp(&b.0));
+        assert_eq!(found.len(), config.k);
+        for (a, b) in found.iter().zip(&all) {
+            assert_eq!(a.1, b.1, "query at frame {frame}: neighbours {found:?}, brute force {:?}", &all[..config.k]);
+            // The two computations differ by rounding only (distances are a few units).
+            assert!((a.0 - b.0).abs() < 1e-9 * b.0.max(1.0), "exemplar {}: {} against {}", a.1, a.0, b.0);
+        }
     }
 }
 
@@ -76,11 +116,10 @@ fn the_regression_is_the_same_above_a_raised_ground() {
 }
 
 #[test]
-fn replay_of_a_training_walk_keeps_walking_for_5_seconds() {
-    let Some(dir) = testdata::shared_data("mocap") else { return };
-    let mocap_dir = dir.join("mocap");
-    // Five walks: the replayed one and four others (CMU subjects 2, 3 and 131).
-    let files = ["cmu-asfamc/02/02_01.amc", "cmu-asfamc/02/02_02.amc", "cmu-asfamc/03/03_01.amc", "bvh/131_01.bvh", "bvh/131_02.bvh"].map(|f| mocap_dir.join(f));
+fn replay_of_a_captured_walk_keeps_walking_for_5_seconds() {
+    // Three real walks (the fixtures: 2 s of CMU subject 2's two walks, 1.5 s of subject 16's),
+    // the replayed one among them.
+    let files = ["mocap/cmu-asfamc/02/02_01.amc", "mocap/cmu-asfamc/02/02_02.amc", "mocap/bvh/16_11.bvh"].map(testdata::fixture);
     let motions = mocap::load_motions(&files, &mocap::ImportOptions::default()).unwrap();
     let database = ExemplarDatabase::build(&motions, 1.0 / 30.0, RegressionConfig::default()).unwrap();
     let figure = motions[0].figure().clone();
@@ -91,7 +130,8 @@ fn replay_of_a_training_walk_keeps_walking_for_5_seconds() {
     let start = State { q: motions[0].frames()[0], qdot: motions[0].velocity(0) };
     let rollout = active_rollout(&mut simulator, &database, &mut controller, &start, 150, |_| {}).unwrap();
     assert!(rollout.min_root_height_m() > 0.5, "fell: pelvis down to {:.2} m", rollout.min_root_height_m());
-    // Still walking: at least 3 m covered in 5 s, and half a metre in the last second.
+    // Still walking: at least 3 m covered in 5 s, and half a metre in the last second (measured:
+    // 5.1 m, 1.0 m; a figure that stalls or falls covers a fraction of that).
     let at = |frame: usize| rollout.states[frame].q;
     let covered = |a: usize, b: usize| (at(b)[0] - at(a)[0]).hypot(at(b)[1] - at(a)[1]);
     assert!(covered(0, 150) > 3.0, "covered only {:.2} m", covered(0, 150));

@@ -121,27 +121,59 @@ fn bad_sequences_fail_cleanly() {
     std::fs::write(&path, value.to_string()).unwrap();
     assert_one_line_error(&track(&no_init, &[]), "no initialization");
     assert!(!out.exists(), "a failed track left {}", out.display());
+}
 
-    let good = make("good");
-    let summary = json(&track(&good, &["--json"]));
-    assert_eq!(summary["frames"], 4);
-    assert!(summary["abs_mm"]["mean"].as_f64().unwrap() < 100.0, "{summary}");
+/// The first second of the CMU 02_01 walk fixture at 30 frames/s, as a motion file in `dir`.
+fn captured_walk(dir: &Path) -> PathBuf {
+    let amc = testdata::fixture("mocap/cmu-asfamc/02/02_01.amc");
+    let motion = dir.join("walk.motion.json");
+    json(&dynatrack(&["import", amc.to_str().unwrap(), "--fps", "30", "--out", motion.to_str().unwrap(), "--json"]));
+    let mut value: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&motion).unwrap()).unwrap();
+    value["frames"].as_array_mut().unwrap().truncate(31);
+    std::fs::write(&motion, value.to_string()).unwrap();
+    motion
+}
+
+#[test]
+fn track_follows_a_captured_walk() {
+    let root = temp_dir("track");
+    let motion = captured_walk(&root);
+    let sequence = root.join("walk4");
+    json(&dynatrack(&["synth", "--motion", motion.to_str().unwrap(), "--rig", "ring4", "--out", sequence.to_str().unwrap(), "--json"]));
+    let out = root.join("out");
+    let training = testdata::fixture("mocap/cmu-asfamc/02/02_02.amc");
+    let args = ["track", sequence.to_str().unwrap(), "--prior", "physics", "--particles", "100", "--train", training.to_str().unwrap(), "--out", out.to_str().unwrap(), "--json"];
+    let summary = json(&dynatrack(&args));
+    assert_eq!(summary["frames"], 31);
+    // The walk covers 1.2 m in this second: a track that stayed at the first frame's pose is 563
+    // mm off on average (measured with `eval`). This one, trained on the subject's other walk:
+    // 33-48 mm over seeds 1-5; 70 mm leaves the worst seed a margin of half its error.
+    assert!(summary["abs_mm"]["mean"].as_f64().unwrap() < 70.0, "{summary}");
     for file in ["track.motion.json", "track.bvh", "track.joints.csv", "metrics.json"] {
         assert!(out.join(file).is_file(), "{file}");
     }
 }
 
 #[test]
-fn eval_of_a_truth_against_itself_is_zero() {
+fn eval_reports_a_known_shift_exactly() {
     let root = temp_dir("eval");
-    let motion = root.join("m.motion.json");
-    assert!(dynatrack(&["simulate", "--seconds", "0.3", "--fps", "30", "--drop", "0.1", "--out", motion.to_str().unwrap()]).status.success());
-    let csv = root.join("m.joints.csv");
-    assert!(dynatrack(&["export", motion.to_str().unwrap(), "--csv", csv.to_str().unwrap()]).status.success());
-    for truth in [&motion, &csv] {
-        let summary = json(&dynatrack(&["eval", motion.to_str().unwrap(), "--truth", truth.to_str().unwrap(), "--json"]));
-        assert!(summary["abs_mm"]["mean"].as_f64().unwrap() < 1e-3, "{summary}");
-        assert!(summary["rel_mm"]["mean"].as_f64().unwrap() < 1e-3, "{summary}");
-        assert!(summary["plausibility"]["penetration_mm"].as_f64().unwrap() < 15.0, "{summary}");
+    let truth = captured_walk(&root);
+    let csv = root.join("walk.joints.csv");
+    assert!(dynatrack(&["export", truth.to_str().unwrap(), "--csv", csv.to_str().unwrap()]).status.success());
+    // The same walk moved 30 mm forward and 40 mm sideways: every marker is 50 mm off, and
+    // nothing is off relative to the pelvis.
+    let mut value: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&truth).unwrap()).unwrap();
+    for frame in value["frames"].as_array_mut().unwrap() {
+        frame[0] = (frame[0].as_f64().unwrap() + 0.03).into();
+        frame[1] = (frame[1].as_f64().unwrap() + 0.04).into();
+    }
+    let shifted = root.join("shifted.motion.json");
+    std::fs::write(&shifted, value.to_string()).unwrap();
+    for truth in [&truth, &csv] {
+        let summary = json(&dynatrack(&["eval", shifted.to_str().unwrap(), "--truth", truth.to_str().unwrap(), "--json"]));
+        let field = |metric: &str, stat: &str| summary[metric][stat].as_f64().unwrap();
+        // The CSV holds the markers to the micrometre; the motion is exact.
+        assert!((field("abs_mm", "mean") - 50.0).abs() < 1e-2 && field("abs_mm", "std") < 1e-2, "{summary}");
+        assert!(field("rel_mm", "mean") < 1e-2, "{summary}");
     }
 }

@@ -34,13 +34,21 @@ fn high_noise_sequence_drops_frames_and_scores_the_truth_best() {
     assert_eq!(truth.len(), 31);
     let likelihood = SilhouetteLikelihood::new(&sequence.cameras, LikelihoodConfig::default());
     let mut scratch = likelihood.scratch();
-    let f = 5;
-    let observation = sequence.observation(f, likelihood.config().downscale).unwrap();
-    let q = truth.pose_at(sequence.times_s[f]);
-    let at_truth = likelihood.log_likelihood(truth.figure(), &q, &observation, &mut scratch);
-    let mut shifted = q;
-    shifted[1] += 0.1;
-    let off = likelihood.log_likelihood(truth.figure(), &shifted, &observation, &mut scratch);
-    assert!(at_truth > off, "{at_truth} vs {off}");
+    // The truth matches the silhouettes of its own frame time: at several frames (some after a
+    // dropped one), moving it 2 cm either way along either horizontal axis (half a frame's
+    // travel of this 1.2 m/s motion) scores worse, despite the noise and the jittered shape
+    // (measured: by 0.85-4.7 in log-likelihood). A truth a frame off, or not the rendered
+    // person's, is beaten by one of these shifts.
+    for f in [2, 5, 10, sequence.len() - 1] {
+        let observation = sequence.observation(f, likelihood.config().downscale).unwrap();
+        let q = truth.pose_at(sequence.times_s[f]);
+        let at_truth = likelihood.log_likelihood(truth.figure(), &q, &observation, &mut scratch);
+        for (dof, shift) in [(0, 0.02), (0, -0.02), (1, 0.02), (1, -0.02)] {
+            let mut shifted = q;
+            shifted[dof] += shift;
+            let off = likelihood.log_likelihood(truth.figure(), &shifted, &observation, &mut scratch);
+            assert!(at_truth > off, "frame {f}, root dof {dof} moved {shift} m: {at_truth} vs {off}");
+        }
+    }
     std::fs::remove_dir_all(&out).unwrap();
 }

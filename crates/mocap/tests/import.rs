@@ -1,14 +1,9 @@
-//! Importing the shared motion capture, and round trips through the writers.
-//!
-//! The shared data is found at `$DYNATRACK_DATA` or `../shared/data` beside the repository;
-//! tests that need it say so and pass when it is absent.
+//! Importing real motion capture (the repository's fixtures, and every file of the shared data),
+//! and round trips through the writers.
 
-use mocap::{import, write_bvh, write_tracks, ImportOptions, Motion};
-use std::path::{Path, PathBuf};
-
-fn data_dir() -> Option<PathBuf> {
-    testdata::shared_data("mocap")
-}
+use mocap::{import, write_bvh, write_tracks, ImportOptions, LengthUnit, Motion};
+use std::path::PathBuf;
+use testdata::fixture;
 
 fn temp_path(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("dynatrack-mocap-{}", std::process::id()));
@@ -18,9 +13,76 @@ fn temp_path(name: &str) -> PathBuf {
 
 fn quiet(_: usize, _: usize) {}
 
+/// Imports a fixture with the default options.
+fn import_fixture(path: &str) -> mocap::Imported {
+    import(&fixture(path), &ImportOptions::default(), quiet).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Checks what every CMU import must give: a close fit (the figure's joints within 25 mm of the
+/// skeleton's on average: our 13 segments cannot follow CMU's split spine and toes exactly, 10-20
+/// mm measured) and a figure as tall as the source skeleton.
+fn assert_fits(name: &str, imported: &mocap::Imported) {
+    assert!(imported.fit_error.mean < 25.0, "{name}: mean fit error {:.1} mm", imported.fit_error.mean);
+    let (figure, source) = (imported.motion.figure().height_m(), imported.source_height_m);
+    assert!((figure - source).abs() < 0.10, "{name}: figure {figure:.2} m, skeleton {source:.2} m");
+}
+
 #[test]
+fn cmu_asf_amc_fixtures_fit_with_realistic_speeds() {
+    for (take, speeds) in [("02_01", 1.1..=1.3), ("02_02", 1.5..=1.75), ("02_03", 2.4..=2.8)] {
+        let imported = import_fixture(&format!("mocap/cmu-asfamc/02/{take}.amc"));
+        assert_fits(take, &imported);
+        assert_eq!(imported.motion.fps(), mocap::CMU_AMC_FPS);
+        assert!((imported.metres_per_unit - LengthUnit::Cmu.metres()).abs() < 1e-12, "{take}: the ASF states CMU units");
+        // CMU's walks are 1.2 and 1.6 m/s and its run 2.6 m/s (the data's README): a unit or an
+        // axis wrong would be off by a factor (inches for CMU units: 2.2 times slower).
+        let speed = imported.motion.mean_horizontal_speed_m_s();
+        assert!(speeds.contains(&speed), "{take} at {speed:.2} m/s");
+    }
+}
+
+#[test]
+fn foreign_bvh_fixtures_detect_their_units_and_fit() {
+    // A cgspeed conversion (CMU units, ZYX order, 120 Hz) and a course's retargeting of the same
+    // subject to another skeleton (centimetres, ZXY order, 30 Hz; its wrist joint is `lhand`,
+    // named by the fixture's mapping file), both walks.
+    let cases = [("16_11.bvh", None, LengthUnit::Cmu, 120.0), ("16_15_snu.bvh", Some("16_15_snu.map.json"), LengthUnit::Centimetres, 30.0)];
+    for (file, mapping, unit, fps) in cases {
+        let options = ImportOptions { mapping: mapping.map(|m| fixture(&format!("mocap/bvh/{m}"))), ..ImportOptions::default() };
+        let imported = import(&fixture(&format!("mocap/bvh/{file}")), &options, quiet).unwrap_or_else(|e| panic!("{e}"));
+        assert!((imported.metres_per_unit - unit.metres()).abs() < 1e-12, "{file}: {} m per unit", imported.metres_per_unit);
+        assert!(imported.warnings.iter().any(|w| w.contains(&format!("`{}`", unit.name()))), "{file}: {:?}", imported.warnings);
+        assert!((imported.motion.fps() - fps).abs() < 0.01, "{file}: {} fps", imported.motion.fps());
+        assert_fits(file, &imported);
+        let speed = imported.motion.mean_horizontal_speed_m_s();
+        assert!((0.9..=1.9).contains(&speed), "{file}: a walk at {speed:.2} m/s");
+    }
+}
+
+#[test]
+fn deepmimic_fixture_imports_and_a_bad_frame_is_named() {
+    let path = fixture("mocap/deepmimic/motions/humanoid3d_walk.txt");
+    let imported = import(&path, &ImportOptions::default(), quiet).unwrap_or_else(|e| panic!("{e}"));
+    let speed = imported.motion.mean_horizontal_speed_m_s();
+    assert_eq!(imported.motion.len(), 10);
+    assert!((0.8..=1.3).contains(&speed), "walk at {speed:.2} m/s");
+    assert!(imported.fit_error.mean < 15.0, "mean fit error {:.1} mm", imported.fit_error.mean);
+    assert!((imported.motion.fps() - 30.0).abs() < 0.01);
+    assert!((1.5..=1.75).contains(&imported.motion.figure().height_m()), "figure {:.2} m", imported.motion.figure().height_m());
+    // A frame with a number missing names the file and the frame.
+    let mut json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    json["Frames"][3].as_array_mut().unwrap().pop();
+    let bad = temp_path("humanoid3d_bad.txt");
+    std::fs::write(&bad, json.to_string()).unwrap();
+    let options = ImportOptions { skeleton: Some(fixture("mocap/deepmimic/characters/humanoid3d.txt")), ..ImportOptions::default() };
+    let err = import(&bad, &options, quiet).unwrap_err().to_string();
+    assert!(err.contains("humanoid3d_bad.txt") && err.contains("frame 3"), "{err}");
+}
+
+#[test]
+#[ignore = "needs the shared data"]
 fn every_shared_mocap_file_imports_and_fits() {
-    let Some(data) = data_dir() else { return };
+    let data = testdata::shared_data("mocap");
     let mut files: Vec<PathBuf> = Vec::new();
     for sub in ["mocap/bvh", "mocap/cmu-asfamc/01", "mocap/cmu-asfamc/02", "mocap/cmu-asfamc/03", "mocap/cmu-asfamc/135"] {
         for entry in std::fs::read_dir(data.join(sub)).unwrap() {
@@ -34,57 +96,26 @@ fn every_shared_mocap_file_imports_and_fits() {
     assert!(files.len() >= 14, "found only {} files", files.len());
     for path in files {
         let imported = import(&path, &ImportOptions::default(), quiet).unwrap_or_else(|e| panic!("{e}"));
-        let cmu = path.extension().unwrap() == "amc" || !path.ends_with("Boxing_Toes.bvh");
-        eprintln!("{}: fit {:.1} mm mean, {:.1} p95", path.display(), imported.fit_error.mean, imported.fit_error.p95);
-        if cmu {
-            assert!(imported.fit_error.mean < 25.0, "{}: mean fit error {:.1} mm", path.display(), imported.fit_error.mean);
+        let name = path.display().to_string();
+        if path.ends_with("Boxing_Toes.bvh") {
+            let (figure, source) = (imported.motion.figure().height_m(), imported.source_height_m);
+            assert!((figure - source).abs() < 0.10, "{name}: figure {figure:.2} m, skeleton {source:.2} m");
+        } else {
+            assert_fits(&name, &imported);
         }
-        assert!(
-            (imported.motion.figure().height_m() - imported.source_height_m).abs() < 0.10,
-            "{}: figure {:.2} m, skeleton {:.2} m",
-            path.display(),
-            imported.motion.figure().height_m(),
-            imported.source_height_m
-        );
     }
 }
 
 #[test]
-fn cmu_walk_and_run_have_realistic_speeds() {
-    let Some(data) = data_dir() else { return };
-    let speed = |take: &str| {
-        let imported = import(&data.join(format!("mocap/cmu-asfamc/02/{take}.amc")), &ImportOptions::default(), quiet).unwrap();
-        imported.motion.mean_horizontal_speed_m_s()
-    };
-    let walk = speed("02_01");
-    let run = speed("02_03");
-    assert!((1.1..=1.3).contains(&walk), "walk at {walk:.2} m/s");
-    assert!((2.4..=2.8).contains(&run), "run at {run:.2} m/s");
-}
-
-#[test]
-fn deepmimic_motions_import_with_realistic_speeds() {
-    let Some(data) = data_dir() else { return };
-    let motions = data.join("mocap/deepmimic/motions");
+#[ignore = "needs the shared data"]
+fn whole_deepmimic_cycles_have_realistic_speeds() {
+    let motions = testdata::shared_data("mocap").join("mocap/deepmimic/motions");
     for (name, speeds) in [("walk", 0.8..=1.3), ("jog", 2.2..=3.2), ("run", 3.0..=4.5)] {
-        let path = motions.join(format!("humanoid3d_{name}.txt"));
-        let imported = import(&path, &ImportOptions::default(), quiet).unwrap_or_else(|e| panic!("{e}"));
+        let imported = import(&motions.join(format!("humanoid3d_{name}.txt")), &ImportOptions::default(), quiet).unwrap_or_else(|e| panic!("{e}"));
         let speed = imported.motion.mean_horizontal_speed_m_s();
-        eprintln!("{name}: {speed:.2} m/s, fit {:.1} mm mean", imported.fit_error.mean);
         assert!(speeds.contains(&speed), "{name} at {speed:.2} m/s");
         assert!(imported.fit_error.mean < 15.0, "{name}: mean fit error {:.1} mm", imported.fit_error.mean);
-        assert!((imported.motion.fps() - 30.0).abs() < 0.01);
-        assert!((1.5..=1.75).contains(&imported.motion.figure().height_m()), "{name}: figure {:.2} m", imported.motion.figure().height_m());
     }
-    // A frame with a number missing names the file and the frame.
-    let text = std::fs::read_to_string(motions.join("humanoid3d_walk.txt")).unwrap();
-    let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
-    json["Frames"][3].as_array_mut().unwrap().pop();
-    let bad = temp_path("humanoid3d_bad.txt");
-    std::fs::write(&bad, json.to_string()).unwrap();
-    let options = ImportOptions { skeleton: Some(data.join("mocap/deepmimic/characters/humanoid3d.txt")), ..ImportOptions::default() };
-    let err = import(&bad, &options, quiet).unwrap_err().to_string();
-    assert!(err.contains("humanoid3d_bad.txt") && err.contains("frame 3"), "{err}");
 }
 
 /// Largest distance between the 15 evaluation markers of two motions, frame by frame, m.
@@ -100,15 +131,14 @@ fn marker_difference(a: &Motion, b: &Motion) -> f64 {
         .fold(0.0, f64::max)
 }
 
-fn walk_sample(data: &Path) -> Motion {
+fn walk_sample() -> Motion {
     let options = ImportOptions { fps: Some(30.0), ..ImportOptions::default() };
-    import(&data.join("mocap/cmu-asfamc/02/02_01.amc"), &options, quiet).unwrap().motion
+    import(&fixture("mocap/cmu-asfamc/02/02_01.amc"), &options, quiet).unwrap().motion
 }
 
 #[test]
 fn bvh_round_trip_keeps_the_markers() {
-    let Some(data) = data_dir() else { return };
-    let motion = walk_sample(&data);
+    let motion = walk_sample();
     let path = temp_path("walk.bvh");
     std::fs::write(&path, write_bvh(&motion)).unwrap();
     let back = import(&path, &ImportOptions::default(), quiet).unwrap();
@@ -119,8 +149,7 @@ fn bvh_round_trip_keeps_the_markers() {
 
 #[test]
 fn csv_round_trip_keeps_the_markers() {
-    let Some(data) = data_dir() else { return };
-    let motion = walk_sample(&data);
+    let motion = walk_sample();
     let path = temp_path("walk.joints.csv");
     std::fs::write(&path, write_tracks(&motion)).unwrap();
     let back = import(&path, &ImportOptions::default(), quiet).unwrap();
@@ -147,11 +176,9 @@ fn bad_inputs_are_one_clear_error() {
     let err = import(&csv, &ImportOptions::default(), quiet).unwrap_err().to_string();
     assert!(err.contains("tracks.csv") && err.contains("elbow_x"), "{err}");
 
-    if let Some(data) = data_dir() {
-        let amc = temp_path("02_99.amc");
-        std::fs::write(&amc, ":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 0\ntail 1 2 3\n").unwrap();
-        let options = ImportOptions { skeleton: Some(data.join("mocap/cmu-asfamc/02/02.asf")), ..ImportOptions::default() };
-        let err = import(&amc, &options, quiet).unwrap_err().to_string();
-        assert!(err.contains("02_99.amc") && err.contains("line 5") && err.contains("tail"), "{err}");
-    }
+    let amc = temp_path("02_99.amc");
+    std::fs::write(&amc, ":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 0\ntail 1 2 3\n").unwrap();
+    let options = ImportOptions { skeleton: Some(fixture("mocap/cmu-asfamc/02/02.asf")), ..ImportOptions::default() };
+    let err = import(&amc, &options, quiet).unwrap_err().to_string();
+    assert!(err.contains("02_99.amc") && err.contains("line 5") && err.contains("tail"), "{err}");
 }

@@ -1,5 +1,6 @@
-//! Tracking a short synthetic walk: the filters follow it, and a seed gives the same track on
-//! one and on two threads.
+//! Tracking: a short synthetic walk of a person of another shape (the filters follow it, and a
+//! seed gives the same track on one and on two threads), a captured walk (the CMU fixture), and
+//! a fall.
 
 use body::Figure;
 use control::{ExemplarDatabase, RegressionConfig};
@@ -39,7 +40,8 @@ fn walk(seconds: f64, speed: f64, phase: f64) -> Motion {
 
 fn sequence(name: &str) -> Sequence {
     let out = std::env::temp_dir().join(format!("dynatrack-track-{}-{name}", std::process::id()));
-    let options = SynthOptions { fps: 30.0, shape_jitter: 0.0, noise: Noise::Low, seed: 2, scene: "flat".into() };
+    // The rendered person's segments are 10 % off the tracker's figure, as with a real person.
+    let options = SynthOptions { fps: 30.0, shape_jitter: 0.1, noise: Noise::Low, seed: 2, scene: "flat".into() };
     synthesize(&walk(0.5, 1.0, 0.3), &rig("ring4").unwrap(), &options, &out, |_, _| {}).unwrap();
     Sequence::load(&out).unwrap()
 }
@@ -53,6 +55,12 @@ fn mean_error_mm(sequence: &Sequence, figure: &Figure, poses: &[body::Q]) -> f64
     let truth = Motion::load(&sequence.path(sequence.ground_truth.as_ref().unwrap().motion.as_ref().unwrap())).unwrap();
     let errors: Vec<f64> = poses.iter().zip(&sequence.times_s).map(|(q, &t)| marker_errors_mm(figure, q, truth.figure(), &truth.pose_at(t)).0).collect();
     errors.iter().sum::<f64>() / errors.len() as f64
+}
+
+/// The mean error of a track that never left the first frame's pose, mm: what a broken tracker
+/// scores.
+fn standing_still_error_mm(sequence: &Sequence, figure: &Figure) -> f64 {
+    mean_error_mm(sequence, figure, &vec![start(sequence).q; sequence.len()])
 }
 
 #[test]
@@ -74,6 +82,11 @@ fn same_seed_same_track_on_one_and_two_threads() {
     for (a, b) in one.iter().zip(&two) {
         assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
     }
+    // The same track is also a good one (a deterministic tracker that lost the walk would pass
+    // the comparison above): measured 85-89 mm over seeds 1-3 with these 24 particles (56-89 mm
+    // over three renderings); a track that never left the first pose is 259 mm off.
+    let (error, still) = (mean_error_mm(&sequence, &figure, &one), standing_still_error_mm(&sequence, &figure));
+    assert!(error < 110.0 && error < 0.5 * still, "mean error {error:.1} mm, standing still {still:.1} mm");
 }
 
 #[test]
@@ -90,18 +103,17 @@ fn the_filters_follow_a_synthetic_walk() {
         let tracker = Tracker::new(&sequence, &figure, &scene, config, Some(&database), sigma).unwrap();
         let track = tracker.run(start(&sequence), |_| {}).unwrap();
         let error = mean_error_mm(&sequence, &figure, &track.poses);
-        // A 0.5 s walk at 1 m/s: a tracker that stood still would be 250 mm off on average.
+        // Measured on this rendering over seeds 1-3: smooth 56-62 mm, mocap 60-64 mm (34-64 mm
+        // over three renderings); a tracker that stood still is 259 mm off.
         assert!(error < 80.0, "{prior:?}: mean error {error:.1} mm");
     }
 }
 
 #[test]
 fn physics_beats_the_plain_filter_on_a_captured_walk() {
-    let Some(dir) = testdata::shared_data("mocap/cmu-asfamc") else { return };
-    let cmu = dir.join("mocap/cmu-asfamc");
     let options = mocap::ImportOptions::default();
-    let walk = mocap::load_motions(&[cmu.join("02/02_01.amc")], &options).unwrap().remove(0);
-    let training = mocap::load_motions(&[cmu.join("02/02_02.amc"), cmu.join("03/03_01.amc")], &options).unwrap();
+    let walk = mocap::load_motions(&[testdata::fixture("mocap/cmu-asfamc/02/02_01.amc")], &options).unwrap().remove(0);
+    let training = mocap::load_motions(&["mocap/cmu-asfamc/02/02_02.amc", "mocap/bvh/16_11.bvh"].map(testdata::fixture), &options).unwrap();
     let out = std::env::temp_dir().join(format!("dynatrack-track-{}-captured", std::process::id()));
     let first_second = Motion::new(walk.figure().clone(), walk.fps(), walk.frames()[..121].to_vec()).unwrap();
     let synth = SynthOptions { fps: 30.0, shape_jitter: 0.1, noise: Noise::Low, seed: 3, scene: "flat".into() };
@@ -114,10 +126,10 @@ fn physics_beats_the_plain_filter_on_a_captured_walk() {
         eval::tracking::track_sequence(&sequence, &request, |_| {}).unwrap().abs_mm().unwrap().0
     };
     let (physics, smooth) = (error(Prior::Physics), error(Prior::Smooth));
-    // The paper's physics tracker is within 50 mm on such walks with 250 particles; with 100
-    // particles, a person of jittered shape and noisy masks, 100 mm is a loose bound that a lost
-    // track (hundreds of mm) fails.
-    assert!(physics < 100.0, "physics prior: {physics:.1} mm");
+    // Measured with 100 particles, a person of jittered shape and noisy masks: 40-47 mm over
+    // tracker seeds 1-4 and two renderings (seeds 3 and 8; this one 40-44 mm), the smooth prior
+    // 66-99 mm. 55 mm is the worst run plus about 3.5 standard deviations (2.3 mm).
+    assert!(physics < 55.0, "physics prior: {physics:.1} mm");
     assert!(physics < smooth, "physics {physics:.1} mm, smooth {smooth:.1} mm");
 }
 

@@ -1,14 +1,10 @@
-//! Cameras on real calibration, the rasterizer against its brute-force reference, the likelihood
-//! on synthetic frames, and clear errors for bad inputs.
+//! Cameras on real calibration (the Brown fixtures), the rasterizer against its brute-force
+//! reference, the likelihood on synthetic frames, and clear errors for bad inputs.
 
 use body::{Figure, DOF_COUNT, DOF_NAMES, Q};
 use rand::{Rng, SeedableRng};
 use std::path::{Path, PathBuf};
 use vision::*;
-
-fn data_dir() -> Option<PathBuf> {
-    testdata::shared_data("real")
-}
 
 fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("dynatrack-vision-{}-{name}", std::process::id()));
@@ -18,14 +14,15 @@ fn temp_dir(name: &str) -> PathBuf {
 
 #[test]
 fn brown_calibration_projects_the_initial_pose_into_every_silhouette() {
-    let Some(data) = data_dir() else { return };
-    let dir = data.join("real/brown-4view-frame/sequenceB_1");
+    let dir = testdata::fixture("real/brown");
     let pose: Vec<f64> = std::fs::read_to_string(dir.join("InitialPose.txt")).unwrap().split_whitespace().map(|v| v.parse().unwrap()).collect();
     let root = nalgebra::Vector3::new(pose[3], pose[4], pose[5]) / 1000.0;
     let mut cameras = Vec::new();
     for c in 1..=4 {
         let camera = load_bouguet_cal(&dir.join(format!("CALIB/Camera{c}.cal")), &format!("C{c}"), 640, 480).unwrap();
-        let mask = Mask::load(&dir.join(format!("FG{c}/image0000.bmp"))).unwrap();
+        let mask = Mask::load(&dir.join(format!("FG{c}/image0000.png"))).unwrap();
+        // The 1-bit PNG holds the foreground pixels of bodytrack's 8-bit BMP (counted there).
+        assert_eq!(mask.count(), [19616, 23116, 18378, 15358][c - 1], "camera {c}: foreground pixels");
         let pixel = camera.project(&root).unwrap();
         let (x, y) = (pixel.x.round() as u32, pixel.y.round() as u32);
         assert!(x < 640 && y < 480 && mask.get(x, y), "camera {c}: root projects to {pixel:?}, outside the silhouette");
@@ -39,6 +36,19 @@ fn brown_calibration_projects_the_initial_pose_into_every_silhouette() {
             let p = root + nalgebra::Vector3::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(-0.8..0.8));
             assert!((a.project(&p).unwrap() - b.project(&p).unwrap()).norm() < 1e-9);
         }
+    }
+}
+
+#[test]
+#[ignore = "needs the shared data"]
+fn brown_silhouette_fixtures_are_the_shared_bitmaps() {
+    let shared = testdata::shared_data("real").join("real/brown-4view-frame/sequenceB_1");
+    for c in 1..=4 {
+        let bmp = Mask::load(&shared.join(format!("FG{c}/image0000.bmp"))).unwrap();
+        let png = Mask::load(&testdata::fixture(&format!("real/brown/FG{c}/image0000.png"))).unwrap();
+        assert_eq!((png.width(), png.height()), (bmp.width(), bmp.height()));
+        assert_eq!(png.overlap(&bmp), bmp.count(), "camera {c}");
+        assert_eq!(png.count(), bmp.count(), "camera {c}");
     }
 }
 
@@ -128,8 +138,36 @@ fn the_true_pose_beats_perturbed_poses_in_every_view() {
     }
     let beaten = share(&|c| c.iter().sum::<f64>() > truth_sum);
     assert!(beaten >= 0.95, "4 views: the truth beats only {:.0} %", 100.0 * beaten);
-    let coupled = likelihood.coupled_log_likelihood(&figure, &q, &[0.0; DOF_COUNT], 1.0 / 30.0, &observation, &observation, &mut scratch);
-    assert!((coupled - 2.0 * likelihood.log_likelihood(&figure, &q, &observation, &mut scratch)).abs() < 1e-12);
+}
+
+#[test]
+fn the_coupled_likelihood_scores_the_next_frame_at_the_predicted_pose() {
+    // Eq. 10 on a moving pose: frame f observed at q, frame f+1 (Δt = 50 ms, not the nominal
+    // 1/30 s) at q + Δt·q̇, computed here; the coupled score must be the sum of the two
+    // single-frame scores, each at its own pose.
+    let figure = Figure::default();
+    let cameras = rig("ring4").unwrap();
+    let config = LikelihoodConfig::default();
+    let likelihood = SilhouetteLikelihood::new(&cameras, config);
+    let mut scratch = likelihood.scratch();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(22);
+    let q = walking_pose(&figure, &mut rng);
+    let mut qdot = [0.0; DOF_COUNT];
+    qdot[0] = 1.2; // walking forward, m/s
+    qdot[body::skeleton::dof_index("lhip_y").unwrap()] = 3.0; // a swinging thigh, rad/s
+    qdot[body::skeleton::dof_index("rsho_y").unwrap()] = -2.0;
+    let dt = 0.05;
+    let next: Q = std::array::from_fn(|d| q[d] + dt * qdot[d]);
+    let (current_frame, next_frame) = (render_observation(&figure, &q, &cameras, config.downscale), render_observation(&figure, &next, &cameras, config.downscale));
+    let expected = likelihood.log_likelihood(&figure, &q, &current_frame, &mut scratch) + likelihood.log_likelihood(&figure, &next, &next_frame, &mut scratch);
+    let coupled = likelihood.coupled_log_likelihood(&figure, &q, &qdot, dt, &current_frame, &next_frame, &mut scratch);
+    assert!((coupled - expected).abs() < 1e-9, "coupled {coupled}, the two frames {expected}");
+    // The two frames differ (6 cm of walking, a thigh 8.6° further), so the equality above means
+    // something: scoring the second frame at q, or at the nominal Δt, loses (measured: by 18.4
+    // and 6.2 in log-likelihood; 3 is asked).
+    let standing = likelihood.coupled_log_likelihood(&figure, &q, &[0.0; DOF_COUNT], dt, &current_frame, &next_frame, &mut scratch);
+    let nominal = likelihood.coupled_log_likelihood(&figure, &q, &qdot, 1.0 / 30.0, &current_frame, &next_frame, &mut scratch);
+    assert!(coupled > standing + 3.0 && coupled > nominal + 3.0, "coupled {coupled}, without velocity {standing}, with Δt = 1/30 s {nominal}");
 }
 
 fn write_sequence(dir: &Path, cameras: &[Camera], mask_size: (u32, u32), frames: usize) -> Sequence {

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# `make test`: the workspace's tests, then one summary line saying how many were skipped and why.
+# Tests that need the shared data (`../shared/data`, or $DYNATRACK_DATA) are
+# `#[ignore = "needs the shared data"]`: they run when that folder exists, or always when
+# DYNATRACK_REQUIRE_DATA=1 (CI), where a missing folder fails them; otherwise they are counted.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo="${CARGO:-cargo}"
+data="${DYNATRACK_DATA:-../shared/data}"
+reason="needs the shared data"
+if [ "${DYNATRACK_REQUIRE_DATA:-0}" = 1 ] || [ -d "$data" ]; then
+    "$cargo" test --workspace -- --include-ignored
+    echo "test summary: 0 tests skipped (the shared data at $data was used)"
+else
+    log="$(mktemp)"
+    trap 'rm -f "$log"' EXIT
+    "$cargo" test --workspace 2>&1 | tee "$log"
+    skipped="$(grep -c "\.\.\. ignored, $reason\$" "$log" || true)"
+    echo "test summary: $skipped tests skipped: they $reason, not found at $data (set DYNATRACK_DATA; CI sets DYNATRACK_REQUIRE_DATA=1 and skips none)"
+fi
