@@ -37,8 +37,8 @@ fn high_noise_sequence_drops_frames_and_scores_the_truth_best() {
     // The truth matches the silhouettes of its own frame time: at several frames (some after a
     // dropped one), moving it 2 cm either way along either horizontal axis (half a frame's
     // travel of this 1.2 m/s motion) scores worse, despite the noise and the jittered shape
-    // (measured: by 0.85-4.7 in log-likelihood). A truth a frame off, or not the rendered
-    // person's, is beaten by one of these shifts.
+    // (measured: by 0.85-4.7 in log-likelihood). Frame times labelled a frame late put the
+    // truth 4 cm off its silhouettes, and one of these shifts beats it (a 10 cm shift did not).
     for f in [2, 5, 10, sequence.len() - 1] {
         let observation = sequence.observation(f, likelihood.config().downscale).unwrap();
         let q = truth.pose_at(sequence.times_s[f]);
