@@ -57,38 +57,6 @@ fn mean_error_mm(sequence: &Sequence, figure: &Figure, poses: &[body::Q]) -> f64
     errors.iter().sum::<f64>() / errors.len() as f64
 }
 
-/// The mean error of a track that never left the first frame's pose, mm: what a broken tracker
-/// scores.
-fn standing_still_error_mm(sequence: &Sequence, figure: &Figure) -> f64 {
-    mean_error_mm(sequence, figure, &vec![start(sequence).q; sequence.len()])
-}
-
-#[test]
-fn same_seed_same_track_on_one_and_two_threads() {
-    let sequence = sequence("threads");
-    let figure = Figure::default();
-    let scene = Scene::flat();
-    let training = vec![walk(3.0, 1.1, 0.0)];
-    let database = ExemplarDatabase::build(&training, 1.0 / 30.0, RegressionConfig::default()).unwrap();
-    let sigma = sigma_from_training(Prior::Physics, &training, 1.0 / 30.0, Some(&database));
-    let mut config = TrackConfig::new(Prior::Physics, Filter::Pf, 4);
-    config.particles = 24;
-    let tracker = Tracker::new(&sequence, &figure, &scene, config, Some(&database), sigma).unwrap();
-    let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| tracker.run(start(&sequence), |_| {}).unwrap()).poses
-    };
-    let (one, two) = (run(1), run(2));
-    for (a, b) in one.iter().zip(&two) {
-        assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
-    }
-    // The same track is also a good one (a deterministic tracker that lost the walk would pass
-    // the comparison above): measured 85-89 mm over seeds 1-3 with these 24 particles (56-89 mm
-    // over three renderings); a track that never left the first pose is 259 mm off.
-    let (error, still) = (mean_error_mm(&sequence, &figure, &one), standing_still_error_mm(&sequence, &figure));
-    assert!(error < 110.0 && error < 0.5 * still, "mean error {error:.1} mm, standing still {still:.1} mm");
-}
-
 #[test]
 fn the_filters_follow_a_synthetic_walk() {
     let sequence = sequence("follow");
@@ -109,23 +77,53 @@ fn the_filters_follow_a_synthetic_walk() {
     }
 }
 
-#[test]
-fn physics_beats_the_plain_filter_on_a_captured_walk() {
+/// The first second of the CMU 02_01 walk fixture rendered in 4 views (a person of jittered
+/// shape, low mask noise, 30 frames/s) into the folder `name`, and the training motions: the
+/// subject's other walk and subject 16's (fixtures).
+fn captured_walk(name: &str) -> (Sequence, Vec<Motion>) {
     let options = mocap::ImportOptions::default();
     let walk = mocap::load_motions(&[testdata::fixture("mocap/cmu-asfamc/02/02_01.amc")], &options).unwrap().remove(0);
     let training = mocap::load_motions(&["mocap/cmu-asfamc/02/02_02.amc", "mocap/bvh/16_11.bvh"].map(testdata::fixture), &options).unwrap();
-    let out = std::env::temp_dir().join(format!("dynatrack-track-{}-captured", std::process::id()));
+    let out = std::env::temp_dir().join(format!("dynatrack-track-{}-{name}", std::process::id()));
     let first_second = Motion::new(walk.figure().clone(), walk.fps(), walk.frames()[..121].to_vec()).unwrap();
     let synth = SynthOptions { fps: 30.0, shape_jitter: 0.1, noise: Noise::Low, seed: 3, scene: "flat".into() };
     synthesize(&first_second, &rig("ring4").unwrap(), &synth, &out, |_, _| {}).unwrap();
-    let sequence = Sequence::load(&out).unwrap();
-    let error = |prior: Prior| {
-        let mut config = TrackConfig::new(prior, Filter::Pf, 4);
-        config.particles = 100;
-        let request = eval::tracking::TrackRequest { config, training: training.clone(), figure: None, start: None };
-        eval::tracking::track_sequence(&sequence, &request, |_| {}).unwrap().abs_mm().unwrap().0
+    (Sequence::load(&out).unwrap(), training)
+}
+
+/// The physics prior's particle filter on a sequence.
+fn physics_request(particles: usize, training: &[Motion]) -> eval::tracking::TrackRequest {
+    let mut config = TrackConfig::new(Prior::Physics, Filter::Pf, 4);
+    config.particles = particles;
+    eval::tracking::TrackRequest { config, training: training.to_vec(), figure: None, start: None }
+}
+
+#[test]
+fn same_seed_same_track_on_one_and_two_threads() {
+    let (sequence, training) = captured_walk("threads");
+    let request = physics_request(24, &training);
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| eval::tracking::track_sequence(&sequence, &request, |_| {}).unwrap())
     };
-    let (physics, smooth) = (error(Prior::Physics), error(Prior::Smooth));
+    let (one, two) = (run(1), run(2));
+    for (a, b) in one.track.poses.iter().zip(&two.track.poses) {
+        assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
+    }
+    // The same track is also a good one (a deterministic tracker that lost the walk, or ignored
+    // the silhouettes, would pass the comparison above): with these 24 particles 53-84 mm over
+    // seeds 1-4, while weighting every particle alike gave 137-222 mm and standing still 566 mm.
+    let error = one.abs_mm().unwrap().0;
+    assert!(error < 110.0, "mean error {error:.1} mm");
+}
+
+#[test]
+fn physics_beats_the_plain_filter_on_a_captured_walk() {
+    let (sequence, training) = captured_walk("captured");
+    let physics = eval::tracking::track_sequence(&sequence, &physics_request(100, &training), |_| {}).unwrap().abs_mm().unwrap().0;
+    let mut smooth_request = physics_request(100, &training);
+    smooth_request.config.prior = Prior::Smooth;
+    let smooth = eval::tracking::track_sequence(&sequence, &smooth_request, |_| {}).unwrap().abs_mm().unwrap().0;
     // Measured with 100 particles, a person of jittered shape and noisy masks: 40-47 mm over
     // tracker seeds 1-4 and two renderings (seeds 3 and 8; this one 40-44 mm), the smooth prior
     // 66-99 mm. 55 mm is the worst run plus about 3.5 standard deviations (2.3 mm).
