@@ -9,12 +9,12 @@ cargo="${CARGO:-cargo}"
 data="${DYNATRACK_DATA:-../shared/data}"
 reason="needs the shared data"
 if [ "${DYNATRACK_REQUIRE_DATA:-0}" = 1 ] || [ -d "$data" ]; then
-    "$cargo" test --workspace -- --include-ignored
+    "$cargo" test --workspace --no-fail-fast -- --include-ignored
     echo "test summary: 0 tests skipped (the shared data at $data was used)"
 else
     log="$(mktemp)"
     trap 'rm -f "$log"' EXIT
-    "$cargo" test --workspace 2>&1 | tee "$log"
+    "$cargo" test --workspace --no-fail-fast 2>&1 | tee "$log"
     skipped="$(grep -c "\.\.\. ignored, $reason\$" "$log" || true)"
-    echo "test summary: $skipped tests skipped: they $reason, not found at $data (set DYNATRACK_DATA; CI sets DYNATRACK_REQUIRE_DATA=1 and skips none)"
+    echo "test summary: $skipped tests skipped because each $reason, not found at $data (set DYNATRACK_DATA; CI sets DYNATRACK_REQUIRE_DATA=1 and skips none)"
 fi
