@@ -18,11 +18,18 @@ fn import_fixture(path: &str) -> mocap::Imported {
     import(&fixture(path), &ImportOptions::default(), quiet).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// Checks what every CMU import must give: a close fit (the figure's joints within 25 mm of the
-/// skeleton's on average: our 13 segments cannot follow CMU's split spine and toes exactly, 10-20
-/// mm measured) and a figure as tall as the source skeleton.
-fn assert_fits(name: &str, imported: &mocap::Imported) {
-    assert!(imported.fit_error.mean < 25.0, "{name}: mean fit error {:.1} mm", imported.fit_error.mean);
+/// Mean fit error allowed on the fixtures, mm: measured 8.3-11.9 mm (our 13 segments cannot
+/// follow CMU's split spine and toes exactly).
+const FIXTURE_FIT_MM: f64 = 15.0;
+
+/// Mean fit error allowed on any CMU-skeleton file of the shared data, mm: measured 9.5-16.7 mm,
+/// and 24.4 mm on the karate kata 135_06 (arms far from our shoulder geometry).
+const SHARED_FIT_MM: f64 = 25.0;
+
+/// Checks what every CMU-skeleton import must give: a close fit (the figure's joints within
+/// `bound_mm` of the skeleton's on average) and a figure as tall as the source skeleton.
+fn assert_fits(name: &str, imported: &mocap::Imported, bound_mm: f64) {
+    assert!(imported.fit_error.mean < bound_mm, "{name}: mean fit error {:.1} mm", imported.fit_error.mean);
     let (figure, source) = (imported.motion.figure().height_m(), imported.source_height_m);
     assert!((figure - source).abs() < 0.10, "{name}: figure {figure:.2} m, skeleton {source:.2} m");
 }
@@ -31,7 +38,7 @@ fn assert_fits(name: &str, imported: &mocap::Imported) {
 fn cmu_asf_amc_fixtures_fit_with_realistic_speeds() {
     for (take, speeds) in [("02_01", 1.1..=1.3), ("02_02", 1.5..=1.75), ("02_03", 2.4..=2.8)] {
         let imported = import_fixture(&format!("mocap/cmu-asfamc/02/{take}.amc"));
-        assert_fits(take, &imported);
+        assert_fits(take, &imported, FIXTURE_FIT_MM);
         assert_eq!(imported.motion.fps(), mocap::CMU_AMC_FPS);
         assert!((imported.metres_per_unit - LengthUnit::Cmu.metres()).abs() < 1e-12, "{take}: the ASF states CMU units");
         // CMU's walks are 1.2 and 1.6 m/s and its run 2.6 m/s (the data's README): a unit or an
@@ -53,7 +60,7 @@ fn foreign_bvh_fixtures_detect_their_units_and_fit() {
         assert!((imported.metres_per_unit - unit.metres()).abs() < 1e-12, "{file}: {} m per unit", imported.metres_per_unit);
         assert!(imported.warnings.iter().any(|w| w.contains(&format!("`{}`", unit.name()))), "{file}: {:?}", imported.warnings);
         assert!((imported.motion.fps() - fps).abs() < 0.01, "{file}: {} fps", imported.motion.fps());
-        assert_fits(file, &imported);
+        assert_fits(file, &imported, FIXTURE_FIT_MM);
         let speed = imported.motion.mean_horizontal_speed_m_s();
         assert!((0.9..=1.9).contains(&speed), "{file}: a walk at {speed:.2} m/s");
     }
@@ -101,7 +108,7 @@ fn every_shared_mocap_file_imports_and_fits() {
             let (figure, source) = (imported.motion.figure().height_m(), imported.source_height_m);
             assert!((figure - source).abs() < 0.10, "{name}: figure {figure:.2} m, skeleton {source:.2} m");
         } else {
-            assert_fits(&name, &imported);
+            assert_fits(&name, &imported, SHARED_FIT_MM);
         }
     }
 }
