@@ -60,7 +60,7 @@ fn brute_force_distances(training: &Motion, frame_s: f64, config: &RegressionCon
 #[test]
 fn neighbour_search_is_eq_4_by_brute_force() {
     let (training, frame_s, config) = (swinging_motion(), 1.0 / 30.0, RegressionConfig::default());
-    let database = ExemplarDatabase::build(&[training.clone()], frame_s, config).unwrap();
+    let database = ExemplarDatabase::build(std::slice::from_ref(&training), frame_s, config).unwrap();
     let mut scratch = QueryScratch::default();
     // Two queries in a row (the search starts from the previous one's nearest): one off a
     // training pose, one moving differently from every exemplar.
@@ -84,7 +84,7 @@ fn neighbour_search_is_eq_4_by_brute_force() {
 fn a_narrow_kernel_recalls_the_exemplar_successor() {
     let motion = swinging_motion().resampled(30.0).unwrap();
     let config = RegressionConfig { kernel_scale: 1e-3, ..RegressionConfig::default() };
-    let database = ExemplarDatabase::build(&[motion.clone()], 1.0 / 30.0, config).unwrap();
+    let database = ExemplarDatabase::build(std::slice::from_ref(&motion), 1.0 / 30.0, config).unwrap();
     let mut scratch = QueryScratch::default();
     for f in [3, 20, 40] {
         let (q, qdot) = (motion.frames()[f], motion.velocity(f));
