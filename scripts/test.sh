@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# `make test`: the workspace's tests, then one summary line saying how many were skipped and why.
+# `make test`: the workspace's tests, then one summary line saying how many were skipped and why
+# (printed after failures too; the exit status is the tests').
 # Tests that need the shared data (`../shared/data`, or $DYNATRACK_DATA) are
 # `#[ignore = "needs the shared data"]`: they run when that folder exists, or always when
 # DYNATRACK_REQUIRE_DATA=1 (CI), where a missing folder fails them; otherwise they are counted.
@@ -8,13 +9,15 @@ cd "$(dirname "$0")/.."
 cargo="${CARGO:-cargo}"
 data="${DYNATRACK_DATA:-../shared/data}"
 reason="needs the shared data"
+status=0
 if [ "${DYNATRACK_REQUIRE_DATA:-0}" = 1 ] || [ -d "$data" ]; then
-    "$cargo" test --workspace --no-fail-fast -- --include-ignored
-    echo "test summary: 0 tests skipped (the shared data at $data was used)"
+    "$cargo" test --workspace --no-fail-fast -- --include-ignored || status=$?
+    echo "test summary: 0 tests skipped (those that need the shared data ran on $data)"
 else
     log="$(mktemp)"
     trap 'rm -f "$log"' EXIT
-    "$cargo" test --workspace --no-fail-fast 2>&1 | tee "$log"
+    "$cargo" test --workspace --no-fail-fast 2>&1 | tee "$log" || status=$?
     skipped="$(grep -c "\.\.\. ignored, $reason\$" "$log" || true)"
     echo "test summary: $skipped tests skipped because each $reason, not found at $data (set DYNATRACK_DATA; CI sets DYNATRACK_REQUIRE_DATA=1 and skips none)"
 fi
+exit "$status"
