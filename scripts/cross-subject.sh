@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The cross-subject replay protocol (leave one subject out): every test walk is replayed for 4 s
 # by the active policy trained on the walks of the other subjects only, and on its own subject's
-# other trials, with each way of proposing the desired pose (`blend`, the paper's eq. 3, and
-# `follow`). Prints one markdown row per test walk and proposal:
+# other trials, with the desired pose always the kernel blend of the paper's eq. 3
+# (`--follow-share 0`), the tracker's mixture (0.3) and always the followed exemplar (1). Prints
+# one markdown row per test walk and setting:
 #   scripts/cross-subject.sh [DATA_DIR] [OUT_DIR]
 # DATA_DIR defaults to ../shared/data, OUT_DIR to out/cross-subject. Needs `make build` first.
 set -euo pipefail
@@ -20,7 +21,7 @@ for walk in "${walks[@]}"; do
     IFS=: read -r _ trial file <<<"$walk"
     [ -e "$out/$trial.motion.json" ] || "$bin" import "$data/$file" --fps 60 --out "$out/$trial.motion.json" >/dev/null
 done
-printf '| test walk | trained on | proposal | fell | distance in 4 s (m) | the capture's over its length (m) | rel error (mm) |\n|---|---|---|---|---|---|---|\n'
+printf '| test walk | trained on | follow share | fell | distance in 4 s (m) | capture over its length (m) | rel error (mm) |\n|---|---|---|---|---|---|---|\n'
 for test in 2:02_01 2:02_02 16:16_11; do
     IFS=: read -r subject trial <<<"$test"
     others=() same=()
@@ -31,9 +32,38 @@ for test in 2:02_01 2:02_02 16:16_11; do
     for split in other same; do
         if [ "$split" = other ]; then train=("${others[@]}"); label="other subjects"; else train=("${same[@]}"); label="same subject"; fi
         [ "${#train[@]}" -gt 0 ] || continue
-        for proposal in blend follow; do
-            "$bin" replay "$out/$trial.motion.json" --train "${train[@]}" --seconds 4 --proposal "$proposal" --json |
-                python3 -c "import json,sys; d=json.load(sys.stdin); print('| $trial | $label | $proposal | %s | %.2f | %.2f | %.1f |' % ('yes' if d['fell'] else 'no', d['distance_m'], d['motion_distance_m'], d['rel_error_mm']))"
+        for share in 0 0.3 1; do
+            "$bin" replay "$out/$trial.motion.json" --train "${train[@]}" --seconds 4 --follow-share "$share" --json |
+                python3 -c "import json,sys; d=json.load(sys.stdin); print('| $trial | $label | $share | %s | %.2f | %.2f | %.1f |' % ('yes' if d['fell'] else 'no', d['distance_m'], d['motion_distance_m'], d['rel_error_mm']))"
         done
     done
+done
+# Tracking across people: each test walk rendered in 4 views (`synth --noise high --shape-jitter
+# 0.1`), tracked with 250 particles by the tracker whose figure is the test person's (the paper
+# assumes the body known) and whose priors are trained on the other subjects' walks only; mean ±
+# standard deviation of the absolute error over seeds 1-3. Extra tracker settings (TOML lines,
+# e.g. "noise_scale = 0.7") come from $TRACK_CONFIG.
+printf '%b\n' "${TRACK_CONFIG:-}" > "$out/track.toml"
+printf '\n| test walk | physics | pf-mocap | apf5-mocap | apf5-smooth |\n|---|---|---|---|---|\n'
+for test in 2:02_01:5 16:16_11:7; do
+    IFS=: read -r subject trial seed <<<"$test"
+    others=()
+    for walk in "${walks[@]}"; do
+        IFS=: read -r s t _ <<<"$walk"
+        [ "$s" = "$subject" ] || others+=("$out/$t.motion.json")
+    done
+    [ -d "$out/$trial-4view" ] || "$bin" synth --motion "$out/$trial.motion.json" --rig ring4 --fps 30 --noise high --shape-jitter 0.1 --seed "$seed" --out "$out/$trial-4view" >/dev/null
+    python3 -c "import json,sys; json.dump(json.load(open(sys.argv[1]))['figure'], open(sys.argv[2], 'w'))" "$out/$trial.motion.json" "$out/$trial.figure.json"
+    row="| $trial |"
+    for method in "physics pf 1" "mocap pf 1" "mocap apf 5" "smooth apf 5"; do
+        set -- $method
+        errors=""
+        for run in 1 2 3; do
+            errors="$errors $("$bin" track "$out/$trial-4view" --prior "$1" --filter "$2" --layers "$3" --particles 250 --train "${others[@]}" \
+                --figure "$out/$trial.figure.json" --config "$out/track.toml" --seed "$run" --overlay-every 0 --out "$out/track" --json |
+                python3 -c "import json,sys; print(json.load(sys.stdin)['abs_mm']['mean'])")"
+        done
+        row="$row $(python3 -c "import statistics as s, sys; v=[float(x) for x in sys.argv[1:]]; print('%.1f ± %.1f' % (s.mean(v), s.pstdev(v)))" $errors) |"
+    done
+    echo "$row"
 done

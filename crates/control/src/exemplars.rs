@@ -28,21 +28,10 @@ use crate::ControlError;
 use body::{Figure, DOF_COUNT, Q, ROOT_DOF_COUNT};
 use mocap::Motion;
 use nalgebra::{DMatrix, DVector};
+use rand::Rng;
 
 /// Weight of the mean variance in the shrunk covariances.
 pub const COVARIANCE_SHRINKAGE: f64 = 0.1;
-
-impl std::str::FromStr for Proposal {
-    type Err = ControlError;
-
-    fn from_str(name: &str) -> Result<Self, ControlError> {
-        match name {
-            "blend" => Ok(Proposal::Blend),
-            "follow" => Ok(Proposal::Follow),
-            other => Err(ControlError::Training(format!("unknown proposal `{other}` (blend or follow)"))),
-        }
-    }
-}
 
 /// Frames an exemplar that the follower jumps to must have after it in its training motion.
 pub const FOLLOWED_FRAMES_AFTER_A_JUMP: usize = 10;
@@ -64,26 +53,18 @@ pub struct RegressionConfig {
     pub kernel_scale: f64,
     /// Whether every training motion is also added mirrored left to right.
     pub mirror: bool,
-    /// How the active policy proposes q_d ([`ExemplarDatabase::propose`]).
-    pub proposal: Proposal,
+    /// Probability that the active policy's q_d, at a frame, is the followed exemplar's
+    /// ([`ExemplarDatabase::follow`]) instead of the kernel blend of eq. 3 (0: always the blend,
+    /// as in the paper; 1: always followed). See [`ExemplarDatabase::propose`].
+    pub follow_share: f64,
     /// Following ([`ExemplarDatabase::follow`]): the followed exemplar's successor is kept while
     /// its distance is at most this multiple of the nearest exemplar's.
     pub switch_ratio: f64,
 }
 
-/// How the active policy proposes its desired pose.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Proposal {
-    /// The kernel blend of the nearest exemplars' next poses (eq. 3, the paper's).
-    Blend,
-    /// The next pose of one exemplar followed through time ([`ExemplarDatabase::follow`]).
-    Follow,
-}
-
 impl Default for RegressionConfig {
     fn default() -> Self {
-        RegressionConfig { w: 0.9, k: 8, kernel_scale: 0.5, mirror: false, proposal: Proposal::Blend, switch_ratio: 1.5 }
+        RegressionConfig { w: 0.9, k: 8, kernel_scale: 0.5, mirror: false, follow_share: 0.3, switch_ratio: 1.5 }
     }
 }
 
@@ -408,12 +389,24 @@ impl ExemplarDatabase {
         self.placed(&level, &self.outputs[followed], ground_m)
     }
 
-    /// The active policy's desired next pose by the configured [`Proposal`]: [`Self::predict`]
-    /// or [`Self::follow`] (which alone reads and updates `cursor`).
-    pub fn propose(&self, q: &Q, qdot: &Q, ground_m: f64, cursor: &mut Option<usize>, scratch: &mut QueryScratch) -> Q {
-        match self.config.proposal {
-            Proposal::Blend => self.predict(q, qdot, ground_m, scratch),
-            Proposal::Follow => self.follow(q, qdot, ground_m, cursor, scratch),
+    /// The active policy's desired next pose: with probability [`RegressionConfig::follow_share`]
+    /// the followed exemplar's ([`Self::follow`], which reads and updates `cursor`), otherwise
+    /// the kernel blend ([`Self::predict`], after which nothing is followed: `cursor` is reset).
+    ///
+    /// Why a mixture: followed exemplars replay walks the blend stalls on, but under the filter's
+    /// noise a particle that always follows is pulled back to its exemplar's trajectory whatever
+    /// the images say. Chosen on CMU 02_01 (4 views, 250 particles, the priors trained on subjects
+    /// 3, 16 and 131 and the figure the person's own), seeds 1 and 2: shares 0, 0.1, 0.3, 0.5 and 1
+    /// gave 49.9/45.6, 44.3/44.9, 43.2/42.0, 45.7/45.8 and 81.6 mm; reported on other subjects in
+    /// the README.
+    pub fn propose(&self, q: &Q, qdot: &Q, ground_m: f64, cursor: &mut Option<usize>, rng: &mut impl Rng, scratch: &mut QueryScratch) -> Q {
+        let share = self.config.follow_share;
+        let follow = share >= 1.0 || (share > 0.0 && rng.gen_bool(share));
+        if follow {
+            self.follow(q, qdot, ground_m, cursor, scratch)
+        } else {
+            *cursor = None;
+            self.predict(q, qdot, ground_m, scratch)
         }
     }
 

@@ -8,7 +8,7 @@ mod policy;
 mod rollout;
 
 pub use controller::{ControllerConfig, ControllerKind, PoseController};
-pub use exemplars::{ExemplarDatabase, Proposal, QueryScratch, RegressionConfig, COVARIANCE_SHRINKAGE, FOLLOWED_FRAMES_AFTER_A_JUMP, POSE_FEATURES, VELOCITY_FEATURES};
+pub use exemplars::{ExemplarDatabase, QueryScratch, RegressionConfig, COVARIANCE_SHRINKAGE, FOLLOWED_FRAMES_AFTER_A_JUMP, POSE_FEATURES, VELOCITY_FEATURES};
 pub use policy::{next_policy, Policy, SwitchingConfig};
 pub use rollout::active_rollout;
 

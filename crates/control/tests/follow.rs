@@ -28,13 +28,14 @@ fn cyclic_motion(figure: &Figure, seconds: f64) -> Motion {
 fn a_follower_moves_on_one_exemplar_a_frame_and_jumps_clear_of_a_motions_end() {
     let figure = Figure::default();
     let motion = cyclic_motion(&figure, 3.0);
-    let config = RegressionConfig { proposal: Proposal::Follow, ..RegressionConfig::default() };
+    let config = RegressionConfig { follow_share: 1.0, ..RegressionConfig::default() };
     let database = ExemplarDatabase::build(std::slice::from_ref(&motion), 1.0 / 30.0, config, &figure).unwrap();
     let (mut scratch, mut cursor) = (QueryScratch::default(), None);
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
     let mut followed = Vec::new();
     for f in 0..motion.len() - 1 {
         let q = motion.frames()[f];
-        let proposed = database.propose(&q, &motion.velocity(f), 0.0, &mut cursor, &mut scratch);
+        let proposed = database.propose(&q, &motion.velocity(f), 0.0, &mut cursor, &mut rng, &mut scratch);
         followed.push(cursor.unwrap());
         if f < motion.len() - 2 {
             // Along the motion itself, the proposal is the motion's next frame.
@@ -49,7 +50,7 @@ fn a_follower_moves_on_one_exemplar_a_frame_and_jumps_clear_of_a_motions_end() {
     // after it (the same phase a cycle earlier), never to the dead end.
     let last = motion.len() - 1;
     let q = motion.frames()[last];
-    database.propose(&q, &motion.velocity(last), 0.0, &mut cursor, &mut scratch);
+    database.propose(&q, &motion.velocity(last), 0.0, &mut cursor, &mut rng, &mut scratch);
     let jumped = cursor.unwrap();
     assert!(jumped + FOLLOWED_FRAMES_AFTER_A_JUMP < database.len(), "jumped to {jumped} of {}", database.len());
     assert!((last - 1).abs_diff(jumped + 30) <= 1, "jumped to {jumped}, not a cycle before {}", last - 1);
@@ -67,9 +68,10 @@ fn mirrored_training_doubles_the_exemplars_and_proposes_the_mirrored_walk() {
     // mirrored walk's next frame.
     let mirrored = motion.mirrored();
     let (mut scratch, mut cursor) = (QueryScratch::default(), None);
-    let follow = ExemplarDatabase::build(std::slice::from_ref(&motion), 1.0 / 30.0, RegressionConfig { proposal: Proposal::Follow, ..config }, &figure).unwrap();
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
+    let follow = ExemplarDatabase::build(std::slice::from_ref(&motion), 1.0 / 30.0, RegressionConfig { follow_share: 1.0, ..config }, &figure).unwrap();
     let f = 20;
-    let proposed = follow.propose(&mirrored.frames()[f], &mirrored.velocity(f), 0.0, &mut cursor, &mut scratch);
+    let proposed = follow.propose(&mirrored.frames()[f], &mirrored.velocity(f), 0.0, &mut cursor, &mut rng, &mut scratch);
     let worst = proposed.iter().zip(&mirrored.frames()[f + 1]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     assert!(worst < 1e-9, "off by {worst}");
 }

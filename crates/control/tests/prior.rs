@@ -130,7 +130,7 @@ fn replay_of_a_captured_walk_keeps_walking_for_5_seconds() {
     let mut simulator = Simulator::new(&model).unwrap();
     let mut controller = PoseController::new(&figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid);
     let start = State { q: motions[0].frames()[0], qdot: motions[0].velocity(0) };
-    let rollout = active_rollout(&mut simulator, &database, &mut controller, &start, 150, |_| {}).unwrap();
+    let rollout = active_rollout(&mut simulator, &database, &mut controller, &start, 150, 1, |_| {}).unwrap();
     assert!(rollout.min_root_height_m() > 0.5, "fell: pelvis down to {:.2} m", rollout.min_root_height_m());
     // Still walking: at least 3 m covered in 5 s, and half a metre in the last second (measured:
     // 5.1 m, 1.0 m; a figure that stalls or falls covers a fraction of that).

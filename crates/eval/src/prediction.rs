@@ -164,7 +164,7 @@ impl Predictor {
                 let mut simulator = Simulator::new(&self.model)?;
                 let figure = self.model.figure();
                 let mut controller = PoseController::new(figure, &self.scene, ControllerConfig::default(), ControllerKind::Hybrid);
-                active_rollout(&mut simulator, &self.database, &mut controller, start, steps, |_| {})
+                active_rollout(&mut simulator, &self.database, &mut controller, start, steps, 1, |_| {})
                     .map_err(|e| EvalError::Invalid(e.to_string()))?
                     .states
                     .iter()

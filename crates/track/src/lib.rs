@@ -270,7 +270,7 @@ impl<'a> Tracker<'a> {
                 let report = match (particle.policy, worker.controller.as_mut(), self.database) {
                     (Policy::Active, Some(controller), Some(db)) => {
                         let ground = controller.ground_m(q);
-                        let desired = noisy(db.propose(q, qdot, ground, &mut cursor, &mut worker.scratch), self.config.rho, rng);
+                        let desired = noisy(db.propose(q, qdot, ground, &mut cursor, rng, &mut worker.scratch), self.config.rho, rng);
                         controller.set_target(&desired);
                         simulator.step(dt, controller)
                     }

@@ -3,7 +3,7 @@
 
 use crate::output::progress;
 use anyhow::{bail, Result};
-use control::{active_rollout, ControllerConfig, ControllerKind, ExemplarDatabase, PoseController, Proposal, RegressionConfig};
+use control::{active_rollout, ControllerConfig, ControllerKind, ExemplarDatabase, PoseController, RegressionConfig};
 use eval::metrics::{marker_errors_mm, mean_std};
 use mocap::{load_motions, ImportOptions, Motion};
 use physics::{PhysicsConfig, PhysicsModel, Scene, Simulator, State};
@@ -27,11 +27,11 @@ pub struct ReplayArgs {
     /// The controller: hybrid (joints and toes) or joint (joints only).
     #[arg(long, default_value = "hybrid", value_parser = ["hybrid", "joint"])]
     controller: String,
-    /// How the active policy proposes its desired pose: `blend` (the kernel regression of the
-    /// paper's eq. 3, as the tracker runs it by default) or `follow` (one exemplar followed
-    /// through time).
-    #[arg(long, default_value = "blend")]
-    proposal: Proposal,
+    /// Probability that a frame's desired pose is the followed exemplar's instead of the kernel
+    /// blend of the paper's eq. 3 (0: always the blend; 1: always followed) [default: the
+    /// tracker's, 0.3]. The mixture is drawn from a fixed random stream.
+    #[arg(long)]
+    follow_share: Option<f64>,
     /// Mirror every training motion left to right too.
     #[arg(long)]
     mirror: bool,
@@ -77,7 +77,8 @@ pub fn run(args: ReplayArgs) -> Result<()> {
     }
     let frame_s = 1.0 / args.fps;
     let figure = motion.figure().clone();
-    let database = ExemplarDatabase::build(&training, frame_s, RegressionConfig { proposal: args.proposal, mirror: args.mirror, ..RegressionConfig::default() }, &figure)?;
+    let defaults = RegressionConfig::default();
+    let database = ExemplarDatabase::build(&training, frame_s, RegressionConfig { follow_share: args.follow_share.unwrap_or(defaults.follow_share), mirror: args.mirror, ..defaults }, &figure)?;
     let scene = Scene::resolve(&args.scene)?;
     let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default())?;
     let mut simulator = Simulator::new(&model)?;
@@ -88,7 +89,7 @@ pub fn run(args: ReplayArgs) -> Result<()> {
     let start = State { q: motion.frames()[0], qdot: motion.velocity(0) };
     let bar = progress(frames as u64, "replaying", args.json);
     let started = std::time::Instant::now();
-    let rollout = active_rollout(&mut simulator, &database, &mut controller, &start, frames, |f| bar.set_position(f as u64))?;
+    let rollout = active_rollout(&mut simulator, &database, &mut controller, &start, frames, 1, |f| bar.set_position(f as u64))?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     // Errors against the motion where it exists.

@@ -106,7 +106,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         Policy::Active => {
             let Some(database) = &database else { bail!("--policy active needs training motions (--train FILES)") };
             let mut controller = PoseController::new(&figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid);
-            active_rollout(&mut simulator, database, &mut controller, &start, frames, |f| bar.set_position(f as u64))
+            active_rollout(&mut simulator, database, &mut controller, &start, frames, 1, |f| bar.set_position(f as u64))
                 .with_context(|| format!("simulating from {}", args.init))?
         }
     };
