@@ -137,9 +137,9 @@ impl Figure {
             let path = e.path().to_string();
             let inner = e.into_inner();
             if path.is_empty() || path == "." {
-                BodyError::field("figure", inner.to_string())
+                BodyError::field("figure", crate::quote::json_error(&inner))
             } else {
-                BodyError::field(path, inner.to_string())
+                BodyError::field(crate::quote::excerpt(&path), crate::quote::json_error(&inner))
             }
         })?;
         Figure::from_file(file)

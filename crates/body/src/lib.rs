@@ -6,7 +6,11 @@
 //! [`skeleton`] is the single statement of the joint axes, Euler orders and DOF names; every
 //! other crate takes its conventions from there. Build a [`Figure`] from dimensions, then call
 //! [`Figure::forward`] on a pose `q` ([`Q`]) for segment frames, markers and Jacobians.
+//!
+//! [`bounds`] states the resource bounds of the whole project and [`quote`] how input is quoted
+//! in error messages; every crate takes both from here.
 
+pub mod bounds;
 mod dimensions;
 mod error;
 pub mod euler;
@@ -15,9 +19,11 @@ mod kinematics;
 mod limits;
 pub mod markers;
 mod mass;
+pub mod quote;
 mod shapes;
 pub mod skeleton;
 
+pub use bounds::OutOfBounds;
 pub use dimensions::{Dimensions, Widths, DEFAULT_HEIGHT_M, DEFAULT_MASS_KG};
 pub use error::BodyError;
 pub use figure::{collision_exempt, Figure, FigureFile};

@@ -2,7 +2,9 @@
 //! come out as one line naming the file, frame or field, with a non-zero exit.
 
 mod commands;
+mod message;
 mod output;
+mod progress;
 
 use clap::{Parser, Subcommand};
 
@@ -46,6 +48,11 @@ enum Command {
 
 fn main() {
     let cli = Cli::parse();
+    physics::set_fatal_error_hook(output::abort);
+    if let Err(error) = output::install_signal_handlers() {
+        eprintln!("error: {}", message::one_line(&error));
+        std::process::exit(1);
+    }
     let result = match cli.command {
         Command::Figure(args) => commands::figure::run(args),
         Command::Simulate(args) => commands::simulate::run(args),
@@ -62,7 +69,7 @@ fn main() {
         Command::Export(args) => commands::export::run(args),
     };
     if let Err(error) = result {
-        eprintln!("error: {}", output::one_line(&error));
+        eprintln!("error: {}", message::one_line(&error));
         std::process::exit(1);
     }
 }

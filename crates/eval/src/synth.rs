@@ -183,9 +183,9 @@ fn damage(mask: &mut Mask, noise: Noise, camera: &Camera, feet: nalgebra::Vector
     }
 }
 
-/// Renders `motion` in `cameras` into the sequence folder `out` (written to a temporary folder
-/// beside it and renamed at the end, so a failure leaves nothing), with `progress(frame, total)`.
-pub fn synthesize(motion: &Motion, cameras: &[Camera], options: &SynthOptions, out: &Path, mut progress: impl FnMut(usize, usize)) -> Result<SynthSummary, EvalError> {
+/// Renders `motion` in `cameras` into the sequence folder `dir` (created if missing; a command
+/// passes its staging folder and publishes it after), with `progress(frame, total)`.
+pub fn synthesize(motion: &Motion, cameras: &[Camera], options: &SynthOptions, dir: &Path, mut progress: impl FnMut(usize, usize)) -> Result<SynthSummary, EvalError> {
     let scene = Scene::resolve(&options.scene)?;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(options.seed);
     let person = jittered_figure(motion.figure(), options.shape_jitter, &mut rng)?;
@@ -194,70 +194,51 @@ pub fn synthesize(motion: &Motion, cameras: &[Camera], options: &SynthOptions, o
     if options.noise == Noise::High {
         kept.retain(|&f| f < 2 || !rng.gen_bool(0.1));
     }
-    let staging = out.with_file_name(format!(".{}.partial", out.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()));
-    if staging.exists() {
-        std::fs::remove_dir_all(&staging).map_err(|e| vision::VisionError::io(&staging, e))?;
+    let mut views: Vec<SequenceView> = cameras.iter().map(|c| SequenceView { camera: c.name.clone(), masks: Vec::new() }).collect();
+    for camera in cameras {
+        std::fs::create_dir_all(dir.join(&camera.name)).map_err(|e| vision::VisionError::io(dir, e))?;
     }
-    let result = (|| -> Result<SynthSummary, EvalError> {
-        let mut views: Vec<SequenceView> = cameras.iter().map(|c| SequenceView { camera: c.name.clone(), masks: Vec::new() }).collect();
-        for camera in cameras {
-            std::fs::create_dir_all(staging.join(&camera.name)).map_err(|e| vision::VisionError::io(&staging, e))?;
-        }
-        let mut raster = RasterScratch::default();
-        let mut scratch = Mask::new(1, 1);
-        for (n, &f) in kept.iter().enumerate() {
-            let q = resampled.frames()[f];
-            let frames: Frames = person.forward(&q);
-            let markers = person.marker_positions(&q);
-            let feet = 0.5 * (markers[body::markers::marker_index("lank").unwrap_or(11)] + markers[body::markers::marker_index("rank").unwrap_or(14)]);
-            let ground = nalgebra::Vector3::new(feet.x, feet.y, scene.support_height_m(feet.x, feet.y));
-            for (view, camera) in views.iter_mut().zip(cameras) {
-                let mut mask = Mask::new(camera.width, camera.height);
-                if (scratch.width(), scratch.height()) != (camera.width, camera.height) {
-                    scratch = Mask::new(camera.width, camera.height);
-                }
-                render_silhouette(&person, &frames, camera, &mut mask, &mut raster);
-                damage(&mut mask, options.noise, camera, ground, &mut rng, &mut scratch);
-                let relative = PathBuf::from(format!("{}/{f:06}.png", camera.name));
-                mask.save_png(&staging.join(&relative))?;
-                view.masks.push(relative);
+    let mut raster = RasterScratch::default();
+    let mut scratch = Mask::new(1, 1);
+    for (n, &f) in kept.iter().enumerate() {
+        let q = resampled.frames()[f];
+        let frames: Frames = person.forward(&q);
+        let markers = person.marker_positions(&q);
+        let feet = 0.5 * (markers[body::markers::marker_index("lank").unwrap_or(11)] + markers[body::markers::marker_index("rank").unwrap_or(14)]);
+        let ground = nalgebra::Vector3::new(feet.x, feet.y, scene.support_height_m(feet.x, feet.y));
+        for (view, camera) in views.iter_mut().zip(cameras) {
+            let mut mask = Mask::new(camera.width, camera.height);
+            if (scratch.width(), scratch.height()) != (camera.width, camera.height) {
+                scratch = Mask::new(camera.width, camera.height);
             }
-            progress(n + 1, kept.len());
+            render_silhouette(&person, &frames, camera, &mut mask, &mut raster);
+            damage(&mut mask, options.noise, camera, ground, &mut rng, &mut scratch);
+            let relative = PathBuf::from(format!("{}/{f:06}.png", camera.name));
+            mask.save_png(&dir.join(&relative))?;
+            view.masks.push(relative);
         }
-        let times_s: Vec<f64> = kept.iter().map(|&f| f as f64 / options.fps).collect();
-        // The truth is the rendered person at every frame of the nominal rate, dropped or not.
-        let truth = Motion::new(person.clone(), options.fps, resampled.frames().to_vec())?;
-        std::fs::write(staging.join("truth.motion.json"), truth.to_json()).map_err(|e| vision::VisionError::io(&staging, e))?;
-        std::fs::write(staging.join("truth.joints.csv"), write_tracks(&truth)).map_err(|e| vision::VisionError::io(&staging, e))?;
-        let scene_value = serde_json::from_str::<serde_json::Value>(&scene.to_json()).unwrap_or(serde_json::Value::Null);
-        let sequence = Sequence {
-            dir: staging.clone(),
-            cameras: cameras.to_vec(),
-            views,
-            times_s,
-            scene: Some(scene_value),
-            ground_truth: Some(GroundTruth { motion: Some("truth.motion.json".into()), joints: Some("truth.joints.csv".into()) }),
-        };
-        sequence.save()?;
-        Ok(SynthSummary {
-            frames: kept.len(),
-            dropped: resampled.len() - kept.len(),
-            views: cameras.len(),
-            duration_s: resampled.duration_s(),
-            height_m: person.height_m(),
-        })
-    })();
-    match result {
-        Ok(summary) => {
-            if out.exists() {
-                std::fs::remove_dir_all(out).map_err(|e| vision::VisionError::io(out, e))?;
-            }
-            std::fs::rename(&staging, out).map_err(|e| vision::VisionError::io(out, e))?;
-            Ok(summary)
-        }
-        Err(e) => {
-            let _ = std::fs::remove_dir_all(&staging);
-            Err(e)
-        }
+        progress(n + 1, kept.len());
     }
+    let times_s: Vec<f64> = kept.iter().map(|&f| f as f64 / options.fps).collect();
+    // The truth is the rendered person at every frame of the nominal rate, dropped or not.
+    let truth = Motion::new(person.clone(), options.fps, resampled.frames().to_vec())?;
+    std::fs::write(dir.join("truth.motion.json"), truth.to_json()).map_err(|e| vision::VisionError::io(dir, e))?;
+    std::fs::write(dir.join("truth.joints.csv"), write_tracks(&truth)).map_err(|e| vision::VisionError::io(dir, e))?;
+    let scene_value = serde_json::from_str::<serde_json::Value>(&scene.to_json()).unwrap_or(serde_json::Value::Null);
+    let sequence = Sequence {
+        dir: dir.to_path_buf(),
+        cameras: cameras.to_vec(),
+        views,
+        times_s,
+        scene: Some(scene_value),
+        ground_truth: Some(GroundTruth { motion: Some("truth.motion.json".into()), joints: Some("truth.joints.csv".into()) }),
+    };
+    sequence.save()?;
+    Ok(SynthSummary {
+        frames: kept.len(),
+        dropped: resampled.len() - kept.len(),
+        views: cameras.len(),
+        duration_s: resampled.duration_s(),
+        height_m: person.height_m(),
+    })
 }

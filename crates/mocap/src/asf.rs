@@ -10,6 +10,8 @@
 //! rotation); its `axis` names the order of its rotation. Points are the bones' start points
 //! (named as the bone) and end points (`<bone>_end`), plus `root`.
 
+use body::bounds;
+use body::quote::excerpt;
 use crate::source::{LengthUnit, SourceMotion, UpAxis};
 use crate::MocapError;
 use body::euler::axis_rotation;
@@ -71,7 +73,7 @@ struct Skeleton {
 }
 
 fn numbers(words: &[&str], path: &Path, line: usize, count: usize) -> Result<Vec<f64>, MocapError> {
-    let values: Option<Vec<f64>> = words.iter().take(count).map(|w| w.parse::<f64>().ok()).collect();
+    let values: Option<Vec<f64>> = words.iter().take(count).map(|w| w.parse::<f64>().ok().filter(|v| v.abs() <= bounds::MAX_COORDINATE)).collect();
     match values {
         Some(v) if v.len() == count => Ok(v),
         _ => Err(MocapError::format(path, format!("line {line}: expected {count} numbers"))),
@@ -110,13 +112,13 @@ fn parse_asf(text: &str, path: &Path) -> Result<Skeleton, MocapError> {
                 "order" => {
                     root_dofs = words[1..]
                         .iter()
-                        .map(|w| parse_dof(w).ok_or_else(|| MocapError::format(path, format!("line {line}: unknown root channel `{w}`"))))
+                        .map(|w| parse_dof(w).ok_or_else(|| MocapError::format(path, format!("line {line}: unknown root channel `{}`", excerpt(w)))))
                         .collect::<Result<_, _>>()?
                 }
                 "axis" => {
                     let letters = words.get(1).copied().unwrap_or("XYZ");
                     root_axis_order = letters.chars().map(parse_axis_letter).collect::<Option<Vec<_>>>().filter(|a| a.len() == 3).ok_or_else(|| {
-                        MocapError::format(path, format!("line {line}: root axis `{letters}` is not an order of X, Y, Z"))
+                        MocapError::format(path, format!("line {line}: root axis `{}` is not an order of X, Y, Z", excerpt(letters)))
                     })?;
                 }
                 "position" => root_position = Vector3::from_vec(numbers(&words[1..], path, line, 3)?),
@@ -139,10 +141,13 @@ fn parse_asf(text: &str, path: &Path) -> Result<Skeleton, MocapError> {
                     if bone.name.is_empty() {
                         return Err(MocapError::format(path, format!("line {line}: a bone has no name")));
                     }
+                    if bones.len() >= bounds::MAX_JOINTS {
+                        return Err(MocapError::format(path, format!("line {line}: more than {} bones", bounds::MAX_JOINTS)));
+                    }
                     bones.push(bone);
                 }
                 keyword => {
-                    let bone = current.as_mut().ok_or_else(|| MocapError::format(path, format!("line {line}: `{keyword}` outside a bone")))?;
+                    let bone = current.as_mut().ok_or_else(|| MocapError::format(path, format!("line {line}: `{}` outside a bone", excerpt(keyword))))?;
                     match keyword {
                         "name" => bone.name = words.get(1).unwrap_or(&"").to_string(),
                         "direction" => bone.direction = Vector3::from_vec(numbers(&words[1..], path, line, 3)?),
@@ -151,7 +156,7 @@ fn parse_asf(text: &str, path: &Path) -> Result<Skeleton, MocapError> {
                             let angles = numbers(&words[1..], path, line, 3)?;
                             let order = words.get(4).copied().unwrap_or("XYZ");
                             let axes = order.chars().map(parse_axis_letter).collect::<Option<Vec<_>>>().filter(|a| a.len() == 3).ok_or_else(|| {
-                                MocapError::format(path, format!("line {line}: axis order `{order}` is not an order of X, Y, Z"))
+                                MocapError::format(path, format!("line {line}: axis order `{}` is not an order of X, Y, Z", excerpt(order)))
                             })?;
                             let unit = if degrees { std::f64::consts::PI / 180.0 } else { 1.0 };
                             let by_axis = |a: Axis| angles[match a {
@@ -165,7 +170,7 @@ fn parse_asf(text: &str, path: &Path) -> Result<Skeleton, MocapError> {
                         "dof" => {
                             bone.dofs = words[1..]
                                 .iter()
-                                .map(|w| parse_dof(w).ok_or_else(|| MocapError::format(path, format!("line {line}: unknown dof `{w}`"))))
+                                .map(|w| parse_dof(w).ok_or_else(|| MocapError::format(path, format!("line {line}: unknown dof `{}`", excerpt(w)))))
                                 .collect::<Result<_, _>>()?
                         }
                         _ => {}
@@ -188,10 +193,10 @@ fn parse_asf(text: &str, path: &Path) -> Result<Skeleton, MocapError> {
         let parent_index = if parent == "root" {
             None
         } else {
-            Some(*index.get(parent).ok_or_else(|| MocapError::format(path, format!("line {line}: unknown bone `{parent}` in :hierarchy")))?)
+            Some(*index.get(parent).ok_or_else(|| MocapError::format(path, format!("line {line}: unknown bone `{}` in :hierarchy", excerpt(parent))))?)
         };
         for child in children {
-            let c = *index.get(child).ok_or_else(|| MocapError::format(path, format!("line {line}: unknown bone `{child}` in :hierarchy")))?;
+            let c = *index.get(child).ok_or_else(|| MocapError::format(path, format!("line {line}: unknown bone `{}` in :hierarchy", excerpt(child))))?;
             bones[c].parent = parent_index;
         }
     }
@@ -205,20 +210,23 @@ fn parse_asf(text: &str, path: &Path) -> Result<Skeleton, MocapError> {
         }] * unit)
         .collect();
     let root_axis = ordered_rotation(&root_axis_order, &root_angles);
-    // Bones must come after their parents for a single forward pass.
-    let mut order: Vec<usize> = Vec::new();
-    let mut placed = vec![false; bones.len()];
-    while order.len() < bones.len() {
-        let before = order.len();
-        for (i, bone) in bones.iter().enumerate() {
-            if !placed[i] && bone.parent.is_none_or(|p| placed[p]) {
-                placed[i] = true;
-                order.push(i);
-            }
+    // Bones must come after their parents for a single forward pass: breadth first from the
+    // bones on the root (linear in the bones, whatever the depth).
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); bones.len()];
+    for (i, bone) in bones.iter().enumerate() {
+        if let Some(p) = bone.parent {
+            children[p].push(i);
         }
-        if order.len() == before {
-            return Err(MocapError::format(path, ":hierarchy has a cycle"));
-        }
+    }
+    let mut order: Vec<usize> = (0..bones.len()).filter(|&i| bones[i].parent.is_none()).collect();
+    let mut next = 0;
+    while next < order.len() {
+        let more = children[order[next]].clone();
+        order.extend(more);
+        next += 1;
+    }
+    if order.len() < bones.len() {
+        return Err(MocapError::format(path, ":hierarchy has a cycle"));
     }
     let mut remap = vec![0; bones.len()];
     for (new, &old) in order.iter().enumerate() {
@@ -287,12 +295,24 @@ pub fn read_asf_amc(asf: &Path, amc: &Path, fps: f64, unit: Option<LengthUnit>, 
     let mut root = (skeleton.root_position, Matrix3::identity());
     let mut in_frame = false;
     let mut points = Vec::new();
-    let mut flush = |root: &(Vector3<f64>, Matrix3<f64>), motion: &[Matrix3<f64>], frames: &mut Vec<Vec<Vector3<f64>>>| {
+    // The bone lines of the first frame; every frame must list as many (a truncated file ends
+    // in half a frame).
+    let (mut listed, mut expected): (usize, Option<usize>) = (0, None);
+    let mut flush = |root: &(Vector3<f64>, Matrix3<f64>), motion: &[Matrix3<f64>], frames: &mut Vec<Vec<Vector3<f64>>>, listed: usize, expected: &mut Option<usize>, line: usize| {
+        if *expected.get_or_insert(listed) != listed {
+            return Err(MocapError::format(amc, format!("line {line}: frame {} lists {listed} bones, the first frame {} (truncated?)", frames.len() + 1, expected.unwrap_or(0))));
+        }
+        if frames.len() >= bounds::MAX_FRAMES {
+            return Err(MocapError::format(amc, format!("line {line}: more than {} frames", bounds::MAX_FRAMES)));
+        }
         skeleton.points(root.0, root.1, motion, &mut points);
         frames.push(points.iter().map(|p| up.to_z_up(*p) * metres).collect());
+        Ok(())
     };
+    let mut last_line = 0;
     for (n, raw) in amc_text.lines().enumerate() {
         let line = n + 1;
+        last_line = line;
         let content = raw.trim();
         if content.is_empty() || content.starts_with('#') || content.starts_with(':') {
             continue;
@@ -300,27 +320,28 @@ pub fn read_asf_amc(asf: &Path, amc: &Path, fps: f64, unit: Option<LengthUnit>, 
         let words: Vec<&str> = content.split_whitespace().collect();
         if words.len() == 1 && words[0].parse::<u64>().is_ok() {
             if in_frame {
-                flush(&root, &motion, &mut frames);
+                flush(&root, &motion, &mut frames, listed, &mut expected, line)?;
             }
             in_frame = true;
+            listed = 0;
             continue;
         }
         if !in_frame {
-            return Err(MocapError::format(amc, format!("line {line}: `{}` before the first frame number", words[0])));
+            return Err(MocapError::format(amc, format!("line {line}: `{}` before the first frame number", excerpt(words[0]))));
         }
         let values: Vec<f64> = words[1..]
             .iter()
-            .map(|w| w.parse::<f64>().ok().filter(|v| v.is_finite()))
+            .map(|w| w.parse::<f64>().ok().filter(|v| v.abs() <= bounds::MAX_COORDINATE))
             .collect::<Option<_>>()
-            .ok_or_else(|| MocapError::format(amc, format!("line {line}: a value of `{}` is not a number", words[0])))?;
+            .ok_or_else(|| MocapError::format(amc, format!("line {line}: a value of `{}` is not a number", excerpt(words[0]))))?;
         let dofs = if words[0] == "root" {
             &skeleton.root_dofs
         } else {
-            let bone = *index.get(words[0]).ok_or_else(|| MocapError::format(amc, format!("line {line}: unknown bone `{}`", words[0])))?;
+            let bone = *index.get(words[0]).ok_or_else(|| MocapError::format(amc, format!("line {line}: unknown bone `{}`", excerpt(words[0]))))?;
             &skeleton.bones[bone].dofs
         };
         if values.len() != dofs.len() {
-            return Err(MocapError::format(amc, format!("line {line}: `{}` has {} values, its dof list has {}", words[0], values.len(), dofs.len())));
+            return Err(MocapError::format(amc, format!("line {line}: `{}` has {} values, its dof list has {}", excerpt(words[0]), values.len(), dofs.len())));
         }
         let mut order = Vec::new();
         let mut angles = Vec::new();
@@ -335,6 +356,7 @@ pub fn read_asf_amc(asf: &Path, amc: &Path, fps: f64, unit: Option<LengthUnit>, 
             }
         }
         let rotation = ordered_rotation(&order, &angles);
+        listed += 1;
         if words[0] == "root" {
             root = (translation, rotation);
         } else {
@@ -342,7 +364,7 @@ pub fn read_asf_amc(asf: &Path, amc: &Path, fps: f64, unit: Option<LengthUnit>, 
         }
     }
     if in_frame {
-        flush(&root, &motion, &mut frames);
+        flush(&root, &motion, &mut frames, listed, &mut expected, last_line)?;
     }
     if frames.is_empty() {
         return Err(MocapError::format(amc, "no frames"));

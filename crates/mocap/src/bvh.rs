@@ -14,7 +14,9 @@
 
 use crate::source::{choose_unit, LengthUnit, SourceMotion, UpAxis};
 use crate::{MocapError, Motion};
+use body::bounds;
 use body::euler::axis_rotation;
+use body::quote::excerpt;
 use body::skeleton::Segment;
 use body::Axis;
 use nalgebra::{Matrix3, Vector3};
@@ -69,15 +71,15 @@ impl<'a> Tokens<'a> {
             Ok(())
         } else {
             self.next -= 1;
-            Err(self.error(format!("expected `{expected}`, found `{word}`")))
+            Err(self.error(format!("expected `{expected}`, found `{}`", excerpt(word))))
         }
     }
 
     fn number(&mut self) -> Result<f64, MocapError> {
         let word = self.word()?;
-        word.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+        word.parse::<f64>().ok().filter(|v| v.abs() <= bounds::MAX_COORDINATE).ok_or_else(|| {
             self.next -= 1;
-            self.error(format!("`{word}` is not a number"))
+            self.error(format!("`{}` is not a number of magnitude at most {}", excerpt(word), bounds::MAX_COORDINATE))
         })
     }
 
@@ -98,7 +100,8 @@ fn parse_channel(name: &str) -> Option<Channel> {
     })
 }
 
-fn parse_joint(tokens: &mut Tokens, joints: &mut Vec<Joint>, parent: Option<usize>, channel_count: &mut usize) -> Result<(), MocapError> {
+/// Reads one joint's name, `{`, `OFFSET` and `CHANNELS` (its children and `}` come after).
+fn parse_joint_header(tokens: &mut Tokens, parent: Option<usize>, channel_count: usize) -> Result<Joint, MocapError> {
     let name = tokens.word()?.to_string();
     tokens.keyword("{")?;
     tokens.keyword("OFFSET")?;
@@ -106,20 +109,38 @@ fn parse_joint(tokens: &mut Tokens, joints: &mut Vec<Joint>, parent: Option<usiz
     tokens.keyword("CHANNELS")?;
     let count = tokens.number()?;
     if count.fract() != 0.0 || !(0.0..=6.0).contains(&count) {
-        return Err(tokens.error(format!("joint `{name}` declares {count} channels (0-6 allowed)")));
+        return Err(tokens.error(format!("joint `{}` declares {count} channels (0-6 allowed)", excerpt(&name))));
     }
     let mut channels = Vec::new();
     for _ in 0..count as usize {
         let word = tokens.word()?;
-        channels.push(parse_channel(word).ok_or_else(|| tokens.error(format!("`{word}` is not a BVH channel")))?);
+        channels.push(parse_channel(word).ok_or_else(|| tokens.error(format!("`{}` is not a BVH channel", excerpt(word))))?);
     }
-    let index = joints.len();
-    joints.push(Joint { name, parent, offset, channels, first_channel: *channel_count, end_site: None });
-    *channel_count += count as usize;
-    loop {
+    Ok(Joint { name, parent, offset, channels, first_channel: channel_count, end_site: None })
+}
+
+/// Reads the hierarchy from the root's name on, iteratively (a stack of open joints, so that
+/// no nesting depth can overflow the call stack), within [`bounds::MAX_JOINTS`] joints and
+/// [`bounds::MAX_NESTING`] levels; returns the joints and the number of channels.
+fn parse_hierarchy(tokens: &mut Tokens) -> Result<(Vec<Joint>, usize), MocapError> {
+    let mut joints = vec![parse_joint_header(tokens, None, 0)?];
+    let mut channel_count = joints[0].channels.len();
+    let mut open = vec![0];
+    while let Some(&index) = open.last() {
         let word = tokens.word()?;
         match word.to_ascii_uppercase().as_str() {
-            "JOINT" => parse_joint(tokens, joints, Some(index), channel_count)?,
+            "JOINT" => {
+                if joints.len() >= bounds::MAX_JOINTS {
+                    return Err(tokens.error(format!("more than {} joints", bounds::MAX_JOINTS)));
+                }
+                if open.len() >= bounds::MAX_NESTING {
+                    return Err(tokens.error(format!("joints nested more than {} deep", bounds::MAX_NESTING)));
+                }
+                let joint = parse_joint_header(tokens, Some(index), channel_count)?;
+                channel_count += joint.channels.len();
+                open.push(joints.len());
+                joints.push(joint);
+            }
             "END" => {
                 tokens.keyword("Site")?;
                 tokens.keyword("{")?;
@@ -127,13 +148,16 @@ fn parse_joint(tokens: &mut Tokens, joints: &mut Vec<Joint>, parent: Option<usiz
                 joints[index].end_site = Some(tokens.vector()?);
                 tokens.keyword("}")?;
             }
-            "}" => return Ok(()),
+            "}" => {
+                open.pop();
+            }
             _ => {
                 tokens.next -= 1;
-                return Err(tokens.error(format!("expected JOINT, End Site or `}}`, found `{word}`")));
+                return Err(tokens.error(format!("expected JOINT, End Site or `}}`, found `{}`", excerpt(word))));
             }
         }
     }
+    Ok((joints, channel_count))
 }
 
 /// A parsed BVH file: its hierarchy, frame time and channel values.
@@ -148,22 +172,23 @@ fn parse(text: &str, path: &Path) -> Result<BvhFile, MocapError> {
     let mut tokens = Tokens::new(text, path);
     tokens.keyword("HIERARCHY")?;
     tokens.keyword("ROOT")?;
-    let mut joints = Vec::new();
-    let mut channel_count = 0;
-    parse_joint(&mut tokens, &mut joints, None, &mut channel_count)?;
+    let (joints, channel_count) = parse_hierarchy(&mut tokens)?;
     tokens.keyword("MOTION")?;
     tokens.keyword("Frames:")?;
     let frames = tokens.number()?;
     if frames.fract() != 0.0 || frames < 1.0 {
         return Err(tokens.error(format!("`Frames: {frames}` must be a positive whole number")));
     }
+    if frames > bounds::MAX_FRAMES as f64 {
+        return Err(tokens.error(format!("`Frames: {frames}` is past the bound of {} frames", bounds::MAX_FRAMES)));
+    }
     tokens.keyword("Frame")?;
     tokens.keyword("Time:")?;
     let frame_time_s = tokens.number()?;
-    if frame_time_s <= 0.0 {
-        return Err(tokens.error("the frame time must be positive"));
+    if !(frame_time_s > 0.0 && frame_time_s <= bounds::MAX_SECONDS && 1.0 / frame_time_s <= bounds::MAX_FPS) {
+        return Err(tokens.error(format!("the frame time {frame_time_s} s must be from {} s (the bound of {} fps) to {} s", 1.0 / bounds::MAX_FPS, bounds::MAX_FPS, bounds::MAX_SECONDS)));
     }
-    let mut rows: Vec<Vec<f64>> = Vec::with_capacity(frames as usize);
+    let mut rows: Vec<Vec<f64>> = Vec::new();
     let mut warnings = Vec::new();
     let mut by_line: Vec<(usize, Vec<&str>)> = Vec::new();
     for &(line, token) in &tokens.items[tokens.next..] {
@@ -181,9 +206,9 @@ fn parse(text: &str, path: &Path) -> Result<BvhFile, MocapError> {
         }
         let row = values
             .iter()
-            .map(|v| v.parse::<f64>().ok().filter(|x| x.is_finite()))
+            .map(|v| v.parse::<f64>().ok().filter(|x| x.abs() <= bounds::MAX_COORDINATE))
             .collect::<Option<Vec<f64>>>()
-            .ok_or_else(|| MocapError::format(path, format!("line {line}: a value of frame {} is not a number", rows.len())))?;
+            .ok_or_else(|| MocapError::format(path, format!("line {line}: a value of frame {} is not a number of magnitude at most {}", rows.len(), bounds::MAX_COORDINATE)))?;
         rows.push(row);
     }
     let declared = frames as usize;

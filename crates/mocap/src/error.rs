@@ -19,6 +19,9 @@ pub enum MocapError {
         /// What is wrong, where.
         message: String,
     },
+    /// A count, rate or size past its bound.
+    #[error(transparent)]
+    Bounds(#[from] body::OutOfBounds),
     /// The data cannot be used as asked (no frames, unknown marker, ...).
     #[error("{0}")]
     Invalid(String),

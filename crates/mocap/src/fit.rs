@@ -162,7 +162,7 @@ impl Mapping {
             None => BTreeMap::new(),
             Some(path) => {
                 let text = std::fs::read_to_string(path).map_err(|e| MocapError::io(path, e))?;
-                serde_json::from_str(&text).map_err(|e| MocapError::format(path, format!("a mapping is a JSON object of target names to joint names: {e}")))?
+                serde_json::from_str(&text).map_err(|e| MocapError::format(path, format!("a mapping is a JSON object of target names to joint names: {}", body::quote::json_error(&e))))?
             }
         };
         let known: Vec<String> = Target::all().iter().map(|t| t.name()).collect();

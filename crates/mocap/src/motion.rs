@@ -3,6 +3,7 @@
 //! `{"figure": {...}, "dof_names": ["root_tx", ...], "fps": 120.0, "frames": [[31 numbers], ...]}`
 //! (metres and radians, world z up).
 
+use body::bounds;
 use crate::MocapError;
 use body::euler::{euler_rotation, tait_bryan_from_rotation};
 use body::skeleton::{JointKind, Segment};
@@ -31,14 +32,14 @@ struct MotionFile {
 impl Motion {
     /// A motion of `figure` at `fps` frames per second; needs at least one frame and finite values.
     pub fn new(figure: Figure, fps: f64, frames: Vec<Q>) -> Result<Self, MocapError> {
-        if !(fps.is_finite() && fps > 0.0) {
-            return Err(MocapError::Invalid(format!("fps = {fps} must be a positive number")));
-        }
+        bounds::positive("fps", fps, bounds::MAX_FPS)?;
         if frames.is_empty() {
             return Err(MocapError::Invalid("a motion needs at least one frame".into()));
         }
-        if let Some((f, d)) = frames.iter().enumerate().find_map(|(f, q)| q.iter().position(|v| !v.is_finite()).map(|d| (f, d))) {
-            return Err(MocapError::Invalid(format!("frame {f}: {} is not finite", DOF_NAMES[d])));
+        bounds::count("frames", frames.len(), 1, bounds::MAX_FRAMES)?;
+        let bad = |v: &f64| !(v.is_finite() && v.abs() <= bounds::MAX_POSE_VALUE);
+        if let Some((f, d)) = frames.iter().enumerate().find_map(|(f, q)| q.iter().position(bad).map(|d| (f, d))) {
+            return Err(MocapError::Invalid(format!("frame {f}: {} = {} is not a number of magnitude at most {}", DOF_NAMES[d], frames[f][d], bounds::MAX_POSE_VALUE)));
         }
         Ok(Motion { figure, fps, frames })
     }
@@ -127,10 +128,12 @@ impl Motion {
 
     /// This motion resampled at `fps`, from its first frame to its last.
     pub fn resampled(&self, fps: f64) -> Result<Motion, MocapError> {
-        if !(fps.is_finite() && fps > 0.0) {
-            return Err(MocapError::Invalid(format!("fps = {fps} must be a positive number")));
+        bounds::positive("fps", fps, bounds::MAX_FPS)?;
+        let count = (self.duration_s() * fps + 1e-9).floor() + 1.0;
+        if count > bounds::MAX_FRAMES as f64 {
+            return Err(MocapError::Invalid(format!("{:.2} s at {fps} fps is {count} frames, past the bound of {} frames", self.duration_s(), bounds::MAX_FRAMES)));
         }
-        let count = (self.duration_s() * fps + 1e-9).floor() as usize + 1;
+        let count = count as usize;
         let frames = (0..count).map(|k| self.pose_at(k as f64 / fps)).collect();
         Motion::new(self.figure.clone(), fps, frames)
     }
@@ -150,7 +153,7 @@ impl Motion {
     pub fn from_json(text: &str, source: &Path) -> Result<Self, MocapError> {
         let deserializer = &mut serde_json::Deserializer::from_str(text);
         let file: MotionFile = serde_path_to_error::deserialize(deserializer)
-            .map_err(|e| MocapError::format(source, format!("field `{}`: {}", e.path(), e.inner())))?;
+            .map_err(|e| MocapError::format(source, body::quote::field_error(&e)))?;
         if file.dof_names.len() != DOF_COUNT || file.dof_names.iter().zip(DOF_NAMES).any(|(a, b)| a != b) {
             return Err(MocapError::format(source, format!("field `dof_names` must list the figure's DOFs: {}", DOF_NAMES.join(", "))));
         }

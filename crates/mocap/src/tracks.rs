@@ -6,6 +6,8 @@
 //! markers `pelvis, thorax, …, rank`, and `ltoe, lheel, rtoe, rheel`) in any order; metres, world
 //! z up; an empty or `nan` cell means the marker was not observed in that frame.
 
+use body::bounds;
+use body::quote::excerpt;
 use crate::fit::{fit_poses, initial_pose, IkProblem, IkSettings};
 use crate::import::{FitError, Imported};
 use crate::source::{LengthUnit, UpAxis};
@@ -71,7 +73,7 @@ pub fn read_tracks(path: &Path, up: UpAxis, unit: Option<LengthUnit>) -> Result<
         let (marker, axis) = name
             .rsplit_once('_')
             .and_then(|(m, a)| Some((marker_index(m)?, ["x", "y", "z"].iter().position(|x| *x == a)?)))
-            .ok_or_else(|| MocapError::format(path, format!("line {}: column `{name}` is not `<marker>_x|y|z` of a figure marker", header_line + 1)))?;
+            .ok_or_else(|| MocapError::format(path, format!("line {}: column `{}` is not `<marker>_x|y|z` of a figure marker", header_line + 1, excerpt(name))))?;
         let slot = match markers.iter().position(|&m| m == marker) {
             Some(s) => s,
             None => {
@@ -90,13 +92,23 @@ pub fn read_tracks(path: &Path, up: UpAxis, unit: Option<LengthUnit>) -> Result<
         if cells.len() != columns.len() {
             return Err(MocapError::format(path, format!("line {}: {} cells, the header has {}", n + 1, cells.len(), columns.len())));
         }
-        let time = cells[1].parse::<f64>().ok().filter(|t| t.is_finite()).ok_or_else(|| MocapError::format(path, format!("line {}: time_s `{}` is not a number", n + 1, cells[1])))?;
+        let time = cells[1].parse::<f64>().ok().filter(|t| t.is_finite()).ok_or_else(|| MocapError::format(path, format!("line {}: time_s `{}` is not a number", n + 1, excerpt(cells[1]))))?;
+        if let Some(&previous) = times_s.last() {
+            if !(time > previous) {
+                return Err(MocapError::format(path, format!("line {}: time_s {time} is not after the previous frame's {previous}", n + 1)));
+            }
+        }
+        if frames.len() >= bounds::MAX_FRAMES {
+            return Err(MocapError::format(path, format!("line {}: more than {} frames", n + 1, bounds::MAX_FRAMES)));
+        }
         let mut values = vec![[f64::NAN; 3]; markers.len()];
         for (cell, &(slot, axis)) in cells[2..].iter().zip(&slots) {
             values[slot][axis] = if cell.is_empty() || cell.eq_ignore_ascii_case("nan") {
                 f64::NAN
             } else {
-                cell.parse::<f64>().map_err(|_| MocapError::format(path, format!("line {}: `{cell}` is not a number", n + 1)))?
+                cell.parse::<f64>().ok().filter(|v| v.abs() <= bounds::MAX_COORDINATE).ok_or_else(|| {
+                    MocapError::format(path, format!("line {}: `{}` is not a number of magnitude at most {}", n + 1, excerpt(cell), bounds::MAX_COORDINATE))
+                })?
             };
         }
         frames.push(
@@ -109,6 +121,9 @@ pub fn read_tracks(path: &Path, up: UpAxis, unit: Option<LengthUnit>) -> Result<
     }
     if frames.is_empty() {
         return Err(MocapError::format(path, "no frame rows"));
+    }
+    if let Some(slot) = (0..markers.len()).find(|&m| frames.iter().all(|f: &Vec<Option<Vector3<f64>>>| f[m].is_none())) {
+        return Err(MocapError::format(path, format!("marker `{}` is never observed: all of its cells are empty, nan or incomplete", EVAL_MARKER_NAMES.iter().chain(&body::markers::FOOT_MARKER_NAMES).nth(markers[slot]).copied().unwrap_or("?"))));
     }
     Ok(Tracks { markers, times_s, frames })
 }

@@ -5,11 +5,13 @@
 //! physics time step and reports contacts and impact events; [`Simulator::penetrations`] checks
 //! a pose's validity (self- and scene penetration).
 
+mod messages;
 mod model;
 mod rollout;
 mod scene;
 mod simulation;
 
+pub use messages::{set_fatal_error_hook, FatalErrorHook};
 pub use model::{mjcf, JointStrength, PhysicsConfig};
 pub use rollout::{rollout, Rollout};
 pub use scene::{Ground, Scene, SceneBox, DEFAULT_FRICTION};

@@ -157,7 +157,7 @@ impl Scene {
         })?;
         let deserializer = &mut serde_json::Deserializer::from_str(&text);
         let scene: Scene = serde_path_to_error::deserialize(deserializer)
-            .map_err(|e| PhysicsError::Scene(format!("{}: field `{}`: {}", path.display(), e.path(), e.inner())))?;
+            .map_err(|e| PhysicsError::Scene(format!("{}: {}", path.display(), body::quote::field_error(&e))))?;
         scene.validate().map_err(|e| PhysicsError::Scene(format!("{}: {e}", path.display())))?;
         Ok(scene)
     }

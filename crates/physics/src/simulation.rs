@@ -115,27 +115,13 @@ pub struct PhysicsModel {
     actuator_force_limit: Vec<f64>,
 }
 
-// MuJoCo prints a warning when a simulation goes unstable; the simulator detects that itself
-// (from the warning counters) and returns an error for that particle, so the print is silenced.
-unsafe extern "C" fn ignore_warning(_: *const std::os::raw::c_char) {}
-
-fn silence_mujoco_warnings() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        // SAFETY: written once, before any simulation runs on any thread (the Once orders it).
-        unsafe {
-            mujoco_rs::mujoco_c::mju_user_warning = Some(ignore_warning);
-        }
-    });
-}
-
 impl PhysicsModel {
     /// Compiles the model of `figure` in `scene`.
     pub fn new(figure: &Figure, scene: &Scene, config: &PhysicsConfig) -> Result<Self, PhysicsError> {
         if !(config.timestep_s > 0.0 && config.timestep_s <= 0.02) {
             return Err(PhysicsError::Config(format!("timestep_s = {} must be in (0, 0.02]", config.timestep_s)));
         }
-        silence_mujoco_warnings();
+        crate::messages::install();
         let xml = mjcf(figure, scene, config);
         let model = MjModel::from_xml_string(&xml).map_err(|e| PhysicsError::Model(e.to_string()))?;
         let body_segment = |body_id: usize| Segment::ALL.iter().copied().find(|&s| segment_body(s) == body_id);

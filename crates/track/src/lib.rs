@@ -116,6 +116,31 @@ impl TrackConfig {
             physics: PhysicsConfig::default(),
         }
     }
+
+    /// Checks every setting against its range and the project's bounds; the error names the
+    /// setting as in the TOML file (`particles`, `likelihood.downscale`, …).
+    pub fn validate(&self) -> Result<(), body::OutOfBounds> {
+        use body::bounds::{count, positive, within, MAX_LAYERS, MAX_PARTICLES};
+        count("particles", self.particles, 1, MAX_PARTICLES)?;
+        if let Filter::Apf { layers } = self.filter {
+            count("filter.layers", layers, 1, MAX_LAYERS)?;
+        }
+        within("noise_scale", self.noise_scale, 0.0, 100.0)?;
+        within("rho", self.rho, 0.0, 1.0)?;
+        positive("survival_rate", self.survival_rate, 1.0)?;
+        self.likelihood.validate("likelihood")?;
+        within("switching.p_active", self.switching.p_active, 0.0, 1.0)?;
+        within("switching.p_active_after_impact", self.switching.p_active_after_impact, 0.0, 1.0)?;
+        within("controller.c_alpha", self.controller.c_alpha, 0.0, 1.0)?;
+        within("controller.c_beta", self.controller.c_beta, 0.0, 1.0)?;
+        positive("controller.reference_step_s", self.controller.reference_step_s, 1.0)?;
+        positive("physics.timestep_s", self.physics.timestep_s, 0.02)?;
+        positive("physics.servo_gain_s", self.physics.servo_gain_s, 1e3)?;
+        positive("physics.impact_speed_m_s", self.physics.impact_speed_m_s, 1e3)?;
+        within("physics.joint_damping", self.physics.joint_damping, 0.0, 1e6)?;
+        within("physics.joint_armature", self.physics.joint_armature, 0.0, 1e6)?;
+        Ok(())
+    }
 }
 
 /// What can go wrong tracking.
@@ -127,6 +152,9 @@ pub enum TrackError {
     /// The physics model.
     #[error(transparent)]
     Physics(#[from] physics::PhysicsError),
+    /// A setting past its range or bound.
+    #[error("tracker settings: {0}")]
+    Bounds(#[from] body::OutOfBounds),
     /// Settings that do not fit together.
     #[error("{0}")]
     Invalid(String),
@@ -207,12 +235,7 @@ impl<'a> Tracker<'a> {
         if matches!(config.prior, Prior::Mocap | Prior::Physics) && database.is_none() {
             return Err(TrackError::Invalid("the mocap and physics priors need training motions (--train)".into()));
         }
-        if config.particles == 0 {
-            return Err(TrackError::Invalid("--particles must be at least 1".into()));
-        }
-        if let Filter::Apf { layers: 0 } = config.filter {
-            return Err(TrackError::Invalid("--layers must be at least 1".into()));
-        }
+        config.validate()?;
         let likelihood = SilhouetteLikelihood::new(&sequence.cameras, config.likelihood);
         // The physics model simulates the physics prior and checks every prior's poses.
         let physics = PhysicsModel::new(figure, scene, &config.physics)?;

@@ -7,6 +7,8 @@
 //! then `u = fx (x_d + skew · y_d) + cx`, `v = fy y_d + cy`: `skew` is Bouguet's `alpha_c`, the
 //! skew coefficient as a fraction of fx. Pixel centres are at whole coordinates.
 
+use body::bounds;
+use body::quote::excerpt;
 use crate::VisionError;
 use nalgebra::{Matrix3, Rotation3, Vector2, Vector3};
 use std::path::Path;
@@ -42,19 +44,22 @@ pub struct Camera {
 const ORTHONORMAL_TOLERANCE: f64 = 1e-4;
 
 impl Camera {
-    /// Checks the calibration: positive size and focal lengths, finite values, an orthonormal
+    /// Checks the calibration: a name, an image size within [`bounds::image_size`], positive
+    /// focal lengths, values of magnitude at most [`bounds::MAX_COORDINATE`], an orthonormal
     /// right-handed rotation.
     pub fn validate(&self) -> Result<(), String> {
-        if self.width == 0 || self.height == 0 {
-            return Err(format!("camera {}: image size {}x{} is empty", self.name, self.width, self.height));
+        let name = excerpt(&self.name);
+        if self.name.trim().is_empty() {
+            return Err("a camera has an empty name".into());
         }
-        let finite = [self.fx, self.fy, self.cx, self.cy, self.skew].iter().chain(&self.dist).chain(self.rotation.iter()).chain(self.translation.iter()).all(|v| v.is_finite());
+        bounds::image_size(&format!("camera {name}: image size"), self.width, self.height).map_err(|e| e.to_string())?;
+        let finite = [self.fx, self.fy, self.cx, self.cy, self.skew].iter().chain(&self.dist).chain(self.rotation.iter()).chain(self.translation.iter()).all(|v| v.abs() <= bounds::MAX_COORDINATE);
         if !finite || self.fx <= 0.0 || self.fy <= 0.0 {
-            return Err(format!("camera {}: focal lengths must be positive and every value finite", self.name));
+            return Err(format!("camera {name}: focal lengths must be positive and every value a number of magnitude at most {}", bounds::MAX_COORDINATE));
         }
         let error = (self.rotation.transpose() * self.rotation - Matrix3::identity()).abs().max();
         if error > ORTHONORMAL_TOLERANCE || self.rotation.determinant() < 0.0 {
-            return Err(format!("camera {}: the rotation is not orthonormal (|RᵀR − I| = {error:.2e})", self.name));
+            return Err(format!("camera {name}: the rotation is not orthonormal (|RᵀR − I| = {error:.2e})"));
         }
         Ok(())
     }
@@ -209,18 +214,28 @@ pub fn cameras_to_json(cameras: &[Camera]) -> String {
 /// Cameras from the project's JSON (`{"cameras": [...]}`, or a bare list); `source` names it in errors.
 pub fn cameras_from_json_value(value: serde_json::Value, source: &Path) -> Result<Vec<Camera>, VisionError> {
     let file: CamerasFile = serde_path_to_error::deserialize(value)
-        .map_err(|e| VisionError::format(source, format!("field `{}`: {}", e.path(), e.inner())))?;
+        .map_err(|e| VisionError::format(source, body::quote::field_error(&e)))?;
     let cameras: Vec<Camera> = file.cameras.into_iter().map(Camera::from).collect();
     for camera in &cameras {
         camera.validate().map_err(|e| VisionError::format(source, e))?;
     }
+    check_unique_names(&cameras).map_err(|e| VisionError::format(source, e))?;
     Ok(cameras)
+}
+
+/// Checks that no two cameras share a name (their masks would go into one folder).
+pub fn check_unique_names(cameras: &[Camera]) -> Result<(), String> {
+    let mut seen = std::collections::HashSet::new();
+    match cameras.iter().find(|c| !seen.insert(c.name.as_str())) {
+        Some(c) => Err(format!("two cameras are named `{}`: camera names must be unique", excerpt(&c.name))),
+        None => Ok(()),
+    }
 }
 
 /// Reads the project's camera JSON.
 pub fn load_cameras_json(path: &Path) -> Result<Vec<Camera>, VisionError> {
     let text = std::fs::read_to_string(path).map_err(|e| VisionError::io(path, e))?;
-    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| VisionError::format(path, e.to_string()))?;
+    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| VisionError::format(path, body::quote::json_error(&e)))?;
     cameras_from_json_value(value, path)
 }
 
@@ -232,7 +247,7 @@ pub fn load_bouguet_cal(path: &Path, name: &str, width: u32, height: u32) -> Res
     let mut values = Vec::new();
     for (n, line) in text.lines().enumerate() {
         for word in line.split_whitespace() {
-            values.push(word.parse::<f64>().map_err(|_| VisionError::format(path, format!("line {}: `{word}` is not a number", n + 1)))?);
+            values.push(word.parse::<f64>().map_err(|_| VisionError::format(path, format!("line {}: `{}` is not a number", n + 1, excerpt(word))))?);
         }
     }
     if values.len() != 22 && values.len() != 25 {
@@ -319,7 +334,7 @@ pub fn load_opencv_yaml(intrinsics: &Path, extrinsics: &Path, width: u32, height
     for (key, _, _, k) in intri.iter().filter(|m| m.0.starts_with("K_")) {
         let name = &key[2..];
         if k.len() != 9 {
-            return Err(VisionError::format(intrinsics, format!("`{key}` must be 3x3")));
+            return Err(VisionError::format(intrinsics, format!("`{}` must be 3x3", excerpt(key))));
         }
         let mut dist = [0.0; 5];
         if let Some(d) = find(&intri, &format!("dist_{name}")) {
@@ -331,9 +346,9 @@ pub fn load_opencv_yaml(intrinsics: &Path, extrinsics: &Path, width: u32, height
             (Some(r), _) if r.len() == 9 => Matrix3::from_row_slice(&r),
             (_, Some(r)) if r.len() == 3 => *Rotation3::new(Vector3::new(r[0], r[1], r[2])).matrix(),
             (_, Some(r)) if r.len() == 9 => Matrix3::from_row_slice(&r),
-            _ => return Err(VisionError::format(extrinsics, format!("no `R_{name}` or `Rot_{name}` for camera `{name}`"))),
+            _ => return Err(VisionError::format(extrinsics, format!("no `R_…` or `Rot_…` for camera `{}`", excerpt(name)))),
         };
-        let t = find(&extri, &format!("T_{name}")).filter(|t| t.len() == 3).ok_or_else(|| VisionError::format(extrinsics, format!("no 3-vector `T_{name}` for camera `{name}`")))?;
+        let t = find(&extri, &format!("T_{name}")).filter(|t| t.len() == 3).ok_or_else(|| VisionError::format(extrinsics, format!("no 3-vector `T_…` for camera `{}`", excerpt(name))))?;
         let camera = Camera {
             name: name.to_string(),
             width,
@@ -353,6 +368,7 @@ pub fn load_opencv_yaml(intrinsics: &Path, extrinsics: &Path, width: u32, height
     if cameras.is_empty() {
         return Err(VisionError::format(intrinsics, "no `K_<camera>` matrices"));
     }
+    check_unique_names(&cameras).map_err(|e| VisionError::format(intrinsics, e))?;
     Ok(cameras)
 }
 

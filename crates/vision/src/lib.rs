@@ -14,7 +14,7 @@ mod rig;
 mod sequence;
 
 pub use background::{clean_up, dilate, erode, subtract_background, BackgroundModel, SubtractionConfig};
-pub use camera::{cameras_from_json_value, cameras_to_json, load_bouguet_cal, load_cameras_json, load_opencv_yaml, Camera};
+pub use camera::{cameras_from_json_value, check_unique_names, cameras_to_json, load_bouguet_cal, load_cameras_json, load_opencv_yaml, Camera};
 pub use error::VisionError;
 pub use likelihood::{LikelihoodConfig, LikelihoodScratch, Observation, SilhouetteLikelihood};
 pub use mask::Mask;

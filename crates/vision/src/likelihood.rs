@@ -34,6 +34,18 @@ pub struct LikelihoodConfig {
     pub downscale: u32,
 }
 
+impl LikelihoodConfig {
+    /// Checks the settings: α in [0, 1], a temperature above 0 (at most 1000), a downscale of 1
+    /// to [`body::bounds::MAX_DOWNSCALE`]; errors name the field under `section`.
+    pub fn validate(&self, section: &str) -> Result<(), body::OutOfBounds> {
+        use body::bounds;
+        bounds::within(&format!("{section}.alpha"), self.alpha, 0.0, 1.0)?;
+        bounds::positive(&format!("{section}.temperature"), self.temperature, 1000.0)?;
+        bounds::count(&format!("{section}.downscale"), self.downscale as usize, 1, bounds::MAX_DOWNSCALE as usize)?;
+        Ok(())
+    }
+}
+
 impl Default for LikelihoodConfig {
     fn default() -> Self {
         LikelihoodConfig { alpha: 0.5, temperature: 0.05, downscale: 2 }

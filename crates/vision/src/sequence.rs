@@ -80,7 +80,7 @@ impl Sequence {
         let text = std::fs::read_to_string(&path).map_err(|e| VisionError::io(&path, e))?;
         let deserializer = &mut serde_json::Deserializer::from_str(&text);
         let file: SequenceFile = serde_path_to_error::deserialize(deserializer)
-            .map_err(|e| VisionError::format(&path, format!("field `{}`: {}", e.path(), e.inner())))?;
+            .map_err(|e| VisionError::format(&path, body::quote::field_error(&e)))?;
         let all_cameras = cameras_from_json_value(serde_json::json!({ "cameras": file.cameras }), &path)?;
         if file.views.is_empty() {
             return Err(VisionError::format(&path, "no views"));

@@ -1,7 +1,9 @@
 //! `dynatrack bench`: every method on every sequence, over seeds.
 
-use crate::output::{progress, write_atomically};
+use crate::output::{write, Outputs};
+use crate::progress::progress;
 use anyhow::{bail, Result};
+use body::bounds;
 use eval::bench::{bench, bench_markdown, bench_svg, Method};
 use mocap::{load_motions, ImportOptions};
 use std::path::PathBuf;
@@ -40,9 +42,17 @@ pub fn run(args: BenchArgs) -> Result<()> {
         let Some(method) = Method::parse(name) else { bail!("--methods: `{name}` is not physics, pf-<prior> or apf<layers>-<prior>") };
         methods.push((name.to_string(), method));
     }
-    if args.seeds == 0 {
-        bail!("--seeds must be at least 1");
+    bounds::count("--seeds", args.seeds, 1, bounds::MAX_SEEDS)?;
+    if let Some(n) = args.particles {
+        bounds::count("--particles", n, 1, bounds::MAX_PARTICLES)?;
     }
+    for (name, method) in &methods {
+        if let track::Filter::Apf { layers } = method.filter {
+            bounds::count(&format!("--methods {name}: layers"), layers, 1, bounds::MAX_LAYERS)?;
+        }
+    }
+    let mut outputs = Outputs::new(args.sequences.iter().chain(&args.train));
+    let out = outputs.folder(&args.out)?;
     let sequences: Vec<Sequence> = args.sequences.iter().map(|dir| Sequence::load(dir)).collect::<Result<_, _>>()?;
     let training = load_motions(&args.train, &ImportOptions::default())?;
     let bar = progress(0, "benchmarking", args.json);
@@ -52,9 +62,10 @@ pub fn run(args: BenchArgs) -> Result<()> {
     })?;
     bar.finish_and_clear();
     let report = serde_json::json!({ "methods": results });
-    write_atomically(&args.out.join("results.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
-    write_atomically(&args.out.join("results.md"), bench_markdown(&results, &methods).as_bytes())?;
-    write_atomically(&args.out.join("errors.svg"), bench_svg(&results, &methods).as_bytes())?;
+    write(&out.join("results.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
+    write(&out.join("results.md"), bench_markdown(&results, &methods).as_bytes())?;
+    write(&out.join("errors.svg"), bench_svg(&results, &methods).as_bytes())?;
+    outputs.publish()?;
     if args.json {
         println!("{report}");
     } else {

@@ -1,7 +1,7 @@
 //! `dynatrack cameras`: calibration files (Bouguet `.cal`, OpenCV YAML, the project's JSON)
 //! converted into the project's camera JSON.
 
-use crate::output::write_atomically;
+use crate::output::{write, Outputs};
 use anyhow::{bail, Context, Result};
 use std::path::PathBuf;
 use vision::{cameras_to_json, load_bouguet_cal, load_cameras_json, load_opencv_yaml, Camera};
@@ -30,7 +30,10 @@ pub fn run(args: CamerasArgs) -> Result<()> {
         .size
         .split_once('x')
         .and_then(|(w, h)| Some((w.parse::<u32>().ok()?, h.parse::<u32>().ok()?)))
-        .with_context(|| format!("--size `{}` is not WIDTHxHEIGHT", args.size))?;
+        .with_context(|| format!("--size `{}` is not WIDTHxHEIGHT", body::quote::excerpt(&args.size)))?;
+    body::bounds::image_size("--size", width, height)?;
+    let mut outputs = Outputs::new(&args.files);
+    let out = outputs.file(&args.out)?;
     let mut cameras: Vec<Camera> = Vec::new();
     let (mut intri, mut extri) = (None, None);
     for file in &args.files {
@@ -54,7 +57,9 @@ pub fn run(args: CamerasArgs) -> Result<()> {
         (Some(i), None) => bail!("{}: OpenCV intrinsics need their extri.yml too", i.display()),
         (None, Some(e)) => bail!("{}: OpenCV extrinsics need their intri.yml too", e.display()),
     }
-    write_atomically(&args.out, cameras_to_json(&cameras).as_bytes())?;
+    vision::check_unique_names(&cameras).map_err(anyhow::Error::msg)?;
+    write(&out, cameras_to_json(&cameras).as_bytes())?;
+    outputs.publish()?;
     if args.json {
         let names: Vec<&str> = cameras.iter().map(|c| c.name.as_str()).collect();
         println!("{}", serde_json::json!({ "cameras": names.len(), "names": names }));

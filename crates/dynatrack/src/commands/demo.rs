@@ -7,8 +7,8 @@
 //! with its outputs and `report.html` (`<sequence>/<method>/`); a comparison table at the end.
 
 use super::track::write_track_outputs;
-use crate::output::write_atomically;
-use anyhow::Result;
+use crate::output::{write, Outputs};
+use anyhow::{Context, Result};
 use body::Figure;
 use eval::gait::normative_walk;
 use eval::synth::{synthesize, Noise, SynthOptions};
@@ -50,7 +50,11 @@ pub struct DemoArgs {
 
 /// Runs the command.
 pub fn run(args: DemoArgs) -> Result<()> {
-    std::fs::create_dir_all(&args.out)?;
+    if let Some(n) = args.particles {
+        body::bounds::count("--particles", n, 1, body::bounds::MAX_PARTICLES)?;
+    }
+    let mut outputs = Outputs::new(&args.mocap);
+    let out = outputs.folder(&args.out)?;
     let (training, test) = match &args.mocap {
         Some(dir) => {
             let options = ImportOptions::default();
@@ -65,7 +69,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
         }
     };
     println!("training motions: {} ({:.1} s); test motion {:.1} s at {:.2} m/s", training.len(), training.iter().map(Motion::duration_s).sum::<f64>(), test.duration_s(), test.mean_horizontal_speed_m_s());
-    write_atomically(&args.out.join("walk.motion.json"), test.to_json().as_bytes())?;
+    write(&out.join("walk.motion.json"), test.to_json().as_bytes())?;
 
     // A passive fall off a ledge, simulated.
     let ledge = Scene::resolve(LEDGE)?;
@@ -75,7 +79,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
     start.qdot[0] = 1.0;
     let fall = rollout(&mut simulator, &start, 60, 1.0 / 30.0, &mut Passive, |_| {})?;
     let fall_motion = Motion::new(test.figure().clone(), 30.0, fall.states.iter().map(|s| s.q).collect())?;
-    write_atomically(&args.out.join("ledge-fall.motion.json"), fall_motion.to_json().as_bytes())?;
+    write(&out.join("ledge-fall.motion.json"), fall_motion.to_json().as_bytes())?;
     println!("ledge fall: {} impact frames, pelvis from {:.2} m to {:.2} m", fall.impacts, start.q[2], fall.final_root_height_m());
 
     let mut table = String::from("| sequence | method | abs error (mm) | rel error (mm) | frames/s |\n|---|---|---|---|---|\n");
@@ -90,7 +94,8 @@ pub fn run(args: DemoArgs) -> Result<()> {
         ("ledge-1view", &fall_motion, "mono", LEDGE, &fall_methods[..]),
     ];
     for (name, motion, rig_name, scene, methods) in sequences {
-        let dir = args.out.join(name);
+        let dir = out.join(name);
+        std::fs::create_dir(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
         let options = SynthOptions { fps: 30.0, shape_jitter: 0.05, noise: Noise::Low, seed: 7, scene: scene.into() };
         let cameras = rig(rig_name).unwrap_or_default();
         synthesize(motion, &cameras, &options, &dir, |_, _| {})?;
@@ -103,14 +108,17 @@ pub fn run(args: DemoArgs) -> Result<()> {
             let request = TrackRequest { config, training: training.clone(), figure: None, start: None };
             let outcome = track_sequence(&sequence, &request, |_| {})?;
             // The track's outputs and report, as `dynatrack track` writes them.
-            write_track_outputs(&dir.join(slug), &format!("{name}: {method}"), &sequence, &outcome, &request.config, OVERLAY_EVERY)?;
+            let track_dir = dir.join(slug);
+            std::fs::create_dir(&track_dir).with_context(|| format!("cannot create {}", track_dir.display()))?;
+            write_track_outputs(&track_dir, &format!("{name}: {method}"), &sequence, &outcome, &request.config, OVERLAY_EVERY)?;
             let (abs, rel) = (outcome.abs_mm().unwrap_or((f64::NAN, 0.0)), outcome.rel_mm().unwrap_or((f64::NAN, 0.0)));
             let line = format!("| {name} | {method} | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.1} |", abs.0, abs.1, rel.0, rel.1, outcome.frames_per_s());
             println!("{line}");
             let _ = writeln!(table, "{line}");
         }
     }
-    write_atomically(&args.out.join("results.md"), table.as_bytes())?;
+    write(&out.join("results.md"), table.as_bytes())?;
+    outputs.publish()?;
     println!("wrote {}", args.out.display());
     Ok(())
 }

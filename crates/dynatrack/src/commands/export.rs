@@ -1,6 +1,6 @@
 //! `dynatrack export`: a motion as BVH (for Blender and other tools) or as joint-track CSV.
 
-use crate::output::write_atomically;
+use crate::output::{write, Outputs};
 use anyhow::Result;
 use mocap::{write_bvh, write_tracks, Motion};
 use std::path::PathBuf;
@@ -21,13 +21,18 @@ pub struct ExportArgs {
 
 /// Runs the command.
 pub fn run(args: ExportArgs) -> Result<()> {
+    let mut outputs = Outputs::new([&args.motion]);
+    let bvh = args.bvh.as_deref().map(|path| outputs.file(path)).transpose()?;
+    let csv = args.csv.as_deref().map(|path| outputs.file(path)).transpose()?;
     let motion = Motion::load(&args.motion)?;
-    if let Some(path) = &args.bvh {
-        write_atomically(path, write_bvh(&motion).as_bytes())?;
-        println!("wrote {}", path.display());
+    if let Some(staging) = &bvh {
+        write(staging, write_bvh(&motion).as_bytes())?;
     }
-    if let Some(path) = &args.csv {
-        write_atomically(path, write_tracks(&motion).as_bytes())?;
+    if let Some(staging) = &csv {
+        write(staging, write_tracks(&motion).as_bytes())?;
+    }
+    outputs.publish()?;
+    for path in args.bvh.iter().chain(&args.csv) {
         println!("wrote {}", path.display());
     }
     Ok(())

@@ -1,6 +1,6 @@
 //! `dynatrack figure`: the figure of a person, its summary, and its JSON file.
 
-use crate::output::write_atomically;
+use crate::output::{write, Outputs};
 use anyhow::Result;
 use body::{Dimensions, Figure, Segment, DOF_COUNT, DOF_NAMES, SEGMENT_COUNT};
 use std::path::PathBuf;
@@ -47,14 +47,18 @@ pub fn run(args: FigureArgs) -> Result<()> {
         args.mass.unwrap_or(body::DEFAULT_MASS_KG),
     )?;
     let figure = Figure::new(dimensions)?;
-    if let Some(path) = &args.out {
-        write_atomically(path, figure.to_json().as_bytes())?;
+    let mut outputs = Outputs::new([&args.scene]);
+    let out = args.out.as_deref().map(|path| outputs.file(path)).transpose()?;
+    let mjcf = args.mjcf.as_deref().map(|path| outputs.file(path)).transpose()?;
+    if let Some(staging) = &out {
+        write(staging, figure.to_json().as_bytes())?;
     }
-    if let Some(path) = &args.mjcf {
+    if let Some(staging) = &mjcf {
         let scene = physics::Scene::resolve(&args.scene)?;
         let model = physics::PhysicsModel::new(&figure, &scene, &physics::PhysicsConfig::default())?;
-        write_atomically(path, model.mjcf().as_bytes())?;
+        write(staging, model.mjcf().as_bytes())?;
     }
+    outputs.publish()?;
     let summary = FigureSummary {
         segments: SEGMENT_COUNT,
         dofs: DOF_COUNT,

@@ -1,6 +1,7 @@
 //! `dynatrack import`: motion capture (BVH, ASF/AMC, joint-track CSV) fitted to the figure.
 
-use crate::output::{progress, write_atomically};
+use crate::output::{write, Outputs};
+use crate::progress::progress;
 use anyhow::{bail, Result};
 use mocap::{import, FitError, ImportOptions, LengthUnit, UpAxis};
 use std::path::PathBuf;
@@ -64,8 +65,13 @@ pub fn run(args: ImportArgs) -> Result<()> {
             None => bail!("--units `{name}` is not one of m, cm, mm, in, cmu"),
         },
     };
+    if let Some(fps) = args.fps {
+        body::bounds::positive("--fps", fps, body::bounds::MAX_FPS)?;
+    }
     let up = args.up.as_deref().map(|u| if u == "z" { UpAxis::Z } else { UpAxis::Y });
     let options = ImportOptions { skeleton: args.skeleton.clone(), fps: args.fps, up, unit, mapping: args.map.clone() };
+    let mut outputs = Outputs::new([Some(&args.input), args.skeleton.as_ref(), args.map.as_ref()].into_iter().flatten());
+    let out = outputs.file(&args.out)?;
     let bar = progress(0, "fitting", args.json);
     let started = std::time::Instant::now();
     let imported = import(&args.input, &options, |done, total| {
@@ -75,7 +81,8 @@ pub fn run(args: ImportArgs) -> Result<()> {
     bar.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64();
     let motion = &imported.motion;
-    write_atomically(&args.out, motion.to_json().as_bytes())?;
+    write(&out, motion.to_json().as_bytes())?;
+    outputs.publish()?;
     let summary = ImportSummary {
         frames: motion.len(),
         fps: motion.fps(),

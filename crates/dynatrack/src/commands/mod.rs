@@ -16,9 +16,10 @@ pub mod track;
 /// The motion and frame of a `MOTION.motion.json[:FRAME]` argument (frame 0 by default), with
 /// the state (pose and velocity) at that frame.
 pub fn motion_frame(spec: &str) -> anyhow::Result<(mocap::Motion, physics::State)> {
-    let (path, frame) = match spec.rsplit_once(':') {
-        Some((path, frame)) if !frame.is_empty() && frame.chars().all(|c| c.is_ascii_digit()) => (path, frame.parse::<usize>()?),
-        _ => (spec, 0),
+    let path = motion_path(spec);
+    let frame = match &spec[path.len()..] {
+        "" => 0,
+        digits => digits[1..].parse::<usize>().map_err(|e| anyhow::anyhow!("{spec}: frame `{}`: {e}", body::quote::excerpt(&digits[1..])))?,
     };
     let motion = mocap::Motion::load(std::path::Path::new(path))?;
     if frame >= motion.len() {
@@ -26,4 +27,12 @@ pub fn motion_frame(spec: &str) -> anyhow::Result<(mocap::Motion, physics::State
     }
     let state = physics::State { q: motion.frames()[frame], qdot: motion.velocity(frame) };
     Ok((motion, state))
+}
+
+/// The motion file of a `MOTION.motion.json[:FRAME]` argument.
+pub fn motion_path(spec: &str) -> &str {
+    match spec.rsplit_once(':') {
+        Some((path, frame)) if !frame.is_empty() && frame.chars().all(|c| c.is_ascii_digit()) => path,
+        _ => spec,
+    }
 }

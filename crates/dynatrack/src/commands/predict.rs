@@ -1,7 +1,10 @@
 //! `dynatrack predict`: the prediction experiment of the paper's §4.2.
 
-use crate::output::{progress, write_atomically};
+use crate::output::{write, Outputs};
+use crate::progress::progress;
 use anyhow::{bail, Result};
+use body::bounds;
+use body::quote::excerpt;
 use eval::prediction::{markdown, prediction_experiment, svg_plot, PredictionOptions};
 use mocap::{load_motions, ImportOptions};
 use std::path::PathBuf;
@@ -32,15 +35,35 @@ pub struct PredictArgs {
     json: bool,
 }
 
+/// Largest noise standard deviation of the noise experiment (rad, or m for the root).
+const MAX_NOISE_LEVEL: f64 = 1.0;
+
+/// The horizons of `FIRST:LAST:STEP`, s: positive, increasing, at most
+/// [`bounds::MAX_HORIZON_S`] and [`bounds::MAX_HORIZONS`] of them.
+fn horizons(spec: &str) -> Result<Vec<f64>> {
+    let parts: Vec<f64> = spec.split(':').map(str::parse::<f64>).collect::<Result<_, _>>().map_err(|_| anyhow::anyhow!("--horizons `{}` is not FIRST:LAST:STEP", excerpt(spec)))?;
+    let [first, last, step] = parts[..] else { bail!("--horizons `{}` is not FIRST:LAST:STEP", excerpt(spec)) };
+    bounds::positive("--horizons FIRST", first, bounds::MAX_HORIZON_S)?;
+    bounds::within("--horizons LAST", last, first, bounds::MAX_HORIZON_S)?;
+    bounds::positive("--horizons STEP", step, bounds::MAX_HORIZON_S)?;
+    let count = ((last - first) / step + 1e-9).floor() + 1.0;
+    if count > bounds::MAX_HORIZONS as f64 {
+        bail!("--horizons `{}` gives {count} horizons, past the bound of {}", excerpt(spec), bounds::MAX_HORIZONS);
+    }
+    Ok((0..count as usize).map(|k| first + k as f64 * step).collect())
+}
+
 /// Runs the command.
 pub fn run(args: PredictArgs) -> Result<()> {
-    let parts: Vec<f64> = args.horizons.split(':').map(str::parse::<f64>).collect::<Result<_, _>>().map_err(|_| anyhow::anyhow!("--horizons `{}` is not FIRST:LAST:STEP", args.horizons))?;
-    let [first, last, step] = parts[..] else { bail!("--horizons `{}` is not FIRST:LAST:STEP", args.horizons) };
-    if !(first > 0.0 && step > 0.0 && last >= first) {
-        bail!("--horizons `{}` must be increasing and positive", args.horizons);
+    let horizons_s = horizons(&args.horizons)?;
+    let noise_levels: Vec<f64> = args.noise_levels.split(',').map(|v| v.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| anyhow::anyhow!("--noise-levels `{}` is not a list of numbers", excerpt(&args.noise_levels)))?;
+    bounds::count("--noise-levels (count)", noise_levels.len(), 1, bounds::MAX_HORIZONS)?;
+    for level in &noise_levels {
+        bounds::within("--noise-levels", *level, 0.0, MAX_NOISE_LEVEL)?;
     }
-    let horizons_s: Vec<f64> = (0..).map(|k| first + k as f64 * step).take_while(|h| *h <= last + 1e-9).collect();
-    let noise_levels: Vec<f64> = args.noise_levels.split(',').map(|v| v.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| anyhow::anyhow!("--noise-levels `{}` is not a list of numbers", args.noise_levels))?;
+    bounds::count("--stride", args.stride, 1, bounds::MAX_FRAMES)?;
+    let mut outputs = Outputs::new(args.train.iter().chain(&args.test));
+    let out = outputs.folder(&args.out)?;
     let options = ImportOptions::default();
     let training = load_motions(&args.train, &options)?;
     let tests = load_motions(&args.test, &options)?;
@@ -50,10 +73,11 @@ pub fn run(args: PredictArgs) -> Result<()> {
         bar.set_position(done as u64);
     })?;
     bar.finish_and_clear();
-    write_atomically(&args.out.join("results.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
-    write_atomically(&args.out.join("results.md"), markdown(&report).as_bytes())?;
-    write_atomically(&args.out.join("relative.svg"), svg_plot(&report, false).as_bytes())?;
-    write_atomically(&args.out.join("absolute.svg"), svg_plot(&report, true).as_bytes())?;
+    write(&out.join("results.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
+    write(&out.join("results.md"), markdown(&report).as_bytes())?;
+    write(&out.join("relative.svg"), svg_plot(&report, false).as_bytes())?;
+    write(&out.join("absolute.svg"), svg_plot(&report, true).as_bytes())?;
+    outputs.publish()?;
     if args.json {
         println!("{}", serde_json::to_string(&report)?);
     } else {

@@ -1,8 +1,9 @@
 //! `dynatrack replay`: the active policy simulated from a motion's first frame and compared with
 //! the motion (does the prior replay what it was trained on?).
 
-use crate::output::progress;
-use anyhow::{bail, Result};
+use crate::progress::progress;
+use anyhow::Result;
+use body::bounds;
 use control::{active_rollout, ControllerConfig, ControllerKind, ExemplarDatabase, PoseController, RegressionConfig};
 use eval::metrics::{marker_errors_mm, mean_std};
 use mocap::{load_motions, ImportOptions, Motion};
@@ -64,9 +65,8 @@ pub fn run(args: ReplayArgs) -> Result<()> {
     let options = ImportOptions { skeleton: args.skeleton.clone(), ..ImportOptions::default() };
     let motion: Motion = load_motions(std::slice::from_ref(&args.motion), &options)?.remove(0);
     let training = load_motions(&args.train, &options)?;
-    if !(args.fps > 0.0) {
-        bail!("--fps {} must be positive", args.fps);
-    }
+    let seconds = args.seconds.unwrap_or(motion.duration_s().max(1.0 / args.fps));
+    let frames = bounds::frames_of("--seconds", seconds, "--fps", args.fps)?;
     let frame_s = 1.0 / args.fps;
     let database = ExemplarDatabase::build(&training, frame_s, RegressionConfig::default())?;
     let scene = Scene::resolve(&args.scene)?;
@@ -75,8 +75,6 @@ pub fn run(args: ReplayArgs) -> Result<()> {
     let mut simulator = Simulator::new(&model)?;
     let kind = if args.controller == "joint" { ControllerKind::Joint } else { ControllerKind::Hybrid };
     let mut controller = PoseController::new(&figure, &scene, ControllerConfig::default(), kind);
-    let seconds = args.seconds.unwrap_or(motion.duration_s());
-    let frames = (seconds / frame_s).round().max(1.0) as usize;
     let start = State { q: motion.frames()[0], qdot: motion.velocity(0) };
     let bar = progress(frames as u64, "replaying", args.json);
     let started = std::time::Instant::now();

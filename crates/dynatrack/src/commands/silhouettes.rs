@@ -1,6 +1,7 @@
 //! `dynatrack silhouettes`: foreground masks of raw frames by background subtraction.
 
-use crate::output::progress;
+use crate::output::Outputs;
+use crate::progress::progress;
 use anyhow::{bail, Context, Result};
 use std::path::PathBuf;
 use vision::{subtract_background, BackgroundModel, SubtractionConfig};
@@ -24,6 +25,8 @@ pub struct SilhouettesArgs {
 
 /// Runs the command.
 pub fn run(args: SilhouettesArgs) -> Result<()> {
+    let mut outputs = Outputs::new([args.frames.as_path(), std::path::Path::new(&args.background)]);
+    let out = outputs.folder(&args.out)?;
     let mut frames: Vec<PathBuf> = std::fs::read_dir(&args.frames)
         .with_context(|| format!("cannot read {}", args.frames.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -36,19 +39,14 @@ pub fn run(args: SilhouettesArgs) -> Result<()> {
     let background = if args.background == "median" { BackgroundModel::Median } else { BackgroundModel::Image(PathBuf::from(&args.background)) };
     let config = SubtractionConfig { threshold: args.threshold, ..SubtractionConfig::default() };
     let masks = subtract_background(&frames, &background, &config)?;
-    let staging = args.out.with_extension("partial");
-    std::fs::create_dir_all(&staging).with_context(|| format!("cannot create {}", staging.display()))?;
     let bar = progress(masks.len() as u64, "writing masks", false);
     for (frame, mask) in frames.iter().zip(&masks) {
         let name = frame.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        mask.save_png(&staging.join(format!("{name}.png")))?;
+        mask.save_png(&out.join(format!("{name}.png")))?;
         bar.inc(1);
     }
     bar.finish_and_clear();
-    if args.out.exists() {
-        std::fs::remove_dir_all(&args.out).with_context(|| format!("cannot replace {}", args.out.display()))?;
-    }
-    std::fs::rename(&staging, &args.out).with_context(|| format!("cannot write {}", args.out.display()))?;
+    outputs.publish()?;
     println!("wrote {} masks to {}", masks.len(), args.out.display());
     Ok(())
 }

@@ -1,12 +1,13 @@
 //! `dynatrack simulate`: the figure simulated in a scene from a starting pose.
 
-use crate::output::{progress, write_atomically};
+use crate::output::{write, Outputs};
+use crate::progress::progress;
 use anyhow::{bail, Context, Result};
-use body::Figure;
+use body::{bounds, Figure};
 use control::{active_rollout, ControllerConfig, ControllerKind, ExemplarDatabase, PoseController, RegressionConfig};
 use mocap::{load_motions, ImportOptions, Motion};
 use physics::{rollout, Passive, PhysicsConfig, PhysicsModel, Scene, Simulator, State};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// The control policy to simulate.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -66,6 +67,9 @@ struct SimulateSummary {
     us_per_frame: f64,
 }
 
+/// Highest `--drop`, m (a fall from 100 m is past anything the figure's contacts model).
+const MAX_DROP_M: f64 = 100.0;
+
 /// The figure and starting state named by `--init`.
 fn initial_state(init: &str, scene: &Scene) -> Result<(Figure, State)> {
     if init == "standing" {
@@ -79,18 +83,16 @@ fn initial_state(init: &str, scene: &Scene) -> Result<(Figure, State)> {
 
 /// Runs the command.
 pub fn run(args: SimulateArgs) -> Result<()> {
-    if !(args.seconds > 0.0 && args.seconds.is_finite()) {
-        bail!("--seconds {} must be a positive number", args.seconds);
-    }
-    if !(args.fps > 0.0 && args.fps.is_finite()) {
-        bail!("--fps {} must be a positive number", args.fps);
-    }
+    let frames = bounds::frames_of("--seconds", args.seconds, "--fps", args.fps)?;
+    bounds::within("--drop", args.drop, 0.0, MAX_DROP_M)?;
+    let init_file = (args.init != "standing").then(|| PathBuf::from(super::motion_path(&args.init)));
+    let mut outputs = Outputs::new(args.train.iter().chain(&args.skeleton).chain(&init_file).map(PathBuf::as_path).chain([Path::new(&args.scene)]));
+    let out = outputs.file(&args.out)?;
     let scene = Scene::resolve(&args.scene)?;
     let (figure, mut start) = initial_state(&args.init, &scene)?;
     start.q[2] += args.drop;
     let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default())?;
     let mut simulator = Simulator::new(&model)?;
-    let frames = (args.seconds * args.fps).round().max(1.0) as usize;
     let database = match (args.policy, args.train.is_empty()) {
         (Policy::Active, false) => {
             let training = load_motions(&args.train, &ImportOptions { skeleton: args.skeleton.clone(), ..ImportOptions::default() })?;
@@ -113,7 +115,8 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let motion = Motion::new(figure, args.fps, result.states.iter().map(|s| s.q).collect())?;
-    write_atomically(&args.out, motion.to_json().as_bytes())?;
+    write(&out, motion.to_json().as_bytes())?;
+    outputs.publish()?;
     let summary = SimulateSummary {
         frames: motion.len(),
         seconds: motion.duration_s(),

@@ -1,11 +1,15 @@
 //! `dynatrack synth`: a synthetic benchmark sequence rendered from a motion.
 
-use crate::output::progress;
+use crate::output::Outputs;
+use crate::progress::progress;
 use anyhow::{bail, Result};
 use eval::synth::{synthesize, Noise, SynthOptions};
 use mocap::Motion;
 use std::path::PathBuf;
 use vision::{load_cameras_json, rig};
+
+/// Largest `--shape-jitter`: a segment scaled by half again or by half.
+const MAX_SHAPE_JITTER: f64 = 0.5;
 
 /// Options of `dynatrack synth`.
 #[derive(clap::Args)]
@@ -50,6 +54,10 @@ pub struct SynthArgs {
 
 /// Runs the command.
 pub fn run(args: SynthArgs) -> Result<()> {
+    let mut outputs = Outputs::new([Some(args.motion.as_path()), args.cameras.as_deref(), Some(std::path::Path::new(&args.scene))].into_iter().flatten());
+    let out = outputs.folder(&args.out)?;
+    body::bounds::positive("--fps", args.fps, body::bounds::MAX_FPS)?;
+    body::bounds::within("--shape-jitter", args.shape_jitter, 0.0, MAX_SHAPE_JITTER)?;
     let mut motion = Motion::load(&args.motion)?;
     if args.onto_scene {
         motion = eval::terrain::onto_scene(&motion, &physics::Scene::resolve(&args.scene)?)?;
@@ -65,11 +73,12 @@ pub fn run(args: SynthArgs) -> Result<()> {
     let Some(noise) = Noise::parse(&args.noise) else { bail!("--noise `{}` is not none, low or high", args.noise) };
     let options = SynthOptions { fps: args.fps, shape_jitter: args.shape_jitter, noise, seed: args.seed, scene: args.scene.clone() };
     let bar = progress(0, "rendering", args.json);
-    let summary = synthesize(&motion, &cameras, &options, &args.out, |done, total| {
+    let summary = synthesize(&motion, &cameras, &options, &out, |done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     })?;
     bar.finish_and_clear();
+    outputs.publish()?;
     if args.json {
         println!("{}", serde_json::to_string(&summary)?);
     } else {

@@ -1,8 +1,9 @@
 //! `dynatrack track`: a sequence tracked with a motion prior and a particle filter.
 
-use crate::output::{progress, write_atomically};
+use crate::output::{write, Outputs};
+use crate::progress::progress;
 use anyhow::{Context, Result};
-use body::Figure;
+use body::{bounds, Figure};
 use eval::metrics::{mean_std, MeanStd};
 use eval::tracking::{track_sequence, TrackOutcome, TrackRequest};
 use mocap::{load_motions, write_bvh, write_tracks_at, ImportOptions, Motion};
@@ -87,11 +88,15 @@ struct Metrics {
 
 /// Runs the command.
 pub fn run(args: TrackArgs) -> Result<()> {
+    let init_file = args.init.as_deref().map(|spec| PathBuf::from(super::motion_path(spec)));
+    let inputs = [&args.sequence].into_iter().chain(&args.config).chain(&args.train).chain(&args.skeleton).chain(&args.figure).chain(&init_file);
+    let mut outputs = Outputs::new(inputs);
+    let out = outputs.folder(&args.out)?;
     let sequence = Sequence::load(&args.sequence)?;
     let mut config = match &args.config {
         Some(path) => {
             let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-            toml::from_str::<TrackConfig>(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.to_string().replace('\n', " ")))?
+            toml::from_str::<TrackConfig>(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), toml_error(&text, &e)))?
         }
         None => TrackConfig::new(Prior::Physics, Filter::Pf, sequence.cameras.len()),
     };
@@ -105,8 +110,10 @@ pub fn run(args: TrackArgs) -> Result<()> {
     }
     config.seed = args.seed;
     if let Some(n) = args.particles {
-        config.particles = n;
+        config.particles = bounds::count("--particles", n, 1, bounds::MAX_PARTICLES)?;
     }
+    bounds::count("--layers", args.layers, 1, bounds::MAX_LAYERS)?;
+    config.validate().map_err(|e| anyhow::anyhow!("{}: {e}", args.config.as_deref().map_or("settings".into(), |p| p.display().to_string())))?;
     let training = if args.train.is_empty() { Vec::new() } else { load_motions(&args.train, &ImportOptions { skeleton: args.skeleton.clone(), ..ImportOptions::default() })? };
     let request = TrackRequest {
         config: config.clone(),
@@ -117,7 +124,8 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let bar = progress(sequence.len() as u64, "tracking", args.json);
     let outcome = track_sequence(&sequence, &request, |f| bar.set_position(f as u64))?;
     bar.finish_and_clear();
-    write_track_outputs(&args.out, &args.sequence.display().to_string(), &sequence, &outcome, &config, args.overlay_every)?;
+    write_track_outputs(&out, &args.sequence.display().to_string(), &sequence, &outcome, &config, args.overlay_every)?;
+    outputs.publish()?;
     let track = &outcome.track;
 
     let summary = TrackSummary {
@@ -146,10 +154,20 @@ pub fn run(args: TrackArgs) -> Result<()> {
     Ok(())
 }
 
-/// Writes a track's outputs into `out` (replacing it; nothing half-written): the motion, BVH and
-/// joint-track CSV, `metrics.json` with ground truth, overlays of every `overlay_every`-th frame
+/// A TOML error on one line: the line of the input it points at and the parser's message, with
+/// no quoted input.
+fn toml_error(text: &str, error: &toml::de::Error) -> String {
+    let message = body::quote::excerpt(error.message());
+    match error.span() {
+        Some(span) => format!("line {}: {message}", text[..span.start.min(text.len())].matches('\n').count() + 1),
+        None => message,
+    }
+}
+
+/// Writes a track's outputs into the folder `dir` (a staging folder of [`Outputs`], or one
+/// inside it): the motion, BVH and joint-track CSV, `metrics.json` with ground truth, overlays of every `overlay_every`-th frame
 /// (0: none) and `report.html` titled `title`.
-pub fn write_track_outputs(out: &std::path::Path, title: &str, sequence: &Sequence, outcome: &TrackOutcome, config: &TrackConfig, overlay_every: usize) -> Result<()> {
+pub fn write_track_outputs(dir: &std::path::Path, title: &str, sequence: &Sequence, outcome: &TrackOutcome, config: &TrackConfig, overlay_every: usize) -> Result<()> {
     let (track, figure) = (&outcome.track, &outcome.figure);
     let metrics = outcome.errors_mm.as_ref().map(|(abs, rel)| {
         let ((am, asd), (rm, rsd)) = (mean_std(abs), mean_std(rel));
@@ -165,19 +183,16 @@ pub fn write_track_outputs(out: &std::path::Path, title: &str, sequence: &Sequen
         }
     });
 
-    // Outputs go to a staging folder renamed at the end: nothing half-written.
-    let staging = out.with_extension("partial");
-    std::fs::create_dir_all(&staging).with_context(|| format!("cannot create {}", staging.display()))?;
     let motion = Motion::new(figure.clone(), 1.0 / sequence.nominal_frame_s(), track.poses.clone())?;
-    write_atomically(&staging.join("track.motion.json"), motion.to_json().as_bytes())?;
-    write_atomically(&staging.join("track.bvh"), write_bvh(&motion).as_bytes())?;
-    write_atomically(&staging.join("track.joints.csv"), write_tracks_at(figure, &track.poses, &track.times_s).as_bytes())?;
+    write(&dir.join("track.motion.json"), motion.to_json().as_bytes())?;
+    write(&dir.join("track.bvh"), write_bvh(&motion).as_bytes())?;
+    write(&dir.join("track.joints.csv"), write_tracks_at(figure, &track.poses, &track.times_s).as_bytes())?;
     if let Some(m) = &metrics {
-        write_atomically(&staging.join("metrics.json"), serde_json::to_string_pretty(m)?.as_bytes())?;
+        write(&dir.join("metrics.json"), serde_json::to_string_pretty(m)?.as_bytes())?;
     }
     let mut overlays = Vec::new();
     if overlay_every > 0 {
-        std::fs::create_dir_all(staging.join("overlays"))?;
+        std::fs::create_dir_all(dir.join("overlays"))?;
         let mut raster = vision::RasterScratch::default();
         for f in (0..sequence.len()).step_by(overlay_every) {
             let frames = figure.forward(&track.poses[f]);
@@ -185,7 +200,7 @@ pub fn write_track_outputs(out: &std::path::Path, title: &str, sequence: &Sequen
                 let mut model = vision::Mask::new(camera.width, camera.height);
                 vision::render_silhouette(figure, &frames, camera, &mut model, &mut raster);
                 let name = format!("overlays/{}_{f:06}.png", camera.name);
-                let path = staging.join(&name);
+                let path = dir.join(&name);
                 mask.overlay(&model).save(&path).with_context(|| format!("cannot write {}", path.display()))?;
                 overlays.push(name);
             }
@@ -201,10 +216,6 @@ pub fn write_track_outputs(out: &std::path::Path, title: &str, sequence: &Sequen
         config_json: &config_json,
         overlays: &overlays,
     });
-    write_atomically(&staging.join("report.html"), report.as_bytes())?;
-    if out.exists() {
-        std::fs::remove_dir_all(out).with_context(|| format!("cannot replace {}", out.display()))?;
-    }
-    std::fs::rename(&staging, out).with_context(|| format!("cannot write {}", out.display()))?;
+    write(&dir.join("report.html"), report.as_bytes())?;
     Ok(())
 }
