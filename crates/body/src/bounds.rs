@@ -38,6 +38,12 @@ pub const MAX_POSE_VALUE: f64 = 1e4;
 /// Largest magnitude of a coordinate or angle in a motion-capture file, in the file's own
 /// units (10 km in millimetres).
 pub const MAX_COORDINATE: f64 = 1e7;
+/// Largest magnitude of a scene coordinate or extent, m.
+pub const MAX_SCENE_M: f64 = 1e4;
+/// Smallest half extent of a scene box, m (MuJoCo rejects degenerate geometry).
+pub const MIN_BOX_HALF_EXTENT_M: f64 = 1e-4;
+/// Boxes of a scene.
+pub const MAX_SCENE_BOXES: usize = 10_000;
 /// Size of any text input (motion capture, JSON, CSV, TOML, calibration), bytes.
 pub const MAX_TEXT_FILE_BYTES: u64 = 1 << 30;
 
@@ -51,6 +57,15 @@ pub struct OutOfBounds {
     pub value: String,
     /// The bound, e.g. `1 to 100000`.
     pub rule: String,
+}
+
+/// A number written short: `1e308`, not its 309 digits.
+fn short(value: f64) -> String {
+    if value != 0.0 && value.is_finite() && !(1e-6..1e9).contains(&value.abs()) {
+        format!("{value:e}")
+    } else {
+        value.to_string()
+    }
 }
 
 impl OutOfBounds {
@@ -73,7 +88,7 @@ pub fn positive(what: &str, value: f64, max: f64) -> Result<f64, OutOfBounds> {
     if value.is_finite() && value > 0.0 && value <= max {
         Ok(value)
     } else {
-        Err(OutOfBounds::new(what, value, format!("a number above 0 and at most {max}")))
+        Err(OutOfBounds::new(what, short(value), format!("a number above 0 and at most {max}")))
     }
 }
 
@@ -82,7 +97,7 @@ pub fn within(what: &str, value: f64, min: f64, max: f64) -> Result<f64, OutOfBo
     if value.is_finite() && (min..=max).contains(&value) {
         Ok(value)
     } else {
-        Err(OutOfBounds::new(what, value, format!("a number from {min} to {max}")))
+        Err(OutOfBounds::new(what, short(value), format!("a number from {min} to {max}")))
     }
 }
 

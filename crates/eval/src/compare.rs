@@ -15,7 +15,18 @@ pub enum Truth {
     Tracks(Tracks),
 }
 
+/// Slack on the ends of the truth's time span, s.
+const SPAN_SLACK_S: f64 = 1e-6;
+
 impl Truth {
+    /// The first and last time the truth covers, s.
+    fn span_s(&self) -> (f64, f64) {
+        match self {
+            Truth::Motion(motion) => (0.0, motion.duration_s()),
+            Truth::Tracks(tracks) => (tracks.times_s[0], tracks.times_s[tracks.times_s.len() - 1]),
+        }
+    }
+
     /// The 15 evaluation markers at time `t_s` (None where the truth does not see one).
     fn markers_at(&self, t_s: f64) -> Vec<Option<Vector3<f64>>> {
         match self {
@@ -38,11 +49,21 @@ impl Truth {
 }
 
 /// Per-frame absolute and pelvis-relative mean marker errors (mm) of tracked markers (15 per
-/// frame) at `times_s` against the truth; markers the truth lacks are left out, and
-/// pelvis-relative errors need the truth's pelvis.
+/// frame) at `times_s` (increasing) against the truth; frames outside the truth's time span and
+/// markers the truth lacks are left out, and pelvis-relative errors need the truth's pelvis. No
+/// frame in the truth's span, or none with its pelvis, is an error naming the spans.
 pub fn errors_against(track_markers: &[Vec<Vector3<f64>>], times_s: &[f64], truth: &Truth) -> Result<(Vec<f64>, Vec<f64>), EvalError> {
+    if let Some(f) = times_s.windows(2).position(|w| !(w[1] > w[0])) {
+        return Err(EvalError::Invalid(format!("the track's frame times do not increase at frame {}: {} s after {} s", f + 1, times_s[f + 1], times_s[f])));
+    }
+    let (start, end) = truth.span_s();
+    let inside = |t: f64| t >= start - SPAN_SLACK_S && t <= end + SPAN_SLACK_S;
+    if !times_s.iter().any(|&t| inside(t)) {
+        let (first, last) = (times_s.first().copied().unwrap_or(f64::NAN), times_s.last().copied().unwrap_or(f64::NAN));
+        return Err(EvalError::Invalid(format!("the track ({first:.3}-{last:.3} s) and the truth ({start:.3}-{end:.3} s) do not overlap in time")));
+    }
     let (mut absolute, mut relative) = (Vec::new(), Vec::new());
-    for (markers, &t) in track_markers.iter().zip(times_s) {
+    for (markers, &t) in track_markers.iter().zip(times_s).filter(|(_, &t)| inside(t)) {
         let expected = truth.markers_at(t);
         let seen: Vec<usize> = (0..EVAL_MARKER_COUNT).filter(|&m| expected[m].is_some()).collect();
         if seen.is_empty() {
@@ -57,6 +78,9 @@ pub fn errors_against(track_markers: &[Vec<Vector3<f64>>], times_s: &[f64], trut
     }
     if absolute.is_empty() {
         return Err(EvalError::Invalid(format!("the truth has none of the markers {} at the track's times", EVAL_MARKER_NAMES.join(", "))));
+    }
+    if relative.is_empty() {
+        return Err(EvalError::Invalid("the truth has no pelvis marker at the track's times: no pelvis-relative error".into()));
     }
     Ok((absolute, relative))
 }

@@ -197,6 +197,14 @@ pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &Pr
         .enumerate()
         .flat_map(|(m, motion)| (1..motion.len().saturating_sub(max_steps)).step_by(options.start_stride.max(1)).map(move |f| (m, f)))
         .collect();
+    if starts.is_empty() {
+        let longest_test = motions.iter().map(Motion::len).max().unwrap_or(0);
+        return Err(EvalError::Invalid(format!(
+            "no starting poses: the longest horizon needs test motions of more than {} frames at {} fps, the longest has {longest_test}",
+            max_steps + 1,
+            1.0 / PREDICTION_STEP_S
+        )));
+    }
     let predictors: Vec<Predictor> = motions
         .iter()
         .map(|motion| Ok(Predictor { database: &database, model: PhysicsModel::new(motion.figure(), &Scene::flat(), &PhysicsConfig::default())?, scene: Scene::flat() }))

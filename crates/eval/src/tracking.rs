@@ -63,8 +63,7 @@ pub fn sequence_scene(sequence: &Sequence) -> Result<Scene, EvalError> {
     match &sequence.scene {
         None => Ok(Scene::flat()),
         Some(serde_json::Value::String(name)) => Ok(Scene::resolve(name)?),
-        Some(value) => serde_json::from_value(value.clone())
-            .map_err(|e| EvalError::Invalid(format!("{}: field `scene`: {e}", sequence.dir.join("sequence.json").display()))),
+        Some(value) => Ok(Scene::from_value(value.clone(), &format!("{}: field `scene`", sequence.dir.join("sequence.json").display()))?),
     }
 }
 

@@ -75,6 +75,15 @@ impl<'a> Tokens<'a> {
         }
     }
 
+    /// A header number (`Frames:`, `Frame Time:`): any finite value, its bound checked by the caller.
+    fn header_number(&mut self) -> Result<f64, MocapError> {
+        let word = self.word()?;
+        word.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+            self.next -= 1;
+            self.error(format!("`{}` is not a number", excerpt(word)))
+        })
+    }
+
     fn number(&mut self) -> Result<f64, MocapError> {
         let word = self.word()?;
         word.parse::<f64>().ok().filter(|v| v.abs() <= bounds::MAX_COORDINATE).ok_or_else(|| {
@@ -175,7 +184,7 @@ fn parse(text: &str, path: &Path) -> Result<BvhFile, MocapError> {
     let (joints, channel_count) = parse_hierarchy(&mut tokens)?;
     tokens.keyword("MOTION")?;
     tokens.keyword("Frames:")?;
-    let frames = tokens.number()?;
+    let frames = tokens.header_number()?;
     if frames.fract() != 0.0 || frames < 1.0 {
         return Err(tokens.error(format!("`Frames: {frames}` must be a positive whole number")));
     }
@@ -184,7 +193,7 @@ fn parse(text: &str, path: &Path) -> Result<BvhFile, MocapError> {
     }
     tokens.keyword("Frame")?;
     tokens.keyword("Time:")?;
-    let frame_time_s = tokens.number()?;
+    let frame_time_s = tokens.header_number()?;
     if !(frame_time_s > 0.0 && frame_time_s <= bounds::MAX_SECONDS && 1.0 / frame_time_s <= bounds::MAX_FPS) {
         return Err(tokens.error(format!("the frame time {frame_time_s} s must be from {} s (the bound of {} fps) to {} s", 1.0 / bounds::MAX_FPS, bounds::MAX_FPS, bounds::MAX_SECONDS)));
     }

@@ -9,6 +9,8 @@
 //! bottom edge, +x and −y in the body's frame), the top of a sphere head (its centre plus its
 //! radius along its offset from the joint).
 
+use body::bounds;
+use body::quote::excerpt;
 use crate::source::{SourceMotion, UpAxis};
 use crate::MocapError;
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
@@ -74,7 +76,7 @@ fn joint_values(joint: &Joint, path: &Path) -> Result<usize, MocapError> {
         "spherical" => Ok(4),
         "revolute" => Ok(1),
         "fixed" => Ok(0),
-        other => Err(MocapError::format(path, format!("joint `{}`: unsupported type `{other}` (spherical, revolute, fixed)", joint.name))),
+        other => Err(MocapError::format(path, format!("joint `{}`: unsupported type `{}` (spherical, revolute, fixed)", excerpt(&joint.name), excerpt(other)))),
     }
 }
 
@@ -83,12 +85,13 @@ pub fn read_deepmimic(character_path: &Path, motion_path: &Path, up: UpAxis) -> 
     let text = std::fs::read_to_string(character_path).map_err(|e| MocapError::io(character_path, e))?;
     let character: CharacterFile = serde_json::from_str(&text).map_err(|e| MocapError::format(character_path, format!("not a DeepMimic character: {}", body::quote::json_error(&e))))?;
     let joints = character.skeleton.joints;
+    bounds::count("joints", joints.len(), 1, bounds::MAX_JOINTS).map_err(|e| MocapError::format(character_path, e.to_string()))?;
     for (index, joint) in joints.iter().enumerate() {
         if joint.id != index || (index == 0) != (joint.parent < 0) || joint.parent >= index as i64 {
-            return Err(MocapError::format(character_path, format!("joint `{}`: joints must be listed by ID, each after its parent, the root first", joint.name)));
+            return Err(MocapError::format(character_path, format!("joint `{}`: joints must be listed by ID, each after its parent, the root first", excerpt(&joint.name))));
         }
         if joint.attach_theta_x != 0.0 || joint.attach_theta_y != 0.0 || joint.attach_theta_z != 0.0 {
-            return Err(MocapError::format(character_path, format!("joint `{}`: rotated joint frames (AttachTheta) are not supported", joint.name)));
+            return Err(MocapError::format(character_path, format!("joint `{}`: rotated joint frames (AttachTheta) are not supported", excerpt(&joint.name))));
         }
     }
     if joints.first().map(|j| j.kind.as_str()) != Some("none") {
@@ -103,12 +106,13 @@ pub fn read_deepmimic(character_path: &Path, motion_path: &Path, up: UpAxis) -> 
     if motion.frames.len() < 2 {
         return Err(MocapError::format(motion_path, "a motion needs at least 2 frames"));
     }
+    bounds::count("frames", motion.frames.len(), 2, bounds::MAX_FRAMES).map_err(|e| MocapError::format(motion_path, e.to_string()))?;
     for (f, frame) in motion.frames.iter().enumerate() {
         if frame.len() != values {
             return Err(MocapError::format(motion_path, format!("frame {f}: {} numbers, the character needs {values}", frame.len())));
         }
-        if let Some(bad) = frame.iter().position(|v| !v.is_finite()) {
-            return Err(MocapError::format(motion_path, format!("frame {f}: value {bad} is not finite")));
+        if let Some(bad) = frame.iter().position(|v| !(v.abs() <= bounds::MAX_COORDINATE)) {
+            return Err(MocapError::format(motion_path, format!("frame {f}: value {bad} is not a number of magnitude at most {}", bounds::MAX_COORDINATE)));
         }
     }
     // The last frame's duration is often 0 (nothing follows it); the others give the rate.
@@ -116,6 +120,9 @@ pub fn read_deepmimic(character_path: &Path, motion_path: &Path, up: UpAxis) -> 
     let frame_s = durations.iter().sum::<f64>() / durations.len() as f64;
     if !(frame_s > 0.0) || durations.iter().any(|d| (d - frame_s).abs() > 0.01 * frame_s) {
         return Err(MocapError::format(motion_path, "frame durations must be positive and equal"));
+    }
+    if !(frame_s <= bounds::MAX_SECONDS && 1.0 / frame_s <= bounds::MAX_FPS) {
+        return Err(MocapError::format(motion_path, format!("the frame duration {frame_s} s must be from {} s (the bound of {} fps) to {} s", 1.0 / bounds::MAX_FPS, bounds::MAX_FPS, bounds::MAX_SECONDS)));
     }
     let offset = |j: &Joint| Vector3::new(j.attach_x, j.attach_y, j.attach_z);
     // End points: (name, joint, offset in the joint's frame).

@@ -7,12 +7,17 @@
 //! JSON: `{"ground": {"height_m": 0.0, "friction": 1.0}, "boxes": [{"center_m": [x, y, z],
 //! "half_extents_m": [hx, hy, hz], "yaw_rad": 0.0, "friction": 1.0}]}`, metres, world z up.
 
+use body::bounds;
+use body::quote::excerpt;
 use crate::PhysicsError;
 use nalgebra::{Rotation3, Vector3};
 use std::path::Path;
 
 /// Default Coulomb friction coefficient of the scene (rubber soles on a floor).
 pub const DEFAULT_FRICTION: f64 = 1.0;
+
+/// Highest friction coefficient of a surface.
+pub const MAX_FRICTION: f64 = 100.0;
 
 /// The ground plane.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -124,7 +129,7 @@ impl Scene {
             match numbers.get(index) {
                 None => Ok(default),
                 Some(text) => text.parse::<f64>().ok().filter(|v| v.is_finite() && *v > 0.0).ok_or_else(|| {
-                    PhysicsError::Scene(format!("scene `{name_or_path}`: {what} `{text}` is not a positive number"))
+                    PhysicsError::Scene(format!("scene `{}`: {what} `{}` is not a positive number", excerpt(name_or_path), excerpt(text)))
                 }),
             }
         };
@@ -133,17 +138,18 @@ impl Scene {
             "stairs" if numbers.len() <= 4 => {
                 let count = parse(0, 4.0, "step count")?;
                 if count.fract() != 0.0 || count > 100.0 {
-                    return Err(PhysicsError::Scene(format!("scene `{name_or_path}`: step count must be a whole number up to 100")));
+                    return Err(PhysicsError::Scene(format!("scene `{}`: step count must be a whole number up to 100", excerpt(name_or_path))));
                 }
                 let start_x = match numbers.get(3) {
                     None => 1.0,
-                    Some(text) => text.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| PhysicsError::Scene(format!("scene `{name_or_path}`: start `{text}` is not a number")))?,
+                    Some(text) => text.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| PhysicsError::Scene(format!("scene `{}`: start `{}` is not a number", excerpt(name_or_path), excerpt(text))))?,
                 };
                 Scene::stairs(count as usize, parse(1, 0.17, "rise")?, parse(2, 0.30, "run")?, start_x)
             }
             "ledge" if numbers.len() <= 1 => Scene::ledge(parse(0, 0.5, "height")?),
             _ => return Scene::load(Path::new(name_or_path)),
         };
+        scene.validate().map_err(|e| PhysicsError::Scene(format!("scene `{}`: {e}", excerpt(name_or_path))))?;
         Ok(scene)
     }
 
@@ -155,21 +161,39 @@ impl Scene {
                 path.display()
             ))
         })?;
-        let deserializer = &mut serde_json::Deserializer::from_str(&text);
-        let scene: Scene = serde_path_to_error::deserialize(deserializer)
-            .map_err(|e| PhysicsError::Scene(format!("{}: {}", path.display(), body::quote::field_error(&e))))?;
-        scene.validate().map_err(|e| PhysicsError::Scene(format!("{}: {e}", path.display())))?;
+        let value: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| PhysicsError::Scene(format!("{}: {}", path.display(), body::quote::json_error(&e))))?;
+        Scene::from_value(value, &path.display().to_string())
+    }
+
+    /// A scene from its JSON value, checked as a scene file is; `source` names it in errors
+    /// (a file, or a file's field).
+    pub fn from_value(value: serde_json::Value, source: &str) -> Result<Self, PhysicsError> {
+        let scene: Scene = serde_path_to_error::deserialize(value).map_err(|e| {
+            PhysicsError::Scene(format!("{source}: field `{}`: {}", body::quote::excerpt(&e.path().to_string()), body::quote::json_error(e.inner())))
+        })?;
+        scene.validate().map_err(|e| PhysicsError::Scene(format!("{source}: {e}")))?;
         Ok(scene)
     }
 
+    /// Checks every value against the bounds of [`body::bounds`]: coordinates of magnitude at
+    /// most [`bounds::MAX_SCENE_M`], box half extents from [`bounds::MIN_BOX_HALF_EXTENT_M`],
+    /// friction from 0 to [`MAX_FRICTION`], at most [`bounds::MAX_SCENE_BOXES`] boxes.
     fn validate(&self) -> Result<(), String> {
-        if !self.ground.height_m.is_finite() || !(self.ground.friction >= 0.0) {
-            return Err("field `ground`: height must be finite and friction non-negative".into());
+        let coordinate = |v: f64| v.abs() <= bounds::MAX_SCENE_M;
+        let friction = |f: f64| (0.0..=MAX_FRICTION).contains(&f);
+        if !coordinate(self.ground.height_m) || !friction(self.ground.friction) {
+            return Err(format!("field `ground`: height must be a number of magnitude at most {} m and friction from 0 to {MAX_FRICTION}", bounds::MAX_SCENE_M));
         }
+        bounds::count("boxes", self.boxes.len(), 0, bounds::MAX_SCENE_BOXES).map_err(|e| e.to_string())?;
         for (i, b) in self.boxes.iter().enumerate() {
-            let finite = b.center_m.iter().chain(&b.half_extents_m).all(|v| v.is_finite()) && b.yaw_rad.is_finite();
-            if !finite || b.half_extents_m.iter().any(|&h| h <= 0.0) || !(b.friction >= 0.0) {
-                return Err(format!("field `boxes[{i}]`: needs finite centre, positive half extents and non-negative friction"));
+            let sized = b.center_m.iter().chain(&b.half_extents_m).all(|&v| coordinate(v)) && b.yaw_rad.abs() <= bounds::MAX_SCENE_M;
+            if !sized || b.half_extents_m.iter().any(|&h| h < bounds::MIN_BOX_HALF_EXTENT_M) || !friction(b.friction) {
+                return Err(format!(
+                    "field `boxes[{i}]`: needs a centre and yaw of magnitude at most {} m, half extents from {} m and friction from 0 to {MAX_FRICTION}",
+                    bounds::MAX_SCENE_M,
+                    bounds::MIN_BOX_HALF_EXTENT_M
+                ));
             }
         }
         Ok(())

@@ -19,7 +19,9 @@ use crate::likelihood::Observation;
 use crate::mask::Mask;
 use crate::VisionError;
 use rayon::prelude::*;
-use std::path::{Path, PathBuf};
+use body::bounds;
+use body::quote::excerpt;
+use std::path::{Component, Path, PathBuf};
 
 /// One view of a sequence: a camera and its silhouettes.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -72,9 +74,22 @@ pub struct Sequence {
     pub ground_truth: Option<GroundTruth>,
 }
 
+/// Checks that a path from `sequence.json` stays inside the sequence folder: relative, with no
+/// `..`.
+fn confined(relative: &Path) -> Result<(), String> {
+    let escapes = relative.components().any(|c| !matches!(c, Component::Normal(_) | Component::CurDir));
+    if escapes || relative.as_os_str().is_empty() {
+        return Err(format!("`{}` must be a path inside the sequence folder (relative, without `..`)", excerpt(&relative.display().to_string())));
+    }
+    Ok(())
+}
+
 impl Sequence {
-    /// Reads `dir/sequence.json` and checks that it holds together: every view's camera exists,
-    /// every view has one existing mask file per frame, times increase.
+    /// Reads `dir/sequence.json` and checks, before any work, that it holds together: camera
+    /// names are unique and every view's camera exists, every view has one mask per frame, each
+    /// a path inside the folder (no `..`, not absolute) to a PNG or BMP whose header states the
+    /// camera's image size, times are finite and increase, within [`bounds::MAX_FRAMES`]
+    /// frames; ground-truth paths stay inside the folder too.
     pub fn load(dir: &Path) -> Result<Sequence, VisionError> {
         let path = dir.join("sequence.json");
         let text = std::fs::read_to_string(&path).map_err(|e| VisionError::io(&path, e))?;
@@ -93,17 +108,40 @@ impl Sequence {
             let camera = all_cameras
                 .iter()
                 .find(|c| c.name == view.camera)
-                .ok_or_else(|| VisionError::format(&path, format!("field `views[{v}].camera`: no camera named `{}`", view.camera)))?;
+                .ok_or_else(|| VisionError::format(&path, format!("field `views[{v}].camera`: no camera named `{}`", excerpt(&view.camera))))?;
             cameras.push(camera.clone());
             if view.masks.len() != file.times_s.len() {
                 return Err(VisionError::format(&path, format!("field `views[{v}].masks`: {} masks for {} frame times", view.masks.len(), file.times_s.len())));
             }
-            if let Some((f, missing)) = view.masks.iter().enumerate().find(|(_, m)| !dir.join(m).is_file()) {
-                return Err(VisionError::format(&dir.join(missing), format!("mask of view {} frame {f} is missing", view.camera)));
+            for (f, mask) in view.masks.iter().enumerate() {
+                confined(mask).map_err(|e| VisionError::format(&path, format!("field `views[{v}].masks[{f}]`: {e}")))?;
             }
         }
-        if file.times_s.is_empty() || file.times_s.windows(2).any(|w| !(w[1] > w[0])) {
+        bounds::count("frames", file.times_s.len(), 1, bounds::MAX_FRAMES).map_err(|e| VisionError::format(&path, format!("field `times_s`: {e}")))?;
+        if file.times_s.iter().any(|t| !t.is_finite()) || file.times_s.windows(2).any(|w| !(w[1] > w[0])) {
             return Err(VisionError::format(&path, "field `times_s` must be a non-empty increasing list"));
+        }
+        if let Some(truth) = &file.ground_truth {
+            for (field, relative) in [("motion", &truth.motion), ("joints", &truth.joints)] {
+                if let Some(relative) = relative {
+                    confined(relative).map_err(|e| VisionError::format(&path, format!("field `ground_truth.{field}`: {e}")))?;
+                }
+            }
+        }
+        // Every mask's header, before any frame is tracked (a bad one found at frame 900 would
+        // waste the run).
+        for (view, camera) in file.views.iter().zip(&cameras) {
+            for (f, relative) in view.masks.iter().enumerate() {
+                let mask = dir.join(relative);
+                let size = image::ImageReader::open(&mask)
+                    .and_then(|reader| reader.with_guessed_format())
+                    .map_err(|e| VisionError::format(&mask, format!("mask of view {} frame {f}: {e}", excerpt(&view.camera))))?
+                    .into_dimensions()
+                    .map_err(|e| VisionError::format(&mask, format!("mask of view {} frame {f} is not a readable PNG or BMP: {}", excerpt(&view.camera), excerpt(&e.to_string()))))?;
+                if size != (camera.width, camera.height) {
+                    return Err(VisionError::format(&mask, format!("mask is {}x{}, camera {} is {}x{}", size.0, size.1, excerpt(&camera.name), camera.width, camera.height)));
+                }
+            }
         }
         Ok(Sequence { dir: dir.to_path_buf(), cameras, views: file.views, times_s: file.times_s, scene: file.scene, ground_truth: file.ground_truth })
     }
