@@ -4,7 +4,7 @@
 //! A value outside its bound is an [`OutOfBounds`] error that names the input and the limit.
 //! README.md's table of bounds lists the same numbers.
 
-use crate::quote::excerpt;
+use crate::quote::{excerpt, number};
 
 /// Frames of any motion, sequence or simulation (a day at 10 Hz, 4.6 hours at 60 Hz).
 pub const MAX_FRAMES: usize = 1_000_000;
@@ -59,15 +59,6 @@ pub struct OutOfBounds {
     pub rule: String,
 }
 
-/// A number written short: `1e308`, not its 309 digits.
-fn short(value: f64) -> String {
-    if value != 0.0 && value.is_finite() && !(1e-6..1e9).contains(&value.abs()) {
-        format!("{value:e}")
-    } else {
-        value.to_string()
-    }
-}
-
 impl OutOfBounds {
     fn new(what: &str, value: impl std::fmt::Display, rule: String) -> Self {
         OutOfBounds { what: what.to_string(), value: excerpt(&value.to_string()), rule }
@@ -88,7 +79,7 @@ pub fn positive(what: &str, value: f64, max: f64) -> Result<f64, OutOfBounds> {
     if value.is_finite() && value > 0.0 && value <= max {
         Ok(value)
     } else {
-        Err(OutOfBounds::new(what, short(value), format!("a number above 0 and at most {max}")))
+        Err(OutOfBounds::new(what, number(value), format!("a number above 0 and at most {max}")))
     }
 }
 
@@ -97,7 +88,7 @@ pub fn within(what: &str, value: f64, min: f64, max: f64) -> Result<f64, OutOfBo
     if value.is_finite() && (min..=max).contains(&value) {
         Ok(value)
     } else {
-        Err(OutOfBounds::new(what, short(value), format!("a number from {min} to {max}")))
+        Err(OutOfBounds::new(what, number(value), format!("a number from {min} to {max}")))
     }
 }
 

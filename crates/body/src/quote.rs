@@ -5,13 +5,19 @@
 /// Most characters of input quoted in an error message.
 pub const EXCERPT_CHARS: usize = 40;
 
-/// Longest message of a JSON parser quoted in an error, characters (its position comes after).
-const JSON_MESSAGE_CHARS: usize = 160;
+/// Longest message of a parser (JSON, TOML, images) quoted in an error, characters; such a
+/// message can quote the input itself.
+pub const PARSER_MESSAGE_CHARS: usize = 160;
 
 /// Input text quoted for an error message: on one line (control characters shown as `?`), at
 /// most [`EXCERPT_CHARS`] characters, `…` marking a cut.
 pub fn excerpt(text: &str) -> String {
     cut(text, EXCERPT_CHARS)
+}
+
+/// A parser's own message, cut at [`PARSER_MESSAGE_CHARS`].
+pub fn parser_message(text: &str) -> String {
+    cut(text, PARSER_MESSAGE_CHARS)
 }
 
 fn cut(text: &str, chars: usize) -> String {
@@ -20,6 +26,15 @@ fn cut(text: &str, chars: usize) -> String {
         out.push('…');
     }
     out
+}
+
+/// A number written short for a message: `1e308`, not its 309 digits.
+pub fn number(value: f64) -> String {
+    if value != 0.0 && value.is_finite() && !(1e-6..1e9).contains(&value.abs()) {
+        format!("{value:e}")
+    } else {
+        value.to_string()
+    }
 }
 
 /// A JSON parser's error, its message cut short (it can quote a whole string of the input) and
@@ -31,9 +46,9 @@ pub fn json_error(error: &serde_json::Error) -> String {
         _ => &text,
     };
     if error.line() > 0 {
-        format!("{} at line {} column {}", cut(message, JSON_MESSAGE_CHARS), error.line(), error.column())
+        format!("{} at line {} column {}", parser_message(message), error.line(), error.column())
     } else {
-        cut(message, JSON_MESSAGE_CHARS)
+        parser_message(message)
     }
 }
 

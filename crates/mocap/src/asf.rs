@@ -46,6 +46,11 @@ fn parse_axis_letter(c: char) -> Option<Axis> {
 }
 
 /// Rotation of angles applied in `order` (first letter first): `R_last · … · R_first`.
+/// Whether `axes` is an order of X, Y and Z (each once).
+fn is_axis_order(axes: &[Axis]) -> bool {
+    axes.len() == 3 && axes[0] != axes[1] && axes[1] != axes[2] && axes[0] != axes[2]
+}
+
 fn ordered_rotation(order: &[Axis], angles_rad: &[f64]) -> Matrix3<f64> {
     order.iter().zip(angles_rad).fold(Matrix3::identity(), |r, (&axis, &angle)| axis_rotation(axis, angle) * r)
 }
@@ -117,7 +122,7 @@ fn parse_asf(text: &str, path: &Path) -> Result<Skeleton, MocapError> {
                 }
                 "axis" => {
                     let letters = words.get(1).copied().unwrap_or("XYZ");
-                    root_axis_order = letters.chars().map(parse_axis_letter).collect::<Option<Vec<_>>>().filter(|a| a.len() == 3).ok_or_else(|| {
+                    root_axis_order = letters.chars().map(parse_axis_letter).collect::<Option<Vec<_>>>().filter(|a| is_axis_order(a)).ok_or_else(|| {
                         MocapError::format(path, format!("line {line}: root axis `{}` is not an order of X, Y, Z", excerpt(letters)))
                     })?;
                 }
@@ -155,7 +160,7 @@ fn parse_asf(text: &str, path: &Path) -> Result<Skeleton, MocapError> {
                         "axis" => {
                             let angles = numbers(&words[1..], path, line, 3)?;
                             let order = words.get(4).copied().unwrap_or("XYZ");
-                            let axes = order.chars().map(parse_axis_letter).collect::<Option<Vec<_>>>().filter(|a| a.len() == 3).ok_or_else(|| {
+                            let axes = order.chars().map(parse_axis_letter).collect::<Option<Vec<_>>>().filter(|a| is_axis_order(a)).ok_or_else(|| {
                                 MocapError::format(path, format!("line {line}: axis order `{}` is not an order of X, Y, Z", excerpt(order)))
                             })?;
                             let unit = if degrees { std::f64::consts::PI / 180.0 } else { 1.0 };

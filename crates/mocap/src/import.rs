@@ -95,8 +95,17 @@ fn default_character(motion: &Path) -> Result<PathBuf, MocapError> {
     }
 }
 
-/// Reads and fits a motion-capture file; `progress(done, total)` reports fitted frames.
-pub fn import(path: &Path, options: &ImportOptions, mut progress: impl FnMut(usize, usize)) -> Result<Imported, MocapError> {
+/// Reads and fits a motion-capture file; `progress(done, total)` reports fitted frames. Every
+/// error names the file.
+pub fn import(path: &Path, options: &ImportOptions, progress: impl FnMut(usize, usize)) -> Result<Imported, MocapError> {
+    import_file(path, options, progress).map_err(|e| match e {
+        MocapError::Invalid(message) if !message.starts_with(&path.display().to_string()) => MocapError::format(path, message),
+        MocapError::Bounds(bound) => MocapError::format(path, bound.to_string()),
+        other => other,
+    })
+}
+
+fn import_file(path: &Path, options: &ImportOptions, mut progress: impl FnMut(usize, usize)) -> Result<Imported, MocapError> {
     let extension = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
     let imported = match extension.as_str() {
         "bvh" => {

@@ -39,7 +39,7 @@ impl Motion {
         bounds::count("frames", frames.len(), 1, bounds::MAX_FRAMES)?;
         let bad = |v: &f64| !(v.is_finite() && v.abs() <= bounds::MAX_POSE_VALUE);
         if let Some((f, d)) = frames.iter().enumerate().find_map(|(f, q)| q.iter().position(bad).map(|d| (f, d))) {
-            return Err(MocapError::Invalid(format!("frame {f}: {} = {} is not a number of magnitude at most {}", DOF_NAMES[d], frames[f][d], bounds::MAX_POSE_VALUE)));
+            return Err(MocapError::Invalid(format!("frame {f}: {} = {} is not a number of magnitude at most {}", DOF_NAMES[d], body::quote::number(frames[f][d]), bounds::MAX_POSE_VALUE)));
         }
         Ok(Motion { figure, fps, frames })
     }

@@ -137,7 +137,7 @@ impl Sequence {
                     .and_then(|reader| reader.with_guessed_format())
                     .map_err(|e| VisionError::format(&mask, format!("mask of view {} frame {f}: {e}", excerpt(&view.camera))))?
                     .into_dimensions()
-                    .map_err(|e| VisionError::format(&mask, format!("mask of view {} frame {f} is not a readable PNG or BMP: {}", excerpt(&view.camera), excerpt(&e.to_string()))))?;
+                    .map_err(|e| VisionError::format(&mask, format!("mask of view {} frame {f} is not a readable PNG or BMP: {}", excerpt(&view.camera), body::quote::parser_message(&e.to_string()))))?;
                 if size != (camera.width, camera.height) {
                     return Err(VisionError::format(&mask, format!("mask is {}x{}, camera {} is {}x{}", size.0, size.1, excerpt(&camera.name), camera.width, camera.height)));
                 }

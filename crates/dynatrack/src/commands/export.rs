@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 /// Options of `dynatrack export`.
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("format").required(true).args(["bvh", "csv"])))]
+#[command(group(clap::ArgGroup::new("format").required(true).multiple(true).args(["bvh", "csv"])))]
 pub struct ExportArgs {
     /// The motion (`*.motion.json`).
     motion: PathBuf,

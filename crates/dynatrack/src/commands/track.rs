@@ -157,7 +157,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
 /// A TOML error on one line: the line of the input it points at and the parser's message, with
 /// no quoted input.
 fn toml_error(text: &str, error: &toml::de::Error) -> String {
-    let message = body::quote::excerpt(error.message());
+    let message = body::quote::parser_message(error.message());
     match error.span() {
         Some(span) => format!("line {}: {message}", text[..span.start.min(text.len())].matches('\n').count() + 1),
         None => message,
