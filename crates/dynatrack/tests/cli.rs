@@ -145,3 +145,48 @@ fn eval_of_a_truth_against_itself_is_zero() {
         assert!(summary["plausibility"]["penetration_mm"].as_f64().unwrap() < 15.0, "{summary}");
     }
 }
+
+#[test]
+fn a_rerun_replaces_its_own_folder_and_nothing_else() {
+    let root = temp_dir("rerun");
+    let motion = root.join("m.motion.json");
+    assert!(dynatrack(&["simulate", "--seconds", "0.1", "--fps", "30", "--out", motion.to_str().unwrap()]).status.success());
+    let out = root.join("seq");
+    let synth = || dynatrack(&["synth", "--motion", motion.to_str().unwrap(), "--rig", "mono", "--out", out.to_str().unwrap()]);
+    assert!(synth().status.success());
+    assert!(out.join(".dynatrack-output").is_file());
+    // A second run replaces the folder it wrote; no staging folder is left beside it.
+    std::fs::remove_file(out.join("C1/000000.png")).unwrap();
+    assert!(synth().status.success());
+    assert!(out.join("C1/000000.png").is_file());
+    let names: Vec<String> = std::fs::read_dir(&root).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+    // A file the user put there stops the next run, and stays.
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    assert_one_line_error(&synth(), "did not write");
+    assert_eq!(std::fs::read_to_string(out.join("notes.txt")).unwrap(), "mine");
+}
+
+#[test]
+fn an_interrupted_command_removes_its_staging_and_exits_non_zero() {
+    let root = temp_dir("interrupt");
+    let out = root.join("long.motion.json");
+    // An hour of simulation: far longer than the test waits.
+    let child = Command::new(env!("CARGO_BIN_EXE_dynatrack"))
+        .args(["simulate", "--seconds", "3600", "--out", out.to_str().unwrap()])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The staging file appears when the output is declared, before the simulation.
+    let started = std::time::Instant::now();
+    while folder_is_empty(&root) && started.elapsed() < std::time::Duration::from_secs(10) {
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    assert!(!folder_is_empty(&root), "no staging file appeared");
+    let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(status.success());
+    let output = child.wait_with_output().unwrap();
+    assert_eq!(output.status.code(), Some(130));
+    assert_one_line_error(&output, "interrupted");
+    assert!(folder_is_empty(&root), "the interrupted run left {:?}", std::fs::read_dir(&root).unwrap().map(|e| e.unwrap().path()).collect::<Vec<_>>());
+}

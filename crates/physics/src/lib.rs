@@ -4,6 +4,9 @@
 //! State goes in and out as the figure's (q, q̇); a step calls a [`Controller`] before every
 //! physics time step and reports contacts and impact events; [`Simulator::penetrations`] checks
 //! a pose's validity (self- and scene penetration).
+//!
+//! MuJoCo's own messages never reach its default handler (no `MUJOCO_LOG.TXT`): its warnings
+//! are dropped and its errors go to the program's hook ([`set_fatal_error_hook`]).
 
 mod messages;
 mod model;

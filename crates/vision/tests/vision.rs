@@ -159,8 +159,8 @@ fn bad_sequences_are_clear_errors() {
     let cameras = rig("ring4").unwrap();
     let dir = temp_dir("wrong-size");
     write_sequence(&dir, &cameras, (320, 240), 2);
-    let sequence = Sequence::load(&dir).unwrap();
-    let err = sequence.observation(0, 4).unwrap_err().to_string();
+    // Every mask's size is checked when the sequence is loaded, before any frame is tracked.
+    let err = Sequence::load(&dir).unwrap_err().to_string();
     assert!(err.contains("C1/000000.png") && err.contains("320x240") && err.contains("640x480"), "{err}");
 
     let dir = temp_dir("missing");
