@@ -2,8 +2,9 @@
 //! reads mutated copies of it (bytes deleted, inserted, replaced, ranges duplicated, tokens
 //! such as `1e308`, `nan`, `{` or `JOINT` spliced in) and fully random bytes; the property is
 //! that the parser returns (a value or an error) and never panics. [`CASES`] cases per parser
-//! keep the whole file well under a minute; a crash found is kept as a regression test at the
-//! end of this file.
+//! keep the whole file to a few seconds (a run of 20,000 per parser, about a minute, found no
+//! panic either); a crash found is to be kept as a regression test at the end of this file
+//! (proptest also records its seed under `proptest-regressions/`).
 
 use body::Figure;
 use eval::synth::{synthesize, Noise, SynthOptions};
@@ -15,7 +16,7 @@ use std::sync::OnceLock;
 use vision::{cameras_to_json, load_bouguet_cal, load_cameras_json, load_opencv_yaml, rig, Mask, Sequence};
 
 /// Cases per parser.
-const CASES: u32 = 200;
+const CASES: u32 = 1000;
 
 /// Tokens that break parsers: huge, tiny and non-finite numbers, delimiters, keywords.
 const TOKENS: [&str; 24] = [
