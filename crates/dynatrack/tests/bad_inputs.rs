@@ -99,12 +99,15 @@ fn fixture() -> &'static Fixture {
     })
 }
 
+/// What a case does to the fixture's folder and its work folder before it runs.
+type Setup = fn(&Path, &Path);
+
 /// One case: its command line (`{F}` is the fixture folder, `{W}` the case's work folder), the
 /// files it writes into the work folder first, the exit code and a fragment of the message.
 struct Case {
     args: Vec<String>,
     files: Vec<(String, Vec<u8>)>,
-    setup: Option<fn(&Path, &Path)>,
+    setup: Option<Setup>,
     code: i32,
     fragment: String,
 }
@@ -119,7 +122,7 @@ impl Case {
         self
     }
 
-    fn setup(mut self, setup: fn(&Path, &Path)) -> Case {
+    fn setup(mut self, setup: Setup) -> Case {
         self.setup = Some(setup);
         self
     }
@@ -378,7 +381,7 @@ fn make_fifo(path: &Path) {
 /// The cases of broken sequences, cameras, scenes and motions.
 fn data_cases(cases: &mut Vec<Case>) {
     let track = "track {W}/seq --prior smooth --particles 4 --overlay-every 0 --out {W}/out";
-    let sequence_cases: Vec<(fn(&Path, &Path), &str)> = vec![
+    let sequence_cases: Vec<(Setup, &str)> = vec![
         (|f, w| { copy_sequence(f, w); edit_sequence(w, |v| v["views"][0]["masks"][0] = "../../../../etc/passwd".into()); }, "inside the sequence folder"),
         (|f, w| { copy_sequence(f, w); edit_sequence(w, |v| v["views"][1]["masks"][2] = "/etc/passwd".into()); }, "inside the sequence folder"),
         (|f, w| { copy_sequence(f, w); edit_sequence(w, |v| v["views"][0]["masks"][0] = "".into()); }, "inside the sequence folder"),
@@ -485,7 +488,7 @@ fn data_cases(cases: &mut Vec<Case>) {
         ("%YAML:1.0\n".into(), extri.into(), "no `K_<camera>` matrices"),
         (intri.replace("500.", "-500."), extri.into(), "focal lengths must be positive"),
         (intri.replace("320.", "1e308"), extri.into(), "magnitude at most"),
-        (format!("{intri}{}", intri.replace("K_01", "K_01")), extri.into(), "two cameras are named `01`"),
+        (format!("{intri}{intri}"), extri.into(), "two cameras are named `01`"),
     ];
     for (i, e, fragment) in yaml_cases {
         cases.push(case("cameras {W}/intri.yml {W}/extri.yml --out {W}/c.json", fragment).file("intri.yml", i).file("extri.yml", e));
@@ -543,7 +546,7 @@ fn option_cases(cases: &mut Vec<Case>) {
     }
     cases.push(case(&format!("{track} --particles many"), "--particles").usage());
     cases.push(case(&format!("{track} --particles 18446744073709551616"), "--particles").usage());
-    let config = |toml: &str, fragment: &str| case(&format!("{track} --config {{W}}/c.toml"), fragment).file("c.toml", toml.to_string());
+    let config = |toml: &str, fragment: &str| case(&format!("{track} --config {{W}}/c.toml"), fragment).file("c.toml", toml);
     let config_cases: Vec<(String, &str)> = vec![
         ("[likelihood]\ndownscale = 0\n".into(), "likelihood.downscale = 0"),
         ("[likelihood]\ndownscale = 1000\n".into(), "likelihood.downscale = 1000"),

@@ -53,7 +53,7 @@ impl Truth {
 /// markers the truth lacks are left out, and pelvis-relative errors need the truth's pelvis. No
 /// frame in the truth's span, or none with its pelvis, is an error naming the spans.
 pub fn errors_against(track_markers: &[Vec<Vector3<f64>>], times_s: &[f64], truth: &Truth) -> Result<(Vec<f64>, Vec<f64>), EvalError> {
-    if let Some(f) = times_s.windows(2).position(|w| !(w[1] > w[0])) {
+    if let Some(f) = times_s.windows(2).position(|w| w[1] <= w[0] || w[1].is_nan()) {
         return Err(EvalError::Invalid(format!("the track's frame times do not increase at frame {}: {} s after {} s", f + 1, times_s[f + 1], times_s[f])));
     }
     let (start, end) = truth.span_s();

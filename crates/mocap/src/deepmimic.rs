@@ -111,7 +111,7 @@ pub fn read_deepmimic(character_path: &Path, motion_path: &Path, up: UpAxis) -> 
         if frame.len() != values {
             return Err(MocapError::format(motion_path, format!("frame {f}: {} numbers, the character needs {values}", frame.len())));
         }
-        if let Some(bad) = frame.iter().position(|v| !(v.abs() <= bounds::MAX_COORDINATE)) {
+        if let Some(bad) = frame.iter().position(|v| v.is_nan() || v.abs() > bounds::MAX_COORDINATE) {
             return Err(MocapError::format(motion_path, format!("frame {f}: value {bad} is not a number of magnitude at most {}", bounds::MAX_COORDINATE)));
         }
     }

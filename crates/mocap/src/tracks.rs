@@ -94,7 +94,7 @@ pub fn read_tracks(path: &Path, up: UpAxis, unit: Option<LengthUnit>) -> Result<
         }
         let time = cells[1].parse::<f64>().ok().filter(|t| t.is_finite()).ok_or_else(|| MocapError::format(path, format!("line {}: time_s `{}` is not a number", n + 1, excerpt(cells[1]))))?;
         if let Some(&previous) = times_s.last() {
-            if !(time > previous) {
+            if time <= previous {
                 return Err(MocapError::format(path, format!("line {}: time_s {time} is not after the previous frame's {previous}", n + 1)));
             }
         }

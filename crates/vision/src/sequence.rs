@@ -118,7 +118,7 @@ impl Sequence {
             }
         }
         bounds::count("frames", file.times_s.len(), 1, bounds::MAX_FRAMES).map_err(|e| VisionError::format(&path, format!("field `times_s`: {e}")))?;
-        if file.times_s.iter().any(|t| !t.is_finite()) || file.times_s.windows(2).any(|w| !(w[1] > w[0])) {
+        if file.times_s.iter().any(|t| !t.is_finite()) || file.times_s.windows(2).any(|w| w[1] <= w[0]) {
             return Err(VisionError::format(&path, "field `times_s` must be a non-empty increasing list"));
         }
         if let Some(truth) = &file.ground_truth {
