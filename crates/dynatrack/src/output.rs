@@ -82,6 +82,8 @@ struct Staged {
     target: PathBuf,
     staging: PathBuf,
     folder: bool,
+    /// Folders made for the target's parent, deepest first (removed again if it is not published).
+    made_parents: Vec<PathBuf>,
 }
 
 /// The marker's content.
@@ -91,14 +93,23 @@ struct Marker {
     entries: BTreeSet<String>,
 }
 
-/// `path` made absolute with its folders resolved (it need not exist; its parent must).
+/// `path` made absolute with its links and `..` resolved as far as it exists (the rest, which
+/// does not exist yet, appended as written).
 fn absolute(path: &Path) -> Result<PathBuf> {
-    if let Ok(canonical) = path.canonicalize() {
-        return Ok(canonical);
+    let mut missing = Vec::new();
+    let mut existing = path;
+    loop {
+        if let Ok(canonical) = existing.canonicalize() {
+            return Ok(missing.iter().rev().fold(canonical, |p, name| p.join(name)));
+        }
+        match (existing.file_name(), existing.parent()) {
+            (Some(name), Some(parent)) => {
+                missing.push(name.to_os_string());
+                existing = if parent.as_os_str().is_empty() { Path::new(".") } else { parent };
+            }
+            _ => bail!("cannot resolve {}", path.display()),
+        }
     }
-    let name = path.file_name().with_context(|| format!("{}: not a file or folder name", path.display()))?;
-    let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    Ok(parent.canonicalize().with_context(|| format!("cannot resolve {}", parent.display()))?.join(name))
 }
 
 /// Every file and folder under `dir`, relative, `/`-separated, without following links.
@@ -148,6 +159,11 @@ fn check_target(target: &Path, folder: bool) -> Result<()> {
         (false, true, _) => bail!("{shown} is a folder, not a file"),
         (false, _, false) => bail!("{shown} exists and is not a regular file (a device, FIFO or socket)"),
     }
+}
+
+/// The folders of `parent` that do not exist yet, deepest first.
+fn missing_folders(parent: &Path) -> Vec<PathBuf> {
+    parent.ancestors().take_while(|a| !a.as_os_str().is_empty() && !a.exists()).map(Path::to_path_buf).collect()
 }
 
 /// A fresh staging path beside `target`, created exclusively (a folder or an empty file).
@@ -208,8 +224,9 @@ impl Outputs {
             bail!("{} is given as two outputs", other.target.display());
         }
         check_target(target, folder)?;
+        let made_parents = missing_folders(target.parent().unwrap_or(Path::new("")));
         let staging = create_staging(target, folder)?;
-        self.staged.push(Staged { target: target.to_path_buf(), staging: staging.clone(), folder });
+        self.staged.push(Staged { target: target.to_path_buf(), staging: staging.clone(), folder, made_parents });
         Ok(staging)
     }
 
@@ -263,12 +280,15 @@ impl Outputs {
 }
 
 impl Drop for Outputs {
-    /// Removes what was staged and not published.
+    /// Removes what was staged and not published, and the folders made for it (when empty).
     fn drop(&mut self) {
         let mut registry = live();
         for staged in &self.staged {
             remove_path(&staged.staging);
             registry.retain(|p| *p != staged.staging);
+            for folder in &staged.made_parents {
+                let _ = std::fs::remove_dir(folder);
+            }
         }
     }
 }

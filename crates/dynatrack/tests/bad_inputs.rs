@@ -438,6 +438,10 @@ fn data_cases(cases: &mut Vec<Case>) {
         cases.push(case(export, fragment).file("bad.motion.json", text));
     }
     cases.push(case("export {W}/missing.motion.json --bvh {W}/out.bvh", "missing.motion.json"));
+    // Folders made for an output that is never published are removed again.
+    cases.push(case("export {W}/missing.motion.json --bvh {W}/new/deeper/out.bvh", "missing.motion.json"));
+    cases.push(case("figure --out {W}/a/b/f.json --mjcf {W}/a/b/f.json", "given as two outputs"));
+    cases.push(case("track {F}/seq --prior physics --out {W}/new/run", "need training motions"));
 
     // Cameras: JSON through `synth`, .cal and YAML through `cameras`.
     let synth = "synth --motion {F}/m.motion.json --cameras {W}/c.json --out {W}/out";
