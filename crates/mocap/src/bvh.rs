@@ -8,9 +8,13 @@
 //! Writing: y up (as Blender's importer expects by default: Forward −Z, Up Y), metres. The
 //! hierarchy is the figure's segments plus `l_foot`/`r_foot` at the ankles and `l_hand`/`r_hand`
 //! at the wrists (zero rotations: the figure's feet and hands are rigid), with end sites at the
-//! toe tips, hand tips and the top of the head. Each joint's channels are the figure's Euler
-//! angles in the figure's order, renamed for y up (x stays x, the figure's y is BVH −Z, its z is
-//! BVH Y), so a BVH reader composes exactly the figure's rotations.
+//! toe tips, hand tips and the top of the head. The root has 6 channels (`Xposition Yposition
+//! Zposition`, then 3 rotations) and every other joint 3 rotation channels, the layout Blender,
+//! MotionBuilder and assimp import (Blender rejects a joint with 1 or 2 rotation channels). A
+//! joint's channels are the figure's Euler angles in the figure's order, renamed for y up (x
+//! stays x, the figure's y is BVH −Z, its z is BVH Y), followed by zero channels for the axes
+//! the joint lacks (a knee is `Zrotation Xrotation Yrotation` with only the first non-zero), so
+//! a BVH reader composes exactly the figure's rotations.
 
 use crate::source::{choose_unit, LengthUnit, SourceMotion, UpAxis};
 use crate::{MocapError, Motion};
@@ -268,11 +272,6 @@ fn nice_rate(fps: f64) -> f64 {
     }
 }
 
-/// A z-up vector in the y-up frame of written BVH.
-fn to_y_up(v: Vector3<f64>) -> Vector3<f64> {
-    Vector3::new(v.x, v.z, -v.y)
-}
-
 /// The written channel of one of the figure's rotation axes, and the sign of its angle.
 fn y_up_channel(axis: Axis) -> (&'static str, f64) {
     match axis {
@@ -282,13 +281,53 @@ fn y_up_channel(axis: Axis) -> (&'static str, f64) {
     }
 }
 
+/// One written channel: its BVH name and where its value comes from.
+#[derive(Clone, Copy)]
+struct WrittenChannel {
+    name: &'static str,
+    /// The figure's DOF and the sign it takes in the y-up file; `None` for a rotation the
+    /// figure does not have at this joint (always zero).
+    dof: Option<(usize, f64)>,
+}
+
+impl WrittenChannel {
+    /// The channel's value in a pose: metres for positions, degrees for rotations.
+    fn value(self, q: &body::Q) -> f64 {
+        match self.dof {
+            Some((dof, sign)) if body::skeleton::is_translation_dof(dof) => sign * q[dof],
+            Some((dof, sign)) => sign * q[dof].to_degrees(),
+            None => 0.0,
+        }
+    }
+}
+
 struct WrittenJoint {
     name: String,
     parent: Option<usize>,
     offset: Vector3<f64>,
-    /// The figure's DOFs written as channels (root translations first for the root).
-    dofs: Vec<usize>,
+    channels: Vec<WrittenChannel>,
     end_site: Option<Vector3<f64>>,
+}
+
+/// The root's position channels: `Xposition Yposition Zposition` of the y-up file are the
+/// figure's `root_tx`, `root_tz` and `−root_ty`.
+const ROOT_POSITIONS: [WrittenChannel; 3] = [
+    WrittenChannel { name: "Xposition", dof: Some((0, 1.0)) },
+    WrittenChannel { name: "Yposition", dof: Some((2, 1.0)) },
+    WrittenChannel { name: "Zposition", dof: Some((1, -1.0)) },
+];
+
+/// Three rotation channels for a joint with `first` its first rotational DOF and `axes` its
+/// rotation axes: the figure's axes in the figure's order, then the axes it lacks as zero
+/// channels. `R_a · R_b · R_c(0) = R_a · R_b`, so the composition is the figure's rotation, and
+/// every joint carries the 3 rotation channels that importers such as Blender's require.
+fn rotation_channels(first: usize, axes: &[Axis]) -> Vec<WrittenChannel> {
+    let own = axes.iter().enumerate().map(|(k, &axis)| {
+        let (name, sign) = y_up_channel(axis);
+        WrittenChannel { name, dof: Some((first + k, sign)) }
+    });
+    let missing = [Axis::X, Axis::Y, Axis::Z].into_iter().filter(|a| !axes.contains(a)).map(|axis| WrittenChannel { name: y_up_channel(axis).0, dof: None });
+    own.chain(missing).collect()
 }
 
 fn written_hierarchy(motion: &Motion) -> Vec<WrittenJoint> {
@@ -299,12 +338,13 @@ fn written_hierarchy(motion: &Motion) -> Vec<WrittenJoint> {
     let mut index_of = std::collections::HashMap::new();
     for segment in Segment::ALL {
         let joint = segment.joint();
-        let first = joint.first_dof;
+        let mut channels = if segment == Pelvis { ROOT_POSITIONS.to_vec() } else { Vec::new() };
+        channels.extend(rotation_channels(joint.first_rotation_dof(), joint.axes));
         joints.push(WrittenJoint {
             name: segment.name().to_string(),
             parent: segment.parent().map(|p| index_of[&p]),
             offset: if segment == Pelvis { Vector3::zeros() } else { figure.joint_offset(segment) },
-            dofs: (first..first + joint.dof_count()).collect(),
+            channels,
             end_site: (segment == Head).then(|| Vector3::new(0.0, 0.0, d.head_length_m)),
         });
         index_of.insert(segment, joints.len() - 1);
@@ -321,7 +361,13 @@ fn written_hierarchy(motion: &Motion) -> Vec<WrittenJoint> {
             ),
             _ => continue,
         };
-        joints.push(WrittenJoint { name: extra.to_string(), parent: Some(joints.len() - 1), offset, dofs: Vec::new(), end_site: Some(end) });
+        joints.push(WrittenJoint {
+            name: extra.to_string(),
+            parent: Some(joints.len() - 1),
+            offset,
+            channels: rotation_channels(0, &[]),
+            end_site: Some(end),
+        });
     }
     joints
 }
@@ -334,26 +380,15 @@ pub fn write_bvh(motion: &Motion) -> String {
         let indent = "\t".repeat(depth);
         let joint = &joints[index];
         let keyword = if joint.parent.is_none() { "ROOT" } else { "JOINT" };
-        let o = to_y_up(joint.offset);
+        let o = UpAxis::Y.from_z_up(joint.offset);
         let _ = writeln!(text, "{indent}{keyword} {}\n{indent}{{\n{indent}\tOFFSET {:.6} {:.6} {:.6}", joint.name, o.x, o.y, o.z);
-        let mut channels: Vec<&str> = Vec::new();
-        for &dof in &joint.dofs {
-            channels.push(match dof {
-                0 => "Xposition",
-                1 => "Zposition",
-                2 => "Yposition",
-                _ => y_up_channel(dof_axis(dof)).0,
-            });
-        }
-        if joint.dofs.is_empty() {
-            channels.extend(["Zrotation", "Xrotation", "Yrotation"]);
-        }
-        let _ = writeln!(text, "{indent}\tCHANNELS {} {}", channels.len(), channels.join(" "));
+        let names: Vec<&str> = joint.channels.iter().map(|c| c.name).collect();
+        let _ = writeln!(text, "{indent}\tCHANNELS {} {}", names.len(), names.join(" "));
         for child in (0..joints.len()).filter(|&c| joints[c].parent == Some(index)) {
             write_joint(text, joints, child, depth + 1);
         }
         if let Some(end) = joint.end_site {
-            let e = to_y_up(end);
+            let e = UpAxis::Y.from_z_up(end);
             let _ = writeln!(text, "{indent}\tEnd Site\n{indent}\t{{\n{indent}\t\tOFFSET {:.6} {:.6} {:.6}\n{indent}\t}}", e.x, e.y, e.z);
         }
         let _ = writeln!(text, "{indent}}}");
@@ -361,37 +396,44 @@ pub fn write_bvh(motion: &Motion) -> String {
     write_joint(&mut text, &joints, 0, 0);
     let _ = writeln!(text, "MOTION\nFrames: {}\nFrame Time: {:.8}", motion.len(), 1.0 / motion.fps());
     for q in motion.frames() {
-        let mut values: Vec<String> = Vec::new();
-        for joint in &joints {
-            for &dof in &joint.dofs {
-                let value = match dof {
-                    0 => q[0],
-                    1 => -q[1],
-                    2 => q[2],
-                    _ => y_up_channel(dof_axis(dof)).1 * q[dof].to_degrees(),
-                };
-                values.push(format!("{value:.6}"));
-            }
-            if joint.dofs.is_empty() {
-                values.extend(["0".to_string(), "0".to_string(), "0".to_string()]);
-            }
-        }
+        let values: Vec<String> = joints.iter().flat_map(|j| &j.channels).map(|c| format!("{:.6}", c.value(q))).collect();
         let _ = writeln!(text, "{}", values.join(" "));
     }
     text
-}
-
-/// Rotation axis of a rotational DOF.
-fn dof_axis(dof: usize) -> Axis {
-    let segment = body::skeleton::dof_segment(dof);
-    let joint = segment.joint();
-    joint.axes[dof - joint.first_rotation_dof()]
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use body::Figure;
+
+    #[test]
+    fn every_joint_composes_the_figures_rotation() {
+        let figure = Figure::default();
+        let mut q = figure.neutral_pose();
+        for (dof, v) in q.iter_mut().enumerate().skip(3) {
+            *v += 0.4 * ((dof as f64) * 2.3).cos();
+        }
+        let motion = Motion::new(figure, 30.0, vec![q]).unwrap();
+        let path = Path::new("written.bvh");
+        let file = parse(&write_bvh(&motion), path).unwrap();
+        // The y-up file's frame in the figure's: columns are the file's axes in z-up coordinates.
+        let c = Matrix3::from_columns(&[Vector3::x(), UpAxis::Y.to_z_up(Vector3::y()), UpAxis::Y.to_z_up(Vector3::z())]);
+        for segment in Segment::ALL {
+            let joint = file.joints.iter().find(|j| j.name == segment.name()).unwrap();
+            let mut written = Matrix3::identity();
+            for (k, channel) in joint.channels.iter().enumerate() {
+                if let Channel::Rotation(axis) = *channel {
+                    written *= axis_rotation(axis, file.rows[0][joint.first_channel + k].to_radians());
+                }
+            }
+            let spec = segment.joint();
+            let first = spec.first_rotation_dof();
+            let own = body::euler::euler_rotation(spec.axes, &q[first..first + spec.axes.len()]);
+            let error = (c * written * c.transpose() - own).norm();
+            assert!(error < 1e-5, "{}: rotation differs by {error}", segment.name());
+        }
+    }
 
     #[test]
     fn written_bvh_reads_back_to_the_figure_markers() {

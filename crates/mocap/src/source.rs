@@ -24,6 +24,16 @@ impl UpAxis {
             UpAxis::Z => p,
         }
     }
+
+    /// A point of the figure's z-up world in this convention: the inverse of
+    /// [`UpAxis::to_z_up`], so for y up `(x, y, z)` becomes `(x, z, −y)`.
+    #[inline]
+    pub fn from_z_up(self, p: Vector3<f64>) -> Vector3<f64> {
+        match self {
+            UpAxis::Y => Vector3::new(p.x, p.z, -p.y),
+            UpAxis::Z => p,
+        }
+    }
 }
 
 /// Length unit of a source file.
