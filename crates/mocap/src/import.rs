@@ -1,9 +1,10 @@
 //! Importing motion capture into a fitted [`Motion`]: read the source (BVH, ASF/AMC, joint-track
-//! CSV or a DeepMimic motion, by extension), measure the figure on it, solve every frame's pose, and
+//! CSV, C3D markers or a DeepMimic motion, by extension), measure the figure on it, solve every frame's pose, and
 //! report how well the figure fits.
 
 use crate::asf::read_asf_amc;
 use crate::bvh::read_bvh;
+use crate::c3d::read_c3d;
 use crate::deepmimic::read_deepmimic;
 use crate::fit::{dimensions_from_rest, fit_poses, initial_pose, IkProblem, IkSettings, Mapping, Side, Target};
 use crate::source::{LengthUnit, SourceMotion, UpAxis};
@@ -123,8 +124,12 @@ pub fn import(path: &Path, options: &ImportOptions, mut progress: impl FnMut(usi
             let tracks = read_tracks(path, options.up.unwrap_or(UpAxis::Z), options.unit)?;
             fit_tracks(&tracks, &mut progress)?
         }
+        "c3d" => {
+            let tracks = read_c3d(path, options.up.unwrap_or(UpAxis::Z), options.unit)?;
+            fit_tracks(&tracks, &mut progress)?
+        }
         _ => {
-            return Err(MocapError::Invalid(format!("{}: unknown format `.{extension}` (expected .bvh, .amc, .csv or a DeepMimic .txt)", path.display())))
+            return Err(MocapError::Invalid(format!("{}: unknown format `.{extension}` (expected .bvh, .amc, .csv, .c3d or a DeepMimic .txt)", path.display())))
         }
     };
     match options.fps {

@@ -1,22 +1,29 @@
 //! Motion capture in and out: [`Motion`] (the figure's poses over time, `*.motion.json`); readers
 //! of BVH, ASF/AMC, joint-track CSV and DeepMimic motions into a [`SourceMotion`]; fitting the figure's dimensions
-//! and poses to them ([`import`]); and writers of BVH and joint-track CSV.
+//! and poses to them ([`import`]); writers of BVH, joint-track CSV, OpenSim's `.trc` markers and
+//! `.mot` joint angles, and C3D (also read, as joint tracks).
 
 mod asf;
 mod bvh;
+mod c3d;
 mod deepmimic;
 mod error;
 pub mod fit;
 mod import;
+mod mot;
 mod motion;
 mod source;
 mod tracks;
+mod trc;
 
 pub use asf::read_asf_amc;
 pub use bvh::{read_bvh, write_bvh};
+pub use c3d::{read_c3d, write_c3d};
 pub use deepmimic::read_deepmimic;
 pub use error::MocapError;
 pub use import::{import, load_motions, FitError, ImportOptions, Imported, CMU_AMC_FPS};
+pub use mot::write_mot;
 pub use motion::{interpolate_pose, Motion};
 pub use source::{LengthUnit, SourceMotion, UpAxis};
 pub use tracks::{read_tracks, write_tracks, write_tracks_at, Tracks};
+pub use trc::write_trc;

@@ -73,6 +73,11 @@ impl Motion {
         (self.frames.len() - 1) as f64 / self.fps
     }
 
+    /// The time of every frame from the first, s.
+    pub fn times_s(&self) -> Vec<f64> {
+        (0..self.frames.len()).map(|f| f as f64 / self.fps).collect()
+    }
+
     /// Velocity of frame `f` by central differences (one-sided at the ends; zero for a single
     /// frame), in units per second.
     pub fn velocity(&self, f: usize) -> Q {

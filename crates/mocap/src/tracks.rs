@@ -10,7 +10,7 @@ use crate::fit::{fit_poses, initial_pose, IkProblem, IkSettings};
 use crate::import::{FitError, Imported};
 use crate::source::{LengthUnit, UpAxis};
 use crate::{MocapError, Motion};
-use body::markers::{marker_index, EVAL_MARKER_COUNT, EVAL_MARKER_NAMES};
+use body::markers::{marker_index, EVAL_MARKER_COUNT, EVAL_MARKER_NAMES, FOOT_MARKER_NAMES, MARKER_COUNT};
 use body::{Dimensions, Figure, Q};
 use nalgebra::Vector3;
 use std::fmt::Write;
@@ -36,6 +36,26 @@ impl Tracks {
         }
         steps.sort_by(|a, b| a.total_cmp(b));
         1.0 / steps[steps.len() / 2]
+    }
+
+    /// Every marker of the figure (the 15 evaluation markers, then the toe and heel markers) in
+    /// every pose, at `times_s`.
+    pub fn of_poses(figure: &Figure, poses: &[Q], times_s: &[f64]) -> Tracks {
+        Tracks {
+            markers: (0..MARKER_COUNT).collect(),
+            times_s: times_s.to_vec(),
+            frames: poses.iter().map(|q| figure.marker_positions(q).into_iter().map(Some).collect()).collect(),
+        }
+    }
+
+    /// Every marker of the figure in every frame of a motion (see [`Tracks::of_poses`]).
+    pub fn of_motion(motion: &Motion) -> Tracks {
+        Tracks::of_poses(motion.figure(), motion.frames(), &motion.times_s())
+    }
+
+    /// The name of every tracked marker, in column order.
+    pub fn names(&self) -> Vec<&'static str> {
+        self.markers.iter().map(|&m| EVAL_MARKER_NAMES.iter().chain(FOOT_MARKER_NAMES.iter()).nth(m).copied().unwrap_or("?")).collect()
     }
 
     fn column(&self, name: &str) -> Option<usize> {
@@ -115,8 +135,7 @@ pub fn read_tracks(path: &Path, up: UpAxis, unit: Option<LengthUnit>) -> Result<
 
 /// The 15 evaluation markers of every frame of a motion as CSV text.
 pub fn write_tracks(motion: &Motion) -> String {
-    let times: Vec<f64> = (0..motion.len()).map(|f| f as f64 / motion.fps()).collect();
-    write_tracks_at(motion.figure(), motion.frames(), &times)
+    write_tracks_at(motion.figure(), motion.frames(), &motion.times_s())
 }
 
 /// The 15 evaluation markers of poses at given times as CSV text.
