@@ -119,7 +119,8 @@ pub fn write_c3d(tracks: &Tracks) -> Result<Vec<u8>, MocapError> {
     push_parameter(&mut parameters, 1, "DATA_START", &Value::Int(vec![0]));
     push_group(&mut parameters, 2, "ANALOG");
     push_parameter(&mut parameters, 2, "USED", &Value::Int(vec![0]));
-    push_parameter(&mut parameters, 2, "RATE", &Value::Float(vec![rate]));
+    // No analog channels: a rate of 0, so that `ANALOG:RATE / POINT:RATE` is the header's 0 samples per frame.
+    push_parameter(&mut parameters, 2, "RATE", &Value::Float(vec![0.0]));
     parameters.push(0); // a record with an empty name ends the section
     let blocks = parameters.len().div_ceil(BLOCK);
     if blocks > u8::MAX as usize {

@@ -1,7 +1,7 @@
 //! Importing real motion capture (the repository's fixtures, and every file of the shared data),
-//! and round trips through the writers.
+//! and round trips through the writers (BVH, joint-track CSV, C3D).
 
-use mocap::{import, write_bvh, write_tracks, ImportOptions, LengthUnit, Motion};
+use mocap::{import, write_bvh, write_c3d, write_tracks, ImportOptions, LengthUnit, Motion, Tracks};
 use std::path::PathBuf;
 use testdata::fixture;
 
@@ -163,6 +163,19 @@ fn csv_round_trip_keeps_the_markers() {
     assert!(back.fit_error.max < 1.0, "fit error {:?}", back.fit_error);
     let difference = marker_difference(&motion, &back.motion);
     assert!(difference < 0.001, "markers differ by {:.2} mm", difference * 1000.0);
+}
+
+#[test]
+fn c3d_round_trip_keeps_the_markers() {
+    let motion = walk_sample();
+    let path = temp_path("walk.c3d");
+    std::fs::write(&path, write_c3d(&Tracks::of_motion(&motion)).unwrap()).unwrap();
+    let back = import(&path, &ImportOptions::default(), quiet).unwrap();
+    // 32-bit floats in millimetres hold the markers to about 0.1 µm.
+    assert!(back.fit_error.max < 1.0, "fit error {:?}", back.fit_error);
+    let difference = marker_difference(&motion, &back.motion);
+    assert!(difference < 0.001, "markers differ by {:.2} mm", difference * 1000.0);
+    assert!((back.motion.fps() - motion.fps()).abs() < 1e-3);
 }
 
 #[test]
