@@ -158,7 +158,7 @@ pub fn write_tracks_at(figure: &Figure, poses: &[Q], times_s: &[f64]) -> String 
 /// The dimensions that fitting to tracks adjusts, as (getter, setter) over [`Dimensions`].
 type Parameter = (fn(&Dimensions) -> f64, fn(&mut Dimensions, f64));
 
-const PARAMETERS: [Parameter; 11] = [
+const PARAMETERS: [Parameter; 14] = [
     (|d| d.hip_half_width_m, |d, v| d.hip_half_width_m = v),
     (|d| d.thigh_length_m, |d, v| d.thigh_length_m = v),
     (|d| d.shank_length_m, |d, v| d.shank_length_m = v),
@@ -170,6 +170,9 @@ const PARAMETERS: [Parameter; 11] = [
     (|d| d.clavicle_length_m, |d, v| d.clavicle_length_m = v),
     (|d| d.sternoclavicular_half_width_m, |d, v| d.sternoclavicular_half_width_m = v),
     (|d| d.head_length_m, |d, v| d.head_length_m = v),
+    (|d| d.foot_length_m, |d, v| d.foot_length_m = v),
+    (|d| d.heel_length_m, |d, v| d.heel_length_m = v),
+    (|d| d.ankle_height_m, |d, v| d.ankle_height_m = v),
 ];
 
 /// First estimate of the dimensions from median marker distances: the default adult scaled to
