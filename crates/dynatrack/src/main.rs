@@ -18,9 +18,9 @@ struct Cli {
 enum Command {
     /// Build the 31-DOF figure for a person, print its summary and write it as JSON.
     Figure(commands::figure::FigureArgs),
-    /// Fit the figure to motion capture (BVH, ASF/AMC or joint-track CSV) and write the motion.
+    /// Fit the figure to motion capture (BVH, ASF/AMC, joint-track CSV or C3D) and write the motion.
     Import(commands::import::ImportArgs),
-    /// Write a motion as BVH or as joint-track CSV.
+    /// Write a motion as BVH, joint-track CSV, OpenSim .trc/.mot or C3D.
     Export(commands::export::ExportArgs),
     /// Convert calibration files (Bouguet .cal, OpenCV YAML) into the project's camera JSON.
     Cameras(commands::cameras::CamerasArgs),
@@ -34,7 +34,7 @@ enum Command {
     Demo(commands::demo::DemoArgs),
     /// The prediction experiment: five priors predicting ahead from ground-truth poses.
     Predict(commands::predict::PredictArgs),
-    /// A track's errors against ground truth (motion or joint-track CSV) and its plausibility.
+    /// A track's errors against ground truth (motion, joint-track CSV or C3D) and its plausibility.
     Eval(commands::evaluate::EvalArgs),
     /// Track a sequence with a motion prior and a particle filter.
     Track(commands::track::TrackArgs),

@@ -61,6 +61,12 @@ fn simulate_then_export() {
     let csv = dir.join("ledge.joints.csv");
     assert!(dynatrack(&["export", motion.to_str().unwrap(), "--csv", csv.to_str().unwrap()]).status.success());
     assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 122);
+    let (trc, mot, c3d) = (dir.join("ledge.trc"), dir.join("ledge.mot"), dir.join("ledge.c3d"));
+    let args = ["export", motion.to_str().unwrap(), "--trc", trc.to_str().unwrap(), "--mot", mot.to_str().unwrap(), "--c3d", c3d.to_str().unwrap()];
+    assert!(dynatrack(&args).status.success());
+    assert!(std::fs::read_to_string(&trc).unwrap().starts_with("PathFileType\t4\t(X/Y/Z)\tledge.trc\n"));
+    assert!(std::fs::read_to_string(&mot).unwrap().contains("nRows=121\n"));
+    assert_eq!(mocap::read_c3d(&c3d, mocap::UpAxis::Z, None).unwrap().frames.len(), 121);
 }
 
 #[test]
@@ -149,7 +155,7 @@ fn track_follows_a_captured_walk() {
     // mm off on average (measured with `eval`). This one, trained on the subject's other walk:
     // 33-48 mm over seeds 1-5; 70 mm leaves the worst seed a margin of half its error.
     assert!(summary["abs_mm"]["mean"].as_f64().unwrap() < 70.0, "{summary}");
-    for file in ["track.motion.json", "track.bvh", "track.joints.csv", "metrics.json"] {
+    for file in ["track.motion.json", "track.bvh", "track.joints.csv", "track.trc", "track.mot", "metrics.json"] {
         assert!(out.join(file).is_file(), "{file}");
     }
 }
@@ -160,6 +166,8 @@ fn eval_reports_a_known_shift_exactly() {
     let truth = captured_walk(&root);
     let csv = root.join("walk.joints.csv");
     assert!(dynatrack(&["export", truth.to_str().unwrap(), "--csv", csv.to_str().unwrap()]).status.success());
+    let c3d = root.join("walk.c3d");
+    assert!(dynatrack(&["export", truth.to_str().unwrap(), "--c3d", c3d.to_str().unwrap()]).status.success());
     // The same walk moved 30 mm forward and 40 mm sideways: every marker is 50 mm off, and
     // nothing is off relative to the pelvis.
     let mut value: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&truth).unwrap()).unwrap();
@@ -169,10 +177,10 @@ fn eval_reports_a_known_shift_exactly() {
     }
     let shifted = root.join("shifted.motion.json");
     std::fs::write(&shifted, value.to_string()).unwrap();
-    for truth in [&truth, &csv] {
+    for truth in [&truth, &csv, &c3d] {
         let summary = json(&dynatrack(&["eval", shifted.to_str().unwrap(), "--truth", truth.to_str().unwrap(), "--json"]));
         let field = |metric: &str, stat: &str| summary[metric][stat].as_f64().unwrap();
-        // The CSV holds the markers to the micrometre; the motion is exact.
+        // The CSV holds the markers to the micrometre, the C3D as 32-bit floats; the motion is exact.
         assert!((field("abs_mm", "mean") - 50.0).abs() < 1e-2 && field("abs_mm", "std") < 1e-2, "{summary}");
         assert!(field("rel_mm", "mean") < 1e-2, "{summary}");
     }

@@ -5,7 +5,7 @@ use body::markers::EVAL_MARKER_COUNT;
 use eval::compare::{errors_against, Truth};
 use eval::metrics::{mean_std, MeanStd};
 use eval::plausibility::{plausibility, Plausibility};
-use mocap::{read_tracks, Motion, UpAxis};
+use mocap::{read_c3d, read_tracks, Motion, UpAxis};
 use physics::Scene;
 use std::path::PathBuf;
 
@@ -15,7 +15,7 @@ pub struct EvalArgs {
     /// A track: a `dynatrack track` output folder (its frame times from `track.joints.csv`) or a
     /// `*.motion.json`.
     track: PathBuf,
-    /// Ground truth: a `*.motion.json` or a 15-marker joint-track CSV.
+    /// Ground truth: a `*.motion.json`, a 15-marker joint-track CSV or a C3D file of the markers (z up).
     #[arg(long)]
     truth: PathBuf,
     /// Scene for the plausibility metrics: `flat`, `stairs[:…]`, `ledge[:…]` or a scene JSON file.
@@ -49,8 +49,11 @@ pub fn run(args: EvalArgs) -> Result<()> {
     if times_s.len() != motion.len() {
         bail!("{}: {} frame times for {} poses", args.track.display(), times_s.len(), motion.len());
     }
-    let truth = if args.truth.to_string_lossy().to_ascii_lowercase().ends_with(".csv") {
+    let truth_name = args.truth.to_string_lossy().to_ascii_lowercase();
+    let truth = if truth_name.ends_with(".csv") {
         Truth::Tracks(read_tracks(&args.truth, UpAxis::Z, None)?)
+    } else if truth_name.ends_with(".c3d") {
+        Truth::Tracks(read_c3d(&args.truth, UpAxis::Z, None)?)
     } else {
         Truth::Motion(Motion::load(&args.truth)?)
     };

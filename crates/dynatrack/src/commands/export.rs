@@ -1,13 +1,14 @@
-//! `dynatrack export`: a motion as BVH (for Blender and other tools) or as joint-track CSV.
+//! `dynatrack export`: a motion as BVH (for Blender and other tools), joint-track CSV, OpenSim's
+//! `.trc` markers and `.mot` joint angles, or C3D markers.
 
 use crate::output::write_atomically;
 use anyhow::Result;
-use mocap::{write_bvh, write_tracks, Motion};
-use std::path::PathBuf;
+use mocap::{write_bvh, write_c3d, write_mot, write_tracks, write_trc, Motion, Tracks};
+use std::path::{Path, PathBuf};
 
 /// Options of `dynatrack export`.
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("format").required(true).args(["bvh", "csv"])))]
+#[command(group(clap::ArgGroup::new("format").required(true).multiple(true).args(["bvh", "csv", "trc", "mot", "c3d"])))]
 pub struct ExportArgs {
     /// The motion (`*.motion.json`).
     motion: PathBuf,
@@ -17,6 +18,15 @@ pub struct ExportArgs {
     /// Write the 15 evaluation markers as joint-track CSV to this file.
     #[arg(long)]
     csv: Option<PathBuf>,
+    /// Write every marker as OpenSim TRC (y up, mm) to this file.
+    #[arg(long)]
+    trc: Option<PathBuf>,
+    /// Write the joint angles as an OpenSim `.mot` (degrees; root translations in metres) to this file.
+    #[arg(long)]
+    mot: Option<PathBuf>,
+    /// Write every marker as C3D (z up, mm) to this file.
+    #[arg(long)]
+    c3d: Option<PathBuf>,
 }
 
 /// Runs the command.
@@ -30,5 +40,22 @@ pub fn run(args: ExportArgs) -> Result<()> {
         write_atomically(path, write_tracks(&motion).as_bytes())?;
         println!("wrote {}", path.display());
     }
+    if let Some(path) = &args.trc {
+        write_atomically(path, write_trc(&Tracks::of_motion(&motion), &file_name(path)).as_bytes())?;
+        println!("wrote {}", path.display());
+    }
+    if let Some(path) = &args.mot {
+        write_atomically(path, write_mot(motion.frames(), &motion.times_s(), &file_name(&args.motion)).as_bytes())?;
+        println!("wrote {}", path.display());
+    }
+    if let Some(path) = &args.c3d {
+        write_atomically(path, &write_c3d(&Tracks::of_motion(&motion))?)?;
+        println!("wrote {}", path.display());
+    }
     Ok(())
+}
+
+/// The last component of a path, for the names that TRC and `.mot` headers carry.
+fn file_name(path: &Path) -> String {
+    path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
 }

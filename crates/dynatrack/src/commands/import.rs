@@ -1,4 +1,4 @@
-//! `dynatrack import`: motion capture (BVH, ASF/AMC, joint-track CSV) fitted to the figure.
+//! `dynatrack import`: motion capture (BVH, ASF/AMC, joint-track CSV, C3D markers) fitted to the figure.
 
 use crate::output::{progress, write_atomically};
 use anyhow::{bail, Result};
@@ -8,7 +8,8 @@ use std::path::PathBuf;
 /// Options of `dynatrack import`.
 #[derive(clap::Args)]
 pub struct ImportArgs {
-    /// The motion-capture file: `.bvh`, `.amc`, `.csv` (joint tracks) or `.txt` (a DeepMimic motion).
+    /// The motion-capture file: `.bvh`, `.amc`, `.csv` (joint tracks), `.c3d` (markers named as the
+    /// figure's) or `.txt` (a DeepMimic motion).
     input: PathBuf,
     /// The skeleton of an `.amc` motion (its ASF) or of a DeepMimic `.txt` motion (its character
     /// file) [default: `<subject>.asf` beside `<subject>_<take>.amc`;
@@ -18,7 +19,7 @@ pub struct ImportArgs {
     /// Resample the fitted motion to this many frames per second.
     #[arg(long)]
     fps: Option<f64>,
-    /// The file's up axis [default: y for BVH, ASF/AMC and DeepMimic, z for CSV].
+    /// The file's up axis [default: y for BVH, ASF/AMC and DeepMimic, z for CSV and C3D].
     #[arg(long, value_parser = ["y", "z"])]
     up: Option<String>,
     /// The file's length unit: m, cm, mm, in or cmu [default: detected from the skeleton's height].

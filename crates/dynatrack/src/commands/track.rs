@@ -5,7 +5,7 @@ use anyhow::{Context, Result};
 use body::Figure;
 use eval::metrics::{mean_std, MeanStd};
 use eval::tracking::{track_sequence, TrackOutcome, TrackRequest};
-use mocap::{load_motions, write_bvh, write_tracks_at, ImportOptions, Motion};
+use mocap::{load_motions, write_bvh, write_mot, write_tracks_at, write_trc, ImportOptions, Motion, Tracks};
 use std::path::PathBuf;
 use track::{Filter, Prior, TrackConfig};
 use vision::Sequence;
@@ -146,8 +146,8 @@ pub fn run(args: TrackArgs) -> Result<()> {
     Ok(())
 }
 
-/// Writes a track's outputs into `out` (replacing it; nothing half-written): the motion, BVH and
-/// joint-track CSV, `metrics.json` with ground truth, overlays of every `overlay_every`-th frame
+/// Writes a track's outputs into `out` (replacing it; nothing half-written): the motion, BVH,
+/// joint-track CSV, OpenSim's `track.trc` markers and `track.mot` joint angles, `metrics.json` with ground truth, overlays of every `overlay_every`-th frame
 /// (0: none) and `report.html` titled `title`.
 pub fn write_track_outputs(out: &std::path::Path, title: &str, sequence: &Sequence, outcome: &TrackOutcome, config: &TrackConfig, overlay_every: usize) -> Result<()> {
     let (track, figure) = (&outcome.track, &outcome.figure);
@@ -172,6 +172,9 @@ pub fn write_track_outputs(out: &std::path::Path, title: &str, sequence: &Sequen
     write_atomically(&staging.join("track.motion.json"), motion.to_json().as_bytes())?;
     write_atomically(&staging.join("track.bvh"), write_bvh(&motion).as_bytes())?;
     write_atomically(&staging.join("track.joints.csv"), write_tracks_at(figure, &track.poses, &track.times_s).as_bytes())?;
+    let markers = Tracks::of_poses(figure, &track.poses, &track.times_s);
+    write_atomically(&staging.join("track.trc"), write_trc(&markers, "track.trc").as_bytes())?;
+    write_atomically(&staging.join("track.mot"), write_mot(&track.poses, &track.times_s, "track").as_bytes())?;
     if let Some(m) = &metrics {
         write_atomically(&staging.join("metrics.json"), serde_json::to_string_pretty(m)?.as_bytes())?;
     }
