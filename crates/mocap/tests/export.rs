@@ -1,7 +1,9 @@
 //! The files other tools open, checked against those tools' rules: BVH's channel layout as
-//! Blender, MotionBuilder and assimp import it, OpenSim's `.trc` and `.mot` headers and columns,
-//! and C3D read back by an independent reader (ezc3d or the `c3d` package, through
-//! `scripts/read-c3d.py`; skipped with a message when neither is installed).
+//! Blender, MotionBuilder and assimp import it; OpenSim's `.trc` and `.mot` headers and columns,
+//! and the same files read by OpenSim itself (the `opensim` Python package, through
+//! `scripts/read-opensim.py`); C3D read back by independent readers (ezc3d and the `c3d`
+//! package, through `scripts/read-c3d.py`). A check whose Python package is not installed is
+//! skipped with a message saying what to install.
 
 use body::markers::{EVAL_MARKER_NAMES, FOOT_MARKER_NAMES, MARKER_COUNT};
 use body::DOF_NAMES;
@@ -164,29 +166,65 @@ fn mot_follows_opensims_header_in_degrees() {
     assert!((value("lknee_y") - q[body::skeleton::dof_index("lknee_y").unwrap()].to_degrees()).abs() < 1e-5, "angles in degrees");
 }
 
+/// Runs one of the repository's Python readers (`scripts/NAME`) and parses the JSON it prints;
+/// `None`, with a message, when Python or the reader's package is missing (its exit status 3).
+fn python_reader(name: &str, args: &[&std::ffi::OsStr]) -> Option<serde_json::Value> {
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts").join(name);
+    match std::process::Command::new("python3").arg(&script).args(args).output() {
+        Ok(output) if output.status.code() == Some(3) => {
+            eprintln!("skipped the {name} check: {}", String::from_utf8_lossy(&output.stderr).trim());
+            None
+        }
+        Ok(output) => {
+            assert!(output.status.success(), "{name}: {}", String::from_utf8_lossy(&output.stderr));
+            Some(serde_json::from_slice(&output.stdout).unwrap())
+        }
+        Err(e) => {
+            eprintln!("skipped the {name} check: no python3 ({e})");
+            None
+        }
+    }
+}
+
 #[test]
-fn c3d_reads_back_in_an_independent_reader() {
+fn opensim_reads_the_trc_and_mot() {
+    let motion = walk();
+    let (trc, mot) = (temp_path("walk.trc"), temp_path("walk.mot"));
+    let tracks = Tracks::of_motion(&motion);
+    std::fs::write(&trc, write_trc(&tracks, "walk.trc")).unwrap();
+    std::fs::write(&mot, write_mot(motion.frames(), &motion.times_s(), "walk")).unwrap();
+    let Some(read) = python_reader("read-opensim.py", &[trc.as_os_str(), mot.as_os_str()]) else { return };
+    let (t, m) = (&read["trc"], &read["mot"]);
+    assert_eq!((t["rows"].as_u64(), t["markers"].as_u64()), (Some(31), Some(MARKER_COUNT as u64)));
+    let labels: Vec<&str> = t["labels"].as_array().unwrap().iter().map(|l| l.as_str().unwrap()).collect();
+    assert_eq!(labels, tracks.names());
+    assert_eq!((t["units"].as_str(), t["rate_hz"].as_f64()), (Some("mm"), Some(30.0)));
+    // OpenSim's y up: the first frame's markers as (x, z, −y) in mm.
+    for (point, expected) in t["first"].as_array().unwrap().iter().zip(&tracks.frames[0]) {
+        let p: Vec<f64> = point.as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        let e = expected.unwrap() * 1000.0;
+        assert!((p[0] - e.x).abs() < 1e-3 && (p[1] - e.z).abs() < 1e-3 && (p[2] + e.y).abs() < 1e-3, "{p:?} vs {e}");
+    }
+    assert_eq!(m["rows"].as_u64(), Some(31));
+    assert_eq!(m["in_degrees"], true);
+    let columns: Vec<&str> = m["labels"].as_array().unwrap().iter().map(|l| l.as_str().unwrap()).collect();
+    assert_eq!(columns, DOF_NAMES);
+    let q = motion.frames()[0];
+    for (dof, value) in m["first"].as_array().unwrap().iter().enumerate() {
+        let expected = if body::skeleton::is_translation_dof(dof) { q[dof] } else { q[dof].to_degrees() };
+        assert!((value.as_f64().unwrap() - expected).abs() < 1e-5, "{}: {value} vs {expected}", DOF_NAMES[dof]);
+    }
+    eprintln!("opensim: {} markers and {} coordinates × 31 frames as written", labels.len(), columns.len());
+}
+
+#[test]
+fn c3d_reads_back_in_independent_readers() {
     let motion = walk();
     let tracks = Tracks::of_motion(&motion);
     let path = temp_path("walk.c3d");
     std::fs::write(&path, write_c3d(&tracks).unwrap()).unwrap();
-    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/read-c3d.py");
-    let mut checked = 0;
     for reader in ["ezc3d", "c3d"] {
-        let output = std::process::Command::new("python3").arg(&script).arg(&path).arg(reader).output();
-        let output = match output {
-            Ok(o) if o.status.code() == Some(3) => {
-                eprintln!("skipped the {reader} check: {}", String::from_utf8_lossy(&o.stderr).trim());
-                continue;
-            }
-            Ok(o) => o,
-            Err(e) => {
-                eprintln!("skipped the {reader} check: no python3 ({e})");
-                continue;
-            }
-        };
-        assert!(output.status.success(), "{reader}: {}", String::from_utf8_lossy(&output.stderr));
-        let read: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+        let Some(read) = python_reader("read-c3d.py", &[path.as_os_str(), reader.as_ref()]) else { continue };
         let labels: Vec<&str> = read["labels"].as_array().unwrap().iter().map(|l| l.as_str().unwrap()).collect();
         assert_eq!(labels, tracks.names(), "{reader}");
         assert_eq!(read["units"], "mm", "{reader}");
@@ -203,9 +241,5 @@ fn c3d_reads_back_in_an_independent_reader() {
         }
         assert!(worst < 0.1, "{reader}: markers differ by {worst} mm");
         eprintln!("{reader}: {} markers × {} frames agree within {worst:.2e} mm", labels.len(), frames.len());
-        checked += 1;
-    }
-    if checked == 0 {
-        eprintln!("skipped: no independent C3D reader (pip install ezc3d c3d)");
     }
 }
