@@ -38,9 +38,14 @@ pub struct Marker {
     pub offset: Vector3<f64>,
 }
 
+/// Names of all the markers in order: the evaluation markers, then the foot markers.
+pub fn marker_names() -> impl Iterator<Item = &'static str> {
+    EVAL_MARKER_NAMES.iter().chain(FOOT_MARKER_NAMES.iter()).copied()
+}
+
 /// Index of a marker by name.
 pub fn marker_index(name: &str) -> Option<usize> {
-    EVAL_MARKER_NAMES.iter().chain(FOOT_MARKER_NAMES.iter()).position(|n| *n == name)
+    marker_names().position(|n| n == name)
 }
 
 /// The markers of a figure with these dimensions: `pelvis` midway between the hip centres,

@@ -14,7 +14,7 @@
 
 use crate::source::{LengthUnit, UpAxis};
 use crate::{MocapError, Tracks};
-use body::markers::{marker_index, EVAL_MARKER_NAMES, FOOT_MARKER_NAMES};
+use body::markers::{marker_index, marker_names};
 use nalgebra::Vector3;
 use std::collections::HashMap;
 use std::path::Path;
@@ -265,7 +265,7 @@ pub fn read_c3d(path: &Path, up: UpAxis, unit: Option<LengthUnit>) -> Result<Tra
     let labels = parameters.get(&("POINT".into(), "LABELS".into())).map(Value::strings).unwrap_or_default();
     let columns: Vec<(usize, usize)> = labels.iter().take(points).enumerate().filter_map(|(k, l)| Some((k, figure_marker(l)?))).collect();
     if columns.is_empty() {
-        let expected: Vec<&str> = EVAL_MARKER_NAMES.iter().chain(FOOT_MARKER_NAMES.iter()).copied().collect();
+        let expected: Vec<&str> = marker_names().collect();
         return Err(MocapError::Invalid(format!(
             "{}: none of the labels [{}] is a figure marker ({})",
             path.display(),
@@ -311,6 +311,40 @@ pub fn read_c3d(path: &Path, up: UpAxis, unit: Option<LengthUnit>) -> Result<Tra
 mod tests {
     use super::*;
     use body::Figure;
+
+    fn written(name: &str, edit: impl FnOnce(&mut Vec<u8>)) -> std::path::PathBuf {
+        let figure = Figure::default();
+        let tracks = Tracks::of_poses(&figure, &[figure.neutral_pose()], &[0.0]);
+        let mut bytes = write_c3d(&tracks).unwrap();
+        edit(&mut bytes);
+        let path = std::env::temp_dir().join(format!("dynatrack-c3d-{}-{name}.c3d", std::process::id()));
+        std::fs::write(&path, bytes).unwrap();
+        path
+    }
+
+    #[test]
+    fn bad_files_are_one_clear_error() {
+        let cases: [(&str, fn(&mut Vec<u8>), &str); 4] = [
+            ("text", |b| *b = b"HIERARCHY".to_vec(), "not a C3D file"),
+            ("dec", |b| b[BLOCK + 3] = 85, "processor type 85 (DEC)"),
+            ("truncated", |b| b.truncate(2 * BLOCK + 10), "truncated at byte"),
+            ("labels", |b| {
+                let at = b.windows(6).position(|w| w == b"pelvis").unwrap();
+                b[at..at + 6].copy_from_slice(b"LASI  ");
+                for m in 1..19 {
+                    let name = marker_names().nth(m).unwrap();
+                    let at = b.windows(name.len()).position(|w| w == name.as_bytes()).unwrap();
+                    b[at] = b'_';
+                }
+            }, "none of the labels"),
+        ];
+        for (name, edit, expected) in cases {
+            let path = written(name, edit);
+            let error = read_c3d(&path, UpAxis::Z, None).unwrap_err().to_string();
+            std::fs::remove_file(&path).unwrap();
+            assert!(error.contains(expected), "{name}: {error}");
+        }
+    }
 
     #[test]
     fn written_c3d_reads_back_with_missing_markers() {

@@ -10,7 +10,7 @@ use crate::fit::{fit_poses, initial_pose, IkProblem, IkSettings};
 use crate::import::{FitError, Imported};
 use crate::source::{LengthUnit, UpAxis};
 use crate::{MocapError, Motion};
-use body::markers::{marker_index, EVAL_MARKER_COUNT, EVAL_MARKER_NAMES, FOOT_MARKER_NAMES, MARKER_COUNT};
+use body::markers::{marker_index, marker_names, EVAL_MARKER_COUNT, EVAL_MARKER_NAMES, MARKER_COUNT};
 use body::{Dimensions, Figure, Q};
 use nalgebra::Vector3;
 use std::fmt::Write;
@@ -55,7 +55,7 @@ impl Tracks {
 
     /// The name of every tracked marker, in column order.
     pub fn names(&self) -> Vec<&'static str> {
-        self.markers.iter().map(|&m| EVAL_MARKER_NAMES.iter().chain(FOOT_MARKER_NAMES.iter()).nth(m).copied().unwrap_or("?")).collect()
+        self.markers.iter().map(|&m| marker_names().nth(m).unwrap_or_default()).collect()
     }
 
     fn column(&self, name: &str) -> Option<usize> {
