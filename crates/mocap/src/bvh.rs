@@ -16,7 +16,7 @@
 //! the joint lacks (a knee is `Zrotation Xrotation Yrotation` with only the first non-zero), so
 //! a BVH reader composes exactly the figure's rotations.
 
-use crate::source::{choose_unit, LengthUnit, SourceMotion, UpAxis};
+use crate::source::{choose_unit, nice_rate, LengthUnit, SourceMotion, UpAxis};
 use crate::{MocapError, Motion};
 use body::euler::axis_rotation;
 use body::skeleton::Segment;
@@ -260,16 +260,6 @@ pub fn read_bvh(path: &Path, unit: Option<LengthUnit>, up: UpAxis) -> Result<Sou
         metres_per_unit: scale,
         warnings,
     })
-}
-
-/// A frame rate from a rounded frame time (`.0083333` s is 120 fps): the nearest whole rate when
-/// within 0.01 of it.
-fn nice_rate(fps: f64) -> f64 {
-    if (fps - fps.round()).abs() < 0.01 {
-        fps.round()
-    } else {
-        fps
-    }
 }
 
 /// The written channel of one of the figure's rotation axes, and the sign of its angle.

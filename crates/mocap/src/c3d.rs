@@ -357,7 +357,7 @@ mod tests {
         let back = read_c3d(&path, UpAxis::Z, None).unwrap();
         std::fs::remove_file(&path).unwrap();
         assert_eq!(back.markers, tracks.markers);
-        assert!((back.fps() - 100.0).abs() < 1e-3);
+        assert_eq!(back.fps(), 100.0);
         assert!(back.frames[1][4].is_none());
         for (a, b) in back.frames.iter().flatten().zip(tracks.frames.iter().flatten()) {
             if let (Some(a), Some(b)) = (a, b) {

@@ -142,3 +142,13 @@ pub fn choose_unit(asked: Option<LengthUnit>, rest_height_file_units: f64, sourc
     ));
     Ok(unit)
 }
+
+/// A frame rate from a rounded frame time (`.0083333` s is 120 fps, a C3D's 30 Hz in 32-bit
+/// floats is 30): the nearest whole rate when within 0.01 of it.
+pub(crate) fn nice_rate(fps: f64) -> f64 {
+    if (fps - fps.round()).abs() < 0.01 {
+        fps.round()
+    } else {
+        fps
+    }
+}

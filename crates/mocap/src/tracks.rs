@@ -8,7 +8,7 @@
 
 use crate::fit::{fit_poses, initial_pose, IkProblem, IkSettings};
 use crate::import::{FitError, Imported};
-use crate::source::{LengthUnit, UpAxis};
+use crate::source::{nice_rate, LengthUnit, UpAxis};
 use crate::{MocapError, Motion};
 use body::markers::{marker_index, marker_names, EVAL_MARKER_COUNT, EVAL_MARKER_NAMES, MARKER_COUNT};
 use body::{Dimensions, Figure, Q};
@@ -28,14 +28,14 @@ pub struct Tracks {
 }
 
 impl Tracks {
-    /// Frames per second, from the median time between frames.
+    /// Frames per second, from the median time between frames (a whole rate when within 0.01).
     pub fn fps(&self) -> f64 {
         let mut steps: Vec<f64> = self.times_s.windows(2).map(|w| w[1] - w[0]).filter(|d| *d > 0.0).collect();
         if steps.is_empty() {
             return 30.0;
         }
         steps.sort_by(|a, b| a.total_cmp(b));
-        1.0 / steps[steps.len() / 2]
+        nice_rate(1.0 / steps[steps.len() / 2])
     }
 
     /// Every marker of the figure (the 15 evaluation markers, then the toe and heel markers) in

@@ -176,7 +176,7 @@ fn c3d_round_trip_keeps_the_markers() {
     assert!(back.fit_error.mean < 0.5 && back.fit_error.max < 3.0, "fit error {:?}", back.fit_error);
     let difference = marker_difference(&motion, &back.motion);
     assert!(difference < 0.003, "markers differ by {:.2} mm", difference * 1000.0);
-    assert!((back.motion.fps() - motion.fps()).abs() < 1e-3);
+    assert_eq!(back.motion.fps(), motion.fps());
 }
 
 #[test]
