@@ -19,6 +19,7 @@ def main():
     except ImportError:
         print("not installed: opensim (pip install opensim)", file=sys.stderr)
         sys.exit(3)
+    opensim.Logger.removeFileSink()  # no opensim.log in the working folder
     opensim.Logger.setLevelString("error")  # keep stdout to the JSON
     markers = opensim.TimeSeriesTableVec3(sys.argv[1])
     first = markers.getRowAtIndex(0)
