@@ -24,6 +24,16 @@ impl UpAxis {
             UpAxis::Z => p,
         }
     }
+
+    /// A point of the figure's z-up world in this convention: the inverse of
+    /// [`UpAxis::to_z_up`], so for y up `(x, y, z)` becomes `(x, z, −y)`.
+    #[inline]
+    pub fn from_z_up(self, p: Vector3<f64>) -> Vector3<f64> {
+        match self {
+            UpAxis::Y => Vector3::new(p.x, p.z, -p.y),
+            UpAxis::Z => p,
+        }
+    }
 }
 
 /// Length unit of a source file.
@@ -131,4 +141,14 @@ pub fn choose_unit(asked: Option<LengthUnit>, rest_height_file_units: f64, sourc
         rest_height_file_units * unit.metres()
     ));
     Ok(unit)
+}
+
+/// A frame rate from a rounded frame time (`.0083333` s is 120 fps, a C3D's 30 Hz in 32-bit
+/// floats is 30): the nearest whole rate when within 0.01 of it.
+pub(crate) fn nice_rate(fps: f64) -> f64 {
+    if (fps - fps.round()).abs() < 0.01 {
+        fps.round()
+    } else {
+        fps
+    }
 }

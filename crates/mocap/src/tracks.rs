@@ -10,9 +10,9 @@ use body::bounds;
 use body::quote::excerpt;
 use crate::fit::{fit_poses, initial_pose, IkProblem, IkSettings};
 use crate::import::{FitError, Imported};
-use crate::source::{LengthUnit, UpAxis};
+use crate::source::{nice_rate, LengthUnit, UpAxis};
 use crate::{MocapError, Motion};
-use body::markers::{marker_index, EVAL_MARKER_COUNT, EVAL_MARKER_NAMES};
+use body::markers::{marker_index, marker_names, EVAL_MARKER_COUNT, EVAL_MARKER_NAMES, MARKER_COUNT};
 use body::{Dimensions, Figure, Q};
 use nalgebra::Vector3;
 use std::fmt::Write;
@@ -30,14 +30,34 @@ pub struct Tracks {
 }
 
 impl Tracks {
-    /// Frames per second, from the median time between frames.
+    /// Frames per second, from the median time between frames (a whole rate when within 0.01).
     pub fn fps(&self) -> f64 {
         let mut steps: Vec<f64> = self.times_s.windows(2).map(|w| w[1] - w[0]).filter(|d| *d > 0.0).collect();
         if steps.is_empty() {
             return 30.0;
         }
         steps.sort_by(|a, b| a.total_cmp(b));
-        1.0 / steps[steps.len() / 2]
+        nice_rate(1.0 / steps[steps.len() / 2])
+    }
+
+    /// Every marker of the figure (the 15 evaluation markers, then the toe and heel markers) in
+    /// every pose, at `times_s`.
+    pub fn of_poses(figure: &Figure, poses: &[Q], times_s: &[f64]) -> Tracks {
+        Tracks {
+            markers: (0..MARKER_COUNT).collect(),
+            times_s: times_s.to_vec(),
+            frames: poses.iter().map(|q| figure.marker_positions(q).into_iter().map(Some).collect()).collect(),
+        }
+    }
+
+    /// Every marker of the figure in every frame of a motion (see [`Tracks::of_poses`]).
+    pub fn of_motion(motion: &Motion) -> Tracks {
+        Tracks::of_poses(motion.figure(), motion.frames(), &motion.times_s())
+    }
+
+    /// The name of every tracked marker, in column order.
+    pub fn names(&self) -> Vec<&'static str> {
+        self.markers.iter().map(|&m| marker_names().nth(m).unwrap_or_default()).collect()
     }
 
     fn column(&self, name: &str) -> Option<usize> {
@@ -130,8 +150,7 @@ pub fn read_tracks(path: &Path, up: UpAxis, unit: Option<LengthUnit>) -> Result<
 
 /// The 15 evaluation markers of every frame of a motion as CSV text.
 pub fn write_tracks(motion: &Motion) -> String {
-    let times: Vec<f64> = (0..motion.len()).map(|f| f as f64 / motion.fps()).collect();
-    write_tracks_at(motion.figure(), motion.frames(), &times)
+    write_tracks_at(motion.figure(), motion.frames(), &motion.times_s())
 }
 
 /// The 15 evaluation markers of poses at given times as CSV text.
@@ -154,7 +173,7 @@ pub fn write_tracks_at(figure: &Figure, poses: &[Q], times_s: &[f64]) -> String 
 /// The dimensions that fitting to tracks adjusts, as (getter, setter) over [`Dimensions`].
 type Parameter = (fn(&Dimensions) -> f64, fn(&mut Dimensions, f64));
 
-const PARAMETERS: [Parameter; 11] = [
+const PARAMETERS: [Parameter; 14] = [
     (|d| d.hip_half_width_m, |d, v| d.hip_half_width_m = v),
     (|d| d.thigh_length_m, |d, v| d.thigh_length_m = v),
     (|d| d.shank_length_m, |d, v| d.shank_length_m = v),
@@ -166,6 +185,9 @@ const PARAMETERS: [Parameter; 11] = [
     (|d| d.clavicle_length_m, |d, v| d.clavicle_length_m = v),
     (|d| d.sternoclavicular_half_width_m, |d, v| d.sternoclavicular_half_width_m = v),
     (|d| d.head_length_m, |d, v| d.head_length_m = v),
+    (|d| d.foot_length_m, |d, v| d.foot_length_m = v),
+    (|d| d.heel_length_m, |d, v| d.heel_length_m = v),
+    (|d| d.ankle_height_m, |d, v| d.ankle_height_m = v),
 ];
 
 /// First estimate of the dimensions from median marker distances: the default adult scaled to

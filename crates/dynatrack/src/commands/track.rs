@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use body::{bounds, Figure};
 use eval::metrics::{mean_std, MeanStd};
 use eval::tracking::{track_sequence, TrackOutcome, TrackRequest};
-use mocap::{load_motions, write_bvh, write_tracks_at, ImportOptions, Motion};
+use mocap::{load_motions, write_bvh, write_mot, write_tracks_at, write_trc, ImportOptions, Motion, Tracks};
 use std::path::PathBuf;
 use track::{Filter, Prior, TrackConfig};
 use vision::Sequence;
@@ -165,7 +165,8 @@ fn toml_error(text: &str, error: &toml::de::Error) -> String {
 }
 
 /// Writes a track's outputs into the folder `dir` (a staging folder of [`Outputs`], or one
-/// inside it): the motion, BVH and joint-track CSV, `metrics.json` with ground truth, overlays of every `overlay_every`-th frame
+/// inside it): the motion, BVH, joint-track CSV, OpenSim's `track.trc` markers and `track.mot`
+/// joint angles, `metrics.json` with ground truth, overlays of every `overlay_every`-th frame
 /// (0: none) and `report.html` titled `title`.
 pub fn write_track_outputs(dir: &std::path::Path, title: &str, sequence: &Sequence, outcome: &TrackOutcome, config: &TrackConfig, overlay_every: usize) -> Result<()> {
     let (track, figure) = (&outcome.track, &outcome.figure);
@@ -187,6 +188,9 @@ pub fn write_track_outputs(dir: &std::path::Path, title: &str, sequence: &Sequen
     write(&dir.join("track.motion.json"), motion.to_json().as_bytes())?;
     write(&dir.join("track.bvh"), write_bvh(&motion).as_bytes())?;
     write(&dir.join("track.joints.csv"), write_tracks_at(figure, &track.poses, &track.times_s).as_bytes())?;
+    let markers = Tracks::of_poses(figure, &track.poses, &track.times_s);
+    write(&dir.join("track.trc"), write_trc(&markers, "track.trc").as_bytes())?;
+    write(&dir.join("track.mot"), write_mot(&track.poses, &track.times_s, "track").as_bytes())?;
     if let Some(m) = &metrics {
         write(&dir.join("metrics.json"), serde_json::to_string_pretty(m)?.as_bytes())?;
     }
