@@ -119,6 +119,21 @@ impl JointLimits {
         Ok(limits)
     }
 
+    /// These limits narrowed to what training poses use (§3.1 and §4.1 of the paper): each joint
+    /// DOF's range over `poses` and their mirror images (so both sides get the same range)
+    /// widened by `margin_rad`, within these limits, and widened again to hold `keep` (a pose that
+    /// must stay valid, such as the tracker's start). Fails on an empty set of poses.
+    pub fn narrowed_to<'a>(&self, poses: impl IntoIterator<Item = &'a [f64; DOF_COUNT]>, margin_rad: f64, keep: &[f64; DOF_COUNT]) -> Result<Self, BodyError> {
+        let poses: Vec<[f64; DOF_COUNT]> = poses.into_iter().flat_map(|q| [*q, crate::skeleton::mirrored_pose(q)]).collect();
+        let learned = JointLimits::learned(&poses, margin_rad)?;
+        let mut out = self.clone();
+        for dof in ROOT_DOF_COUNT..DOF_COUNT {
+            out.lower[dof] = learned.lower[dof].max(self.lower[dof]).min(keep[dof]);
+            out.upper[dof] = learned.upper[dof].min(self.upper[dof]).max(keep[dof]);
+        }
+        Ok(out)
+    }
+
     /// Every DOF of `q` outside its range by more than `tolerance_rad`.
     pub fn violations(&self, q: &[f64; DOF_COUNT], tolerance_rad: f64) -> Vec<LimitViolation> {
         (ROOT_DOF_COUNT..DOF_COUNT)
@@ -204,5 +219,32 @@ mod tests {
         assert!(JointLimits::learned(std::iter::empty(), 0.1).is_err());
         let back = JointLimits::from_map(&limits.to_map()).unwrap();
         assert_eq!(back, limits);
+    }
+
+    #[test]
+    fn narrowed_limits_cover_both_sides_stay_anatomical_and_hold_the_kept_pose() {
+        let defaults = JointLimits::default();
+        let (lhip, rhip, lknee, spine) = (dof_index("lhip_x").unwrap(), dof_index("rhip_x").unwrap(), dof_index("lknee_y").unwrap(), dof_index("spine_y").unwrap());
+        let mut a = [0.0; DOF_COUNT];
+        let mut b = [0.0; DOF_COUNT];
+        a[lhip] = 0.1;
+        b[lhip] = 0.3;
+        a[lknee] = 0.2;
+        b[lknee] = 2.55;
+        let keep = {
+            let mut q = [0.0; DOF_COUNT];
+            q[spine] = 0.9;
+            q
+        };
+        let limits = defaults.narrowed_to([&a, &b], 0.1, &keep).unwrap();
+        // The left hip's range over the poses and the right's mirror images, widened by 0.1.
+        assert!((limits.lower[lhip] - (-0.1)).abs() < 1e-12 && (limits.upper[lhip] - 0.4).abs() < 1e-12, "{} {}", limits.lower[lhip], limits.upper[lhip]);
+        assert!((limits.lower[rhip] - (-0.4)).abs() < 1e-12 && (limits.upper[rhip] - 0.1).abs() < 1e-12, "{} {}", limits.lower[rhip], limits.upper[rhip]);
+        // Never beyond the anatomical limit (2.55 + 0.1 > 2.6).
+        assert_eq!(limits.upper[lknee], defaults.upper[lknee]);
+        // Widened to hold the kept pose, which no training pose reaches.
+        assert_eq!(limits.upper[spine], 0.9);
+        assert!(limits.violations(&keep, 0.0).is_empty() && limits.violations(&a, 0.0).is_empty());
+        assert!(limits.lower[3].is_infinite());
     }
 }

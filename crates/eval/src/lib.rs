@@ -25,6 +25,9 @@ pub enum EvalError {
     /// A scene.
     #[error(transparent)]
     Physics(#[from] physics::PhysicsError),
+    /// A figure or its limits.
+    #[error(transparent)]
+    Body(#[from] body::BodyError),
     /// Options that do not fit together.
     #[error("{0}")]
     Invalid(String),

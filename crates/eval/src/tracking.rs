@@ -98,6 +98,13 @@ pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: imp
         (None, Some(motion)) => motion.figure().clone(),
         (None, None) => Figure::default(),
     };
+    // Joint limits learned from the training motions (§3.1, §4.1), holding the start pose.
+    let figure = if request.config.learn_limits && !request.training.is_empty() {
+        let limits = figure.limits().narrowed_to(request.training.iter().flat_map(|m| m.frames()), request.config.limits_margin_rad, &start.q)?;
+        figure.with_limits(limits)
+    } else {
+        figure
+    };
     let frame_s = sequence.nominal_frame_s();
     let database = if request.training.is_empty() {
         None

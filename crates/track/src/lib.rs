@@ -89,6 +89,11 @@ pub struct TrackConfig {
     pub switching: SwitchingConfig,
     /// The controller.
     pub controller: ControllerConfig,
+    /// Whether the joint limits are learned from the training motions (§3.1, §4.1 of the paper),
+    /// within the anatomical defaults; otherwise the defaults alone.
+    pub learn_limits: bool,
+    /// Margin by which learned joint limits are widened, rad.
+    pub limits_margin_rad: f64,
     /// The exemplar regression (mocap and physics priors).
     pub regression: RegressionConfig,
     /// The physics.
@@ -115,6 +120,8 @@ impl TrackConfig {
             likelihood: LikelihoodConfig::default(),
             switching: SwitchingConfig::default(),
             controller: ControllerConfig::default(),
+            learn_limits: true,
+            limits_margin_rad: LEARNED_LIMITS_MARGIN_RAD,
             regression: RegressionConfig::default(),
             physics: PhysicsConfig::default(),
         }
@@ -196,6 +203,9 @@ struct Particle {
     /// False for a pose that penetrates itself or the scene: it gets no weight.
     valid: bool,
 }
+
+/// Margin by which joint limits learned from training motions are widened, rad.
+pub const LEARNED_LIMITS_MARGIN_RAD: f64 = 0.2;
 
 /// Overlap of collision shapes tolerated before a pose is invalid, m: the shapes approximate
 /// flesh, and shallow overlaps of neighbouring limbs are normal.
@@ -311,8 +321,11 @@ impl<'a> Tracker<'a> {
                 let next_q = noisy(simulated.q, state_share, rng);
                 let next_qdot: Q = std::array::from_fn(|d| simulated.qdot[d] + (next_q[d] - simulated.q[d]) / dt);
                 let policy = if self.config.prior == Prior::Passive { Policy::Passive } else { next_policy(&self.config.switching, report.impact, rng) };
-                // The simulation resolves contacts itself: its poses are valid by construction.
-                Particle { state: State { q: next_q, qdot: next_qdot }, policy, cursor, valid: true }
+                // The simulation resolves contacts, but the state noise can push a pose into the
+                // scene or the body: checked like every other prior's (the joint limits hold by
+                // the clamping in `noisy`).
+                let valid = simulator.penetrations(&next_q, PENETRATION_TOLERANCE_M).is_empty();
+                Particle { state: State { q: next_q, qdot: next_qdot }, policy, cursor, valid }
             }
         }
     }
