@@ -115,6 +115,22 @@ pub fn image_size(what: &str, width: u32, height: u32) -> Result<(u32, u32), Out
     }
 }
 
+/// Reads a text input: a regular file (a FIFO or device would block or never end) of at most
+/// [`MAX_TEXT_FILE_BYTES`]; the error says which bound it broke.
+pub fn read_text(path: &std::path::Path) -> std::io::Result<String> {
+    let metadata = std::fs::metadata(path)?;
+    if !metadata.is_file() {
+        return Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a regular file"));
+    }
+    if metadata.len() > MAX_TEXT_FILE_BYTES {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("{} bytes, past the bound of {MAX_TEXT_FILE_BYTES} bytes for a text input", metadata.len()),
+        ));
+    }
+    std::fs::read_to_string(path)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -153,7 +153,7 @@ impl Figure {
 
     /// Reads a figure file; the error names the file and the field.
     pub fn load(path: &Path) -> Result<Self, BodyError> {
-        let text = std::fs::read_to_string(path)
+        let text = crate::bounds::read_text(path)
             .map_err(|e| BodyError::File { path: path.display().to_string(), message: e.to_string() })?;
         Figure::from_json(&text).map_err(|e| BodyError::File { path: path.display().to_string(), message: e.to_string() })
     }

@@ -343,6 +343,32 @@ fn output_cases(cases: &mut Vec<Case>) {
             cases.push(case(&format!("{command} {option} /dev/null"), "not a regular file"));
         }
     }
+    // Inputs that are not regular files: reading a FIFO would block for ever.
+    let fifo_inputs = [
+        "import {W}/fifo.bvh --out {W}/o.motion.json",
+        "import {W}/fifo.csv --out {W}/o.motion.json",
+        "export {W}/fifo.motion.json --bvh {W}/o.bvh",
+        "track {F}/seq --prior smooth --config {W}/fifo.toml --out {W}/out",
+        "cameras {W}/fifo.json --out {W}/c.json",
+        "simulate --seconds 0.1 --scene {W}/fifo.json --out {W}/o.motion.json",
+        "synth --motion {F}/m.motion.json --cameras {W}/fifo.json --out {W}/out",
+        "silhouettes --frames {W}/frames --out {W}/out",
+        "silhouettes --frames {F}/frames --background {W}/fifo.png --out {W}/out",
+        "track {W}/seq --prior smooth --out {W}/out",
+    ];
+    for line in fifo_inputs {
+        cases.push(case(line, "not a regular file").setup(|f, w| {
+            for name in ["fifo.bvh", "fifo.csv", "fifo.motion.json", "fifo.toml", "fifo.json", "fifo.png"] {
+                make_fifo(&w.join(name));
+            }
+            std::fs::create_dir_all(w.join("frames")).unwrap();
+            make_fifo(&w.join("frames/000000.png"));
+            copy_sequence(f, w);
+            std::fs::remove_file(w.join("seq/C2/000003.png")).unwrap();
+            make_fifo(&w.join("seq/C2/000003.png"));
+        }));
+    }
+
     // Outputs on, inside or above inputs.
     let input_cases = [
         ("track {W}/seq --prior smooth --particles 4 --out {W}/seq", "the same as the input"),

@@ -285,9 +285,9 @@ impl Skeleton {
 /// Reads an ASF skeleton and an AMC motion at `fps` (CMU: 120) frames per second. Lengths come
 /// in the ASF's own unit unless `unit` overrides it; `up` is the files' up axis.
 pub fn read_asf_amc(asf: &Path, amc: &Path, fps: f64, unit: Option<LengthUnit>, up: UpAxis) -> Result<SourceMotion, MocapError> {
-    let asf_text = std::fs::read_to_string(asf).map_err(|e| MocapError::io(asf, e))?;
+    let asf_text = body::bounds::read_text(asf).map_err(|e| MocapError::io(asf, e))?;
     let skeleton = parse_asf(&asf_text, asf)?;
-    let amc_text = std::fs::read_to_string(amc).map_err(|e| MocapError::io(amc, e))?;
+    let amc_text = body::bounds::read_text(amc).map_err(|e| MocapError::io(amc, e))?;
     let index: HashMap<&str, usize> = skeleton.bones.iter().enumerate().map(|(i, b)| (b.name.as_str(), i)).collect();
     let angle = if skeleton.degrees { std::f64::consts::PI / 180.0 } else { 1.0 };
     let identity = vec![Matrix3::identity(); skeleton.bones.len()];

@@ -263,7 +263,7 @@ fn pose_points(joints: &[Joint], row: Option<&[f64]>, points: &mut Vec<Vector3<f
 /// Reads a BVH file: lengths in `unit` (detected from the rest height when `None`), with `up`
 /// the file's up axis.
 pub fn read_bvh(path: &Path, unit: Option<LengthUnit>, up: UpAxis) -> Result<SourceMotion, MocapError> {
-    let text = std::fs::read_to_string(path).map_err(|e| MocapError::io(path, e))?;
+    let text = body::bounds::read_text(path).map_err(|e| MocapError::io(path, e))?;
     let file = parse(&text, path)?;
     let mut names: Vec<String> = file.joints.iter().map(|j| j.name.clone()).collect();
     names.extend(file.joints.iter().filter(|j| j.end_site.is_some()).map(|j| format!("{}_end", j.name)));

@@ -82,7 +82,7 @@ fn joint_values(joint: &Joint, path: &Path) -> Result<usize, MocapError> {
 
 /// Reads a DeepMimic motion over its character; `up` is the files' up axis (y for DeepMimic).
 pub fn read_deepmimic(character_path: &Path, motion_path: &Path, up: UpAxis) -> Result<SourceMotion, MocapError> {
-    let text = std::fs::read_to_string(character_path).map_err(|e| MocapError::io(character_path, e))?;
+    let text = body::bounds::read_text(character_path).map_err(|e| MocapError::io(character_path, e))?;
     let character: CharacterFile = serde_json::from_str(&text).map_err(|e| MocapError::format(character_path, format!("not a DeepMimic character: {}", body::quote::json_error(&e))))?;
     let joints = character.skeleton.joints;
     bounds::count("joints", joints.len(), 1, bounds::MAX_JOINTS).map_err(|e| MocapError::format(character_path, e.to_string()))?;
@@ -97,7 +97,7 @@ pub fn read_deepmimic(character_path: &Path, motion_path: &Path, up: UpAxis) -> 
     if joints.first().map(|j| j.kind.as_str()) != Some("none") {
         return Err(MocapError::format(character_path, "the first joint must be the root (type `none`)"));
     }
-    let text = std::fs::read_to_string(motion_path).map_err(|e| MocapError::io(motion_path, e))?;
+    let text = body::bounds::read_text(motion_path).map_err(|e| MocapError::io(motion_path, e))?;
     let motion: MotionFile = serde_json::from_str(&text).map_err(|e| MocapError::format(motion_path, format!("not a DeepMimic motion: {}", body::quote::json_error(&e))))?;
     // Numbers each joint reads from a frame, and where they start (after the frame's duration).
     let counts: Vec<usize> = joints.iter().map(|j| joint_values(j, character_path)).collect::<Result<_, _>>()?;

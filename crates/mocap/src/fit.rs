@@ -161,7 +161,7 @@ impl Mapping {
         let overrides: BTreeMap<String, String> = match mapping_file {
             None => BTreeMap::new(),
             Some(path) => {
-                let text = std::fs::read_to_string(path).map_err(|e| MocapError::io(path, e))?;
+                let text = body::bounds::read_text(path).map_err(|e| MocapError::io(path, e))?;
                 serde_json::from_str(&text).map_err(|e| MocapError::format(path, format!("a mapping is a JSON object of target names to joint names: {}", body::quote::json_error(&e))))?
             }
         };

@@ -173,7 +173,7 @@ impl Motion {
 
     /// Reads a `*.motion.json` file.
     pub fn load(path: &Path) -> Result<Self, MocapError> {
-        let text = std::fs::read_to_string(path).map_err(|e| MocapError::io(path, e))?;
+        let text = body::bounds::read_text(path).map_err(|e| MocapError::io(path, e))?;
         Motion::from_json(&text, path)
     }
 }

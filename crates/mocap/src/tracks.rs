@@ -59,7 +59,7 @@ impl Tracks {
 
 /// Reads a joint-track CSV file (`up` and `unit` convert other conventions; default z up, m).
 pub fn read_tracks(path: &Path, up: UpAxis, unit: Option<LengthUnit>) -> Result<Tracks, MocapError> {
-    let text = std::fs::read_to_string(path).map_err(|e| MocapError::io(path, e))?;
+    let text = body::bounds::read_text(path).map_err(|e| MocapError::io(path, e))?;
     let scale = unit.map_or(1.0, LengthUnit::metres);
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
     let (header_line, header) = lines.next().ok_or_else(|| MocapError::format(path, "no header line"))?;

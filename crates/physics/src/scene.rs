@@ -155,7 +155,7 @@ impl Scene {
 
     /// Reads a JSON scene file; errors name the file and the field.
     pub fn load(path: &Path) -> Result<Self, PhysicsError> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
+        let text = body::bounds::read_text(path).map_err(|e| {
             PhysicsError::Scene(format!(
                 "{}: {e} (a scene is `flat`, `stairs[:COUNT:RISE:RUN]`, `ledge[:HEIGHT]` or a JSON file)",
                 path.display()

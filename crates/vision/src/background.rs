@@ -38,7 +38,7 @@ impl Default for SubtractionConfig {
 }
 
 fn load_rgb(path: &Path) -> Result<image::RgbImage, VisionError> {
-    Ok(image::open(path).map_err(|e| VisionError::io(path, e))?.to_rgb8())
+    Ok(crate::image_file::decode(path)?.to_rgb8())
 }
 
 /// The mask grown by a square of radius `r`, px.

@@ -234,7 +234,7 @@ pub fn check_unique_names(cameras: &[Camera]) -> Result<(), String> {
 
 /// Reads the project's camera JSON.
 pub fn load_cameras_json(path: &Path) -> Result<Vec<Camera>, VisionError> {
-    let text = std::fs::read_to_string(path).map_err(|e| VisionError::io(path, e))?;
+    let text = body::bounds::read_text(path).map_err(|e| VisionError::io(path, e))?;
     let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| VisionError::format(path, body::quote::json_error(&e)))?;
     cameras_from_json_value(value, path)
 }
@@ -243,7 +243,7 @@ pub fn load_cameras_json(path: &Path) -> Result<Vec<Camera>, VisionError> {
 /// world-to-camera (9, row-major), T (3, millimetres), optionally om (3). The world is in
 /// millimetres there and metres here. `.cal` files hold no image size: `width` × `height` gives it.
 pub fn load_bouguet_cal(path: &Path, name: &str, width: u32, height: u32) -> Result<Camera, VisionError> {
-    let text = std::fs::read_to_string(path).map_err(|e| VisionError::io(path, e))?;
+    let text = body::bounds::read_text(path).map_err(|e| VisionError::io(path, e))?;
     let mut values = Vec::new();
     for (n, line) in text.lines().enumerate() {
         for word in line.split_whitespace() {
@@ -326,7 +326,7 @@ fn opencv_matrices(text: &str, path: &Path) -> Result<Vec<(String, usize, usize,
 /// `R_<cam>` (a Rodrigues vector) or `Rot_<cam>` (a matrix), and `T_<cam>` in metres). The files
 /// hold no image size: `width` × `height` gives it.
 pub fn load_opencv_yaml(intrinsics: &Path, extrinsics: &Path, width: u32, height: u32) -> Result<Vec<Camera>, VisionError> {
-    let read = |p: &Path| std::fs::read_to_string(p).map_err(|e| VisionError::io(p, e));
+    let read = |p: &Path| body::bounds::read_text(p).map_err(|e| VisionError::io(p, e));
     let intri = opencv_matrices(&read(intrinsics)?, intrinsics)?;
     let extri = opencv_matrices(&read(extrinsics)?, extrinsics)?;
     let find = |list: &[(String, usize, usize, Vec<f64>)], name: &str| list.iter().find(|m| m.0 == name).map(|m| m.3.clone());

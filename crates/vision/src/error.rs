@@ -30,6 +30,14 @@ impl VisionError {
         VisionError::Format { path: path.display().to_string(), message: message.into() }
     }
 
+    /// What is wrong, without the file (which the message's context names).
+    pub fn message(&self) -> String {
+        match self {
+            VisionError::Io { message, .. } | VisionError::Format { message, .. } => message.clone(),
+            VisionError::Invalid(message) => message.clone(),
+        }
+    }
+
     /// An I/O error on a file.
     pub fn io(path: &std::path::Path, error: impl std::fmt::Display) -> Self {
         VisionError::Io { path: path.display().to_string(), message: error.to_string() }

@@ -7,6 +7,7 @@
 mod background;
 mod camera;
 mod error;
+mod image_file;
 mod likelihood;
 mod mask;
 mod raster;

@@ -175,13 +175,7 @@ impl Mask {
 
     /// Reads a mask image (PNG or BMP, any bit depth; non-zero grey is foreground).
     pub fn load(path: &Path) -> Result<Mask, VisionError> {
-        use image::ImageDecoder;
-        let failed = |e: image::ImageError| VisionError::io(path, body::quote::parser_message(&e.to_string()));
-        let reader = image::ImageReader::open(path).map_err(|e| VisionError::io(path, e))?.with_guessed_format().map_err(|e| VisionError::io(path, e))?;
-        let decoder = reader.into_decoder().map_err(failed)?;
-        let (width, height) = decoder.dimensions();
-        body::bounds::image_size("image size", width, height).map_err(|e| VisionError::format(path, e.to_string()))?;
-        let image = image::DynamicImage::from_decoder(decoder).map_err(failed)?.to_luma8();
+        let image = crate::image_file::decode(path)?.to_luma8();
         let mut mask = Mask::new(image.width(), image.height());
         let width = image.width() as usize;
         for (y, pixels) in image.as_raw().chunks_exact(width.max(1)).enumerate() {

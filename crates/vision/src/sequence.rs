@@ -92,7 +92,7 @@ impl Sequence {
     /// frames; ground-truth paths stay inside the folder too.
     pub fn load(dir: &Path) -> Result<Sequence, VisionError> {
         let path = dir.join("sequence.json");
-        let text = std::fs::read_to_string(&path).map_err(|e| VisionError::io(&path, e))?;
+        let text = body::bounds::read_text(&path).map_err(|e| VisionError::io(&path, e))?;
         let deserializer = &mut serde_json::Deserializer::from_str(&text);
         let file: SequenceFile = serde_path_to_error::deserialize(deserializer)
             .map_err(|e| VisionError::format(&path, body::quote::field_error(&e)))?;
@@ -133,11 +133,7 @@ impl Sequence {
         for (view, camera) in file.views.iter().zip(&cameras) {
             for (f, relative) in view.masks.iter().enumerate() {
                 let mask = dir.join(relative);
-                let size = image::ImageReader::open(&mask)
-                    .and_then(|reader| reader.with_guessed_format())
-                    .map_err(|e| VisionError::format(&mask, format!("mask of view {} frame {f}: {e}", excerpt(&view.camera))))?
-                    .into_dimensions()
-                    .map_err(|e| VisionError::format(&mask, format!("mask of view {} frame {f} is not a readable PNG or BMP: {}", excerpt(&view.camera), body::quote::parser_message(&e.to_string()))))?;
+                let size = crate::image_file::image_size(&mask).map_err(|e| VisionError::format(&mask, format!("mask of view {} frame {f}: {}", excerpt(&view.camera), e.message())))?;
                 if size != (camera.width, camera.height) {
                     return Err(VisionError::format(&mask, format!("mask is {}x{}, camera {} is {}x{}", size.0, size.1, excerpt(&camera.name), camera.width, camera.height)));
                 }

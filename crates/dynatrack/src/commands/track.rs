@@ -95,7 +95,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let sequence = Sequence::load(&args.sequence)?;
     let mut config = match &args.config {
         Some(path) => {
-            let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+            let text = body::bounds::read_text(path).with_context(|| format!("cannot read {}", path.display()))?;
             toml::from_str::<TrackConfig>(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), toml_error(&text, &e)))?
         }
         None => TrackConfig::new(Prior::Physics, Filter::Pf, sequence.cameras.len()),
