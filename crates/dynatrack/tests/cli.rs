@@ -169,24 +169,64 @@ fn a_rerun_replaces_its_own_folder_and_nothing_else() {
 
 #[test]
 fn an_interrupted_command_removes_its_staging_and_exits_non_zero() {
-    let root = temp_dir("interrupt");
-    let out = root.join("long.motion.json");
-    // An hour of simulation: far longer than the test waits.
-    let child = Command::new(env!("CARGO_BIN_EXE_dynatrack"))
-        .args(["simulate", "--seconds", "3600", "--out", out.to_str().unwrap()])
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    // The staging file appears when the output is declared, before the simulation.
-    let started = std::time::Instant::now();
-    while folder_is_empty(&root) && started.elapsed() < std::time::Duration::from_secs(10) {
-        std::thread::sleep(std::time::Duration::from_millis(10));
+    for signal in ["INT", "TERM"] {
+        let root = temp_dir(&format!("interrupt-{signal}"));
+        let out = root.join("long.motion.json");
+        // An hour of simulation: far longer than the test waits.
+        let child = Command::new(env!("CARGO_BIN_EXE_dynatrack"))
+            .args(["simulate", "--seconds", "3600", "--out", out.to_str().unwrap()])
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // The staging file appears when the output is declared, before the simulation.
+        let started = std::time::Instant::now();
+        while folder_is_empty(&root) && started.elapsed() < std::time::Duration::from_secs(10) {
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        assert!(!folder_is_empty(&root), "no staging file appeared");
+        let status = Command::new("kill").args([&format!("-{signal}"), &child.id().to_string()]).status().unwrap();
+        assert!(status.success());
+        let output = child.wait_with_output().unwrap();
+        assert_eq!(output.status.code(), Some(130), "SIG{signal}");
+        assert_one_line_error(&output, "interrupted");
+        assert!(folder_is_empty(&root), "the SIG{signal} run left {:?}", std::fs::read_dir(&root).unwrap().map(|e| e.unwrap().path()).collect::<Vec<_>>());
     }
-    assert!(!folder_is_empty(&root), "no staging file appeared");
-    let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
-    assert!(status.success());
-    let output = child.wait_with_output().unwrap();
-    assert_eq!(output.status.code(), Some(130));
-    assert_one_line_error(&output, "interrupted");
-    assert!(folder_is_empty(&root), "the interrupted run left {:?}", std::fs::read_dir(&root).unwrap().map(|e| e.unwrap().path()).collect::<Vec<_>>());
+}
+
+#[test]
+fn two_runs_on_one_output_never_mix() {
+    let root = temp_dir("two-runs");
+    let motion = root.join("m.motion.json");
+    assert!(dynatrack(&["simulate", "--seconds", "0.3", "--fps", "30", "--out", motion.to_str().unwrap()]).status.success());
+    let out = root.join("seq");
+    let run = |seed: &str| {
+        Command::new(env!("CARGO_BIN_EXE_dynatrack"))
+            .args(["synth", "--motion", motion.to_str().unwrap(), "--rig", "ring4", "--noise", "high", "--seed", seed, "--out", out.to_str().unwrap()])
+            .output()
+            .unwrap()
+    };
+    let (a, b) = std::thread::scope(|scope| {
+        let a = scope.spawn(|| run("1"));
+        let b = scope.spawn(|| run("2"));
+        (a.join().unwrap(), b.join().unwrap())
+    });
+    assert!(a.status.success() || b.status.success());
+    // The folder is one run's, whole: its marker lists exactly what is in it, and it loads.
+    let marker: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join(".dynatrack-output")).unwrap()).unwrap();
+    let listed = marker["entries"].as_array().unwrap().len();
+    let mut found = 0;
+    let mut pending = vec![out.clone()];
+    while let Some(dir) = pending.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                pending.push(path.clone());
+            }
+            found += 1;
+        }
+    }
+    assert_eq!(found, listed + 1);
+    assert!(vision::Sequence::load(&out).is_ok());
+    // Nothing staged is left beside it.
+    assert_eq!(std::fs::read_dir(&root).unwrap().count(), 2);
 }
