@@ -15,9 +15,11 @@ pub fn excerpt(text: &str) -> String {
     cut(text, EXCERPT_CHARS)
 }
 
-/// A parser's own message, cut at [`PARSER_MESSAGE_CHARS`].
+/// A parser's own message: each word of it (a run without spaces, where it quotes the input)
+/// cut to [`EXCERPT_CHARS`], the whole cut at [`PARSER_MESSAGE_CHARS`].
 pub fn parser_message(text: &str) -> String {
-    cut(text, PARSER_MESSAGE_CHARS)
+    let words: Vec<String> = text.split(' ').map(excerpt).collect();
+    cut(&words.join(" "), PARSER_MESSAGE_CHARS)
 }
 
 fn cut(text: &str, chars: usize) -> String {

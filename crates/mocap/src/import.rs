@@ -224,8 +224,10 @@ pub fn load_motions(paths: &[PathBuf], options: &ImportOptions) -> Result<Vec<Mo
                 .collect();
             inside.sort();
             files.extend(inside);
-        } else {
+        } else if path.exists() {
             files.push(path.clone());
+        } else {
+            return Err(MocapError::Io { path: path.display().to_string(), message: "no such file or folder".into() });
         }
     }
     if files.is_empty() {
