@@ -605,6 +605,17 @@ fn option_cases(cases: &mut Vec<Case>) {
         cases.push(config(&toml, fragment));
     }
     cases.push(case(&format!("{track} --config {{W}}/missing.toml"), "missing.toml"));
+    // Nesting 100,000 deep in the JSON and TOML parsers: a limit, not a stack overflow.
+    let deep = |open: &str, close: &str| format!("{}{}", open.repeat(100_000), close.repeat(100_000));
+    cases.push(case(&format!("{track} --config {{W}}/deep.toml"), "recursion limit").file("deep.toml", format!("particles = {}\n", deep("[", "]"))));
+    cases.push(case("simulate --seconds 0.1 --scene {W}/deep.json --out {W}/o.motion.json", "recursion limit").file("deep.json", format!("{{\"ground\": {}}}", deep("[", "]"))));
+    cases.push(case("export {W}/deep.motion.json --bvh {W}/o.bvh", "field `fps`: invalid type: sequence").file("deep.motion.json", format!("{{\"fps\": {}}}", deep("[", "]"))));
+    cases.push(case("cameras {W}/deep.json --out {W}/c.json", "recursion limit").file("deep.json", deep("[", "]")));
+    cases.push(case("track {W}/seq --prior smooth --out {W}/out", "recursion limit").setup(|f, w| {
+        copy_sequence(f, w);
+        std::fs::write(w.join("seq/sequence.json"), format!("{{\"cameras\": {}}}", "[".repeat(100_000))).unwrap();
+    }));
+    cases.push(case("import {W}/deep.txt --skeleton {W}/deep.txt --out {W}/o.motion.json", "not a DeepMimic character").file("deep.txt", deep("{\"a\":", "}")));
 
     for (line, fragment) in [
         ("simulate --seconds 1e308 --out {W}/o.motion.json", "--seconds = 1e308"),
