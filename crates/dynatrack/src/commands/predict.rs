@@ -73,6 +73,11 @@ pub fn run(args: PredictArgs) -> Result<()> {
         bar.set_position(done as u64);
     })?;
     bar.finish_and_clear();
+    for (name, errors) in &report.priors {
+        if !errors.rel_mm.iter().chain(&errors.abs_mm).all(|e| e.is_finite()) {
+            bail!("the {name} prior's prediction errors are not numbers: the test motions give no usable starts at some horizon");
+        }
+    }
     write(&out.join("results.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
     write(&out.join("results.md"), markdown(&report).as_bytes())?;
     write(&out.join("relative.svg"), svg_plot(&report, false).as_bytes())?;
