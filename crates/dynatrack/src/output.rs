@@ -153,6 +153,9 @@ fn check_target(target: &Path, folder: bool) -> Result<()> {
     }
     match (folder, kind.is_dir(), kind.is_file()) {
         (true, true, _) if is_own_folder(target) => Ok(()),
+        (true, true, _) if std::fs::read_dir(target).is_ok_and(|mut d| d.next().is_none()) => {
+            bail!("{shown} exists (empty) and was not written by dynatrack (it has no {MARKER}): choose a new folder or remove it")
+        }
         (true, true, _) => bail!("{shown} exists and holds files dynatrack did not write (it has no {MARKER} listing them all): choose a new folder or remove it"),
         (true, false, _) => bail!("{shown} exists and is not a folder"),
         (false, _, true) => Ok(()),
@@ -251,7 +254,8 @@ impl Outputs {
             sync(&staged.staging)?;
             check_target(&staged.target, staged.folder)?;
         }
-        for staged in std::mem::take(&mut self.staged) {
+        // Published one by one from the front: on an error, what is left is removed by `drop`.
+        while let Some(staged) = self.staged.first() {
             let shown = staged.target.display();
             // A folder of dynatrack's being replaced goes aside under a fresh name of its own.
             let aside = if staged.folder && staged.target.is_dir() {
@@ -268,9 +272,15 @@ impl Outputs {
             if let Some(aside) = &aside {
                 std::fs::rename(&staged.target, aside).with_context(|| format!("cannot replace {shown}"))?;
             }
-            std::fs::rename(&staged.staging, &staged.target).with_context(|| format!("cannot write {shown}"))?;
+            if let Err(e) = std::fs::rename(&staged.staging, &staged.target) {
+                if let Some(aside) = &aside {
+                    let _ = std::fs::rename(aside, &staged.target);
+                }
+                bail!("cannot write {shown}: {e}");
+            }
             registry.retain(|p| *p != staged.staging);
             drop(registry);
+            self.staged.remove(0);
             if let Some(aside) = aside {
                 std::fs::remove_dir_all(&aside).with_context(|| format!("cannot remove the replaced {}", aside.display()))?;
             }

@@ -333,6 +333,7 @@ fn output_cases(cases: &mut Vec<Case>) {
         }));
         if folder {
             cases.push(case(&format!("{command} {option} {{W}}/file"), "exists and is not a folder").file("file", "mine"));
+            cases.push(case(&format!("{command} {option} {{W}}/empty"), "exists (empty) and was not written by dynatrack").setup(|_, w| std::fs::create_dir(w.join("empty")).unwrap()));
             cases.push(case(&format!("{command} {option} {{W}}"), "exists and holds files dynatrack did not write").file("keep.txt", "mine"));
             cases.push(case(&format!("{command} {option} {{W}}/forged"), "exists and holds files dynatrack did not write").setup(|_, w| {
                 std::fs::create_dir_all(w.join("forged")).unwrap();
