@@ -333,6 +333,7 @@ fn output_cases(cases: &mut Vec<Case>) {
         }));
         if folder {
             cases.push(case(&format!("{command} {option} {{W}}/file"), "exists and is not a folder").file("file", "mine"));
+            cases.push(case(&format!("{command} {option} {{W}}/empty"), "exists (empty) and was not written by dynatrack").setup(|_, w| std::fs::create_dir(w.join("empty")).unwrap()));
             cases.push(case(&format!("{command} {option} {{W}}"), "exists and holds files dynatrack did not write").file("keep.txt", "mine"));
             cases.push(case(&format!("{command} {option} {{W}}/forged"), "exists and holds files dynatrack did not write").setup(|_, w| {
                 std::fs::create_dir_all(w.join("forged")).unwrap();
@@ -343,6 +344,32 @@ fn output_cases(cases: &mut Vec<Case>) {
             cases.push(case(&format!("{command} {option} /dev/null"), "not a regular file"));
         }
     }
+    // Inputs that are not regular files: reading a FIFO would block for ever.
+    let fifo_inputs = [
+        "import {W}/fifo.bvh --out {W}/o.motion.json",
+        "import {W}/fifo.csv --out {W}/o.motion.json",
+        "export {W}/fifo.motion.json --bvh {W}/o.bvh",
+        "track {F}/seq --prior smooth --config {W}/fifo.toml --out {W}/out",
+        "cameras {W}/fifo.json --out {W}/c.json",
+        "simulate --seconds 0.1 --scene {W}/fifo.json --out {W}/o.motion.json",
+        "synth --motion {F}/m.motion.json --cameras {W}/fifo.json --out {W}/out",
+        "silhouettes --frames {W}/frames --out {W}/out",
+        "silhouettes --frames {F}/frames --background {W}/fifo.png --out {W}/out",
+        "track {W}/seq --prior smooth --out {W}/out",
+    ];
+    for line in fifo_inputs {
+        cases.push(case(line, "not a regular file").setup(|f, w| {
+            for name in ["fifo.bvh", "fifo.csv", "fifo.motion.json", "fifo.toml", "fifo.json", "fifo.png"] {
+                make_fifo(&w.join(name));
+            }
+            std::fs::create_dir_all(w.join("frames")).unwrap();
+            make_fifo(&w.join("frames/000000.png"));
+            copy_sequence(f, w);
+            std::fs::remove_file(w.join("seq/C2/000003.png")).unwrap();
+            make_fifo(&w.join("seq/C2/000003.png"));
+        }));
+    }
+
     // Outputs on, inside or above inputs.
     let input_cases = [
         ("track {W}/seq --prior smooth --particles 4 --out {W}/seq", "the same as the input"),
@@ -579,6 +606,17 @@ fn option_cases(cases: &mut Vec<Case>) {
         cases.push(config(&toml, fragment));
     }
     cases.push(case(&format!("{track} --config {{W}}/missing.toml"), "missing.toml"));
+    // Nesting 100,000 deep in the JSON and TOML parsers: a limit, not a stack overflow.
+    let deep = |open: &str, close: &str| format!("{}{}", open.repeat(100_000), close.repeat(100_000));
+    cases.push(case(&format!("{track} --config {{W}}/deep.toml"), "recursion limit").file("deep.toml", format!("particles = {}\n", deep("[", "]"))));
+    cases.push(case("simulate --seconds 0.1 --scene {W}/deep.json --out {W}/o.motion.json", "recursion limit").file("deep.json", format!("{{\"ground\": {}}}", deep("[", "]"))));
+    cases.push(case("export {W}/deep.motion.json --bvh {W}/o.bvh", "field `fps`: invalid type: sequence").file("deep.motion.json", format!("{{\"fps\": {}}}", deep("[", "]"))));
+    cases.push(case("cameras {W}/deep.json --out {W}/c.json", "recursion limit").file("deep.json", deep("[", "]")));
+    cases.push(case("track {W}/seq --prior smooth --out {W}/out", "recursion limit").setup(|f, w| {
+        copy_sequence(f, w);
+        std::fs::write(w.join("seq/sequence.json"), format!("{{\"cameras\": {}}}", "[".repeat(100_000))).unwrap();
+    }));
+    cases.push(case("import {W}/deep.txt --skeleton {W}/deep.txt --out {W}/o.motion.json", "not a DeepMimic character").file("deep.txt", deep("{\"a\":", "}")));
 
     for (line, fragment) in [
         ("simulate --seconds 1e308 --out {W}/o.motion.json", "--seconds = 1e308"),
