@@ -170,29 +170,58 @@ pub fn write_tracks_at(figure: &Figure, poses: &[Q], times_s: &[f64]) -> String 
     text
 }
 
-/// The dimensions that fitting to tracks adjusts, as (getter, setter) over [`Dimensions`].
-type Parameter = (fn(&Dimensions) -> f64, fn(&mut Dimensions, f64));
+/// The dimensions that fitting to tracks adjusts, as (getter, setter, anthropometric range)
+/// over [`Dimensions`]. The range is the shares of the default adult's value, scaled to the
+/// measured height, that the fit keeps the dimension within: about three standard deviations of
+/// the segment-length proportions in de Leva's tables (1996) for the limbs, wider for the hip and
+/// head, which vary more, and none to speak of for this figure's own segmentation of the trunk
+/// (where its lumbar and neck joints sit), which CMU's skeletons already put far from the default
+/// (pelvis 1.5 times, shoulder drop a fifth). Without ranges, a fit to joint tracks of another
+/// layout (HumanEva-style 15 joints) came out with a 4.9 cm hip half-width and a 39 cm head.
+type Parameter = (fn(&Dimensions) -> f64, fn(&mut Dimensions, f64), (f64, f64));
+
+/// Range of a limb length (see [`Parameter`]).
+const LIMB: (f64, f64) = (0.7, 1.4);
+/// Range of the hip width, head and feet (see [`Parameter`]).
+const VARIED: (f64, f64) = (0.6, 1.6);
+/// Range of the trunk's segmentation (see [`Parameter`]).
+const TRUNK: (f64, f64) = (0.05, 20.0);
 
 const PARAMETERS: [Parameter; 14] = [
-    (|d| d.hip_half_width_m, |d, v| d.hip_half_width_m = v),
-    (|d| d.thigh_length_m, |d, v| d.thigh_length_m = v),
-    (|d| d.shank_length_m, |d, v| d.shank_length_m = v),
-    (|d| d.upper_arm_length_m, |d, v| d.upper_arm_length_m = v),
-    (|d| d.forearm_length_m, |d, v| d.forearm_length_m = v),
-    (|d| d.pelvis_length_m, |d, v| d.pelvis_length_m = v),
-    (|d| d.torso_length_m, |d, v| d.torso_length_m = v),
-    (|d| d.shoulder_drop_m, |d, v| d.shoulder_drop_m = v),
-    (|d| d.clavicle_length_m, |d, v| d.clavicle_length_m = v),
-    (|d| d.sternoclavicular_half_width_m, |d, v| d.sternoclavicular_half_width_m = v),
-    (|d| d.head_length_m, |d, v| d.head_length_m = v),
-    (|d| d.foot_length_m, |d, v| d.foot_length_m = v),
-    (|d| d.heel_length_m, |d, v| d.heel_length_m = v),
-    (|d| d.ankle_height_m, |d, v| d.ankle_height_m = v),
+    (|d| d.hip_half_width_m, |d, v| d.hip_half_width_m = v, VARIED),
+    (|d| d.thigh_length_m, |d, v| d.thigh_length_m = v, LIMB),
+    (|d| d.shank_length_m, |d, v| d.shank_length_m = v, LIMB),
+    (|d| d.upper_arm_length_m, |d, v| d.upper_arm_length_m = v, LIMB),
+    (|d| d.forearm_length_m, |d, v| d.forearm_length_m = v, LIMB),
+    (|d| d.pelvis_length_m, |d, v| d.pelvis_length_m = v, TRUNK),
+    (|d| d.torso_length_m, |d, v| d.torso_length_m = v, TRUNK),
+    (|d| d.shoulder_drop_m, |d, v| d.shoulder_drop_m = v, TRUNK),
+    (|d| d.clavicle_length_m, |d, v| d.clavicle_length_m = v, TRUNK),
+    (|d| d.sternoclavicular_half_width_m, |d, v| d.sternoclavicular_half_width_m = v, TRUNK),
+    (|d| d.head_length_m, |d, v| d.head_length_m = v, VARIED),
+    (|d| d.foot_length_m, |d, v| d.foot_length_m = v, VARIED),
+    (|d| d.heel_length_m, |d, v| d.heel_length_m = v, VARIED),
+    (|d| d.ankle_height_m, |d, v| d.ankle_height_m = v, VARIED),
 ];
 
+/// The range each of [`PARAMETERS`] may take for a person whose default-adult proportions are
+/// `reference`, m.
+fn anthropometric_bounds(reference: &Dimensions) -> [(f64, f64); PARAMETERS.len()] {
+    PARAMETERS.map(|(get, _, (low, high))| (low * get(reference), high * get(reference)))
+}
+
+/// Every one of [`PARAMETERS`] of `dimensions` clamped into `bounds`.
+fn clamp_to(dimensions: &mut Dimensions, bounds: &[(f64, f64); PARAMETERS.len()]) {
+    for ((get, set, _), (low, high)) in PARAMETERS.iter().zip(bounds) {
+        let value = get(dimensions);
+        set(dimensions, value.clamp(*low, *high));
+    }
+}
+
 /// First estimate of the dimensions from median marker distances: the default adult scaled to
-/// the legs, then every length the tracks measure directly.
-fn initial_dimensions(tracks: &Tracks) -> Result<Dimensions, MocapError> {
+/// the legs (returned second, as the reference of the anthropometric bounds), then every length
+/// the tracks measure directly, within those bounds.
+fn initial_dimensions(tracks: &Tracks) -> Result<(Dimensions, Dimensions), MocapError> {
     let default = Dimensions::default();
     let both = |a: [&str; 2], b: [&str; 2]| -> Option<f64> {
         let values: Vec<f64> = (0..2).filter_map(|s| tracks.median_distance(a[s], b[s])).collect();
@@ -205,8 +234,9 @@ fn initial_dimensions(tracks: &Tracks) -> Result<Dimensions, MocapError> {
         _ => 1.0,
     };
     let height = default.height_m() * leg_scale;
-    let mut d = Dimensions::for_person(height, crate::fit::mass_for_height_kg(height))
+    let reference = Dimensions::for_person(height, crate::fit::mass_for_height_kg(height))
         .map_err(|e| MocapError::Invalid(format!("the tracks measure a figure {height:.2} m tall: {e}")))?;
+    let mut d = reference.clone();
     if let Some(v) = thigh {
         d.thigh_length_m = v;
     }
@@ -237,7 +267,8 @@ fn initial_dimensions(tracks: &Tracks) -> Result<Dimensions, MocapError> {
         let current = d.shoulder_drop_m + d.head_length_m - d.widths.head_half_height_m;
         d.head_length_m = (d.head_length_m + v - current).max(2.0 * d.widths.head_half_height_m + 0.01);
     }
-    Ok(d)
+    clamp_to(&mut d, &anthropometric_bounds(&reference));
+    Ok((d, reference))
 }
 
 /// Frames used to refine the dimensions: at most this many, spread over the motion.
@@ -250,7 +281,7 @@ const ADJUST_ITERATIONS: usize = 100;
 /// and the dimensions together (the dimensions eliminated through the Schur complement, as in
 /// bundle adjustment), then the poses of every frame with the adjusted figure.
 pub fn fit_tracks(tracks: &Tracks, progress: &mut dyn FnMut(usize, usize)) -> Result<Imported, MocapError> {
-    let initial = initial_dimensions(tracks)?;
+    let (initial, reference) = initial_dimensions(tracks)?;
     let sample: Vec<usize> = {
         let n = tracks.frames.len();
         let count = n.min(REFINE_FRAMES);
@@ -277,7 +308,7 @@ pub fn fit_tracks(tracks: &Tracks, progress: &mut dyn FnMut(usize, usize)) -> Re
             q
         })
         .collect();
-    let dimensions = adjust(initial, poses, &observed_sample, tracks)?;
+    let dimensions = adjust(initial, poses, &observed_sample, tracks, &anthropometric_bounds(&reference))?;
     let figure = Figure::new(dimensions).map_err(|e| MocapError::Invalid(e.to_string()))?;
     let problem = IkProblem::new(&figure, points(&figure));
     let total = tracks.frames.len();
@@ -309,8 +340,8 @@ fn adjustment_cost(dimensions: &Dimensions, poses: &[Q], observed: &[Vec<Option<
 }
 
 /// Joint Levenberg–Marquardt over the poses of the sampled frames and the [`PARAMETERS`] of the
-/// dimensions; returns the adjusted dimensions.
-fn adjust(mut dimensions: Dimensions, mut poses: Vec<Q>, observed: &[Vec<Option<Vector3<f64>>>], tracks: &Tracks) -> Result<Dimensions, MocapError> {
+/// dimensions, each kept within `bounds`; returns the adjusted dimensions.
+fn adjust(mut dimensions: Dimensions, mut poses: Vec<Q>, observed: &[Vec<Option<Vector3<f64>>>], tracks: &Tracks, bounds: &[(f64, f64); PARAMETERS.len()]) -> Result<Dimensions, MocapError> {
     use nalgebra::{DMatrix, DVector, SMatrix, SVector};
     const P: usize = PARAMETERS.len();
     let h = 1e-6;
@@ -320,7 +351,7 @@ fn adjust(mut dimensions: Dimensions, mut poses: Vec<Q>, observed: &[Vec<Option<
         let figure = Figure::new(dimensions.clone()).map_err(|e| MocapError::Invalid(e.to_string()))?;
         let shifted: Vec<Figure> = PARAMETERS
             .iter()
-            .map(|(get, set)| {
+            .map(|(get, set, _)| {
                 let mut d = dimensions.clone();
                 set(&mut d, get(&dimensions) + h);
                 Figure::new(d).unwrap_or_else(|_| figure.clone())
@@ -383,9 +414,9 @@ fn adjust(mut dimensions: Dimensions, mut poses: Vec<Q>, observed: &[Vec<Option<
                 continue;
             };
             let mut candidate = dimensions.clone();
-            for (k, (get, set)) in PARAMETERS.iter().enumerate() {
+            for (k, (get, set, _)) in PARAMETERS.iter().enumerate() {
                 let value = get(&dimensions);
-                set(&mut candidate, (value + step[k]).clamp(0.5 * value, 1.5 * value));
+                set(&mut candidate, (value + step[k]).clamp(0.5 * value, 1.5 * value).clamp(bounds[k].0, bounds[k].1));
             }
             let step_d = SVector::<f64, P>::from_iterator(step.iter().copied());
             let candidate_poses: Vec<Q> = poses

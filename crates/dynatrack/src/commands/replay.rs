@@ -78,7 +78,8 @@ pub fn run(args: ReplayArgs) -> Result<()> {
     let frame_s = 1.0 / args.fps;
     let figure = motion.figure().clone();
     let defaults = RegressionConfig::default();
-    let database = ExemplarDatabase::build(&training, frame_s, RegressionConfig { follow_share: args.follow_share.unwrap_or(defaults.follow_share), mirror: args.mirror, ..defaults }, &figure)?;
+    let follow_share = bounds::within("--follow-share", args.follow_share.unwrap_or(defaults.follow_share), 0.0, 1.0)?;
+    let database = ExemplarDatabase::build(&training, frame_s, RegressionConfig { follow_share, mirror: args.mirror, ..defaults }, &figure)?;
     let scene = Scene::resolve(&args.scene)?;
     let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default())?;
     let mut simulator = Simulator::new(&model)?;
