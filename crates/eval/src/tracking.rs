@@ -98,8 +98,10 @@ pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: imp
         (None, Some(motion)) => motion.figure().clone(),
         (None, None) => Figure::default(),
     };
-    // Joint limits learned from the training motions (§3.1, §4.1), holding the start pose.
-    let figure = if request.config.learn_limits && !request.training.is_empty() {
+    // Joint limits learned from the training motions (§3.1, §4.1), holding the start pose; not
+    // for the passive prior, which is there for what the training motions do not show (narrowed
+    // to the demo's walk, its fall off a ledge was tracked at 297 mm instead of 120).
+    let figure = if request.config.learn_limits && !request.training.is_empty() && request.config.prior != track::Prior::Passive {
         let limits = figure.limits().narrowed_to(request.training.iter().flat_map(|m| m.frames()), request.config.limits_margin_rad, &start.q)?;
         figure.with_limits(limits)
     } else {
