@@ -404,13 +404,6 @@ pub struct Penetration {
     pub depth_m: f64,
 }
 
-impl Penetration {
-    /// Whether one of the two parts is the scene's.
-    pub fn involves_scene(&self) -> bool {
-        matches!(self.first, ContactPart::Scene(_)) || matches!(self.second, ContactPart::Scene(_))
-    }
-}
-
 impl std::fmt::Display for Penetration {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{} penetrates {} by {:.1} mm", self.first, self.second, self.depth_m * 1000.0)

@@ -328,18 +328,14 @@ impl<'a> Tracker<'a> {
                 let next_q = noisy(simulated.q, state_share, rng);
                 let next_qdot: Q = std::array::from_fn(|d| simulated.qdot[d] + (next_q[d] - simulated.q[d]) / dt);
                 let policy = if self.config.prior == Prior::Passive { Policy::Passive } else { next_policy(&self.config.switching, report.impact, rng) };
-                // The state noise can push the body into itself or into the scene (the joint
-                // limits hold by the clamping in `noisy`). A pose through itself is invalid, as
-                // for every prior. One pushed into the scene is lifted out of it instead: a body
-                // resting on the ground is pushed in by half of the noise draws, and rejecting
-                // them would keep the particles that float; with no check at all the walk of a
-                // person not trained on (CMU 16_11, 3 seeds) was 75.8 mm, rejecting 63.1 mm,
-                // lifting 60.2 mm.
-                let mut next_q = next_q;
-                let penetrations = simulator.penetrations(&next_q, PENETRATION_TOLERANCE_M);
-                let into_scene = penetrations.iter().filter(|p| p.involves_scene()).map(|p| p.depth_m).fold(0.0, f64::max);
-                next_q[2] += (into_scene - PENETRATION_TOLERANCE_M).max(0.0);
-                let valid = penetrations.iter().all(|p| p.involves_scene());
+                // The simulation resolves contacts, but the state noise can push a pose into the
+                // scene or the body: checked like every other prior's (the joint limits hold by
+                // the clamping in `noisy`). Measured with scripts/results.sh and
+                // scripts/cross-subject.sh: without the check the walk of a person not trained on
+                // (CMU 16_11, 3 seeds) was 75.8 mm against 63.1; lifting a pose pushed into the
+                // scene out of it instead of rejecting it gave 60.2 mm there, but 68.6 against
+                // 55.0 mm on the 4-view stairs and 39.9 ± 9.5 against 34.0 ± 0.6 on the walk.
+                let valid = simulator.penetrations(&next_q, PENETRATION_TOLERANCE_M).is_empty();
                 Particle { state: State { q: next_q, qdot: next_qdot }, policy, cursor, valid }
             }
         }
