@@ -173,8 +173,8 @@ pub fn write_tracks_at(figure: &Figure, poses: &[Q], times_s: &[f64]) -> String 
 /// The dimensions that fitting to tracks adjusts, as (getter, setter, anthropometric range)
 /// over [`Dimensions`]. The range is the shares of the default adult's value, scaled to the
 /// measured height, that the fit keeps the dimension within: about three standard deviations of
-/// the segment-length proportions in de Leva's tables (1996) for the limbs, wider for the hip and
-/// head, which vary more, and none to speak of for this figure's own segmentation of the trunk
+/// the segment-length proportions in de Leva's tables (1996) for the limbs, wider for the hip,
+/// head and feet, which vary more, and none to speak of for this figure's own segmentation of the trunk
 /// (where its lumbar and neck joints sit), which CMU's skeletons already put far from the default
 /// (pelvis 1.5 times, shoulder drop a fifth). Without ranges, a fit to joint tracks of another
 /// layout (HumanEva-style 15 joints) came out with a 4.9 cm hip half-width and a 39 cm head.
@@ -182,8 +182,11 @@ type Parameter = (fn(&Dimensions) -> f64, fn(&mut Dimensions, f64), (f64, f64));
 
 /// Range of a limb length (see [`Parameter`]).
 const LIMB: (f64, f64) = (0.7, 1.4);
-/// Range of the hip width, head and feet (see [`Parameter`]).
+/// Range of the hip width and head (see [`Parameter`]).
 const VARIED: (f64, f64) = (0.6, 1.6);
+/// Range of the feet's dimensions (see [`Parameter`]): where a skeleton puts its ankle joint
+/// varies widely (CMU's sits at 0.45 of the default adult's height above the sole).
+const FEET: (f64, f64) = (0.3, 2.0);
 /// Range of the trunk's segmentation (see [`Parameter`]).
 const TRUNK: (f64, f64) = (0.05, 20.0);
 
@@ -199,9 +202,9 @@ const PARAMETERS: [Parameter; 14] = [
     (|d| d.clavicle_length_m, |d, v| d.clavicle_length_m = v, TRUNK),
     (|d| d.sternoclavicular_half_width_m, |d, v| d.sternoclavicular_half_width_m = v, TRUNK),
     (|d| d.head_length_m, |d, v| d.head_length_m = v, VARIED),
-    (|d| d.foot_length_m, |d, v| d.foot_length_m = v, VARIED),
-    (|d| d.heel_length_m, |d, v| d.heel_length_m = v, VARIED),
-    (|d| d.ankle_height_m, |d, v| d.ankle_height_m = v, VARIED),
+    (|d| d.foot_length_m, |d, v| d.foot_length_m = v, FEET),
+    (|d| d.heel_length_m, |d, v| d.heel_length_m = v, FEET),
+    (|d| d.ankle_height_m, |d, v| d.ankle_height_m = v, FEET),
 ];
 
 /// The range each of [`PARAMETERS`] may take for a person whose default-adult proportions are
