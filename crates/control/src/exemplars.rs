@@ -62,6 +62,19 @@ pub struct RegressionConfig {
     pub switch_ratio: f64,
 }
 
+impl RegressionConfig {
+    /// Checks every setting against its range; the error names it as `section.field`.
+    pub fn validate(&self, section: &str) -> Result<(), body::OutOfBounds> {
+        use body::bounds;
+        bounds::within(&format!("{section}.w"), self.w, 0.0, 1.0)?;
+        bounds::count(&format!("{section}.k"), self.k, 1, bounds::MAX_PARTICLES)?;
+        bounds::positive(&format!("{section}.kernel_scale"), self.kernel_scale, 1e3)?;
+        bounds::within(&format!("{section}.follow_share"), self.follow_share, 0.0, 1.0)?;
+        bounds::within(&format!("{section}.switch_ratio"), self.switch_ratio, 1.0, 1e3)?;
+        Ok(())
+    }
+}
+
 impl Default for RegressionConfig {
     fn default() -> Self {
         RegressionConfig { w: 0.9, k: 8, kernel_scale: 0.5, mirror: false, follow_share: 0.3, switch_ratio: 1.5 }
@@ -190,9 +203,8 @@ pub struct ExemplarDatabase {
     velocities: Vec<f64>,
     /// Relative next poses.
     outputs: Vec<Q>,
-    /// The exemplar one frame later in the same training motion, if any.
-    successors: Vec<Option<usize>>,
-    /// Frames left after each exemplar in its training motion.
+    /// Frames left after each exemplar in its training motion (exemplars are stored in time
+    /// order, so exemplar i's successor is i + 1 while this is positive).
     remaining: Vec<usize>,
     /// Standing root height of the figure that follows the exemplars, m.
     follower_scale_m: f64,
@@ -220,7 +232,7 @@ impl ExemplarDatabase {
         if !(frame_s > 0.0) {
             return Err(ControlError::Training(format!("frame duration {frame_s} s must be positive")));
         }
-        let (mut pose_rows, mut velocity_rows, mut outputs, mut successors, mut remaining) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let (mut pose_rows, mut velocity_rows, mut outputs, mut remaining) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for motion in motions {
             let motion = motion.resampled(1.0 / frame_s).map_err(|e| ControlError::Training(e.to_string()))?;
             let scale_m = motion.figure().dimensions().standing_root_height_m();
@@ -233,7 +245,6 @@ impl ExemplarDatabase {
                     pose_rows.push(pose_features(&q, scale_m).to_vec());
                     velocity_rows.push(velocity_features(q[3], &version.velocity(f), scale_m).to_vec());
                     outputs.push(relative_next(&q, &frames[f + 1], scale_m));
-                    successors.push((f + 1 < count).then_some(outputs.len()));
                     remaining.push(count - 1 - f);
                 }
             }
@@ -250,7 +261,7 @@ impl ExemplarDatabase {
             velocity_whitening.apply(v, &mut velocities[i * VELOCITY_FEATURES..(i + 1) * VELOCITY_FEATURES]);
         }
         let follower_scale_m = follower.dimensions().standing_root_height_m();
-        Ok(ExemplarDatabase { config, frame_s, pose_whitening, velocity_whitening, poses, velocities, outputs, successors, remaining, follower_scale_m })
+        Ok(ExemplarDatabase { config, frame_s, pose_whitening, velocity_whitening, poses, velocities, outputs, remaining, follower_scale_m })
     }
 
     /// Number of exemplars.
@@ -380,7 +391,7 @@ impl ExemplarDatabase {
             self.search(&level, qdot, 0, scratch);
         }
         let (nearest_distance, nearest) = scratch.best.first().copied().unwrap_or((0.0, 0));
-        let successor = cursor.and_then(|c| self.successors.get(c).copied().flatten());
+        let successor = cursor.filter(|&c| self.remaining.get(c).is_some_and(|&left| left > 0)).map(|c| c + 1);
         let followed = match successor {
             Some(next) if self.distance_bounded(next, &scratch.pose, &scratch.velocity, f64::INFINITY) <= self.config.switch_ratio * nearest_distance => next,
             _ => nearest,

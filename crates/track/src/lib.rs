@@ -151,11 +151,7 @@ impl TrackConfig {
         within("physics.joint_damping", self.physics.joint_damping, 0.0, 1e6)?;
         within("physics.joint_armature", self.physics.joint_armature, 0.0, 1e6)?;
         within("limits_margin_rad", self.limits_margin_rad, 0.0, std::f64::consts::PI)?;
-        within("regression.w", self.regression.w, 0.0, 1.0)?;
-        count("regression.k", self.regression.k, 1, body::bounds::MAX_PARTICLES)?;
-        positive("regression.kernel_scale", self.regression.kernel_scale, 1e3)?;
-        within("regression.follow_share", self.regression.follow_share, 0.0, 1.0)?;
-        within("regression.switch_ratio", self.regression.switch_ratio, 1.0, 1e3)?;
+        self.regression.validate("regression")?;
         Ok(())
     }
 }
