@@ -117,10 +117,17 @@ impl Target {
             Target::Clavicle(s) => sided(s, "clavicle", "clavicle", &["Collar"], "clavicle", "Collar"),
             Target::Shoulder(s) => sided(s, "upper_arm", "humerus", &["Arm", "Shoulder", "UpperArm"], "shoulder", "Shldr"),
             Target::Elbow(s) => sided(s, "forearm", "radius", &["ForeArm", "Elbow", "LowerArm"], "elbow", "ForeArm"),
-            Target::Wrist(s) => sided(s, "hand", "wrist", &["Hand", "Wrist"], "wrist", "Hand"),
+            // Skeletons retargeted from CMU's without its wrist bone (the SNU course set) start
+            // `lhand` at the wrist; CMU's own `lwrist` comes first where both exist.
+            Target::Wrist(s) => {
+                let mut names = sided(s, "hand", "wrist", &["Hand", "Wrist"], "wrist", "Hand");
+                names.push(if s == Side::Left { "lhand" } else { "rhand" }.into());
+                names
+            }
             // CMU's ASF `upperback` starts where `lowerback` ends; its BVH conversions call that
             // joint `Spine` or `Chest`; `Ab` is other BVH skeletons' lumbar joint.
-            Target::Lumbar => ["torso", "upperback", "Spine", "Ab", "Chest", "chest"].map(String::from).to_vec(),
+            // The SNU course set's `thorax` starts 11 cm above its pelvis, at the lumbar joint.
+            Target::Lumbar => ["torso", "upperback", "Spine", "Ab", "Chest", "chest", "thorax"].map(String::from).to_vec(),
             Target::Neck => vec!["lowerneck".into(), "Neck".into(), "head".into(), "neck".into()],
             Target::HeadTop => vec!["head_end".into(), "Head_end".into(), "neck_end".into()],
         }

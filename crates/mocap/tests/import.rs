@@ -52,8 +52,8 @@ fn cmu_asf_amc_fixtures_fit_with_realistic_speeds() {
 fn foreign_bvh_fixtures_detect_their_units_and_fit() {
     // A cgspeed conversion (CMU units, ZYX order, 120 Hz) and a course's retargeting of the same
     // subject to another skeleton (centimetres, ZXY order, 30 Hz; its wrist joint is `lhand`,
-    // named by the fixture's mapping file), both walks.
-    let cases = [("16_11.bvh", None, LengthUnit::Cmu, 120.0), ("16_15_snu.bvh", Some("16_15_snu.map.json"), LengthUnit::Centimetres, 30.0)];
+    // a built-in name), both walks.
+    let cases = [("16_11.bvh", None::<&str>, LengthUnit::Cmu, 120.0), ("16_15_snu.bvh", None, LengthUnit::Centimetres, 30.0)];
     for (file, mapping, unit, fps) in cases {
         let options = ImportOptions { mapping: mapping.map(|m| fixture(&format!("mocap/bvh/{m}"))), ..ImportOptions::default() };
         let imported = import(&fixture(&format!("mocap/bvh/{file}")), &options, quiet).unwrap_or_else(|e| panic!("{e}"));
@@ -91,7 +91,10 @@ fn deepmimic_fixture_imports_and_a_bad_frame_is_named() {
 fn every_shared_mocap_file_imports_and_fits() {
     let data = testdata::shared_data("mocap");
     let mut files: Vec<PathBuf> = Vec::new();
-    for sub in ["mocap/bvh", "mocap/cmu-asfamc/01", "mocap/cmu-asfamc/02", "mocap/cmu-asfamc/03", "mocap/cmu-asfamc/135"] {
+    // Every skeleton naming the built-in names cover (the Daz-named files have no head-top point
+    // and need a mapping file).
+    let folders = ["mocap/bvh", "mocap/cmu-asfamc/01", "mocap/cmu-asfamc/02", "mocap/cmu-asfamc/03", "mocap/cmu-asfamc/135", "mocap/more-cmu/16", "mocap/more-cmu/16-snu-30fps"];
+    for sub in folders {
         for entry in std::fs::read_dir(data.join(sub)).unwrap() {
             let path = entry.unwrap().path();
             if matches!(path.extension().and_then(|e| e.to_str()), Some("bvh" | "amc")) {
@@ -100,7 +103,7 @@ fn every_shared_mocap_file_imports_and_fits() {
         }
     }
     files.sort();
-    assert!(files.len() >= 14, "found only {} files", files.len());
+    assert!(files.len() >= 33, "found only {} files", files.len());
     for path in files {
         let imported = import(&path, &ImportOptions::default(), quiet).unwrap_or_else(|e| panic!("{e}"));
         let name = path.display().to_string();
