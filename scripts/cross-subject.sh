@@ -1,69 +1,97 @@
 #!/usr/bin/env bash
-# The cross-subject replay protocol (leave one subject out): every test walk is replayed for 4 s
-# by the active policy trained on the walks of the other subjects only, and on its own subject's
-# other trials, with the desired pose always the kernel blend of the paper's eq. 3
-# (`--follow-share 0`), the tracker's mixture (0.3) and always the followed exemplar (1). Prints
-# one markdown row per test walk and setting:
+# The cross-subject protocol (leave one subject out) over the shared motion capture: straight
+# walks, turning walks and jogs, each tested on priors trained on the other subjects' motions of
+# the same kind (walks, straight and turning, train walks; jogs train jogs, as the paper does),
+# and for replay also on the same subject's other trials.
 #   scripts/cross-subject.sh [DATA_DIR] [OUT_DIR]
-# DATA_DIR defaults to ../shared/data, OUT_DIR to out/cross-subject. Needs `make build` first.
+# DATA_DIR defaults to ../shared/data, OUT_DIR to out/cross-subject. Needs `make build` first (or
+# the binary named by $DYNATRACK).
+# About 30 minutes on 2 cores. Extra tracker settings (TOML lines, e.g. "noise_scale = 0.7") come
+# from $TRACK_CONFIG.
+#
+# Settings chosen on the development walks 02_01 and 16_11 only (the follow share, the annealed
+# physics filter's 3 layers); every other test motion is held out from every choice.
 set -euo pipefail
 data="${1:-../shared/data}"
 out="${2:-out/cross-subject}"
-bin=target/release/dynatrack
+bin="${DYNATRACK:-target/release/dynatrack}"
 mkdir -p "$out"
-# subject:trial:file, the level walks of the shared data that import with the built-in names.
-walks=(
-    "2:02_01:mocap/cmu-asfamc/02/02_01.amc" "2:02_02:mocap/cmu-asfamc/02/02_02.amc"
-    "3:03_01:mocap/cmu-asfamc/03/03_01.amc" "16:16_11:mocap/more-cmu/16/16_11.bvh"
-    "131:131_01:mocap/bvh/131_01.bvh" "131:131_02:mocap/bvh/131_02.bvh"
+snu=mocap/more-cmu/16-snu-30fps
+# subject:trial:kind:file. Subject 16 has two skeletons (the original 16_11 and the SNU course's
+# retargeting, trials s16_*); DeepMimic's humanoid counts as a subject of its own.
+motions=(
+    "2:02_01:walk:mocap/cmu-asfamc/02/02_01.amc" "2:02_02:walk:mocap/cmu-asfamc/02/02_02.amc"
+    "2:02_03:jog:mocap/cmu-asfamc/02/02_03.amc"
+    "3:03_01:walk:mocap/cmu-asfamc/03/03_01.amc"
+    "16:16_11:walk:mocap/more-cmu/16/16_11.bvh"
+    "16:s16_15:walk:$snu/16_15.bvh" "16:s16_21:walk:$snu/16_21.bvh" "16:s16_33:walk:$snu/16_33.bvh" "16:s16_47:walk:$snu/16_47.bvh"
+    "16:s16_13:walk:$snu/16_13.bvh" "16:s16_17:walk:$snu/16_17.bvh" "16:s16_19:walk:$snu/16_19.bvh"
+    "16:s16_24:walk:$snu/16_24.bvh" "16:s16_29:walk:$snu/16_29.bvh"
+    "16:s16_35:jog:$snu/16_35.bvh" "16:s16_36:jog:$snu/16_36.bvh" "16:s16_41:jog:$snu/16_41.bvh" "16:s16_57:jog:$snu/16_57.bvh"
+    "131:131_01:walk:mocap/bvh/131_01.bvh" "131:131_02:walk:mocap/bvh/131_02.bvh"
+    "dm:dm_walk:walk:mocap/deepmimic/motions/humanoid3d_walk.txt" "dm:dm_jog:jog:mocap/deepmimic/motions/humanoid3d_jog.txt"
 )
-for walk in "${walks[@]}"; do
-    IFS=: read -r _ trial file <<<"$walk"
+for motion in "${motions[@]}"; do
+    IFS=: read -r _ trial _ file <<<"$motion"
     [ -e "$out/$trial.motion.json" ] || "$bin" import "$data/$file" --fps 60 --out "$out/$trial.motion.json" >/dev/null
 done
-printf '| test walk | trained on | follow share | fell | distance in 4 s (m) | capture over its length (m) | rel error (mm) |\n|---|---|---|---|---|---|---|\n'
-for test in 2:02_01 2:02_02 16:16_11; do
-    IFS=: read -r subject trial <<<"$test"
-    others=() same=()
-    for walk in "${walks[@]}"; do
-        IFS=: read -r s t _ <<<"$walk"
-        if [ "$s" != "$subject" ]; then others+=("$out/$t.motion.json"); elif [ "$t" != "$trial" ]; then same+=("$out/$t.motion.json"); fi
+# training SUBJECT TRIAL KIND SPLIT: the motion files a test trains on, one per line; SPLIT is
+# `other` (the other subjects' motions of the kind) or `same` (the subject's other trials).
+training() {
+    local subject="$1" trial="$2" kind="$3" split="$4"
+    for motion in "${motions[@]}"; do
+        IFS=: read -r s t k _ <<<"$motion"
+        [ "$k" = "$kind" ] || continue
+        if { [ "$split" = other ] && [ "$s" != "$subject" ]; } || { [ "$split" = same ] && [ "$s" = "$subject" ] && [ "$t" != "$trial" ]; }; then
+            echo "$out/$t.motion.json"
+        fi
     done
+}
+mean_std() { python3 -c "import statistics as s, sys; v=[float(x) for x in sys.argv[1:]]; print('%.1f ± %.1f' % (s.mean(v), s.pstdev(v)))" "$@"; }
+
+# Replay: the active policy from the capture's first state for 4 s, the desired pose always the
+# kernel blend of the paper's eq. 3 (follow share 0), the tracker's mixture (0.3) or always the
+# followed exemplar (1).
+printf '| test | kind | trained on | follow share | fell | distance in 4 s (m) | capture over its length (m) | rel error (mm) |\n|---|---|---|---|---|---|---|---|\n'
+for test in 2:02_01:walk 2:02_02:walk 16:16_11:walk 16:s16_15:walk 16:s16_17:walk 16:s16_19:walk 2:02_03:jog 16:s16_36:jog; do
+    IFS=: read -r subject trial kind <<<"$test"
     for split in other same; do
-        if [ "$split" = other ]; then train=("${others[@]}"); label="other subjects"; else train=("${same[@]}"); label="same subject"; fi
+        mapfile -t train < <(training "$subject" "$trial" "$kind" "$split")
         [ "${#train[@]}" -gt 0 ] || continue
+        label=$([ "$split" = other ] && echo "other subjects" || echo "same subject")
         for share in 0 0.3 1; do
             "$bin" replay "$out/$trial.motion.json" --train "${train[@]}" --seconds 4 --follow-share "$share" --json |
-                python3 -c "import json,sys; d=json.load(sys.stdin); print('| $trial | $label | $share | %s | %.2f | %.2f | %.1f |' % ('yes' if d['fell'] else 'no', d['distance_m'], d['motion_distance_m'], d['rel_error_mm']))"
+                python3 -c "import json,sys; d=json.load(sys.stdin); print('| $trial | $kind | $label | $share | %s | %.2f | %.2f | %.1f |' % ('yes' if d['fell'] else 'no', d['distance_m'], d['motion_distance_m'], d['rel_error_mm']))"
         done
     done
 done
-# Tracking across people: each test walk rendered in 4 views (`synth --noise high --shape-jitter
+
+# Tracking across people: each test rendered in 4 views (`synth --noise high --shape-jitter
 # 0.1`), tracked with 250 particles by the tracker whose figure is the test person's (the paper
-# assumes the body known) and whose priors are trained on the other subjects' walks only; mean ±
-# standard deviation of the absolute error over seeds 1-3. Extra tracker settings (TOML lines,
-# e.g. "noise_scale = 0.7") come from $TRACK_CONFIG.
+# assumes the body known) and whose priors are trained on the other subjects' motions of its kind
+# only; mean ± standard deviation of the absolute error (mm) over seeds 1-3, and the ratios the
+# paper's §4.3 margins are stated in (physics with the annealed filter against the mocap prior's
+# filters).
 printf '%b\n' "${TRACK_CONFIG:-}" > "$out/track.toml"
-printf '\n| test walk | physics | pf-mocap | apf5-mocap | apf5-smooth |\n|---|---|---|---|---|\n'
-for test in 2:02_01:5 16:16_11:7; do
-    IFS=: read -r subject trial seed <<<"$test"
-    others=()
-    for walk in "${walks[@]}"; do
-        IFS=: read -r s t _ <<<"$walk"
-        [ "$s" = "$subject" ] || others+=("$out/$t.motion.json")
-    done
+methods=("physics pf 1" "physics apf 3" "mocap pf 1" "mocap apf 5" "smooth apf 5")
+printf '\n| test | kind | physics PF | physics APF 3 | mocap PF | mocap APF 5 | smooth APF 5 | APF 3 physics / APF 5 mocap | APF 3 physics / PF mocap |\n|---|---|---|---|---|---|---|---|---|\n'
+for test in 2:02_01:walk:5 16:16_11:walk:7 16:s16_15:walk:8 16:s16_17:walk:9 2:02_03:jog:6 16:s16_36:jog:10; do
+    IFS=: read -r subject trial kind seed <<<"$test"
+    mapfile -t train < <(training "$subject" "$trial" "$kind" other)
     [ -d "$out/$trial-4view" ] || "$bin" synth --motion "$out/$trial.motion.json" --rig ring4 --fps 30 --noise high --shape-jitter 0.1 --seed "$seed" --out "$out/$trial-4view" >/dev/null
     python3 -c "import json,sys; json.dump(json.load(open(sys.argv[1]))['figure'], open(sys.argv[2], 'w'))" "$out/$trial.motion.json" "$out/$trial.figure.json"
-    row="| $trial |"
-    for method in "physics pf 1" "mocap pf 1" "mocap apf 5" "smooth apf 5"; do
+    row="| $trial | $kind |"
+    means=()
+    for method in "${methods[@]}"; do
         set -- $method
-        errors=""
+        errors=()
         for run in 1 2 3; do
-            errors="$errors $("$bin" track "$out/$trial-4view" --prior "$1" --filter "$2" --layers "$3" --particles 250 --train "${others[@]}" \
+            errors+=("$("$bin" track "$out/$trial-4view" --prior "$1" --filter "$2" --layers "$3" --particles 250 --train "${train[@]}" \
                 --figure "$out/$trial.figure.json" --config "$out/track.toml" --seed "$run" --overlay-every 0 --out "$out/track" --json |
-                python3 -c "import json,sys; print(json.load(sys.stdin)['abs_mm']['mean'])")"
+                python3 -c "import json,sys; print(json.load(sys.stdin)['abs_mm']['mean'])")")
         done
-        row="$row $(python3 -c "import statistics as s, sys; v=[float(x) for x in sys.argv[1:]]; print('%.1f ± %.1f' % (s.mean(v), s.pstdev(v)))" $errors) |"
+        row="$row $(mean_std "${errors[@]}") |"
+        means+=("$(python3 -c "import statistics as s, sys; print(s.mean(float(x) for x in sys.argv[1:]))" "${errors[@]}")")
     done
-    echo "$row"
+    echo "$row $(python3 -c "import sys; m=[float(x) for x in sys.argv[1:]]; print('%.2f | %.2f |' % (m[1] / m[3], m[1] / m[2]))" "${means[@]}")"
 done

@@ -116,7 +116,13 @@ pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: imp
     let sigma = if request.training.is_empty() {
         default_sigma().map(|s| s * (frame_s * 30.0).sqrt())
     } else {
-        sigma_from_training(request.config.prior, &request.training, frame_s, database.as_ref())
+        // Each training motion is predicted as the figure tracked would move it (the database
+        // compares lengths in the follower's units): a motion of a person of another size,
+        // predicted at its own size, has errors of that size difference, not of the prior.
+        // Measured on CMU 02_01 (4 views, seed 1) trained on other subjects with the SNU set's
+        // 1.42 m person among them: 272 mm unscaled, against about 50 mm without those walks.
+        let scaled: Vec<Motion> = request.training.iter().map(|m| m.scaled_to(&figure)).collect();
+        sigma_from_training(request.config.prior, &scaled, frame_s, database.as_ref())
     };
     let tracker = Tracker::new(sequence, &figure, &scene, request.config.clone(), database.as_ref(), sigma).map_err(|e| EvalError::Invalid(e.to_string()))?;
     let started = std::time::Instant::now();

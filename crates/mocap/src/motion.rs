@@ -97,6 +97,23 @@ impl Motion {
         Motion { figure: self.figure.clone(), fps: self.fps, frames: self.frames.iter().map(body::skeleton::mirrored_pose).collect() }
     }
 
+    /// This motion carried onto `figure` by scaling its root translation by the ratio of the two
+    /// figures' standing root heights (the joint angles are kept): what the motion would be for a
+    /// person of that size who moved alike.
+    pub fn scaled_to(&self, figure: &Figure) -> Motion {
+        let ratio = figure.dimensions().standing_root_height_m() / self.figure.dimensions().standing_root_height_m();
+        let frames = self
+            .frames
+            .iter()
+            .map(|q| {
+                let mut scaled = *q;
+                scaled[..3].iter_mut().for_each(|x| *x *= ratio);
+                scaled
+            })
+            .collect();
+        Motion { figure: figure.clone(), fps: self.fps, frames }
+    }
+
     /// Mean horizontal speed of the root over the motion, m/s.
     pub fn mean_horizontal_speed_m_s(&self) -> f64 {
         if self.frames.len() < 2 {
