@@ -263,4 +263,18 @@ mod tests {
         let err = Motion::from_json(&broken, Path::new("m.json")).unwrap_err().to_string();
         assert!(err.contains("m.json") && err.contains("fps"), "{err}");
     }
+
+    #[test]
+    fn a_motion_scaled_to_a_smaller_figure_keeps_its_angles_and_shortens_its_path() {
+        let tall = Figure::default();
+        let small = Figure::new(tall.dimensions().scaled(0.8, 1.0, 50.0)).unwrap();
+        let motion = ramp(&tall);
+        let scaled = motion.scaled_to(&small);
+        assert_eq!(scaled.figure(), &small);
+        for (a, b) in motion.frames().iter().zip(scaled.frames()) {
+            assert!((b[0] - 0.8 * a[0]).abs() < 1e-12 && (b[2] - 0.8 * a[2]).abs() < 1e-12);
+            assert_eq!(a[3..], b[3..]);
+        }
+        assert!((scaled.mean_horizontal_speed_m_s() - 0.8).abs() < 1e-12);
+    }
 }
