@@ -66,6 +66,17 @@ for test in 2:02_01:walk 2:02_02:walk 16:16_11:walk 16:s16_15:walk 16:s16_17:wal
     done
 done
 
+# Prediction (the paper's Fig. 9) from every 10th frame of each test motion, the exemplar priors
+# trained on the other subjects' motions of its kind: mean 15-marker error over horizons
+# 0.05-0.5 s, pelvis-relative / absolute, mm.
+printf '\n| test | kind | none | constant velocity | mocap (kinematic) | physics, active | physics, passive |\n|---|---|---|---|---|---|---|\n'
+for test in 2:02_01:walk 2:02_02:walk 16:16_11:walk 16:s16_15:walk 16:s16_17:walk 16:s16_19:walk 2:02_03:jog 16:s16_36:jog; do
+    IFS=: read -r subject trial kind <<<"$test"
+    mapfile -t train < <(training "$subject" "$trial" "$kind" other)
+    "$bin" predict --train "${train[@]}" --test "$out/$trial.motion.json" --out "$out/predict-$trial" --json |
+        python3 -c "import json,sys; p=json.load(sys.stdin)['priors']; print('| $trial | $kind | ' + ' | '.join('%.1f / %.1f' % (p[k]['rel_mean_mm'], p[k]['abs_mean_mm']) for k in ['none', 'constvel', 'mocap', 'active', 'passive']) + ' |')"
+done
+
 # Tracking across people: each test rendered in 4 views (`synth --noise high --shape-jitter
 # 0.1`), tracked with 250 particles by the tracker whose figure is the test person's (the paper
 # assumes the body known) and whose priors are trained on the other subjects' motions of its kind

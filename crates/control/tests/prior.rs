@@ -139,3 +139,46 @@ fn replay_of_a_captured_walk_keeps_walking_for_5_seconds() {
     assert!(covered(0, 150) > 3.0, "covered only {:.2} m", covered(0, 150));
     assert!(covered(120, 150) > 0.5, "covered only {:.2} m in the last second", covered(120, 150));
 }
+
+/// Mean distance over the 15 evaluation markers, relative to the pelvis (§4.1), mm.
+fn relative_marker_error_mm(figure: &body::Figure, a: &body::Q, b: &body::Q) -> f64 {
+    let (a, b) = (figure.marker_positions(a), figure.marker_positions(b));
+    let count = body::markers::EVAL_MARKER_COUNT;
+    (0..count).map(|m| ((a[m] - a[0]) - (b[m] - b[0])).norm()).sum::<f64>() * 1e3 / count as f64
+}
+
+#[test]
+fn a_followed_training_walk_replays_at_half_and_twice_the_controllers_rates() {
+    // The controller removes fixed fractions of its errors per reference step; its rates are
+    // those fractions per second. Followed exemplars (follow share 1) of the fixture walk 02_01,
+    // trained on itself, replayed for 2 s (the fixture's length) at half, the default and twice
+    // the rates. Measured: 6.3, 8.7 and 9.9 mm pelvis-relative, and 2.15, 1.92 and 1.44 m of the
+    // capture's 2.32 m (the joint-only controller: 4-6 mm, 1.3-1.8 m): the poses follow at every
+    // rate, but the stiffer the servos the more the stance foot slips. A stalled walk covers
+    // under a quarter of the capture's distance.
+    let files = ["mocap/cmu-asfamc/02/02_01.amc"].map(testdata::fixture);
+    let motions = mocap::load_motions(&files, &mocap::ImportOptions::default()).unwrap();
+    let config = RegressionConfig { follow_share: 1.0, ..RegressionConfig::default() };
+    let database = ExemplarDatabase::build(&motions, 1.0 / 30.0, config, motions[0].figure()).unwrap();
+    let figure = motions[0].figure().clone();
+    let scene = Scene::flat();
+    let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default()).unwrap();
+    let truth = motions[0].resampled(30.0).unwrap();
+    let frames = truth.len() - 1;
+    let capture = (truth.frames()[frames][0] - truth.frames()[0][0]).hypot(truth.frames()[frames][1] - truth.frames()[0][1]);
+    for rate in [0.5, 1.0, 2.0] {
+        let defaults = ControllerConfig::default();
+        let rates = ControllerConfig { reference_step_s: defaults.reference_step_s / rate, ..defaults };
+        let mut simulator = Simulator::new(&model).unwrap();
+        let mut controller = PoseController::new(&figure, &scene, rates, ControllerKind::Hybrid);
+        let start = State { q: truth.frames()[0], qdot: truth.velocity(0) };
+        let rollout = active_rollout(&mut simulator, &database, &mut controller, &start, frames, 1, |_| {}).unwrap();
+        let end = rollout.states[frames].q;
+        let covered = (end[0] - start.q[0]).hypot(end[1] - start.q[1]);
+        let error_mm = rollout.states.iter().zip(truth.frames()).map(|(s, q)| relative_marker_error_mm(&figure, &s.q, q)).sum::<f64>() / (frames + 1) as f64;
+        eprintln!("rate x{rate}: covered {covered:.2} of {capture:.2} m, {error_mm:.1} mm");
+        assert!(rollout.min_root_height_m() > 0.5, "rate x{rate}: fell");
+        assert!(covered > 0.5 * capture, "rate x{rate}: covered {covered:.2} of {capture:.2} m");
+        assert!(error_mm < 40.0, "rate x{rate}: {error_mm:.1} mm off the capture");
+    }
+}
