@@ -28,6 +28,9 @@ pub enum EvalError {
     /// A figure or its limits.
     #[error(transparent)]
     Body(#[from] body::BodyError),
+    /// The tracker.
+    #[error(transparent)]
+    Track(#[from] track::TrackError),
     /// Options that do not fit together.
     #[error("{0}")]
     Invalid(String),

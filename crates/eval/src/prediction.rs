@@ -2,26 +2,24 @@
 //! test motions, predict h seconds ahead with five deterministic priors (Σ = 0) and measure the
 //! 15-marker error against the truth at t + h.
 //!
-//! Priors: `none` (eq. 1: the pose stays), `constvel` (eq. 2: `q + h q̇`), `mocap` (eq. 11: the
-//! exemplar regression iterated, the root translation held), `active` and `passive` (the
-//! simulation with the active policy, or with no actuation). Everything steps at
+//! Priors: every [`Prior`] with its tracking step ([`MotionModel::rollout`]), labelled `none`
+//! (eq. 1: the pose stays), `constvel` (eq. 2: `q + h q̇`), `mocap` (eq. 11: the exemplar
+//! regression iterated, the root translation held), `active` and `passive` (the simulation with
+//! the active policy held, or with no actuation). Everything steps at
 //! [`PREDICTION_STEP_S`]; horizons are rounded to whole steps. The noise experiment adds
 //! Gaussian noise of a given standard deviation (m for the root translation, rad for angles, and
 //! per second for velocities) to the initial dynamic pose before predicting at one horizon.
 
 use crate::metrics::{marker_errors_mm, mean_std};
 use crate::EvalError;
-use control::{active_rollout, ControllerConfig, ControllerKind, ExemplarDatabase, PoseController, QueryScratch, RegressionConfig};
+use control::{ExemplarDatabase, RegressionConfig};
 use mocap::Motion;
-use physics::{rollout, Passive, PhysicsConfig, PhysicsModel, Scene, Simulator, State};
+use physics::{PhysicsConfig, PhysicsModel, Scene, State};
 use rand::SeedableRng;
-use track::gaussian;
+use track::{gaussian, Filter, MotionModel, Prior, TrackConfig};
 
 /// Step of every prior in the experiment, s (0.05 s horizons are 3 steps).
 pub const PREDICTION_STEP_S: f64 = 1.0 / 60.0;
-
-/// The five priors, in report order.
-pub const PRIORS: [&str; 5] = ["none", "constvel", "mocap", "active", "passive"];
 
 /// Errors of one prior.
 #[derive(Clone, Debug, Default, serde::Serialize)]
@@ -133,6 +131,21 @@ impl Default for PredictionOptions {
     }
 }
 
+/// The label of a prior in the experiment's reports: the smooth prior predicts no motion, and
+/// the physics prior is run with its active policy held.
+pub fn label(prior: Prior) -> &'static str {
+    match prior {
+        Prior::Smooth => "none",
+        Prior::ConstVel => "constvel",
+        Prior::Mocap => "mocap",
+        Prior::Physics => "active",
+        Prior::Passive => "passive",
+    }
+}
+
+/// Seed of the exemplar proposal's random choices in every rollout of the physics prior.
+const ROLLOUT_SEED: u64 = 1;
+
 struct Predictor {
     database: ExemplarDatabase,
     model: PhysicsModel,
@@ -141,41 +154,11 @@ struct Predictor {
 
 impl Predictor {
     /// Poses at every step up to `steps` ahead with one prior, from `start`.
-    fn predict(&self, prior: &str, start: &State, steps: usize) -> Result<Vec<body::Q>, EvalError> {
-        let h = PREDICTION_STEP_S;
-        Ok(match prior {
-            "none" => vec![start.q; steps + 1],
-            "constvel" => (0..=steps).map(|k| std::array::from_fn(|d| start.q[d] + k as f64 * h * start.qdot[d])).collect(),
-            "mocap" => {
-                let mut scratch = QueryScratch::default();
-                let (mut q, mut qdot) = (start.q, start.qdot);
-                let mut out = vec![q];
-                for _ in 0..steps {
-                    // The prediction experiment is on level ground at z = 0.
-                    let mut next = self.database.predict(&q, &qdot, 0.0, &mut scratch);
-                    next[..3].copy_from_slice(&q[..3]);
-                    qdot = std::array::from_fn(|d| (next[d] - q[d]) / h);
-                    q = next;
-                    out.push(q);
-                }
-                out
-            }
-            "active" => {
-                let mut simulator = Simulator::new(&self.model)?;
-                let figure = self.model.figure();
-                let mut controller = PoseController::new(figure, &self.scene, ControllerConfig::default(), ControllerKind::Hybrid);
-                active_rollout(&mut simulator, &self.database, &mut controller, start, steps, 1, |_| {})
-                    .map_err(|e| EvalError::Invalid(e.to_string()))?
-                    .states
-                    .iter()
-                    .map(|s| s.q)
-                    .collect()
-            }
-            _ => {
-                let mut simulator = Simulator::new(&self.model)?;
-                rollout(&mut simulator, start, steps, h, &mut Passive, |_| {})?.states.iter().map(|s| s.q).collect()
-            }
-        })
+    fn predict(&self, prior: Prior, start: &State, steps: usize) -> Result<Vec<body::Q>, EvalError> {
+        let config = TrackConfig::new(prior, Filter::Pf, 1);
+        let motion = MotionModel::new(&config, self.model.figure(), &self.scene, Some(&self.database))?;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(ROLLOUT_SEED);
+        Ok(motion.rollout(&self.model, start, steps, PREDICTION_STEP_S, &mut rng)?)
     }
 }
 
@@ -184,11 +167,11 @@ pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &Pr
     let steps_of = |h: f64| ((h / PREDICTION_STEP_S).round() as usize).max(1);
     let max_steps = options.horizons_s.iter().map(|&h| steps_of(h)).max().unwrap_or(1).max(steps_of(options.noise_horizon_s));
     let mut sums: std::collections::BTreeMap<String, (Vec<Vec<f64>>, Vec<Vec<f64>>)> =
-        PRIORS.iter().map(|p| (p.to_string(), (vec![Vec::new(); options.horizons_s.len()], vec![Vec::new(); options.horizons_s.len()]))).collect();
+        Prior::ALL.iter().map(|&p| (label(p).to_string(), (vec![Vec::new(); options.horizons_s.len()], vec![Vec::new(); options.horizons_s.len()]))).collect();
     let mut noise_sums: std::collections::BTreeMap<String, (Vec<Vec<f64>>, Vec<Vec<f64>>)> =
-        PRIORS.iter().map(|p| (p.to_string(), (vec![Vec::new(); options.noise_levels.len()], vec![Vec::new(); options.noise_levels.len()]))).collect();
+        Prior::ALL.iter().map(|&p| (label(p).to_string(), (vec![Vec::new(); options.noise_levels.len()], vec![Vec::new(); options.noise_levels.len()]))).collect();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-    let mut phase_sums: std::collections::BTreeMap<String, Vec<Vec<f64>>> = PRIORS.iter().map(|p| (p.to_string(), vec![Vec::new(); PHASE_BINS])).collect();
+    let mut phase_sums: std::collections::BTreeMap<String, Vec<Vec<f64>>> = Prior::ALL.iter().map(|&p| (label(p).to_string(), vec![Vec::new(); PHASE_BINS])).collect();
     let longest = options.horizons_s.iter().cloned().fold(0.0, f64::max);
     let motions: Vec<Motion> = tests.iter().map(|t| t.resampled(1.0 / PREDICTION_STEP_S)).collect::<Result<_, _>>()?;
     let starts: Vec<(usize, usize)> = motions
@@ -217,17 +200,17 @@ pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &Pr
         let (motion, predictor) = (&motions[m], &predictors[m]);
         let start = State { q: motion.frames()[f], qdot: motion.velocity(f) };
         let figure = motion.figure();
-        for prior in PRIORS {
+        for prior in Prior::ALL {
             let poses = predictor.predict(prior, &start, max_steps)?;
             for (k, &h) in options.horizons_s.iter().enumerate() {
                 let s = steps_of(h);
                 let (a, r) = marker_errors_mm(figure, &poses[s.min(poses.len() - 1)], figure, &motion.frames()[f + s]);
-                if let Some((rel, abs)) = sums.get_mut(prior) {
+                if let Some((rel, abs)) = sums.get_mut(label(prior)) {
                     rel[k].push(r);
                     abs[k].push(a);
                 }
                 if (h - longest).abs() < 1e-9 {
-                    if let (Some(phase), Some(bins)) = (phases[m][f], phase_sums.get_mut(prior)) {
+                    if let (Some(phase), Some(bins)) = (phases[m][f], phase_sums.get_mut(label(prior))) {
                         bins[((phase * PHASE_BINS as f64) as usize).min(PHASE_BINS - 1)].push(r);
                     }
                 }
@@ -241,7 +224,7 @@ pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &Pr
                 let s = steps_of(options.noise_horizon_s);
                 let poses = predictor.predict(prior, &noisy, s)?;
                 let (a, r) = marker_errors_mm(figure, &poses[s.min(poses.len() - 1)], figure, &motion.frames()[f + s]);
-                if let Some((rel, abs)) = noise_sums.get_mut(prior) {
+                if let Some((rel, abs)) = noise_sums.get_mut(label(prior)) {
                     rel[k].push(r);
                     abs[k].push(a);
                 }
@@ -282,7 +265,7 @@ pub fn markdown(report: &PredictionReport) -> String {
     text.push('\n');
     text.push_str(&"|---".repeat(3 + report.horizons_s.len()));
     text.push_str("|\n");
-    for name in PRIORS {
+    for name in Prior::ALL.map(label) {
         if let Some(e) = report.priors.get(name) {
             text.push_str(&format!("| {name} | {:.1} | {:.1} |", e.rel_mean_mm, e.abs_mean_mm));
             for v in &e.rel_mm {
@@ -299,7 +282,7 @@ pub fn markdown(report: &PredictionReport) -> String {
     text.push('\n');
     text.push_str(&"|---".repeat(1 + phase.phases.len()));
     text.push_str("|\n");
-    for name in PRIORS {
+    for name in Prior::ALL.map(label) {
         if let Some(values) = phase.rel_mm.get(name) {
             text.push_str(&format!("| {name} |"));
             for v in values {
@@ -314,10 +297,11 @@ pub fn markdown(report: &PredictionReport) -> String {
 /// A line plot of error against horizon for every prior, as SVG.
 pub fn svg_plot(report: &PredictionReport, absolute: bool) -> String {
     let colours = ["#777777", "#d62728", "#1f77b4", "#2ca02c", "#ff7f0e"];
-    let series: Vec<(&str, &[f64], &str)> = PRIORS
-        .iter()
+    let series: Vec<(&str, &[f64], &str)> = Prior::ALL
+        .map(label)
+        .into_iter()
         .zip(colours)
-        .filter_map(|(p, colour)| report.priors.get(*p).map(|e| (*p, if absolute { e.abs_mm.as_slice() } else { e.rel_mm.as_slice() }, colour)))
+        .filter_map(|(p, colour)| report.priors.get(p).map(|e| (p, if absolute { e.abs_mm.as_slice() } else { e.rel_mm.as_slice() }, colour)))
         .collect();
     let label = if absolute { "absolute error (mm)" } else { "pelvis-relative error (mm)" };
     crate::report::line_plot(&report.horizons_s, &series, "prediction horizon (s)", label)

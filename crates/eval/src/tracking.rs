@@ -9,7 +9,7 @@ use body::Figure;
 use control::ExemplarDatabase;
 use mocap::Motion;
 use physics::{Scene, State};
-use track::{default_sigma, sigma_from_training, Track, TrackConfig, Tracker};
+use track::{default_sigma, sigma_from_training, MotionModel, Track, TrackConfig, Tracker};
 use vision::Sequence;
 
 /// What to track with.
@@ -113,10 +113,12 @@ pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: imp
     } else {
         Some(ExemplarDatabase::build(&request.training, frame_s, request.config.regression, &figure).map_err(|e| EvalError::Invalid(e.to_string()))?)
     };
-    let sigma = if request.training.is_empty() {
-        default_sigma().map(|s| s * (frame_s * 30.0).sqrt())
-    } else {
-        sigma_from_training(request.config.prior, &request.training, frame_s, database.as_ref())
+    let sigma = match &database {
+        None => default_sigma().map(|s| s * (frame_s * 30.0).sqrt()),
+        Some(database) => {
+            let model = MotionModel::new(&request.config, &figure, &scene, Some(database))?;
+            sigma_from_training(&model, &request.training, frame_s)
+        }
     };
     let tracker = Tracker::new(sequence, &figure, &scene, request.config.clone(), database.as_ref(), sigma).map_err(|e| EvalError::Invalid(e.to_string()))?;
     let started = std::time::Instant::now();

@@ -10,7 +10,7 @@ use eval::gait::normative_walk;
 use eval::synth::{synthesize, Noise, SynthOptions};
 use physics::{Scene, State};
 use std::time::{Duration, Instant};
-use track::{sigma_from_training, Filter, Prior, TrackConfig, Tracker};
+use track::{sigma_from_training, Filter, MotionModel, Prior, TrackConfig, Tracker};
 use vision::{rig, Sequence};
 
 fn frames(c: &mut Criterion) {
@@ -28,9 +28,9 @@ fn frames(c: &mut Criterion) {
     let mut group = c.benchmark_group("tracker_frame_250_particles_4_views");
     group.sample_size(10);
     for (name, prior, filter) in [("physics_pf", Prior::Physics, Filter::Pf), ("smooth_apf5", Prior::Smooth, Filter::Apf { layers: 5 })] {
-        let sigma = sigma_from_training(prior, &training, 1.0 / 30.0, Some(&database));
         let mut config = TrackConfig::new(prior, filter, 4);
         config.particles = 250;
+        let sigma = sigma_from_training(&MotionModel::new(&config, &figure, &scene, Some(&database)).unwrap(), &training, 1.0 / 30.0);
         let tracker = Tracker::new(&sequence, &figure, &scene, config, Some(&database), sigma).unwrap();
         let timing = tracker.run(start, |_| {}).unwrap().timing;
         let per_frame_ms = |s: f64| 1e3 * s / transitions as f64;

@@ -7,13 +7,15 @@
 //! stream seeded by (seed, f, l, i), and every reduction runs in particle order, so a run gives
 //! the same track whatever the number of threads.
 
+mod motion;
 mod noise;
 
+pub use motion::{MotionModel, MotionState, MotionTools, Prior, Step};
 pub use noise::{default_sigma, sigma_from_training, MIN_SIGMA, NOISE_QUANTILE};
 
 use body::{Figure, DOF_COUNT, Q};
-use control::{next_policy, ControllerConfig, ControllerKind, ExemplarDatabase, Policy, PoseController, QueryScratch, RegressionConfig, SwitchingConfig};
-use physics::{PhysicsConfig, PhysicsModel, Scene, Simulator, State};
+use control::{ControllerConfig, ExemplarDatabase, RegressionConfig, SwitchingConfig};
+use physics::{PhysicsConfig, PhysicsModel, Scene, State};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -22,34 +24,6 @@ use vision::{LikelihoodConfig, Observation, Sequence, SilhouetteLikelihood};
 /// Particles that share one worker (simulator, controller and buffers): particle i always runs
 /// on worker i / 8, whatever the thread count, and the workers last the whole run.
 pub const PARTICLES_PER_WORKER: usize = 8;
-
-/// The motion model.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Prior {
-    /// `q_{f+1} ~ N(q_f, Σ)` (eq. 1).
-    Smooth,
-    /// `q_{f+1} ~ N(q_f + Δt q̇_f, Σ)` (eq. 2).
-    ConstVel,
-    /// `q_{f+1} ~ N(π_A(q_f, q̇_f), Σ)` with the root moved by noise only (eq. 11).
-    Mocap,
-    /// The simulation of Algorithm 1.
-    Physics,
-    /// The simulation with the passive policy only (§4.8 of the paper: no motor forces and no
-    /// training motions); all of the noise goes on the simulated state.
-    Passive,
-}
-
-impl Prior {
-    /// The names of the priors on the command line, in the order of [`Prior::from_name`].
-    pub const NAMES: [&'static str; 5] = ["physics", "passive", "smooth", "constvel", "mocap"];
-
-    /// The prior of a command-line name.
-    pub fn from_name(name: &str) -> Option<Prior> {
-        let priors = [Prior::Physics, Prior::Passive, Prior::Smooth, Prior::ConstVel, Prior::Mocap];
-        Prior::NAMES.iter().position(|&n| n == name).map(|i| priors[i])
-    }
-}
 
 /// The filter.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -199,10 +173,7 @@ pub struct Timing {
 
 #[derive(Clone, Copy, Debug)]
 struct Particle {
-    state: State,
-    policy: Policy,
-    /// The exemplar the active policy followed last, when it follows one ([`ExemplarDatabase::follow`]).
-    cursor: Option<usize>,
+    motion: MotionState,
     /// False for a pose that penetrates itself or the scene: it gets no weight.
     valid: bool,
 }
@@ -218,9 +189,8 @@ pub const PENETRATION_TOLERANCE_M: f64 = 0.02;
 pub struct Tracker<'a> {
     sequence: &'a Sequence,
     figure: &'a Figure,
-    scene: &'a Scene,
     config: TrackConfig,
-    database: Option<&'a ExemplarDatabase>,
+    motion: MotionModel<'a>,
     sigma: Q,
     likelihood: SilhouetteLikelihood,
     physics: PhysicsModel,
@@ -240,9 +210,7 @@ pub fn gaussian(rng: &mut impl Rng) -> f64 {
 
 /// The tools of one chunk of particles: prediction and likelihood buffers.
 struct Worker<'m> {
-    simulator: Option<Simulator<'m>>,
-    controller: Option<PoseController<'m>>,
-    scratch: QueryScratch,
+    motion: MotionTools<'m>,
     likelihood: vision::LikelihoodScratch,
 }
 
@@ -250,20 +218,16 @@ impl<'a> Tracker<'a> {
     /// A tracker of `sequence` with `figure` in `scene`; `sigma` is the per-frame noise (at the
     /// sequence's nominal rate); the mocap and physics priors need the exemplar `database`.
     pub fn new(sequence: &'a Sequence, figure: &'a Figure, scene: &'a Scene, config: TrackConfig, database: Option<&'a ExemplarDatabase>, sigma: Q) -> Result<Self, TrackError> {
-        if matches!(config.prior, Prior::Mocap | Prior::Physics) && database.is_none() {
-            return Err(TrackError::Invalid("the mocap and physics priors need training motions (--train)".into()));
-        }
+        let motion = MotionModel::new(&config, figure, scene, database)?;
         config.validate()?;
         let likelihood = SilhouetteLikelihood::new(&sequence.cameras, config.likelihood);
         // The physics model simulates the physics prior and checks every prior's poses.
         let physics = PhysicsModel::new(figure, scene, &config.physics)?;
-        Ok(Tracker { sequence, figure, scene, config, database, sigma, likelihood, physics })
+        Ok(Tracker { sequence, figure, config, motion, sigma, likelihood, physics })
     }
 
-    fn worker(&self) -> Worker<'_> {
-        let simulator = Simulator::new(&self.physics).ok();
-        let controller = (self.config.prior == Prior::Physics).then(|| PoseController::new(self.figure, self.scene, self.config.controller, ControllerKind::Hybrid));
-        Worker { simulator, controller, scratch: QueryScratch::default(), likelihood: self.likelihood.scratch() }
+    fn worker(&self) -> Result<Worker<'_>, TrackError> {
+        Ok(Worker { motion: self.motion.tools(&self.physics)?, likelihood: self.likelihood.scratch() })
     }
 
     /// Noise of one DOF for a frame gap, scaled from the nominal rate by √(gap / nominal).
@@ -271,10 +235,14 @@ impl<'a> Tracker<'a> {
         self.config.noise_scale * self.sigma[dof] * (dt / nominal).sqrt() * share.sqrt()
     }
 
+    /// Whether pose `q` stays out of the scene and the body (within the tolerance).
+    fn valid(&self, q: &Q, worker: &mut Worker) -> bool {
+        worker.motion.simulator.penetrations(q, PENETRATION_TOLERANCE_M).is_empty()
+    }
+
     fn predict(&self, particle: &Particle, dt: f64, nominal: f64, rng: &mut ChaCha8Rng, worker: &mut Worker) -> Particle {
-        let (q, qdot) = (&particle.state.q, &particle.state.qdot);
         let limits = self.figure.limits();
-        let noisy = |base: Q, share: f64, rng: &mut ChaCha8Rng| -> Q {
+        let mut noise = |base: Q, share: f64, rng: &mut ChaCha8Rng| -> Q {
             let mut out = base;
             for d in 0..DOF_COUNT {
                 out[d] += self.sigma(d, dt, nominal, share) * gaussian(rng);
@@ -282,66 +250,27 @@ impl<'a> Tracker<'a> {
             limits.clamp(&mut out);
             out
         };
-        let kinematic = |next: Q, worker: &mut Worker| -> Particle {
-            let qdot: Q = std::array::from_fn(|d| (next[d] - q[d]) / dt);
-            let valid = worker.simulator.as_mut().is_none_or(|s| s.penetrations(&next, PENETRATION_TOLERANCE_M).is_empty());
-            Particle { state: State { q: next, qdot }, valid, ..*particle }
+        let Ok(Step { mut next, impact }) = self.motion.step(&particle.motion, dt, &mut worker.motion, rng, &mut noise) else {
+            // A diverged particle keeps its state; its likelihood decides its fate.
+            return *particle;
         };
-        match self.config.prior {
-            Prior::Smooth => kinematic(noisy(*q, 1.0, rng), worker),
-            Prior::ConstVel => kinematic(noisy(std::array::from_fn(|d| q[d] + dt * qdot[d]), 1.0, rng), worker),
-            Prior::Mocap => {
-                let ground = self.scene.ground_under_feet_m(self.figure, q);
-                let mut desired = self.database.map_or(*q, |db| db.predict(q, qdot, ground, &mut worker.scratch));
-                desired[..3].copy_from_slice(&q[..3]);
-                let next = noisy(desired, 1.0, rng);
-                kinematic(next, worker)
-            }
-            Prior::Physics | Prior::Passive => {
-                let Some(simulator) = worker.simulator.as_mut() else {
-                    return *particle;
-                };
-                simulator.set_state(&particle.state);
-                let mut cursor = particle.cursor;
-                let report = match (particle.policy, worker.controller.as_mut(), self.database) {
-                    (Policy::Active, Some(controller), Some(db)) => {
-                        let ground = controller.ground_m(q);
-                        let desired = noisy(db.propose(q, qdot, ground, &mut cursor, rng, &mut worker.scratch), self.config.rho, rng);
-                        controller.set_target(&desired);
-                        simulator.step(dt, controller)
-                    }
-                    _ => simulator.step(dt, &mut physics::Passive),
-                };
-                let Ok(report) = report else {
-                    // A diverged particle keeps its state; its likelihood decides its fate.
-                    return *particle;
-                };
-                let simulated = simulator.state();
-                // The physics prior put a share ρ of the noise on the desired pose (Algorithm 1,
-                // line 5) and puts the rest on the state (line 10); the passive prior has no
-                // desired pose.
-                let state_share = if self.config.prior == Prior::Passive { 1.0 } else { 1.0 - self.config.rho };
-                let next_q = noisy(simulated.q, state_share, rng);
-                let next_qdot: Q = std::array::from_fn(|d| simulated.qdot[d] + (next_q[d] - simulated.q[d]) / dt);
-                let policy = if self.config.prior == Prior::Passive { Policy::Passive } else { next_policy(&self.config.switching, report.impact, rng) };
-                // The simulation resolves contacts, but the state noise can push a pose into the
-                // scene or the body: checked like every other prior's (the joint limits hold by
-                // the clamping in `noisy`). Measured with scripts/results.sh and
-                // scripts/cross-subject.sh: without the check the walk of a person not trained on
-                // (CMU 16_11, 3 seeds) was 75.8 mm against 63.1; lifting a pose pushed into the
-                // scene out of it instead of rejecting it gave 60.2 mm there, but 68.6 against
-                // 55.0 mm on the 4-view stairs and 39.9 ± 9.5 against 34.0 ± 0.6 on the walk.
-                let valid = simulator.penetrations(&next_q, PENETRATION_TOLERANCE_M).is_empty();
-                Particle { state: State { q: next_q, qdot: next_qdot }, policy, cursor, valid }
-            }
-        }
+        next.policy = self.motion.switch(next.policy, impact, rng);
+        // The simulation resolves contacts, but the state noise can push a pose into the scene
+        // or the body: checked like every other prior's (the joint limits hold by the clamping
+        // in `noise`). Measured with scripts/results.sh and scripts/cross-subject.sh: without
+        // the check the walk of a person not trained on (CMU 16_11, 3 seeds) was 75.8 mm
+        // against 63.1; lifting a pose pushed into the scene out of it instead of rejecting it
+        // gave 60.2 mm there, but 68.6 against 55.0 mm on the 4-view stairs and 39.9 ± 9.5
+        // against 34.0 ± 0.6 on the walk.
+        let valid = self.valid(&next.state.q, worker);
+        Particle { motion: next, valid }
     }
 
     fn log_weight(&self, particle: &Particle, current: &Observation, next: Option<(&Observation, f64)>, scratch: &mut vision::LikelihoodScratch) -> f64 {
         if !particle.valid {
             return f64::NEG_INFINITY;
         }
-        let (q, qdot) = (&particle.state.q, &particle.state.qdot);
+        let (q, qdot) = (&particle.motion.state.q, &particle.motion.state.qdot);
         match next {
             Some((next, dt)) => self.likelihood.coupled_log_likelihood(self.figure, q, qdot, dt, current, next, scratch),
             None => self.likelihood.log_likelihood(self.figure, q, current, scratch),
@@ -354,14 +283,13 @@ impl<'a> Tracker<'a> {
         let times = &sequence.times_s;
         let nominal = sequence.nominal_frame_s();
         let n = self.config.particles;
-        let policy = if self.config.prior == Prior::Passive { Policy::Passive } else { Policy::Active };
-        let mut particles = vec![Particle { state: start, policy, cursor: None, valid: true }; n];
+        let mut particles = vec![Particle { motion: MotionState::start(self.config.prior, start), valid: true }; n];
         let mut weights = vec![1.0 / n as f64; n];
         let mut poses = vec![start.q];
         let mut timing = Timing::default();
         // One worker per chunk of particles for the whole run: which particles share one does
         // not depend on the thread count, and nothing is rebuilt per frame.
-        let workers: Vec<std::sync::Mutex<Worker>> = (0..n.div_ceil(PARTICLES_PER_WORKER)).map(|_| std::sync::Mutex::new(self.worker())).collect();
+        let workers: Vec<std::sync::Mutex<Worker>> = (0..n.div_ceil(PARTICLES_PER_WORKER)).map(|_| self.worker().map(std::sync::Mutex::new)).collect::<Result<_, _>>()?;
         let downscale = self.config.likelihood.downscale;
         let mut next_observation = if times.len() > 1 { Some(sequence.observation(1, downscale)?) } else { None };
         progress(1);
@@ -398,7 +326,7 @@ impl<'a> Tracker<'a> {
                                     None => self.predict(particle, dt, nominal, &mut rng, &mut worker),
                                     Some(scale) => {
                                         let mut moved = self.diffuse(particle, scale, dt, nominal, &mut rng);
-                                        moved.valid = worker.simulator.as_mut().is_none_or(|s| s.penetrations(&moved.state.q, PENETRATION_TOLERANCE_M).is_empty());
+                                        moved.valid = self.valid(&moved.motion.state.q, &mut worker);
                                         moved
                                     }
                                 }
@@ -443,13 +371,14 @@ impl<'a> Tracker<'a> {
 
     /// Annealing diffusion: noise scaled down by layer, no motion model.
     fn diffuse(&self, particle: &Particle, scale: f64, dt: f64, nominal: f64, rng: &mut ChaCha8Rng) -> Particle {
-        let mut q = particle.state.q;
+        let from = &particle.motion.state;
+        let mut q = from.q;
         for d in 0..DOF_COUNT {
             q[d] += scale * self.sigma(d, dt, nominal, 1.0) * gaussian(rng);
         }
         self.figure.limits().clamp(&mut q);
-        let qdot: Q = std::array::from_fn(|d| particle.state.qdot[d] + (q[d] - particle.state.q[d]) / dt);
-        Particle { state: State { q, qdot }, ..*particle }
+        let qdot: Q = std::array::from_fn(|d| from.qdot[d] + (q[d] - from.q[d]) / dt);
+        Particle { motion: MotionState { state: State { q, qdot }, ..particle.motion }, ..*particle }
     }
 }
 
@@ -500,11 +429,11 @@ fn resample(particles: &[Particle], weights: &[f64], rng: &mut ChaCha8Rng) -> Ve
 fn expected_pose(particles: &[Particle], weights: &[f64]) -> Q {
     std::array::from_fn(|d| {
         if d < 3 {
-            particles.iter().zip(weights).map(|(p, w)| w * p.state.q[d]).sum()
+            particles.iter().zip(weights).map(|(p, w)| w * p.motion.state.q[d]).sum()
         } else {
-            let (s, c) = particles.iter().zip(weights).fold((0.0, 0.0), |(s, c), (p, w)| (s + w * p.state.q[d].sin(), c + w * p.state.q[d].cos()));
+            let (s, c) = particles.iter().zip(weights).fold((0.0, 0.0), |(s, c), (p, w)| (s + w * p.motion.state.q[d].sin(), c + w * p.motion.state.q[d].cos()));
             let mean = s.atan2(c);
-            body::euler::unwrap_near(mean, particles[0].state.q[d])
+            body::euler::unwrap_near(mean, particles[0].motion.state.q[d])
         }
     })
 }
@@ -528,12 +457,12 @@ mod tests {
             .map(|i| {
                 let mut q = [0.0; DOF_COUNT];
                 q[0] = i as f64;
-                Particle { state: State::at_rest(q), policy: Policy::Active, cursor: None, valid: true }
+                Particle { motion: MotionState::start(Prior::Smooth, State::at_rest(q)), valid: true }
             })
             .collect();
         let out = resample(&particles, &[0.0, 0.5, 0.5, 0.0], &mut stream(1, 1, 1, 1));
-        let ones = out.iter().filter(|p| p.state.q[0] == 1.0).count();
-        let twos = out.iter().filter(|p| p.state.q[0] == 2.0).count();
+        let ones = out.iter().filter(|p| p.motion.state.q[0] == 1.0).count();
+        let twos = out.iter().filter(|p| p.motion.state.q[0] == 2.0).count();
         assert_eq!((ones, twos), (2, 2));
     }
 }

@@ -11,9 +11,9 @@
 //! height), and tracking CMU 02_01 in 4 views trained on subjects 3, 16 and 131 went from 94 to
 //! 327 mm (physics) and from 72 to 151 mm (mocap, APF 5).
 
-use crate::Prior;
+use crate::MotionModel;
 use body::{DOF_COUNT, Q};
-use control::{ExemplarDatabase, QueryScratch};
+use control::QueryScratch;
 use mocap::Motion;
 
 /// Quantile of the prediction errors taken as the standard deviation.
@@ -28,8 +28,10 @@ pub fn default_sigma() -> Q {
     std::array::from_fn(|d| if d < 3 { 0.03 } else { 0.06 })
 }
 
-/// Per-DOF standard deviations of a prior's per-frame error on `motions` at `frame_s` steps.
-pub fn sigma_from_training(prior: Prior, motions: &[Motion], frame_s: f64, database: Option<&ExemplarDatabase>) -> Q {
+/// Per-DOF standard deviations of the per-frame error of `model`'s expected next pose
+/// ([`MotionModel::expected`]) on `motions` at `frame_s` steps (the velocity is the backward
+/// difference).
+pub fn sigma_from_training(model: &MotionModel, motions: &[Motion], frame_s: f64) -> Q {
     let mut errors: Vec<Vec<f64>> = vec![Vec::new(); DOF_COUNT];
     let mut scratch = QueryScratch::default();
     for motion in motions {
@@ -37,23 +39,9 @@ pub fn sigma_from_training(prior: Prior, motions: &[Motion], frame_s: f64, datab
         let frames = motion.frames();
         for f in 1..frames.len().saturating_sub(1) {
             let (previous, q, next) = (&frames[f - 1], &frames[f], &frames[f + 1]);
-            let predicted: Q = match (prior, database) {
-                (Prior::Smooth, _) => *q,
-                // Over one frame the passive simulation is close to constant velocity (gravity
-                // changes a falling body's position by g·Δt²/2, 5 mm at 1/30 s), so its noise is
-                // estimated as constant velocity's.
-                (Prior::ConstVel | Prior::Passive, _) => std::array::from_fn(|d| 2.0 * q[d] - previous[d]),
-                (Prior::Mocap | Prior::Physics, Some(db)) => {
-                    let qdot: Q = std::array::from_fn(|d| (q[d] - previous[d]) / frame_s);
-                    // The training motions are on level ground at z = 0.
-                    let mut p = db.predict(q, &qdot, 0.0, &mut scratch);
-                    if prior == Prior::Mocap {
-                        p[..3].copy_from_slice(&q[..3]);
-                    }
-                    p
-                }
-                _ => *q,
-            };
+            let qdot: Q = std::array::from_fn(|d| (q[d] - previous[d]) / frame_s);
+            // The training motions are on level ground at z = 0.
+            let predicted = model.expected(q, &qdot, frame_s, 0.0, &mut scratch);
             for d in 0..DOF_COUNT {
                 errors[d].push((next[d] - predicted[d]).abs());
             }

@@ -8,7 +8,7 @@ use eval::metrics::marker_errors_mm;
 use eval::synth::{synthesize, Noise, SynthOptions};
 use mocap::Motion;
 use physics::{Scene, State};
-use track::{sigma_from_training, Filter, Prior, TrackConfig, Tracker};
+use track::{sigma_from_training, Filter, MotionModel, Prior, TrackConfig, Tracker};
 use vision::{rig, Sequence};
 
 /// A stepping-in-place-and-forward motion of the default figure at 30 fps.
@@ -65,9 +65,9 @@ fn the_filters_follow_a_synthetic_walk() {
     let training = vec![walk(3.0, 1.1, 0.0)];
     let database = ExemplarDatabase::build(&training, 1.0 / 30.0, RegressionConfig::default(), &figure).unwrap();
     for prior in [Prior::Smooth, Prior::Mocap] {
-        let sigma = sigma_from_training(prior, &training, 1.0 / 30.0, Some(&database));
         let mut config = TrackConfig::new(prior, Filter::Pf, 4);
         config.particles = 60;
+        let sigma = sigma_from_training(&MotionModel::new(&config, &figure, &scene, Some(&database)).unwrap(), &training, 1.0 / 30.0);
         let tracker = Tracker::new(&sequence, &figure, &scene, config, Some(&database), sigma).unwrap();
         let track = tracker.run(start(&sequence), |_| {}).unwrap();
         let error = mean_error_mm(&sequence, &figure, &track.poses);
@@ -151,9 +151,9 @@ fn the_passive_prior_needs_no_training_and_follows_a_fall() {
     // Each prior's noise from the same walk, as `track` estimates it.
     let training = vec![walk(3.0, 1.1, 0.0)];
     let error = |prior: Prior| {
-        let sigma = sigma_from_training(prior, &training, 1.0 / 30.0, None);
         let mut config = TrackConfig::new(prior, Filter::Pf, 4);
         config.particles = 100;
+        let sigma = sigma_from_training(&MotionModel::new(&config, &figure, &scene, None).unwrap(), &training, 1.0 / 30.0);
         let tracker = Tracker::new(&sequence, &figure, &scene, config, None, sigma).unwrap();
         mean_error_mm(&sequence, &figure, &tracker.run(start(&sequence), |_| {}).unwrap().poses)
     };
