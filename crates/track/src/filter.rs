@@ -1,0 +1,287 @@
+//! The particle filter over [q, q̇, policy] (Algorithm 1 of the paper) with low-variance
+//! resampling, and the annealed particle filter (Deutscher and Reid: exponents chosen for a
+//! survival rate, diffusion halving by layer), weighted by the coupled silhouette likelihood of
+//! each frame and the next (eq. 10). Times in s; poses in m and rad.
+//!
+//! Reproducibility: particle i of frame f (and annealing layer l) draws from its own random
+//! stream ([`Stream`]), and every reduction runs in particle order, so a run gives the same
+//! track whatever the number of threads.
+
+use crate::motion::{MotionModel, MotionState, MotionTools, Step};
+use crate::resampling::{Particle, ParticleSet};
+use crate::streams::{gaussian, Stream};
+use crate::{Filter, TrackConfig, TrackError};
+use body::{Figure, DOF_COUNT, Q};
+use control::ExemplarDatabase;
+use physics::{PhysicsModel, Scene, Simulator, State};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use std::sync::Mutex;
+use std::time::Instant;
+use vision::{Observation, Sequence, SilhouetteLikelihood};
+
+/// Particles that share one worker (simulator, controller and buffers): particle i always runs
+/// on worker i / 8, whatever the thread count, and the workers last the whole run.
+pub const PARTICLES_PER_WORKER: usize = 8;
+
+/// A track: the expected pose at every frame of the sequence.
+#[derive(Clone, Debug)]
+pub struct Track {
+    /// Frame times, s.
+    pub times_s: Vec<f64>,
+    /// Expected poses.
+    pub poses: Vec<Q>,
+    /// Seconds spent per part: prediction, likelihood, resampling and estimation.
+    pub timing: Timing,
+}
+
+/// Where the time went, s.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct Timing {
+    /// Reading and downscaling the observed silhouettes.
+    pub observation_s: f64,
+    /// Motion model.
+    pub prediction_s: f64,
+    /// Likelihood.
+    pub likelihood_s: f64,
+    /// Resampling and estimation.
+    pub resampling_s: f64,
+}
+
+/// Overlap of collision shapes tolerated before a pose is invalid, m: the shapes approximate
+/// flesh, and shallow overlaps of neighbouring limbs are normal.
+pub const PENETRATION_TOLERANCE_M: f64 = 0.02;
+
+/// The inputs of a run that stay fixed.
+pub struct Tracker<'a> {
+    sequence: &'a Sequence,
+    figure: &'a Figure,
+    config: TrackConfig,
+    motion: MotionModel<'a>,
+    sigma: Q,
+    likelihood: SilhouetteLikelihood,
+    physics: PhysicsModel,
+}
+
+/// The tools of one chunk of particles: prediction and likelihood buffers.
+struct Worker<'m> {
+    motion: MotionTools<'m>,
+    likelihood: vision::LikelihoodScratch,
+}
+
+impl<'a> Tracker<'a> {
+    /// A tracker of `sequence` with `figure` in `scene`; `sigma` is the per-frame noise (at the
+    /// sequence's nominal rate); the mocap and physics priors need the exemplar `database`.
+    pub fn new(sequence: &'a Sequence, figure: &'a Figure, scene: &'a Scene, config: TrackConfig, database: Option<&'a ExemplarDatabase>, sigma: Q) -> Result<Self, TrackError> {
+        let motion = MotionModel::new(&config, figure, scene, database)?;
+        config.validate()?;
+        let likelihood = SilhouetteLikelihood::new(&sequence.cameras, config.likelihood);
+        // The physics model simulates the physics prior and checks every prior's poses.
+        let physics = PhysicsModel::new(figure, scene, &config.physics)?;
+        // Every worker simulates (or checks poses) with a simulator of this model: one that
+        // cannot be built fails the tracker here, not its run.
+        drop(Simulator::new(&physics)?);
+        Ok(Tracker { sequence, figure, config, motion, sigma, likelihood, physics })
+    }
+
+    fn worker(&self) -> Result<Worker<'_>, TrackError> {
+        Ok(Worker { motion: self.motion.tools(&self.physics)?, likelihood: self.likelihood.scratch() })
+    }
+
+    /// Noise of one DOF for a frame gap, scaled from the nominal rate by √(gap / nominal).
+    fn sigma(&self, dof: usize, dt: f64, nominal: f64, share: f64) -> f64 {
+        self.config.noise_scale * self.sigma[dof] * (dt / nominal).sqrt() * share.sqrt()
+    }
+
+    /// Whether pose `q` stays out of the scene and the body (within the tolerance).
+    fn valid(&self, q: &Q, worker: &mut Worker) -> bool {
+        worker.motion.simulator.penetrations(q, PENETRATION_TOLERANCE_M).is_empty()
+    }
+
+    fn predict(&self, particle: &Particle, dt: f64, nominal: f64, rng: &mut ChaCha8Rng, worker: &mut Worker) -> Particle {
+        let limits = self.figure.limits();
+        let mut noise = |base: Q, share: f64, rng: &mut ChaCha8Rng| -> Q {
+            let mut out = base;
+            for d in 0..DOF_COUNT {
+                out[d] += self.sigma(d, dt, nominal, share) * gaussian(rng);
+            }
+            limits.clamp(&mut out);
+            out
+        };
+        let Ok(Step { mut next, impact }) = self.motion.step(&particle.motion, dt, &mut worker.motion, rng, &mut noise) else {
+            // A diverged particle keeps its state; its likelihood decides its fate.
+            return *particle;
+        };
+        next.policy = self.motion.switch(next.policy, impact, rng);
+        // The simulation resolves contacts, but the state noise can push a pose into the scene
+        // or the body: checked like every other prior's (the joint limits hold by the clamping
+        // in `noise`). Measured with scripts/results.sh and scripts/cross-subject.sh: without
+        // the check the walk of a person not trained on (CMU 16_11, 3 seeds) was 75.8 mm
+        // against 63.1; lifting a pose pushed into the scene out of it instead of rejecting it
+        // gave 60.2 mm there, but 68.6 against 55.0 mm on the 4-view stairs and 39.9 ± 9.5
+        // against 34.0 ± 0.6 on the walk.
+        let valid = self.valid(&next.state.q, worker);
+        Particle { motion: next, valid }
+    }
+
+    fn log_weight(&self, particle: &Particle, current: &Observation, next: Option<(&Observation, f64)>, scratch: &mut vision::LikelihoodScratch) -> f64 {
+        if !particle.valid {
+            return f64::NEG_INFINITY;
+        }
+        let (q, qdot) = (&particle.motion.state.q, &particle.motion.state.qdot);
+        match next {
+            Some((next, dt)) => self.likelihood.coupled_log_likelihood(self.figure, q, qdot, dt, current, next, scratch),
+            None => self.likelihood.log_likelihood(self.figure, q, current, scratch),
+        }
+    }
+
+    /// Runs the filter from `start` (the state at the first frame); `progress(frame)` after each.
+    pub fn run(&self, start: State, mut progress: impl FnMut(usize)) -> Result<Track, TrackError> {
+        let times = &self.sequence.times_s;
+        let n = self.config.particles;
+        let mut particles = ParticleSet::new(Particle { motion: MotionState::start(self.config.prior, start), valid: true }, n);
+        let mut poses = vec![start.q];
+        let mut timing = Timing::default();
+        // One worker per chunk of particles for the whole run: which particles share one does
+        // not depend on the thread count, and nothing is rebuilt per frame.
+        let workers: Vec<Mutex<Worker>> = (0..n.div_ceil(PARTICLES_PER_WORKER)).map(|_| self.worker().map(Mutex::new)).collect::<Result<_, _>>()?;
+        progress(1);
+        // The likelihood couples each frame with the next (eq. 10): that one is read ahead.
+        let mut ahead: Option<Observation> = None;
+        for f in 1..times.len() {
+            let current = match ahead.take() {
+                Some(observation) => observation,
+                None => self.observation(f, &mut timing)?,
+            };
+            ahead = if f + 1 < times.len() { Some(self.observation(f + 1, &mut timing)?) } else { None };
+            let next = ahead.as_ref().map(|o| (o, times[f + 1] - times[f]));
+            self.frame(f, &mut particles, &workers, &current, next, &mut timing);
+            poses.push(particles.expected_pose());
+            progress(f + 1);
+        }
+        Ok(Track { times_s: times.clone(), poses, timing })
+    }
+
+    /// The downscaled silhouettes of frame `f`.
+    fn observation(&self, f: usize, timing: &mut Timing) -> Result<Observation, TrackError> {
+        let clock = Instant::now();
+        let observation = self.sequence.observation(f, self.config.likelihood.downscale)?;
+        timing.observation_s += clock.elapsed().as_secs_f64();
+        Ok(observation)
+    }
+
+    /// Frame `f` of the filter: resampling, then per layer the prediction (the prior in the
+    /// first, diffusion after), the weights and, between layers, resampling.
+    fn frame(&self, f: usize, particles: &mut ParticleSet, workers: &[Mutex<Worker>], current: &Observation, next: Option<(&Observation, f64)>, timing: &mut Timing) {
+        let seed = self.config.seed;
+        let clock = Instant::now();
+        particles.resample(&mut Stream::FrameResampling.rng(seed, f));
+        timing.resampling_s += clock.elapsed().as_secs_f64();
+        let layers = match self.config.filter {
+            Filter::Pf => 1,
+            Filter::Apf { layers } => layers,
+        };
+        let times = &self.sequence.times_s;
+        let dt = times[f] - times[f - 1];
+        for layer in 0..layers {
+            let clock = Instant::now();
+            let moved = self.move_particles(f, layer, particles.particles(), dt, workers);
+            timing.prediction_s += clock.elapsed().as_secs_f64();
+            let clock = Instant::now();
+            let log_weights: Vec<f64> = moved
+                .par_chunks(PARTICLES_PER_WORKER)
+                .enumerate()
+                .flat_map_iter(|(c, slice)| {
+                    let mut worker = workers[c].lock().unwrap_or_else(|e| e.into_inner());
+                    slice.iter().map(|p| self.log_weight(p, current, next, &mut worker.likelihood)).collect::<Vec<_>>()
+                })
+                .collect();
+            timing.likelihood_s += clock.elapsed().as_secs_f64();
+            let clock = Instant::now();
+            let beta = if layers == 1 { 1.0 } else { annealing_exponent(&log_weights, self.config.survival_rate) };
+            particles.reweigh(moved, &log_weights, beta);
+            if layer + 1 < layers {
+                particles.resample(&mut Stream::LayerResampling { layer }.rng(seed, f));
+            }
+            timing.resampling_s += clock.elapsed().as_secs_f64();
+        }
+    }
+
+    /// Every particle moved over `dt` in `layer` of frame `f`: by the prior in the first layer,
+    /// by the annealing diffusion after (noise halving by layer), each checked for penetration.
+    fn move_particles(&self, f: usize, layer: usize, particles: &[Particle], dt: f64, workers: &[Mutex<Worker>]) -> Vec<Particle> {
+        let nominal = self.sequence.nominal_frame_s();
+        let seed = self.config.seed;
+        particles
+            .par_chunks(PARTICLES_PER_WORKER)
+            .enumerate()
+            .flat_map_iter(|(c, slice)| {
+                let mut worker = workers[c].lock().unwrap_or_else(|e| e.into_inner());
+                slice
+                    .iter()
+                    .enumerate()
+                    .map(|(k, particle)| {
+                        let mut rng = Stream::Particle { layer, index: c * PARTICLES_PER_WORKER + k }.rng(seed, f);
+                        if layer == 0 {
+                            self.predict(particle, dt, nominal, &mut rng, &mut worker)
+                        } else {
+                            let mut moved = self.diffuse(particle, 0.5f64.powi(layer as i32), dt, nominal, &mut rng);
+                            moved.valid = self.valid(&moved.motion.state.q, &mut worker);
+                            moved
+                        }
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    }
+
+    /// Annealing diffusion: noise scaled down by layer, no motion model.
+    fn diffuse(&self, particle: &Particle, scale: f64, dt: f64, nominal: f64, rng: &mut ChaCha8Rng) -> Particle {
+        let from = &particle.motion.state;
+        let mut q = from.q;
+        for d in 0..DOF_COUNT {
+            q[d] += scale * self.sigma(d, dt, nominal, 1.0) * gaussian(rng);
+        }
+        self.figure.limits().clamp(&mut q);
+        let qdot: Q = std::array::from_fn(|d| from.qdot[d] + (q[d] - from.q[d]) / dt);
+        Particle { motion: MotionState { state: State { q, qdot }, ..particle.motion }, ..*particle }
+    }
+}
+
+/// The exponent β with which `exp(β · log w)` keeps about `survival` of the particles alive
+/// (effective sample size over count), by bisection.
+pub fn annealing_exponent(log_weights: &[f64], survival: f64) -> f64 {
+    let max = log_weights.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let survival_of = |beta: f64| {
+        let w: Vec<f64> = log_weights.iter().map(|l| (beta * (l - max)).exp()).collect();
+        let (sum, squares): (f64, f64) = (w.iter().sum(), w.iter().map(|x| x * x).sum());
+        sum * sum / squares / log_weights.len() as f64
+    };
+    let (mut low, mut high) = (0.0, 1.0);
+    if survival_of(high) >= survival {
+        return high;
+    }
+    for _ in 0..40 {
+        let mid = 0.5 * (low + high);
+        if survival_of(mid) > survival {
+            low = mid;
+        } else {
+            high = mid;
+        }
+    }
+    0.5 * (low + high)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn annealing_exponent_hits_the_survival_rate() {
+        let log_weights: Vec<f64> = (0..200).map(|i| -0.05 * i as f64).collect();
+        let beta = annealing_exponent(&log_weights, 0.5);
+        let w: Vec<f64> = log_weights.iter().map(|l| (beta * l).exp()).collect();
+        let ess = w.iter().sum::<f64>().powi(2) / w.iter().map(|x| x * x).sum::<f64>();
+        assert!((ess / 200.0 - 0.5).abs() < 0.01, "{}", ess / 200.0);
+    }
+}
