@@ -7,7 +7,7 @@
 //! (proptest also records its seed under `proptest-regressions/`).
 
 use body::Figure;
-use eval::synth::{synthesize, Noise, SynthOptions};
+use synth::{synthesize, Noise, SynthOptions};
 use mocap::{read_asf_amc, read_bvh, read_deepmimic, read_tracks, write_bvh, write_tracks, LengthUnit, Motion, UpAxis};
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};

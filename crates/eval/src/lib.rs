@@ -1,16 +1,14 @@
-//! Evaluation: synthetic benchmark sequences rendered from motion capture ([`synth`]), a
-//! normative walking motion ([`gait`]), pose error metrics ([`metrics`]), and tracking a
-//! sequence end to end against its ground truth ([`tracking`]).
+//! Evaluation (§4 of the paper): pose error metrics in mm ([`metrics`]), physical plausibility
+//! ([`plausibility`]), comparing a motion with a ground truth ([`compare`]), tracking a sequence
+//! against its ground truth ([`tracking`]), the prediction experiment of §4.2 ([`prediction`]),
+//! the benchmark over methods and seeds ([`bench`]) and the HTML report ([`report`]).
 
 pub mod bench;
 pub mod compare;
-pub mod gait;
 pub mod metrics;
 pub mod plausibility;
 pub mod prediction;
 pub mod report;
-pub mod synth;
-pub mod terrain;
 pub mod tracking;
 
 /// What can go wrong in an evaluation.

@@ -6,8 +6,8 @@
 use body::Figure;
 use control::{ExemplarDatabase, RegressionConfig};
 use criterion::{criterion_group, criterion_main, Criterion};
-use eval::gait::normative_walk;
-use eval::synth::{synthesize, Noise, SynthOptions};
+use synth::normative_walk;
+use synth::{synthesize, Noise, SynthOptions};
 use physics::{Scene, State};
 use std::time::{Duration, Instant};
 use track::{sigma_from_training, Filter, MotionModel, Prior, TrackConfig, Tracker};

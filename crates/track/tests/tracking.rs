@@ -5,7 +5,7 @@
 use body::Figure;
 use control::{ExemplarDatabase, RegressionConfig};
 use eval::metrics::marker_errors_mm;
-use eval::synth::{synthesize, Noise, SynthOptions};
+use synth::{synthesize, Noise, SynthOptions};
 use mocap::Motion;
 use physics::{Scene, State};
 use track::{sigma_from_training, Filter, MotionModel, Prior, TrackConfig, Tracker};

@@ -3,7 +3,7 @@
 use crate::output::Outputs;
 use crate::progress::progress;
 use anyhow::{bail, Result};
-use eval::synth::{synthesize, Noise, SynthOptions};
+use synth::{synthesize, Noise, SynthOptions};
 use mocap::Motion;
 use std::path::PathBuf;
 use vision::{load_cameras_json, rig};
@@ -60,7 +60,7 @@ pub fn run(args: SynthArgs) -> Result<()> {
     body::bounds::within("--shape-jitter", args.shape_jitter, 0.0, MAX_SHAPE_JITTER)?;
     let mut motion = Motion::load(&args.motion)?;
     if args.onto_scene {
-        motion = eval::terrain::onto_scene(&motion, &physics::Scene::resolve(&args.scene)?)?;
+        motion = synth::onto_scene(&motion, &physics::Scene::resolve(&args.scene)?)?;
     }
     let cameras = match (&args.cameras, &args.rig) {
         (Some(path), _) => load_cameras_json(path)?,

@@ -11,7 +11,7 @@
 //!   blob always, and about 10 % of the frames dropped (the first two are kept), so frame times
 //!   are uneven as with a cheap camera.
 
-use crate::EvalError;
+use crate::SynthError;
 use body::{Dimensions, Figure, Frames};
 use mocap::{write_tracks, Motion};
 use physics::Scene;
@@ -73,12 +73,12 @@ pub struct SynthSummary {
 }
 
 /// The motion's figure with lengths and breadths each scaled by a factor in `[1 − j, 1 + j]`.
-pub fn jittered_figure(figure: &Figure, jitter: f64, rng: &mut impl Rng) -> Result<Figure, EvalError> {
+pub fn jittered_figure(figure: &Figure, jitter: f64, rng: &mut impl Rng) -> Result<Figure, SynthError> {
     if jitter == 0.0 {
         return Ok(figure.clone());
     }
     if !(0.0..0.5).contains(&jitter) {
-        return Err(EvalError::Invalid(format!("--shape-jitter {jitter} must be in [0, 0.5)")));
+        return Err(SynthError::Invalid(format!("--shape-jitter {jitter} must be in [0, 0.5)")));
     }
     let mut d: Dimensions = figure.dimensions().clone();
     let mut factor = || rng.gen_range(1.0 - jitter..=1.0 + jitter);
@@ -108,7 +108,7 @@ pub fn jittered_figure(figure: &Figure, jitter: f64, rng: &mut impl Rng) -> Resu
     ] {
         *breadth *= factor();
     }
-    Figure::new(d).map(|f| f.with_limits(figure.limits().clone())).map_err(|e| EvalError::Invalid(e.to_string()))
+    Ok(Figure::new(d)?.with_limits(figure.limits().clone()))
 }
 
 fn disc(mask: &mut Mask, cx: f64, cy: f64, radius: f64, set: bool, scratch: &mut Mask) {
@@ -185,7 +185,7 @@ fn damage(mask: &mut Mask, noise: Noise, camera: &Camera, feet: nalgebra::Vector
 
 /// Renders `motion` in `cameras` into the sequence folder `dir` (created if missing; a command
 /// passes its staging folder and publishes it after), with `progress(frame, total)`.
-pub fn synthesize(motion: &Motion, cameras: &[Camera], options: &SynthOptions, dir: &Path, mut progress: impl FnMut(usize, usize)) -> Result<SynthSummary, EvalError> {
+pub fn synthesize(motion: &Motion, cameras: &[Camera], options: &SynthOptions, dir: &Path, mut progress: impl FnMut(usize, usize)) -> Result<SynthSummary, SynthError> {
     let scene = Scene::resolve(&options.scene)?;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(options.seed);
     let person = jittered_figure(motion.figure(), options.shape_jitter, &mut rng)?;

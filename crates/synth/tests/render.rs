@@ -1,7 +1,7 @@
 //! A synthetic sequence reads back as a sequence the likelihood can score.
 
 use body::Figure;
-use eval::synth::{synthesize, Noise, SynthOptions};
+use synth::{synthesize, Noise, SynthOptions};
 use mocap::Motion;
 use vision::{rig, LikelihoodConfig, Sequence, SilhouetteLikelihood};
 

@@ -10,7 +10,7 @@
 //! free), frame by frame from the raised level pose, and lifted where a sole point of the fit
 //! went into the surface.
 
-use crate::EvalError;
+use crate::SynthError;
 use body::markers::{marker_index, HEELS, LEFT_TOE, RIGHT_TOE, SOLES};
 use body::Figure;
 use mocap::fit::IkProblem;
@@ -28,11 +28,11 @@ const FIT_ITERATIONS: usize = 30;
 const FIT_SMOOTHNESS: f64 = 1e-4;
 
 /// `walk` (on level ground at z = 0) moved onto the surface of `scene`.
-pub fn onto_scene(walk: &Motion, scene: &Scene) -> Result<Motion, EvalError> {
+pub fn onto_scene(walk: &Motion, scene: &Scene) -> Result<Motion, SynthError> {
     let figure = walk.figure();
     let frames = walk.frames();
     if frames.len() < 3 {
-        return Err(EvalError::Invalid("a walk to move onto a scene needs at least 3 frames".into()));
+        return Err(SynthError::Invalid("a walk to move onto a scene needs at least 3 frames".into()));
     }
     let dt = 1.0 / walk.fps();
     let markers: Vec<Vec<Vector3<f64>>> = frames.iter().map(|q| figure.marker_positions(q)).collect();
@@ -58,7 +58,7 @@ pub fn onto_scene(walk: &Motion, scene: &Scene) -> Result<Motion, EvalError> {
         q[2] -= deepest;
         moved.push(q);
     }
-    Motion::new(figure.clone(), walk.fps(), moved).map_err(EvalError::from)
+    Motion::new(figure.clone(), walk.fps(), moved).map_err(SynthError::from)
 }
 
 /// A marker the fit follows: its index, and the foot it moves with (None: the upper body).
@@ -66,8 +66,8 @@ type Followed = (usize, Option<usize>);
 
 /// The fit of the figure to its markers, the knees left out (free to bend), and the marker each
 /// point of the problem follows.
-fn ik_problem(figure: &Figure) -> Result<(IkProblem<'_>, Vec<Followed>), EvalError> {
-    let index = |name: &str| marker_index(name).ok_or_else(|| EvalError::Invalid(format!("no marker `{name}`")));
+fn ik_problem(figure: &Figure) -> Result<(IkProblem<'_>, Vec<Followed>), SynthError> {
+    let index = |name: &str| marker_index(name).ok_or_else(|| SynthError::Invalid(format!("no marker `{name}`")));
     let foot_markers = [[index("lank")?, LEFT_TOE, HEELS[0]], [index("rank")?, RIGHT_TOE, HEELS[1]]];
     let knees = [index("lkne")?, index("rkne")?];
     let (points, followed) = figure

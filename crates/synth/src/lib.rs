@@ -1,0 +1,32 @@
+//! Synthetic benchmark sequences (the paper's §4 renders its test motions the same way): a
+//! walking motion from normative gait curves ([`gait`]), a level walk carried onto a scene's
+//! surface for the stairs experiment of §4.7 ([`terrain`]), and a motion rendered as noisy
+//! silhouettes in calibrated views with its ground truth ([`render`]). Lengths in m, times in s.
+
+pub mod gait;
+pub mod render;
+pub mod terrain;
+
+pub use gait::normative_walk;
+pub use render::{jittered_figure, synthesize, Noise, SynthOptions, SynthSummary};
+pub use terrain::onto_scene;
+
+/// What can go wrong making a sequence.
+#[derive(Debug, thiserror::Error)]
+pub enum SynthError {
+    /// The motion.
+    #[error(transparent)]
+    Mocap(#[from] mocap::MocapError),
+    /// Writing masks or the sequence.
+    #[error(transparent)]
+    Vision(#[from] vision::VisionError),
+    /// The scene.
+    #[error(transparent)]
+    Physics(#[from] physics::PhysicsError),
+    /// The rendered person's figure.
+    #[error(transparent)]
+    Body(#[from] body::BodyError),
+    /// Options that do not fit together.
+    #[error("{0}")]
+    Invalid(String),
+}
