@@ -264,7 +264,7 @@ proptest! {
         }
         file(&copy, "sequence.json", &mutate(json, &mutations, &random));
         if let Ok(sequence) = Sequence::load(&copy) {
-            let _ = eval::tracking::sequence_scene(&sequence);
+            let _ = track::sequence_scene(&sequence);
             let _ = sequence.masks(0);
         }
         let _ = std::fs::remove_dir_all(copy);

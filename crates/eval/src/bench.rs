@@ -4,10 +4,10 @@
 
 use crate::metrics::{mean_std, MeanStd};
 use crate::plausibility::Plausibility;
-use crate::tracking::{track_sequence, TrackRequest};
+use crate::score::track_and_score;
 use crate::EvalError;
 use mocap::Motion;
-use track::{Filter, Prior, TrackConfig};
+use track::{Filter, Prior, TrackConfig, TrackRequest};
 use vision::Sequence;
 
 /// A method: a prior and a filter, named like `physics`, `pf-smooth` or `apf5-mocap`.
@@ -84,13 +84,13 @@ pub fn bench(
                     config.particles = n;
                 }
                 let request = TrackRequest { config, training: training.to_vec(), figure: None, start: None };
-                let outcome = track_sequence(sequence, &request, |_| {})?;
+                let outcome = track_and_score(sequence, &request, |_| {})?;
                 if let (Some(a), Some(r)) = (outcome.abs_mm(), outcome.rel_mm()) {
                     abs.push(a.0);
                     rel.push(r.0);
                     sequence_abs.push(a.0);
                 }
-                speed.push(outcome.frames_per_s());
+                speed.push(outcome.run.frames_per_s());
                 let p = outcome.plausibility;
                 plausibility.penetration_mm += p.penetration_mm;
                 plausibility.float_mm += p.float_mm;

@@ -1,6 +1,6 @@
 //! Evaluation (§4 of the paper): pose error metrics in mm ([`metrics`]), physical plausibility
-//! ([`plausibility`]), comparing a motion with a ground truth ([`compare`]), tracking a sequence
-//! against its ground truth ([`tracking`]), the prediction experiment of §4.2 ([`prediction`]),
+//! ([`plausibility`]), comparing a motion with a ground truth ([`compare`]), scoring a track against
+//! the sequence's ground truth ([`score`]), the prediction experiment of §4.2 ([`prediction`]),
 //! the benchmark over methods and seeds ([`bench`]) and the HTML report ([`report`]).
 
 pub mod bench;
@@ -9,7 +9,7 @@ pub mod metrics;
 pub mod plausibility;
 pub mod prediction;
 pub mod report;
-pub mod tracking;
+pub mod score;
 
 /// What can go wrong in an evaluation.
 #[derive(Debug, thiserror::Error)]

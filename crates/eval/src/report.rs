@@ -2,6 +2,7 @@
 //! plausibility, speed, and the overlay images written beside it.
 
 use crate::plausibility::Plausibility;
+use crate::score::Errors;
 
 /// What a report shows.
 pub struct ReportInput<'a> {
@@ -10,7 +11,7 @@ pub struct ReportInput<'a> {
     /// Frame times, s.
     pub times_s: &'a [f64],
     /// Absolute and pelvis-relative errors per frame, mm, when there is ground truth.
-    pub errors_mm: Option<(&'a [f64], &'a [f64])>,
+    pub errors: Option<&'a Errors>,
     /// Plausibility metrics.
     pub plausibility: &'a Plausibility,
     /// Frames per second of the run.
@@ -60,18 +61,17 @@ pub fn html_report(input: &ReportInput) -> String {
     );
     html.push_str("<h2>Summary</h2>\n<table>\n");
     html.push_str(&format!("<tr><th>frames</th><td>{}</td></tr><tr><th>speed</th><td>{:.1} frames/s</td></tr>\n", input.times_s.len(), input.frames_per_s));
-    if let Some((abs, rel)) = input.errors_mm {
-        let (am, asd) = crate::metrics::mean_std(abs);
-        let (rm, rsd) = crate::metrics::mean_std(rel);
+    if let Some(errors) = input.errors {
+        let ((am, asd), (rm, rsd)) = (errors.absolute(), errors.relative());
         html.push_str(&format!("<tr><th>absolute error</th><td>{am:.1} ± {asd:.1} mm</td></tr><tr><th>pelvis-relative error</th><td>{rm:.1} ± {rsd:.1} mm</td></tr>\n"));
     }
     html.push_str(&format!(
         "<tr><th>ground penetration</th><td>{:.1} mm</td></tr><tr><th>floating</th><td>{:.1} mm</td></tr><tr><th>foot skate</th><td>{:.1} mm/frame</td></tr><tr><th>jitter</th><td>{:.2} mm/frame³</td></tr>\n</table>\n",
         p.penetration_mm, p.float_mm, p.skate_mm_per_frame, p.jitter
     ));
-    if let Some((abs, rel)) = input.errors_mm {
+    if let Some(errors) = input.errors {
         html.push_str("<h2>Error over time</h2>\n");
-        html.push_str(&line_plot(input.times_s, &[("absolute", abs, "#d62728"), ("pelvis-relative", rel, "#1f77b4")], "time (s)", "15-marker error (mm)"));
+        html.push_str(&line_plot(input.times_s, &[("absolute", &errors.absolute_mm, "#d62728"), ("pelvis-relative", &errors.relative_mm, "#1f77b4")], "time (s)", "15-marker error (mm)"));
     }
     if !input.overlays.is_empty() {
         html.push_str("<h2>Overlays</h2>\n<p>Observed silhouette grey, the estimated figure red, both orange.</p>\n");

@@ -5,7 +5,8 @@
 //!
 //! Modules: `config` (the settings), `motion` (the priors' one step), `noise` (Σ from training),
 //! `filter` (the tracker's loop), `resampling` (the weighted particles), `estimate` (the
-//! expected pose) and `streams` (the random streams: particle i of frame f and annealing layer l
+//! expected pose), `session` (a sequence tracked end to end from training motions and settings)
+//! and `streams` (the random streams: particle i of frame f and annealing layer l
 //! draws from its own, so a run gives the same track whatever the number of threads).
 
 mod config;
@@ -14,12 +15,14 @@ mod filter;
 mod motion;
 mod noise;
 mod resampling;
+mod session;
 mod streams;
 
 pub use config::{Filter, TrackConfig, LEARNED_LIMITS_MARGIN_RAD};
 pub use filter::{annealing_exponent, Timing, Track, Tracker, PARTICLES_PER_WORKER, PENETRATION_TOLERANCE_M};
 pub use motion::{MotionModel, MotionState, MotionTools, Prior, Step};
 pub use noise::{default_sigma, sigma_from_training, MIN_SIGMA, NOISE_QUANTILE};
+pub use session::{ground_truth, sequence_scene, track_sequence, TrackOutcome, TrackRequest};
 pub use streams::{gaussian, Stream};
 
 /// What can go wrong tracking.
@@ -28,9 +31,18 @@ pub enum TrackError {
     /// Reading the sequence.
     #[error(transparent)]
     Vision(#[from] vision::VisionError),
-    /// The physics model.
+    /// The physics model or the scene.
     #[error(transparent)]
     Physics(#[from] physics::PhysicsError),
+    /// A training or ground-truth motion.
+    #[error(transparent)]
+    Mocap(#[from] mocap::MocapError),
+    /// The figure or its learned limits.
+    #[error(transparent)]
+    Body(#[from] body::BodyError),
+    /// The exemplar database.
+    #[error(transparent)]
+    Control(#[from] control::ControlError),
     /// A setting past its range or bound.
     #[error("tracker settings: {0}")]
     Bounds(#[from] body::OutOfBounds),

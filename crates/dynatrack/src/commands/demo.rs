@@ -12,7 +12,8 @@ use anyhow::{Context, Result};
 use body::Figure;
 use synth::normative_walk;
 use synth::{synthesize, Noise, SynthOptions};
-use eval::tracking::{track_sequence, TrackRequest};
+use eval::score::track_and_score;
+use track::TrackRequest;
 use mocap::{load_motions, ImportOptions, Motion};
 use physics::{rollout, Passive, PhysicsConfig, PhysicsModel, Scene, Simulator, State};
 use std::fmt::Write;
@@ -106,13 +107,13 @@ pub fn run(args: DemoArgs) -> Result<()> {
                 config.particles = n;
             }
             let request = TrackRequest { config, training: training.clone(), figure: None, start: None };
-            let outcome = track_sequence(&sequence, &request, |_| {})?;
+            let outcome = track_and_score(&sequence, &request, |_| {})?;
             // The track's outputs and report, as `dynatrack track` writes them.
             let track_dir = dir.join(slug);
             std::fs::create_dir(&track_dir).with_context(|| format!("cannot create {}", track_dir.display()))?;
             write_track_outputs(&track_dir, &format!("{name}: {method}"), &sequence, &outcome, &request.config, OVERLAY_EVERY)?;
             let (abs, rel) = (outcome.abs_mm().unwrap_or((f64::NAN, 0.0)), outcome.rel_mm().unwrap_or((f64::NAN, 0.0)));
-            let line = format!("| {name} | {method} | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.1} |", abs.0, abs.1, rel.0, rel.1, outcome.frames_per_s());
+            let line = format!("| {name} | {method} | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.1} |", abs.0, abs.1, rel.0, rel.1, outcome.run.frames_per_s());
             println!("{line}");
             let _ = writeln!(table, "{line}");
         }

@@ -4,11 +4,11 @@ use crate::output::{write, Outputs};
 use crate::progress::progress;
 use anyhow::{Context, Result};
 use body::{bounds, Figure};
-use eval::metrics::{mean_std, MeanStd};
-use eval::tracking::{track_sequence, TrackOutcome, TrackRequest};
+use eval::metrics::MeanStd;
+use eval::score::{track_and_score, ScoredTrack};
 use mocap::{load_motions, write_bvh, write_mot, write_tracks_at, write_trc, ImportOptions, Motion, Tracks};
 use std::path::PathBuf;
-use track::{Filter, Prior, TrackConfig};
+use track::{Filter, Prior, TrackConfig, TrackRequest};
 use vision::Sequence;
 
 /// Options of `dynatrack track`.
@@ -122,16 +122,16 @@ pub fn run(args: TrackArgs) -> Result<()> {
         start: args.init.as_deref().map(|spec| super::motion_frame(spec).map(|(_, state)| state)).transpose()?,
     };
     let bar = progress(sequence.len() as u64, "tracking", args.json);
-    let outcome = track_sequence(&sequence, &request, |f| bar.set_position(f as u64))?;
+    let outcome = track_and_score(&sequence, &request, |f| bar.set_position(f as u64))?;
     bar.finish_and_clear();
     write_track_outputs(&out, &args.sequence.display().to_string(), &sequence, &outcome, &config, args.overlay_every)?;
     outputs.publish()?;
-    let track = &outcome.track;
+    let track = &outcome.run.track;
 
     let summary = TrackSummary {
         frames: track.poses.len(),
-        seconds: outcome.seconds,
-        frames_per_s: outcome.frames_per_s(),
+        seconds: outcome.run.seconds,
+        frames_per_s: outcome.run.frames_per_s(),
         abs_mm: outcome.abs_mm().map(MeanStd::from),
         rel_mm: outcome.rel_mm().map(MeanStd::from),
         plausibility: outcome.plausibility,
@@ -168,14 +168,14 @@ fn toml_error(text: &str, error: &toml::de::Error) -> String {
 /// inside it): the motion, BVH, joint-track CSV, OpenSim's `track.trc` markers and `track.mot`
 /// joint angles, `metrics.json` with ground truth, overlays of every `overlay_every`-th frame
 /// (0: none) and `report.html` titled `title`.
-pub fn write_track_outputs(dir: &std::path::Path, title: &str, sequence: &Sequence, outcome: &TrackOutcome, config: &TrackConfig, overlay_every: usize) -> Result<()> {
-    let (track, figure) = (&outcome.track, &outcome.figure);
-    let metrics = outcome.errors_mm.as_ref().map(|(abs, rel)| {
-        let ((am, asd), (rm, rsd)) = (mean_std(abs), mean_std(rel));
+pub fn write_track_outputs(dir: &std::path::Path, title: &str, sequence: &Sequence, outcome: &ScoredTrack, config: &TrackConfig, overlay_every: usize) -> Result<()> {
+    let (track, figure) = (&outcome.run.track, &outcome.run.figure);
+    let metrics = outcome.errors.as_ref().map(|errors| {
+        let ((am, asd), (rm, rsd)) = (errors.absolute(), errors.relative());
         Metrics {
             times_s: track.times_s.clone(),
-            abs_mm: abs.clone(),
-            rel_mm: rel.clone(),
+            abs_mm: errors.absolute_mm.clone(),
+            rel_mm: errors.relative_mm.clone(),
             abs_mean_mm: am,
             abs_std_mm: asd,
             rel_mean_mm: rm,
@@ -214,9 +214,9 @@ pub fn write_track_outputs(dir: &std::path::Path, title: &str, sequence: &Sequen
     let report = eval::report::html_report(&eval::report::ReportInput {
         title,
         times_s: &track.times_s,
-        errors_mm: outcome.errors_mm.as_ref().map(|(a, r)| (a.as_slice(), r.as_slice())),
+        errors: outcome.errors.as_ref(),
         plausibility: &outcome.plausibility,
-        frames_per_s: outcome.frames_per_s(),
+        frames_per_s: outcome.run.frames_per_s(),
         config_json: &config_json,
         overlays: &overlays,
     });

@@ -1,15 +1,13 @@
-//! Tracking a sequence end to end, as `dynatrack track`, `bench` and `demo` do: the scene, the
-//! initial state, the tracker's figure, the exemplar prior and the noise from training motions,
-//! the filter run, and the errors against the ground truth.
+//! Tracking a sequence end to end, as `dynatrack track`, `bench` and `demo` do (§4 of the
+//! paper): the scene, the initial state, the tracker's figure with joint limits learned from the
+//! training motions (rad), the exemplar prior and the noise from training motions, and the filter
+//! run; `eval` scores the outcome against the ground truth.
 
-use crate::metrics::{marker_errors_mm, mean_std};
-use crate::plausibility::{plausibility, Plausibility};
-use crate::EvalError;
+use crate::{default_sigma, sigma_from_training, MotionModel, Prior, Track, TrackConfig, TrackError, Tracker};
 use body::Figure;
 use control::ExemplarDatabase;
 use mocap::Motion;
 use physics::{Scene, State};
-use track::{default_sigma, sigma_from_training, MotionModel, Track, TrackConfig, Tracker};
 use vision::Sequence;
 
 /// What to track with.
@@ -26,32 +24,22 @@ pub struct TrackRequest {
     pub start: Option<State>,
 }
 
-/// A track and how good it is.
+/// A track with what it was tracked in and against.
 #[derive(Clone, Debug)]
 pub struct TrackOutcome {
     /// The track.
     pub track: Track,
     /// The tracker's figure.
     pub figure: Figure,
+    /// The sequence's scene.
+    pub scene: Scene,
+    /// The sequence's ground-truth motion, if it has one.
+    pub truth: Option<Motion>,
     /// Seconds of wall time.
     pub seconds: f64,
-    /// Per-frame absolute and pelvis-relative 15-marker errors, mm (with ground truth).
-    pub errors_mm: Option<(Vec<f64>, Vec<f64>)>,
-    /// Physical plausibility of the track in the sequence's scene.
-    pub plausibility: Plausibility,
 }
 
 impl TrackOutcome {
-    /// Mean and standard deviation of the absolute errors, mm.
-    pub fn abs_mm(&self) -> Option<(f64, f64)> {
-        self.errors_mm.as_ref().map(|(a, _)| mean_std(a))
-    }
-
-    /// Mean and standard deviation of the pelvis-relative errors, mm.
-    pub fn rel_mm(&self) -> Option<(f64, f64)> {
-        self.errors_mm.as_ref().map(|(_, r)| mean_std(r))
-    }
-
     /// Frames per second of the run.
     pub fn frames_per_s(&self) -> f64 {
         self.track.poses.len() as f64 / self.seconds.max(1e-9)
@@ -59,7 +47,7 @@ impl TrackOutcome {
 }
 
 /// The scene named or given in a sequence (flat ground when it names none).
-pub fn sequence_scene(sequence: &Sequence) -> Result<Scene, EvalError> {
+pub fn sequence_scene(sequence: &Sequence) -> Result<Scene, TrackError> {
     match &sequence.scene {
         None => Ok(Scene::flat()),
         Some(serde_json::Value::String(name)) => Ok(Scene::resolve(name)?),
@@ -68,7 +56,7 @@ pub fn sequence_scene(sequence: &Sequence) -> Result<Scene, EvalError> {
 }
 
 /// The sequence's ground-truth motion, if it has one.
-pub fn ground_truth(sequence: &Sequence) -> Result<Option<Motion>, EvalError> {
+pub fn ground_truth(sequence: &Sequence) -> Result<Option<Motion>, TrackError> {
     match sequence.ground_truth.as_ref().and_then(|g| g.motion.as_ref()) {
         Some(path) => Ok(Some(Motion::load(&sequence.path(path))?)),
         None => Ok(None),
@@ -76,7 +64,7 @@ pub fn ground_truth(sequence: &Sequence) -> Result<Option<Motion>, EvalError> {
 }
 
 /// Tracks `sequence` as `request` says, with `progress(frame)` after every frame.
-pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: impl FnMut(usize)) -> Result<TrackOutcome, EvalError> {
+pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: impl FnMut(usize)) -> Result<TrackOutcome, TrackError> {
     let scene = sequence_scene(sequence)?;
     let truth = ground_truth(sequence)?;
     let start = match (&request.start, &truth) {
@@ -87,7 +75,7 @@ pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: imp
             State { q: truth.pose_at(t), qdot: truth.velocity(frame) }
         }
         (None, None) => {
-            return Err(EvalError::Invalid(format!(
+            return Err(TrackError::Invalid(format!(
                 "{}: no initialization: pass --init MOTION[:FRAME] or give the sequence a ground-truth motion",
                 sequence.dir.display()
             )))
@@ -101,7 +89,7 @@ pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: imp
     // Joint limits learned from the training motions (§3.1, §4.1), holding the start pose; not
     // for the passive prior, which is there for what the training motions do not show (narrowed
     // to the demo's walk, its fall off a ledge was tracked at 297 mm instead of 120).
-    let figure = if request.config.learn_limits && !request.training.is_empty() && request.config.prior != track::Prior::Passive {
+    let figure = if request.config.learn_limits && !request.training.is_empty() && request.config.prior != Prior::Passive {
         let limits = figure.limits().narrowed_to(request.training.iter().flat_map(|m| m.frames()), request.config.limits_margin_rad, &start.q)?;
         figure.with_limits(limits)
     } else {
@@ -111,7 +99,7 @@ pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: imp
     let database = if request.training.is_empty() {
         None
     } else {
-        Some(ExemplarDatabase::build(&request.training, frame_s, request.config.regression, &figure).map_err(|e| EvalError::Invalid(e.to_string()))?)
+        Some(ExemplarDatabase::build(&request.training, frame_s, request.config.regression, &figure)?)
     };
     let sigma = match &database {
         None => default_sigma().map(|s| s * (frame_s * 30.0).sqrt()),
@@ -120,13 +108,9 @@ pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: imp
             sigma_from_training(&model, &request.training, frame_s)
         }
     };
-    let tracker = Tracker::new(sequence, &figure, &scene, request.config.clone(), database.as_ref(), sigma).map_err(|e| EvalError::Invalid(e.to_string()))?;
+    let tracker = Tracker::new(sequence, &figure, &scene, request.config.clone(), database.as_ref(), sigma)?;
     let started = std::time::Instant::now();
-    let track = tracker.run(start, progress).map_err(|e| EvalError::Invalid(e.to_string()))?;
+    let track = tracker.run(start, progress)?;
     let seconds = started.elapsed().as_secs_f64();
-    let errors_mm = truth.as_ref().map(|truth| {
-        track.poses.iter().zip(&track.times_s).map(|(q, &t)| marker_errors_mm(&figure, q, truth.figure(), &truth.pose_at(t))).unzip()
-    });
-    let plausibility = plausibility(&figure, &track.poses, &scene);
-    Ok(TrackOutcome { track, figure, seconds, errors_mm, plausibility })
+    Ok(TrackOutcome { track, figure, scene, truth, seconds })
 }

@@ -92,10 +92,10 @@ fn captured_walk(name: &str) -> (Sequence, Vec<Motion>) {
 }
 
 /// The physics prior's particle filter on a sequence.
-fn physics_request(particles: usize, training: &[Motion]) -> eval::tracking::TrackRequest {
+fn physics_request(particles: usize, training: &[Motion]) -> track::TrackRequest {
     let mut config = TrackConfig::new(Prior::Physics, Filter::Pf, 4);
     config.particles = particles;
-    eval::tracking::TrackRequest { config, training: training.to_vec(), figure: None, start: None }
+    track::TrackRequest { config, training: training.to_vec(), figure: None, start: None }
 }
 
 #[test]
@@ -104,10 +104,10 @@ fn same_seed_same_track_on_one_and_two_threads() {
     let request = physics_request(24, &training);
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| eval::tracking::track_sequence(&sequence, &request, |_| {}).unwrap())
+        pool.install(|| eval::score::track_and_score(&sequence, &request, |_| {}).unwrap())
     };
     let (one, two) = (run(1), run(2));
-    for (a, b) in one.track.poses.iter().zip(&two.track.poses) {
+    for (a, b) in one.run.track.poses.iter().zip(&two.run.track.poses) {
         assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
     }
     // The same track is also a good one (a deterministic tracker that lost the walk, or ignored
@@ -120,10 +120,10 @@ fn same_seed_same_track_on_one_and_two_threads() {
 #[test]
 fn physics_beats_the_plain_filter_on_a_captured_walk() {
     let (sequence, training) = captured_walk("captured");
-    let physics = eval::tracking::track_sequence(&sequence, &physics_request(100, &training), |_| {}).unwrap().abs_mm().unwrap().0;
+    let physics = eval::score::track_and_score(&sequence, &physics_request(100, &training), |_| {}).unwrap().abs_mm().unwrap().0;
     let mut smooth_request = physics_request(100, &training);
     smooth_request.config.prior = Prior::Smooth;
-    let smooth = eval::tracking::track_sequence(&sequence, &smooth_request, |_| {}).unwrap().abs_mm().unwrap().0;
+    let smooth = eval::score::track_and_score(&sequence, &smooth_request, |_| {}).unwrap().abs_mm().unwrap().0;
     // Measured with 100 particles, a person of jittered shape and noisy masks: 40-47 mm over
     // tracker seeds 1-4 and two renderings (seeds 3 and 8; this one 40-44 mm), the smooth prior
     // 66-99 mm. 55 mm is the worst run plus about 3.5 standard deviations (2.3 mm).
