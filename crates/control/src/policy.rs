@@ -6,12 +6,12 @@
 use rand::Rng;
 
 /// A control policy.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum Policy {
-    /// Actuated, following the exemplar prior.
+    /// Actuated: the exemplar prior followed by the hybrid controller (the paper's A).
     Active,
-    /// Unactuated.
+    /// Unactuated: no motor forces at all (the paper's P).
     Passive,
 }
 

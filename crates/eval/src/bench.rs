@@ -21,13 +21,13 @@ pub struct Method {
 
 impl Method {
     /// Parses a method name: `physics` (the physics prior with the particle filter), or
-    /// `pf-<prior>` / `apf<layers>-<prior>` with a prior of [`Prior::NAMES`].
+    /// `pf-<prior>` / `apf<layers>-<prior>` with a prior's command-line name.
     pub fn parse(name: &str) -> Option<Method> {
         if name == "physics" {
             return Some(Method { prior: Prior::Physics, filter: Filter::Pf });
         }
         let (filter, prior) = name.split_once('-')?;
-        let prior = Prior::from_name(prior)?;
+        let prior: Prior = prior.parse().ok()?;
         let filter = match filter {
             "pf" => Filter::Pf,
             apf => Filter::Apf { layers: apf.strip_prefix("apf")?.parse().ok().filter(|&l: &usize| l > 0)? },

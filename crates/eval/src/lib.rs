@@ -17,15 +17,12 @@ pub enum EvalError {
     /// A motion could not be used.
     #[error(transparent)]
     Mocap(#[from] mocap::MocapError),
-    /// Cameras, masks or sequences.
-    #[error(transparent)]
-    Vision(#[from] vision::VisionError),
-    /// A scene.
+    /// The physics model of the prediction experiment.
     #[error(transparent)]
     Physics(#[from] physics::PhysicsError),
-    /// A figure or its limits.
+    /// The exemplar database of the prediction experiment.
     #[error(transparent)]
-    Body(#[from] body::BodyError),
+    Control(#[from] control::ControlError),
     /// The tracker.
     #[error(transparent)]
     Track(#[from] track::TrackError),

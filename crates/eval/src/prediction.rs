@@ -190,7 +190,7 @@ pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &Pr
     let predictors: Vec<Predictor> = motions
         .iter()
         .map(|motion| {
-            let database = ExemplarDatabase::build(training, PREDICTION_STEP_S, RegressionConfig::default(), motion.figure()).map_err(|e| EvalError::Invalid(e.to_string()))?;
+            let database = ExemplarDatabase::build(training, PREDICTION_STEP_S, RegressionConfig::default(), motion.figure())?;
             Ok(Predictor { database, model: PhysicsModel::new(motion.figure(), &Scene::flat(), &PhysicsConfig::default())?, scene: Scene::flat() })
         })
         .collect::<Result<_, EvalError>>()?;

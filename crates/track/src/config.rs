@@ -21,7 +21,8 @@ pub enum Filter {
 }
 
 /// Every setting of a tracking run, with the paper's defaults; loadable from TOML (every field
-/// optional, sections `likelihood`, `switching`, `controller`, `regression`, `physics`).
+/// optional, sections `likelihood`, `switching`, `controller`, `regression`, `physics`): a run's
+/// settings are [`TrackConfig::resolve`]d from a file, the view count and command-line values.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TrackConfig {
@@ -115,3 +116,89 @@ impl TrackConfig {
 /// Margin by which joint limits learned from training motions are widened, rad.
 pub const LEARNED_LIMITS_MARGIN_RAD: f64 = 0.2;
 
+/// What can be wrong with the settings of a run.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The settings file is not TOML of [`TrackConfig`]'s fields (the error has the span).
+    #[error(transparent)]
+    Toml(#[from] toml::de::Error),
+    /// A setting past its range or bound.
+    #[error(transparent)]
+    Bounds(#[from] body::OutOfBounds),
+}
+
+/// Values given on a command line: each overrides the file's and the defaults only when given.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Overrides {
+    /// The motion model.
+    pub prior: Option<Prior>,
+    /// The filter.
+    pub filter: Option<Filter>,
+    /// Particles.
+    pub particles: Option<usize>,
+    /// Random seed.
+    pub seed: Option<u64>,
+}
+
+/// The settings whose defaults depend on the number of views, as a file gives them.
+#[derive(serde::Deserialize)]
+struct ViewDependent {
+    particles: Option<usize>,
+}
+
+impl TrackConfig {
+    /// The settings of a run on a sequence of `views` views: the paper's defaults for that many
+    /// views ([`TrackConfig::new`]), then every field the TOML text `file` sets, then every
+    /// override given; checked ([`TrackConfig::validate`]).
+    pub fn resolve(file: Option<&str>, views: usize, overrides: Overrides) -> Result<TrackConfig, ConfigError> {
+        let defaults = TrackConfig::new(Prior::Physics, Filter::Pf, views);
+        let mut config = match file {
+            None => defaults,
+            Some(text) => {
+                // Every field the file leaves out is filled from `Default` (4 views), then the
+                // view-dependent ones it leaves out are put back to the defaults for `views`.
+                let from_file: TrackConfig = toml::from_str(text)?;
+                let given: ViewDependent = toml::from_str(text)?;
+                TrackConfig { particles: given.particles.unwrap_or(defaults.particles), ..from_file }
+            }
+        };
+        config.prior = overrides.prior.unwrap_or(config.prior);
+        config.filter = overrides.filter.unwrap_or(config.filter);
+        config.particles = overrides.particles.unwrap_or(config.particles);
+        config.seed = overrides.seed.unwrap_or(config.seed);
+        config.validate()?;
+        Ok(config)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_file_without_particles_gets_the_defaults_of_its_view_count() {
+        let resolve = |views| TrackConfig::resolve(Some("rho = 0.4\n"), views, Overrides::default()).unwrap();
+        let (one, four) = (resolve(1), resolve(4));
+        assert_eq!((one.particles, four.particles), (1000, 250));
+        assert_eq!((one.rho, four.rho), (0.4, 0.4));
+        assert_eq!(TrackConfig::resolve(None, 1, Overrides::default()).unwrap().particles, 1000);
+    }
+
+    #[test]
+    fn the_command_line_overrides_only_what_it_gives() {
+        let file = Some("seed = 7\nparticles = 64\nprior = \"smooth\"\n[regression]\nk = 6\n");
+        let kept = TrackConfig::resolve(file, 1, Overrides::default()).unwrap();
+        assert_eq!((kept.seed, kept.particles, kept.prior, kept.regression.k), (7, 64, Prior::Smooth, 6));
+        assert_eq!(kept.regression.w, RegressionConfig::default().w);
+        let overridden = TrackConfig::resolve(file, 1, Overrides { seed: Some(2), prior: Some(Prior::Mocap), ..Overrides::default() }).unwrap();
+        assert_eq!((overridden.seed, overridden.particles, overridden.prior, overridden.regression.k), (2, 64, Prior::Mocap, 6));
+    }
+
+    #[test]
+    fn resolved_settings_are_checked() {
+        let error = TrackConfig::resolve(Some("[likelihood]\ndownscale = 0\n"), 4, Overrides::default()).unwrap_err();
+        assert!(error.to_string().contains("likelihood.downscale = 0"), "{error}");
+        let error = TrackConfig::resolve(None, 4, Overrides { particles: Some(0), ..Overrides::default() }).unwrap_err();
+        assert!(error.to_string().contains("particles = 0"), "{error}");
+    }
+}

@@ -18,7 +18,7 @@ mod resampling;
 mod session;
 mod streams;
 
-pub use config::{Filter, TrackConfig, LEARNED_LIMITS_MARGIN_RAD};
+pub use config::{ConfigError, Filter, Overrides, TrackConfig, LEARNED_LIMITS_MARGIN_RAD};
 pub use filter::{annealing_exponent, Timing, Track, Tracker, PARTICLES_PER_WORKER, PENETRATION_TOLERANCE_M};
 pub use motion::{MotionModel, MotionState, MotionTools, Prior, Step};
 pub use noise::{default_sigma, sigma_from_training, MIN_SIGMA, NOISE_QUANTILE};

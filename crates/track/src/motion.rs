@@ -12,13 +12,15 @@ use control::{next_policy, ControllerConfig, ControllerKind, ExemplarDatabase, P
 use physics::{PhysicsModel, Scene, Simulator, State};
 use rand::Rng;
 
-/// The motion model.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+/// The motion model; named on the command line as `smooth`, `constvel`, `mocap`, `physics` and
+/// `passive` ([`clap::ValueEnum`], [`std::str::FromStr`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum Prior {
     /// `q_{f+1} ~ N(q_f, Σ)` (eq. 1).
     Smooth,
     /// `q_{f+1} ~ N(q_f + Δt q̇_f, Σ)` (eq. 2).
+    #[value(name = "constvel")]
     ConstVel,
     /// `q_{f+1} ~ N(π_A(q_f, q̇_f), Σ)` with the root moved by noise only (eq. 11).
     Mocap,
@@ -32,15 +34,6 @@ pub enum Prior {
 impl Prior {
     /// Every prior, in the order the prediction experiment reports them.
     pub const ALL: [Prior; 5] = [Prior::Smooth, Prior::ConstVel, Prior::Mocap, Prior::Physics, Prior::Passive];
-
-    /// The names of the priors on the command line, in the order of [`Prior::from_name`].
-    pub const NAMES: [&'static str; 5] = ["physics", "passive", "smooth", "constvel", "mocap"];
-
-    /// The prior of a command-line name.
-    pub fn from_name(name: &str) -> Option<Prior> {
-        let priors = [Prior::Physics, Prior::Passive, Prior::Smooth, Prior::ConstVel, Prior::Mocap];
-        Prior::NAMES.iter().position(|&n| n == name).map(|i| priors[i])
-    }
 
     /// Whether the prior needs the exemplar database of training motions.
     pub fn needs_training(self) -> bool {
@@ -59,6 +52,15 @@ impl Prior {
         } else {
             Policy::Active
         }
+    }
+}
+
+impl std::str::FromStr for Prior {
+    type Err = String;
+
+    /// The prior of a command-line name.
+    fn from_str(name: &str) -> Result<Self, String> {
+        <Prior as clap::ValueEnum>::from_str(name, false)
     }
 }
 

@@ -4,19 +4,10 @@ use crate::output::{write, Outputs};
 use crate::progress::progress;
 use anyhow::{bail, Context, Result};
 use body::{bounds, Figure};
-use control::{active_rollout, ControllerConfig, ControllerKind, ExemplarDatabase, PoseController, RegressionConfig};
+use control::{active_rollout, ControllerConfig, ControllerKind, ExemplarDatabase, Policy, PoseController, RegressionConfig};
 use mocap::{load_motions, ImportOptions, Motion};
 use physics::{rollout, Passive, PhysicsConfig, PhysicsModel, Scene, Simulator, State};
 use std::path::{Path, PathBuf};
-
-/// The control policy to simulate.
-#[derive(Clone, Copy, Debug, clap::ValueEnum)]
-pub enum Policy {
-    /// No motor forces at all (the paper's passive policy P).
-    Passive,
-    /// The exemplar prior followed by the hybrid controller (the active policy A; needs --train).
-    Active,
-}
 
 /// Options of `dynatrack simulate`.
 #[derive(clap::Args)]

@@ -8,7 +8,7 @@ use eval::metrics::MeanStd;
 use eval::score::{track_and_score, ScoredTrack};
 use mocap::{load_motions, write_bvh, write_mot, write_tracks_at, write_trc, ImportOptions, Motion, Tracks};
 use std::path::PathBuf;
-use track::{Filter, Prior, TrackConfig, TrackRequest};
+use track::{ConfigError, Filter, Overrides, Prior, TrackConfig, TrackRequest};
 use vision::Sequence;
 
 /// Options of `dynatrack track`.
@@ -19,11 +19,11 @@ pub struct TrackArgs {
     /// Motion prior: physics (Algorithm 1), passive (the simulation without motor forces or
     /// training, §4.8), smooth, constvel or mocap (kinematic) [default: physics, or the config
     /// file's].
-    #[arg(long, value_parser = Prior::NAMES)]
-    prior: Option<String>,
+    #[arg(long, value_enum)]
+    prior: Option<Prior>,
     /// Filter: pf (particle filter) or apf (annealed particle filter) [default: pf, or the config file's].
-    #[arg(long, value_parser = ["pf", "apf"])]
-    filter: Option<String>,
+    #[arg(long, value_enum)]
+    filter: Option<FilterKind>,
     /// Annealing layers of the apf filter.
     #[arg(long, default_value_t = 5)]
     layers: usize,
@@ -46,9 +46,9 @@ pub struct TrackArgs {
     /// The tracker's figure (JSON) [default: the first training motion's, else the default adult].
     #[arg(long)]
     figure: Option<PathBuf>,
-    /// Random seed.
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
+    /// Random seed [default: 1, or the config file's].
+    #[arg(long)]
+    seed: Option<u64>,
     /// Write an overlay image of every view for every k-th frame (0: none).
     #[arg(long, default_value_t = 10)]
     overlay_every: usize,
@@ -58,6 +58,15 @@ pub struct TrackArgs {
     /// Print the summary as one JSON object on stdout.
     #[arg(long)]
     json: bool,
+}
+
+/// The filters by name; `apf` takes its layers from `--layers`.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum FilterKind {
+    /// The particle filter.
+    Pf,
+    /// The annealed particle filter.
+    Apf,
 }
 
 #[derive(serde::Serialize)]
@@ -93,27 +102,21 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let mut outputs = Outputs::new(inputs);
     let out = outputs.folder(&args.out)?;
     let sequence = Sequence::load(&args.sequence)?;
-    let mut config = match &args.config {
-        Some(path) => {
-            let text = body::bounds::read_text(path).with_context(|| format!("cannot read {}", path.display()))?;
-            toml::from_str::<TrackConfig>(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), toml_error(&text, &e)))?
-        }
-        None => TrackConfig::new(Prior::Physics, Filter::Pf, sequence.cameras.len()),
-    };
-    if let Some(prior) = &args.prior {
-        config.prior = Prior::from_name(prior).ok_or_else(|| anyhow::anyhow!("--prior {prior}: not one of {}", Prior::NAMES.join(", ")))?;
-    }
-    match args.filter.as_deref() {
-        Some("apf") => config.filter = Filter::Apf { layers: args.layers },
-        Some(_) => config.filter = Filter::Pf,
-        None => {}
-    }
-    config.seed = args.seed;
+    let text = args.config.as_deref().map(|path| body::bounds::read_text(path).with_context(|| format!("cannot read {}", path.display()))).transpose()?;
     if let Some(n) = args.particles {
-        config.particles = bounds::count("--particles", n, 1, bounds::MAX_PARTICLES)?;
+        bounds::count("--particles", n, 1, bounds::MAX_PARTICLES)?;
     }
     bounds::count("--layers", args.layers, 1, bounds::MAX_LAYERS)?;
-    config.validate().map_err(|e| anyhow::anyhow!("{}: {e}", args.config.as_deref().map_or("settings".into(), |p| p.display().to_string())))?;
+    let filter = args.filter.map(|kind| match kind {
+        FilterKind::Pf => Filter::Pf,
+        FilterKind::Apf => Filter::Apf { layers: args.layers },
+    });
+    let overrides = Overrides { prior: args.prior, filter, particles: args.particles, seed: args.seed };
+    let settings = args.config.as_deref().map_or("settings".into(), |p| p.display().to_string());
+    let config = TrackConfig::resolve(text.as_deref(), sequence.cameras.len(), overrides).map_err(|e| match e {
+        ConfigError::Toml(e) => anyhow::anyhow!("{settings}: {}", toml_error(text.as_deref().unwrap_or_default(), &e)),
+        ConfigError::Bounds(e) => anyhow::anyhow!("{settings}: {e}"),
+    })?;
     let training = if args.train.is_empty() { Vec::new() } else { load_motions(&args.train, &ImportOptions { skeleton: args.skeleton.clone(), ..ImportOptions::default() })? };
     let request = TrackRequest {
         config: config.clone(),
