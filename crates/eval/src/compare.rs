@@ -2,8 +2,9 @@
 //! matching frames by time (a track may hold fewer frames than the truth, at uneven times: the
 //! truth is interpolated at the track's times).
 
+use crate::score::Errors;
 use crate::EvalError;
-use body::markers::{EVAL_MARKER_COUNT, EVAL_MARKER_NAMES};
+use body::markers::EVAL_MARKER_COUNT;
 use mocap::{Motion, Tracks};
 use nalgebra::Vector3;
 
@@ -52,15 +53,15 @@ impl Truth {
 /// frame) at `times_s` (increasing) against the truth; frames outside the truth's time span and
 /// markers the truth lacks are left out, and pelvis-relative errors need the truth's pelvis. No
 /// frame in the truth's span, or none with its pelvis, is an error naming the spans.
-pub fn errors_against(track_markers: &[Vec<Vector3<f64>>], times_s: &[f64], truth: &Truth) -> Result<(Vec<f64>, Vec<f64>), EvalError> {
+pub fn errors_against(track_markers: &[Vec<Vector3<f64>>], times_s: &[f64], truth: &Truth) -> Result<Errors, EvalError> {
     if let Some(f) = times_s.windows(2).position(|w| w[1] <= w[0] || w[1].is_nan()) {
-        return Err(EvalError::Invalid(format!("the track's frame times do not increase at frame {}: {} s after {} s", f + 1, times_s[f + 1], times_s[f])));
+        return Err(EvalError::TimesNotIncreasing { frame: f + 1, time_s: times_s[f + 1], previous_s: times_s[f] });
     }
     let (start, end) = truth.span_s();
     let inside = |t: f64| t >= start - SPAN_SLACK_S && t <= end + SPAN_SLACK_S;
     if !times_s.iter().any(|&t| inside(t)) {
-        let (first, last) = (times_s.first().copied().unwrap_or(f64::NAN), times_s.last().copied().unwrap_or(f64::NAN));
-        return Err(EvalError::Invalid(format!("the track ({first:.3}-{last:.3} s) and the truth ({start:.3}-{end:.3} s) do not overlap in time")));
+        let (track_start_s, track_end_s) = (times_s.first().copied().unwrap_or(f64::NAN), times_s.last().copied().unwrap_or(f64::NAN));
+        return Err(EvalError::NoOverlap { track_start_s, track_end_s, truth_start_s: start, truth_end_s: end });
     }
     let (mut absolute, mut relative) = (Vec::new(), Vec::new());
     for (markers, &t) in track_markers.iter().zip(times_s).filter(|(_, &t)| inside(t)) {
@@ -77,10 +78,10 @@ pub fn errors_against(track_markers: &[Vec<Vector3<f64>>], times_s: &[f64], trut
         }
     }
     if absolute.is_empty() {
-        return Err(EvalError::Invalid(format!("the truth has none of the markers {} at the track's times", EVAL_MARKER_NAMES.join(", "))));
+        return Err(EvalError::NoMarkers);
     }
     if relative.is_empty() {
-        return Err(EvalError::Invalid("the truth has no pelvis marker at the track's times: no pelvis-relative error".into()));
+        return Err(EvalError::NoPelvis);
     }
-    Ok((absolute, relative))
+    Ok(Errors { absolute_mm: absolute, relative_mm: relative })
 }

@@ -26,7 +26,42 @@ pub enum EvalError {
     /// The tracker.
     #[error(transparent)]
     Track(#[from] track::TrackError),
-    /// Options that do not fit together.
-    #[error("{0}")]
-    Invalid(String),
+    /// Test motions too short for the longest horizon of the prediction experiment.
+    #[error("no starting poses: the longest horizon needs test motions of more than {frames} frames at {fps} fps, the longest has {longest}")]
+    NoStarts {
+        /// Frames a test motion needs.
+        frames: usize,
+        /// The experiment's rate, frames/s.
+        fps: f64,
+        /// Frames of the longest test motion.
+        longest: usize,
+    },
+    /// A track whose frame times do not increase.
+    #[error("the track's frame times do not increase at frame {frame}: {time_s} s after {previous_s} s")]
+    TimesNotIncreasing {
+        /// The frame.
+        frame: usize,
+        /// Its time, s.
+        time_s: f64,
+        /// The previous frame's time, s.
+        previous_s: f64,
+    },
+    /// A track and a truth that do not overlap in time.
+    #[error("the track ({track_start_s:.3}-{track_end_s:.3} s) and the truth ({truth_start_s:.3}-{truth_end_s:.3} s) do not overlap in time")]
+    NoOverlap {
+        /// The track's first time, s.
+        track_start_s: f64,
+        /// The track's last time, s.
+        track_end_s: f64,
+        /// The truth's first time, s.
+        truth_start_s: f64,
+        /// The truth's last time, s.
+        truth_end_s: f64,
+    },
+    /// A truth with none of the evaluation markers at the track's times.
+    #[error("the truth has none of the markers {} at the track's times", body::markers::EVAL_MARKER_NAMES.join(", "))]
+    NoMarkers,
+    /// A truth without the pelvis marker at the track's times.
+    #[error("the truth has no pelvis marker at the track's times: no pelvis-relative error")]
+    NoPelvis,
 }

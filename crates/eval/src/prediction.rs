@@ -181,11 +181,7 @@ pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &Pr
         .collect();
     if starts.is_empty() {
         let longest_test = motions.iter().map(Motion::len).max().unwrap_or(0);
-        return Err(EvalError::Invalid(format!(
-            "no starting poses: the longest horizon needs test motions of more than {} frames at {} fps, the longest has {longest_test}",
-            max_steps + 1,
-            1.0 / PREDICTION_STEP_S
-        )));
+        return Err(EvalError::NoStarts { frames: max_steps + 1, fps: 1.0 / PREDICTION_STEP_S, longest: longest_test });
     }
     let predictors: Vec<Predictor> = motions
         .iter()

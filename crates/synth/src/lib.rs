@@ -26,7 +26,22 @@ pub enum SynthError {
     /// The rendered person's figure.
     #[error(transparent)]
     Body(#[from] body::BodyError),
-    /// Options that do not fit together.
-    #[error("{0}")]
-    Invalid(String),
+    /// A shape jitter outside [0, 0.5).
+    #[error("shape jitter {jitter} must be in [0, 0.5)")]
+    ShapeJitter {
+        /// The jitter asked for.
+        jitter: f64,
+    },
+    /// A walk too short to carry onto a scene.
+    #[error("a walk to move onto a scene needs at least 3 frames, not {frames}")]
+    ShortWalk {
+        /// Its frames.
+        frames: usize,
+    },
+    /// A marker the terrain fit needs that the figure lacks.
+    #[error("no marker `{name}`")]
+    NoMarker {
+        /// The marker's name.
+        name: String,
+    },
 }

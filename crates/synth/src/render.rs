@@ -78,7 +78,7 @@ pub fn jittered_figure(figure: &Figure, jitter: f64, rng: &mut impl Rng) -> Resu
         return Ok(figure.clone());
     }
     if !(0.0..0.5).contains(&jitter) {
-        return Err(SynthError::Invalid(format!("--shape-jitter {jitter} must be in [0, 0.5)")));
+        return Err(SynthError::ShapeJitter { jitter });
     }
     let mut d: Dimensions = figure.dimensions().clone();
     let mut factor = || rng.gen_range(1.0 - jitter..=1.0 + jitter);

@@ -32,7 +32,7 @@ pub fn onto_scene(walk: &Motion, scene: &Scene) -> Result<Motion, SynthError> {
     let figure = walk.figure();
     let frames = walk.frames();
     if frames.len() < 3 {
-        return Err(SynthError::Invalid("a walk to move onto a scene needs at least 3 frames".into()));
+        return Err(SynthError::ShortWalk { frames: frames.len() });
     }
     let dt = 1.0 / walk.fps();
     let markers: Vec<Vec<Vector3<f64>>> = frames.iter().map(|q| figure.marker_positions(q)).collect();
@@ -67,7 +67,7 @@ type Followed = (usize, Option<usize>);
 /// The fit of the figure to its markers, the knees left out (free to bend), and the marker each
 /// point of the problem follows.
 fn ik_problem(figure: &Figure) -> Result<(IkProblem<'_>, Vec<Followed>), SynthError> {
-    let index = |name: &str| marker_index(name).ok_or_else(|| SynthError::Invalid(format!("no marker `{name}`")));
+    let index = |name: &str| marker_index(name).ok_or_else(|| SynthError::NoMarker { name: name.into() });
     let foot_markers = [[index("lank")?, LEFT_TOE, HEELS[0]], [index("rank")?, RIGHT_TOE, HEELS[1]]];
     let knees = [index("lkne")?, index("rkne")?];
     let (points, followed) = figure

@@ -46,8 +46,17 @@ pub enum TrackError {
     /// A setting past its range or bound.
     #[error("tracker settings: {0}")]
     Bounds(#[from] body::OutOfBounds),
-    /// Settings that do not fit together.
-    #[error("{0}")]
-    Invalid(String),
+    /// A prior that needs training motions has none.
+    #[error("the mocap and physics priors need training motions")]
+    NeedsTraining {
+        /// The prior.
+        prior: Prior,
+    },
+    /// No start state: none given and the sequence has no ground truth.
+    #[error("{}: no initialization: give a start state or the sequence a ground-truth motion", sequence.display())]
+    NoStart {
+        /// The sequence folder.
+        sequence: std::path::PathBuf,
+    },
 }
 

@@ -134,7 +134,7 @@ impl<'a> MotionModel<'a> {
             (Prior::Passive, _) => Kind::Passive,
             (Prior::Mocap, Some(database)) => Kind::Mocap(database),
             (Prior::Physics, Some(database)) => Kind::Physics(database),
-            (Prior::Mocap | Prior::Physics, None) => return Err(TrackError::Invalid("the mocap and physics priors need training motions (--train)".into())),
+            (Prior::Mocap | Prior::Physics, None) => return Err(TrackError::NeedsTraining { prior }),
         };
         Ok(MotionModel { prior, kind, figure, scene, controller: config.controller, switching: config.switching, rho: config.rho })
     }

@@ -74,12 +74,7 @@ pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: imp
             let frame = ((t * truth.fps()).round() as usize).min(truth.len() - 1);
             State { q: truth.pose_at(t), qdot: truth.velocity(frame) }
         }
-        (None, None) => {
-            return Err(TrackError::Invalid(format!(
-                "{}: no initialization: pass --init MOTION[:FRAME] or give the sequence a ground-truth motion",
-                sequence.dir.display()
-            )))
-        }
+        (None, None) => return Err(TrackError::NoStart { sequence: sequence.dir.clone() }),
     };
     let figure = match (&request.figure, request.training.first()) {
         (Some(figure), _) => figure.clone(),

@@ -59,7 +59,8 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let results = bench(&sequences, &training, &methods, args.seeds, args.particles, |done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
-    })?;
+    })
+    .map_err(super::with_flags)?;
     bar.finish_and_clear();
     let report = serde_json::json!({ "methods": results });
     write(&out.join("results.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;

@@ -3,7 +3,7 @@
 use anyhow::{bail, Result};
 use body::markers::EVAL_MARKER_COUNT;
 use eval::compare::{errors_against, Truth};
-use eval::metrics::{mean_std, MeanStd};
+use eval::metrics::MeanStd;
 use eval::plausibility::{plausibility, Plausibility};
 use mocap::{read_c3d, read_tracks, Motion, UpAxis};
 use physics::Scene;
@@ -58,11 +58,11 @@ pub fn run(args: EvalArgs) -> Result<()> {
         Truth::Motion(Motion::load(&args.truth)?)
     };
     let markers: Vec<_> = motion.frames().iter().map(|q| motion.figure().marker_positions(q).into_iter().take(EVAL_MARKER_COUNT).collect()).collect();
-    let (absolute, relative) = errors_against(&markers, &times_s, &truth)?;
-    let (abs_mm, rel_mm) = (MeanStd::from(mean_std(&absolute)), MeanStd::from(mean_std(&relative)));
+    let errors = errors_against(&markers, &times_s, &truth)?;
+    let (abs_mm, rel_mm) = (MeanStd::from(errors.absolute()), MeanStd::from(errors.relative()));
     let scene = Scene::resolve(&args.scene)?;
     let summary = EvalSummary {
-        frames: absolute.len(),
+        frames: errors.absolute_mm.len(),
         abs_mm,
         rel_mm,
         plausibility: plausibility(motion.figure(), motion.frames(), &scene),

@@ -125,7 +125,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         start: args.init.as_deref().map(|spec| super::motion_frame(spec).map(|(_, state)| state)).transpose()?,
     };
     let bar = progress(sequence.len() as u64, "tracking", args.json);
-    let outcome = track_and_score(&sequence, &request, |f| bar.set_position(f as u64))?;
+    let outcome = track_and_score(&sequence, &request, |f| bar.set_position(f as u64)).map_err(super::with_flags)?;
     bar.finish_and_clear();
     write_track_outputs(&out, &args.sequence.display().to_string(), &sequence, &outcome, &config, args.overlay_every)?;
     outputs.publish()?;
