@@ -1,4 +1,5 @@
 //! Forward kinematics with all markers, and the full marker Jacobian (all 19 markers).
+#![allow(missing_docs)] // criterion_group! defines an undocumented public function.
 use body::Figure;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;

@@ -1,6 +1,7 @@
 //! The active policy's costs: an exemplar query (k = 8) on about 3,000 exemplars, one hybrid
 //! controller solve, and one active-policy particle for one 1/60 s frame (regression +
 //! controller + simulation).
+#![allow(missing_docs)] // criterion_group! defines an undocumented public function.
 use body::Figure;
 use control::*;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};

@@ -9,6 +9,7 @@ use mocap::{Motion, Tracks};
 use nalgebra::Vector3;
 
 /// Ground truth.
+#[allow(clippy::large_enum_variant)] // one per evaluation: boxing would save nothing
 pub enum Truth {
     /// A motion (poses of its own figure).
     Motion(Motion),

@@ -162,13 +162,16 @@ impl Predictor {
     }
 }
 
+/// Per prior label, the pelvis-relative and the absolute errors (mm) per horizon or noise level.
+type Samples = std::collections::BTreeMap<String, (Vec<Vec<f64>>, Vec<Vec<f64>>)>;
+
 /// Runs the experiment: the exemplar prior from `training`, starts from `tests`.
 pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &PredictionOptions, mut progress: impl FnMut(usize, usize)) -> Result<PredictionReport, EvalError> {
     let steps_of = |h: f64| ((h / PREDICTION_STEP_S).round() as usize).max(1);
     let max_steps = options.horizons_s.iter().map(|&h| steps_of(h)).max().unwrap_or(1).max(steps_of(options.noise_horizon_s));
-    let mut sums: std::collections::BTreeMap<String, (Vec<Vec<f64>>, Vec<Vec<f64>>)> =
+    let mut sums: Samples =
         Prior::ALL.iter().map(|&p| (label(p).to_string(), (vec![Vec::new(); options.horizons_s.len()], vec![Vec::new(); options.horizons_s.len()]))).collect();
-    let mut noise_sums: std::collections::BTreeMap<String, (Vec<Vec<f64>>, Vec<Vec<f64>>)> =
+    let mut noise_sums: Samples =
         Prior::ALL.iter().map(|&p| (label(p).to_string(), (vec![Vec::new(); options.noise_levels.len()], vec![Vec::new(); options.noise_levels.len()]))).collect();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
     let mut phase_sums: std::collections::BTreeMap<String, Vec<Vec<f64>>> = Prior::ALL.iter().map(|&p| (label(p).to_string(), vec![Vec::new(); PHASE_BINS])).collect();

@@ -1,5 +1,6 @@
 //! Import with fitting of a CMU walk (02_01, 343 frames at 120 Hz): time per whole file, from
 //! which frames per second follow. Skipped when the shared data is absent.
+#![allow(missing_docs)] // criterion_group! defines an undocumented public function.
 use criterion::{criterion_group, criterion_main, Criterion};
 
 fn import_walk(c: &mut Criterion) {

@@ -182,10 +182,8 @@ fn parse_asf(text: &str, path: &Path) -> Result<Skeleton, MocapError> {
                     }
                 }
             },
-            "hierarchy" => {
-                if words[0] != "begin" && words[0] != "end" {
-                    hierarchy.push((line, words[0].to_string(), words[1..].iter().map(|s| s.to_string()).collect()));
-                }
+            "hierarchy" if words[0] != "begin" && words[0] != "end" => {
+                hierarchy.push((line, words[0].to_string(), words[1..].iter().map(|s| s.to_string()).collect()));
             }
             _ => {}
         }

@@ -324,7 +324,8 @@ mod tests {
 
     #[test]
     fn bad_files_are_one_clear_error() {
-        let cases: [(&str, fn(&mut Vec<u8>), &str); 4] = [
+        type Case = (&'static str, fn(&mut Vec<u8>), &'static str);
+        let cases: [Case; 4] = [
             ("text", |b| *b = b"HIERARCHY".to_vec(), "not a C3D file"),
             ("dec", |b| b[BLOCK + 3] = 85, "processor type 85 (DEC)"),
             ("truncated", |b| b.truncate(2 * BLOCK + 10), "truncated at byte"),

@@ -1,5 +1,6 @@
 //! µs per particle for one 1/60 s frame of passive motion (the figure standing and settling on
 //! flat ground, state restored before every frame), on one and on two threads.
+#![allow(missing_docs)] // criterion_group! defines an undocumented public function.
 use body::Figure;
 use criterion::{criterion_group, criterion_main, Criterion};
 use physics::{Passive, PhysicsConfig, PhysicsModel, Scene, Simulator, State};

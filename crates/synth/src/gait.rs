@@ -20,6 +20,9 @@ use body::markers::SOLES;
 use body::{Figure, Q};
 use mocap::Motion;
 
+/// Toe and heel (m) of the left and the right foot.
+type SolePoints = [[nalgebra::Vector3<f64>; 2]; 2];
+
 /// Walking of `figure` along +x for `seconds` at `speed_m_s`, sampled at `fps`, starting at
 /// gait phase `phase` (0-1).
 pub fn normative_walk(figure: &Figure, seconds: f64, speed_m_s: f64, phase: f64, fps: f64) -> Result<Motion, mocap::MocapError> {
@@ -77,7 +80,7 @@ fn planted(figure: &Figure, cycles: Vec<f64>) -> Vec<Q> {
             .unwrap_or((0, 0));
         (foot, point, feet[foot][point])
     };
-    let mut previous: Option<([[nalgebra::Vector3<f64>; 2]; 2], [bool; 2], f64)> = None;
+    let mut previous: Option<(SolePoints, [bool; 2], f64)> = None;
     for (q, &c) in frames.iter_mut().zip(&cycles) {
         let feet = local(q);
         // Nothing goes below the ground.

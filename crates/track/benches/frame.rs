@@ -3,6 +3,7 @@
 //! is a normative-gait walk rendered in the `ring4` rig; the time per frame is the run over its
 //! frames divided by their count. The split between prediction, likelihood and resampling is
 //! printed once.
+#![allow(missing_docs)] // criterion_group! defines an undocumented public function.
 use body::Figure;
 use control::{ExemplarDatabase, RegressionConfig};
 use criterion::{criterion_group, criterion_main, Criterion};

@@ -1,5 +1,6 @@
 //! µs per silhouette likelihood evaluation of one pose over the 4 views of the `ring4` rig at
 //! the working resolution, and per coupled (two-frame) evaluation.
+#![allow(missing_docs)] // criterion_group! defines an undocumented public function.
 use body::Figure;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use vision::{rig, LikelihoodConfig, Mask, Observation, RasterScratch, SilhouetteLikelihood};

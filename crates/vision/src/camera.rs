@@ -271,9 +271,12 @@ pub fn load_bouguet_cal(path: &Path, name: &str, width: u32, height: u32) -> Res
     Ok(camera)
 }
 
+/// A matrix of an OpenCV `FileStorage` file: its name, rows, columns and row-major values.
+type NamedMatrix = (String, usize, usize, Vec<f64>);
+
 /// Matrices of an OpenCV `FileStorage` YAML file (`name: !!opencv-matrix` with `rows`, `cols`,
 /// `data: [...]`), by name.
-fn opencv_matrices(text: &str, path: &Path) -> Result<Vec<(String, usize, usize, Vec<f64>)>, VisionError> {
+fn opencv_matrices(text: &str, path: &Path) -> Result<Vec<NamedMatrix>, VisionError> {
     let mut out = Vec::new();
     let lines: Vec<&str> = text.lines().collect();
     let mut i = 0;

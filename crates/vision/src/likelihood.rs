@@ -145,6 +145,7 @@ impl SilhouetteLikelihood {
     }
 
     /// The coupled likelihood of a dynamic pose (eq. 10) on frames f and f+1, `dt_s` apart.
+    #[allow(clippy::too_many_arguments)] // eq. 10's inputs: the pose, both frames, the gap
     pub fn coupled_log_likelihood(
         &self,
         figure: &Figure,

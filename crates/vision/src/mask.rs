@@ -241,7 +241,7 @@ mod tests {
         for y in 0..height {
             for x in 0..width {
                 state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                if (state >> 33) % 3 == 0 || (x + y) % 17 < 5 {
+                if (state >> 33).is_multiple_of(3) || (x + y) % 17 < 5 {
                     m.set(x, y);
                 }
             }
