@@ -7,7 +7,7 @@
 //! (proptest also records its seed under `proptest-regressions/`).
 
 use body::Figure;
-use eval::synth::{synthesize, Noise, SynthOptions};
+use synth::{synthesize, Noise, SynthOptions};
 use mocap::{read_asf_amc, read_bvh, read_deepmimic, read_tracks, write_bvh, write_tracks, LengthUnit, Motion, UpAxis};
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
@@ -264,7 +264,7 @@ proptest! {
         }
         file(&copy, "sequence.json", &mutate(json, &mutations, &random));
         if let Ok(sequence) = Sequence::load(&copy) {
-            let _ = eval::tracking::sequence_scene(&sequence);
+            let _ = track::sequence_scene(&sequence);
             let _ = sequence.masks(0);
         }
         let _ = std::fs::remove_dir_all(copy);

@@ -3,14 +3,15 @@
 //! is a normative-gait walk rendered in the `ring4` rig; the time per frame is the run over its
 //! frames divided by their count. The split between prediction, likelihood and resampling is
 //! printed once.
+#![allow(missing_docs)] // criterion_group! defines an undocumented public function.
 use body::Figure;
 use control::{ExemplarDatabase, RegressionConfig};
 use criterion::{criterion_group, criterion_main, Criterion};
-use eval::gait::normative_walk;
-use eval::synth::{synthesize, Noise, SynthOptions};
+use synth::normative_walk;
+use synth::{synthesize, Noise, SynthOptions};
 use physics::{Scene, State};
 use std::time::{Duration, Instant};
-use track::{sigma_from_training, Filter, Prior, TrackConfig, Tracker};
+use track::{sigma_from_training, Filter, MotionModel, Prior, TrackConfig, Tracker};
 use vision::{rig, Sequence};
 
 fn frames(c: &mut Criterion) {
@@ -28,9 +29,9 @@ fn frames(c: &mut Criterion) {
     let mut group = c.benchmark_group("tracker_frame_250_particles_4_views");
     group.sample_size(10);
     for (name, prior, filter) in [("physics_pf", Prior::Physics, Filter::Pf), ("smooth_apf5", Prior::Smooth, Filter::Apf { layers: 5 })] {
-        let sigma = sigma_from_training(prior, &training, 1.0 / 30.0, Some(&database));
         let mut config = TrackConfig::new(prior, filter, 4);
         config.particles = 250;
+        let sigma = sigma_from_training(&MotionModel::new(&config, &figure, &scene, Some(&database)).unwrap(), &training, 1.0 / 30.0);
         let tracker = Tracker::new(&sequence, &figure, &scene, config, Some(&database), sigma).unwrap();
         let timing = tracker.run(start, |_| {}).unwrap().timing;
         let per_frame_ms = |s: f64| 1e3 * s / transitions as f64;

@@ -4,11 +4,11 @@ use crate::output::{write, Outputs};
 use crate::progress::progress;
 use anyhow::{Context, Result};
 use body::{bounds, Figure};
-use eval::metrics::{mean_std, MeanStd};
-use eval::tracking::{track_sequence, TrackOutcome, TrackRequest};
+use eval::metrics::MeanStd;
+use eval::score::{track_and_score, ScoredTrack};
 use mocap::{load_motions, write_bvh, write_mot, write_tracks_at, write_trc, ImportOptions, Motion, Tracks};
 use std::path::PathBuf;
-use track::{Filter, Prior, TrackConfig};
+use track::{ConfigError, Filter, Overrides, Prior, TrackConfig, TrackRequest};
 use vision::Sequence;
 
 /// Options of `dynatrack track`.
@@ -19,11 +19,11 @@ pub struct TrackArgs {
     /// Motion prior: physics (Algorithm 1), passive (the simulation without motor forces or
     /// training, §4.8), smooth, constvel or mocap (kinematic) [default: physics, or the config
     /// file's].
-    #[arg(long, value_parser = Prior::NAMES)]
-    prior: Option<String>,
+    #[arg(long, value_enum)]
+    prior: Option<Prior>,
     /// Filter: pf (particle filter) or apf (annealed particle filter) [default: pf, or the config file's].
-    #[arg(long, value_parser = ["pf", "apf"])]
-    filter: Option<String>,
+    #[arg(long, value_enum)]
+    filter: Option<FilterKind>,
     /// Annealing layers of the apf filter.
     #[arg(long, default_value_t = 5)]
     layers: usize,
@@ -46,9 +46,9 @@ pub struct TrackArgs {
     /// The tracker's figure (JSON) [default: the first training motion's, else the default adult].
     #[arg(long)]
     figure: Option<PathBuf>,
-    /// Random seed.
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
+    /// Random seed [default: 1, or the config file's].
+    #[arg(long)]
+    seed: Option<u64>,
     /// Write an overlay image of every view for every k-th frame (0: none).
     #[arg(long, default_value_t = 10)]
     overlay_every: usize,
@@ -58,6 +58,15 @@ pub struct TrackArgs {
     /// Print the summary as one JSON object on stdout.
     #[arg(long)]
     json: bool,
+}
+
+/// The filters by name; `apf` takes its layers from `--layers`.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum FilterKind {
+    /// The particle filter.
+    Pf,
+    /// The annealed particle filter.
+    Apf,
 }
 
 #[derive(serde::Serialize)]
@@ -93,27 +102,21 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let mut outputs = Outputs::new(inputs);
     let out = outputs.folder(&args.out)?;
     let sequence = Sequence::load(&args.sequence)?;
-    let mut config = match &args.config {
-        Some(path) => {
-            let text = body::bounds::read_text(path).with_context(|| format!("cannot read {}", path.display()))?;
-            toml::from_str::<TrackConfig>(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), toml_error(&text, &e)))?
-        }
-        None => TrackConfig::new(Prior::Physics, Filter::Pf, sequence.cameras.len()),
-    };
-    if let Some(prior) = &args.prior {
-        config.prior = Prior::from_name(prior).ok_or_else(|| anyhow::anyhow!("--prior {prior}: not one of {}", Prior::NAMES.join(", ")))?;
-    }
-    match args.filter.as_deref() {
-        Some("apf") => config.filter = Filter::Apf { layers: args.layers },
-        Some(_) => config.filter = Filter::Pf,
-        None => {}
-    }
-    config.seed = args.seed;
+    let text = args.config.as_deref().map(|path| body::bounds::read_text(path).with_context(|| format!("cannot read {}", path.display()))).transpose()?;
     if let Some(n) = args.particles {
-        config.particles = bounds::count("--particles", n, 1, bounds::MAX_PARTICLES)?;
+        bounds::count("--particles", n, 1, bounds::MAX_PARTICLES)?;
     }
     bounds::count("--layers", args.layers, 1, bounds::MAX_LAYERS)?;
-    config.validate().map_err(|e| anyhow::anyhow!("{}: {e}", args.config.as_deref().map_or("settings".into(), |p| p.display().to_string())))?;
+    let filter = args.filter.map(|kind| match kind {
+        FilterKind::Pf => Filter::Pf,
+        FilterKind::Apf => Filter::Apf { layers: args.layers },
+    });
+    let overrides = Overrides { prior: args.prior, filter, particles: args.particles, seed: args.seed };
+    let settings = args.config.as_deref().map_or("settings".into(), |p| p.display().to_string());
+    let config = TrackConfig::resolve(text.as_deref(), sequence.cameras.len(), overrides).map_err(|e| match e {
+        ConfigError::Toml(e) => anyhow::anyhow!("{settings}: {}", toml_error(text.as_deref().unwrap_or_default(), &e)),
+        ConfigError::Bounds(e) => anyhow::anyhow!("{settings}: {e}"),
+    })?;
     let training = if args.train.is_empty() { Vec::new() } else { load_motions(&args.train, &ImportOptions { skeleton: args.skeleton.clone(), ..ImportOptions::default() })? };
     let request = TrackRequest {
         config: config.clone(),
@@ -122,16 +125,16 @@ pub fn run(args: TrackArgs) -> Result<()> {
         start: args.init.as_deref().map(|spec| super::motion_frame(spec).map(|(_, state)| state)).transpose()?,
     };
     let bar = progress(sequence.len() as u64, "tracking", args.json);
-    let outcome = track_sequence(&sequence, &request, |f| bar.set_position(f as u64))?;
+    let outcome = track_and_score(&sequence, &request, |f| bar.set_position(f as u64)).map_err(super::with_flags)?;
     bar.finish_and_clear();
     write_track_outputs(&out, &args.sequence.display().to_string(), &sequence, &outcome, &config, args.overlay_every)?;
     outputs.publish()?;
-    let track = &outcome.track;
+    let track = &outcome.run.track;
 
     let summary = TrackSummary {
         frames: track.poses.len(),
-        seconds: outcome.seconds,
-        frames_per_s: outcome.frames_per_s(),
+        seconds: outcome.run.seconds,
+        frames_per_s: outcome.run.frames_per_s(),
         abs_mm: outcome.abs_mm().map(MeanStd::from),
         rel_mm: outcome.rel_mm().map(MeanStd::from),
         plausibility: outcome.plausibility,
@@ -168,14 +171,14 @@ fn toml_error(text: &str, error: &toml::de::Error) -> String {
 /// inside it): the motion, BVH, joint-track CSV, OpenSim's `track.trc` markers and `track.mot`
 /// joint angles, `metrics.json` with ground truth, overlays of every `overlay_every`-th frame
 /// (0: none) and `report.html` titled `title`.
-pub fn write_track_outputs(dir: &std::path::Path, title: &str, sequence: &Sequence, outcome: &TrackOutcome, config: &TrackConfig, overlay_every: usize) -> Result<()> {
-    let (track, figure) = (&outcome.track, &outcome.figure);
-    let metrics = outcome.errors_mm.as_ref().map(|(abs, rel)| {
-        let ((am, asd), (rm, rsd)) = (mean_std(abs), mean_std(rel));
+pub fn write_track_outputs(dir: &std::path::Path, title: &str, sequence: &Sequence, outcome: &ScoredTrack, config: &TrackConfig, overlay_every: usize) -> Result<()> {
+    let (track, figure) = (&outcome.run.track, &outcome.run.figure);
+    let metrics = outcome.errors.as_ref().map(|errors| {
+        let ((am, asd), (rm, rsd)) = (errors.absolute(), errors.relative());
         Metrics {
             times_s: track.times_s.clone(),
-            abs_mm: abs.clone(),
-            rel_mm: rel.clone(),
+            abs_mm: errors.absolute_mm.clone(),
+            rel_mm: errors.relative_mm.clone(),
             abs_mean_mm: am,
             abs_std_mm: asd,
             rel_mean_mm: rm,
@@ -214,9 +217,9 @@ pub fn write_track_outputs(dir: &std::path::Path, title: &str, sequence: &Sequen
     let report = eval::report::html_report(&eval::report::ReportInput {
         title,
         times_s: &track.times_s,
-        errors_mm: outcome.errors_mm.as_ref().map(|(a, r)| (a.as_slice(), r.as_slice())),
+        errors: outcome.errors.as_ref(),
         plausibility: &outcome.plausibility,
-        frames_per_s: outcome.frames_per_s(),
+        frames_per_s: outcome.run.frames_per_s(),
         config_json: &config_json,
         overlays: &overlays,
     });

@@ -1,0 +1,204 @@
+//! The settings of a tracking run with the paper's defaults (§4: 250 particles with several
+//! views, 1000 with one; ρ = 0.5; p(A) = 0.9; the regression's w, k and kernel width; c_α, c_β),
+//! loadable from TOML and checked against their ranges. Lengths in m, angles in rad, times in s.
+
+use crate::Prior;
+use control::{ControllerConfig, RegressionConfig, SwitchingConfig};
+use physics::PhysicsConfig;
+use vision::LikelihoodConfig;
+
+/// The filter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum Filter {
+    /// A particle filter.
+    Pf,
+    /// An annealed particle filter with this many layers.
+    Apf {
+        /// Layers.
+        layers: usize,
+    },
+}
+
+/// Every setting of a tracking run, with the paper's defaults; loadable from TOML (every field
+/// optional, sections `likelihood`, `switching`, `controller`, `regression`, `physics`): a run's
+/// settings are [`TrackConfig::resolve`]d from a file, the view count and command-line values.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrackConfig {
+    /// Motion model.
+    pub prior: Prior,
+    /// Filter.
+    pub filter: Filter,
+    /// Particles (per layer for the annealed filter): 250 with several views, 1000 with one.
+    pub particles: usize,
+    /// Random seed.
+    pub seed: u64,
+    /// Multiplier of the trained noise.
+    pub noise_scale: f64,
+    /// Share ρ of the noise variance added to the desired pose (physics prior).
+    pub rho: f64,
+    /// Survival rate the annealing exponents aim at (Deutscher and Reid: 0.5).
+    pub survival_rate: f64,
+    /// The likelihood.
+    pub likelihood: LikelihoodConfig,
+    /// Policy switching.
+    pub switching: SwitchingConfig,
+    /// The controller.
+    pub controller: ControllerConfig,
+    /// Whether the joint limits are learned from the training motions (§3.1, §4.1 of the paper),
+    /// within the anatomical defaults, for every prior but the passive one; otherwise the
+    /// defaults alone.
+    pub learn_limits: bool,
+    /// Margin by which learned joint limits are widened, rad.
+    pub limits_margin_rad: f64,
+    /// The exemplar regression (mocap and physics priors).
+    pub regression: RegressionConfig,
+    /// The physics.
+    pub physics: PhysicsConfig,
+}
+
+impl Default for TrackConfig {
+    fn default() -> Self {
+        TrackConfig::new(Prior::Physics, Filter::Pf, 4)
+    }
+}
+
+impl TrackConfig {
+    /// Defaults for a prior, a filter and a number of views.
+    pub fn new(prior: Prior, filter: Filter, views: usize) -> Self {
+        TrackConfig {
+            prior,
+            filter,
+            particles: if views > 1 { 250 } else { 1000 },
+            seed: 1,
+            noise_scale: 1.0,
+            rho: 0.5,
+            survival_rate: 0.5,
+            likelihood: LikelihoodConfig::default(),
+            switching: SwitchingConfig::default(),
+            controller: ControllerConfig::default(),
+            learn_limits: true,
+            limits_margin_rad: LEARNED_LIMITS_MARGIN_RAD,
+            regression: RegressionConfig::default(),
+            physics: PhysicsConfig::default(),
+        }
+    }
+
+    /// Checks every setting against its range and the project's bounds; the error names the
+    /// setting as in the TOML file (`particles`, `likelihood.downscale`, …).
+    pub fn validate(&self) -> Result<(), body::OutOfBounds> {
+        use body::bounds::{count, positive, within, MAX_LAYERS, MAX_PARTICLES};
+        count("particles", self.particles, 1, MAX_PARTICLES)?;
+        if let Filter::Apf { layers } = self.filter {
+            count("filter.layers", layers, 1, MAX_LAYERS)?;
+        }
+        within("noise_scale", self.noise_scale, 0.0, 100.0)?;
+        within("rho", self.rho, 0.0, 1.0)?;
+        positive("survival_rate", self.survival_rate, 1.0)?;
+        self.likelihood.validate("likelihood")?;
+        within("switching.p_active", self.switching.p_active, 0.0, 1.0)?;
+        within("switching.p_active_after_impact", self.switching.p_active_after_impact, 0.0, 1.0)?;
+        within("controller.c_alpha", self.controller.c_alpha, 0.0, 1.0)?;
+        within("controller.c_beta", self.controller.c_beta, 0.0, 1.0)?;
+        positive("controller.reference_step_s", self.controller.reference_step_s, 1.0)?;
+        positive("physics.timestep_s", self.physics.timestep_s, 0.02)?;
+        positive("physics.servo_gain_s", self.physics.servo_gain_s, 1e3)?;
+        positive("physics.impact_speed_m_s", self.physics.impact_speed_m_s, 1e3)?;
+        within("physics.joint_damping", self.physics.joint_damping, 0.0, 1e6)?;
+        within("physics.joint_armature", self.physics.joint_armature, 0.0, 1e6)?;
+        within("limits_margin_rad", self.limits_margin_rad, 0.0, std::f64::consts::PI)?;
+        self.regression.validate("regression")?;
+        Ok(())
+    }
+}
+
+/// Margin by which joint limits learned from training motions are widened, rad.
+pub const LEARNED_LIMITS_MARGIN_RAD: f64 = 0.2;
+
+/// What can be wrong with the settings of a run.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The settings file is not TOML of [`TrackConfig`]'s fields (the error has the span).
+    #[error(transparent)]
+    Toml(#[from] toml::de::Error),
+    /// A setting past its range or bound.
+    #[error(transparent)]
+    Bounds(#[from] body::OutOfBounds),
+}
+
+/// Values given on a command line: each overrides the file's and the defaults only when given.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Overrides {
+    /// The motion model.
+    pub prior: Option<Prior>,
+    /// The filter.
+    pub filter: Option<Filter>,
+    /// Particles.
+    pub particles: Option<usize>,
+    /// Random seed.
+    pub seed: Option<u64>,
+}
+
+/// The settings whose defaults depend on the number of views, as a file gives them.
+#[derive(serde::Deserialize)]
+struct ViewDependent {
+    particles: Option<usize>,
+}
+
+impl TrackConfig {
+    /// The settings of a run on a sequence of `views` views: the paper's defaults for that many
+    /// views ([`TrackConfig::new`]), then every field the TOML text `file` sets, then every
+    /// override given; checked ([`TrackConfig::validate`]).
+    pub fn resolve(file: Option<&str>, views: usize, overrides: Overrides) -> Result<TrackConfig, ConfigError> {
+        let defaults = TrackConfig::new(Prior::Physics, Filter::Pf, views);
+        let mut config = match file {
+            None => defaults,
+            Some(text) => {
+                // Every field the file leaves out is filled from `Default` (4 views), then the
+                // view-dependent ones it leaves out are put back to the defaults for `views`.
+                let from_file: TrackConfig = toml::from_str(text)?;
+                let given: ViewDependent = toml::from_str(text)?;
+                TrackConfig { particles: given.particles.unwrap_or(defaults.particles), ..from_file }
+            }
+        };
+        config.prior = overrides.prior.unwrap_or(config.prior);
+        config.filter = overrides.filter.unwrap_or(config.filter);
+        config.particles = overrides.particles.unwrap_or(config.particles);
+        config.seed = overrides.seed.unwrap_or(config.seed);
+        config.validate()?;
+        Ok(config)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_file_without_particles_gets_the_defaults_of_its_view_count() {
+        let resolve = |views| TrackConfig::resolve(Some("rho = 0.4\n"), views, Overrides::default()).unwrap();
+        let (one, four) = (resolve(1), resolve(4));
+        assert_eq!((one.particles, four.particles), (1000, 250));
+        assert_eq!((one.rho, four.rho), (0.4, 0.4));
+        assert_eq!(TrackConfig::resolve(None, 1, Overrides::default()).unwrap().particles, 1000);
+    }
+
+    #[test]
+    fn the_command_line_overrides_only_what_it_gives() {
+        let file = Some("seed = 7\nparticles = 64\nprior = \"smooth\"\n[regression]\nk = 6\n");
+        let kept = TrackConfig::resolve(file, 1, Overrides::default()).unwrap();
+        assert_eq!((kept.seed, kept.particles, kept.prior, kept.regression.k), (7, 64, Prior::Smooth, 6));
+        assert_eq!(kept.regression.w, RegressionConfig::default().w);
+        let overridden = TrackConfig::resolve(file, 1, Overrides { seed: Some(2), prior: Some(Prior::Mocap), ..Overrides::default() }).unwrap();
+        assert_eq!((overridden.seed, overridden.particles, overridden.prior, overridden.regression.k), (2, 64, Prior::Mocap, 6));
+    }
+
+    #[test]
+    fn resolved_settings_are_checked() {
+        let error = TrackConfig::resolve(Some("[likelihood]\ndownscale = 0\n"), 4, Overrides::default()).unwrap_err();
+        assert!(error.to_string().contains("likelihood.downscale = 0"), "{error}");
+        let error = TrackConfig::resolve(None, 4, Overrides { particles: Some(0), ..Overrides::default() }).unwrap_err();
+        assert!(error.to_string().contains("particles = 0"), "{error}");
+    }
+}
