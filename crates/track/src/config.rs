@@ -20,6 +20,22 @@ pub enum Filter {
     },
 }
 
+impl Filter {
+    /// The filter a prior runs with unless told otherwise: the annealed filter with 3 layers for
+    /// the physics prior (beyond the paper, whose physics prior runs in a plain particle filter:
+    /// its simulated particles are diffused and reweighted by the annealed likelihood over two
+    /// more layers), the particle filter for the others. Chosen on the development walks of
+    /// `scripts/cross-subject.sh` (CMU 02_01 and 16_11, 4 views, 250 particles, seeds 1-3): the
+    /// plain filter 52.4 and 54.3 mm, 3 layers 46.7 and 46.1, 5 layers 44.1 and 46.9 (and
+    /// slower); reported on the held-out motions in the README.
+    pub fn default_for(prior: Prior) -> Filter {
+        match prior {
+            Prior::Physics => Filter::Apf { layers: 3 },
+            _ => Filter::Pf,
+        }
+    }
+}
+
 /// Every setting of a tracking run, with the paper's defaults; loadable from TOML (every field
 /// optional, sections `likelihood`, `switching`, `controller`, `regression`, `physics`): a run's
 /// settings are [`TrackConfig::resolve`]d from a file, the view count and command-line values.
@@ -140,30 +156,33 @@ pub struct Overrides {
     pub seed: Option<u64>,
 }
 
-/// The settings whose defaults depend on the number of views, as a file gives them.
+/// The settings whose defaults depend on the number of views or on the prior, as a file gives
+/// them.
 #[derive(serde::Deserialize)]
-struct ViewDependent {
+struct Dependent {
     particles: Option<usize>,
+    filter: Option<Filter>,
 }
 
 impl TrackConfig {
     /// The settings of a run on a sequence of `views` views: the paper's defaults for that many
     /// views ([`TrackConfig::new`]), then every field the TOML text `file` sets, then every
-    /// override given; checked ([`TrackConfig::validate`]).
+    /// override given; a filter neither gives is the prior's ([`Filter::default_for`]); checked
+    /// ([`TrackConfig::validate`]).
     pub fn resolve(file: Option<&str>, views: usize, overrides: Overrides) -> Result<TrackConfig, ConfigError> {
         let defaults = TrackConfig::new(Prior::Physics, Filter::Pf, views);
-        let mut config = match file {
-            None => defaults,
+        let (mut config, file_filter) = match file {
+            None => (defaults, None),
             Some(text) => {
                 // Every field the file leaves out is filled from `Default` (4 views), then the
                 // view-dependent ones it leaves out are put back to the defaults for `views`.
                 let from_file: TrackConfig = toml::from_str(text)?;
-                let given: ViewDependent = toml::from_str(text)?;
-                TrackConfig { particles: given.particles.unwrap_or(defaults.particles), ..from_file }
+                let given: Dependent = toml::from_str(text)?;
+                (TrackConfig { particles: given.particles.unwrap_or(defaults.particles), ..from_file }, given.filter)
             }
         };
         config.prior = overrides.prior.unwrap_or(config.prior);
-        config.filter = overrides.filter.unwrap_or(config.filter);
+        config.filter = overrides.filter.or(file_filter).unwrap_or(Filter::default_for(config.prior));
         config.particles = overrides.particles.unwrap_or(config.particles);
         config.seed = overrides.seed.unwrap_or(config.seed);
         config.validate()?;
@@ -192,6 +211,17 @@ mod tests {
         assert_eq!(kept.regression.w, RegressionConfig::default().w);
         let overridden = TrackConfig::resolve(file, 1, Overrides { seed: Some(2), prior: Some(Prior::Mocap), ..Overrides::default() }).unwrap();
         assert_eq!((overridden.seed, overridden.particles, overridden.prior, overridden.regression.k), (2, 64, Prior::Mocap, 6));
+    }
+
+    #[test]
+    fn the_filter_defaults_to_the_priors_unless_given() {
+        let resolve = |file, filter| TrackConfig::resolve(file, 4, Overrides { filter, ..Overrides::default() }).unwrap().filter;
+        assert_eq!(resolve(None, None), Filter::Apf { layers: 3 });
+        assert_eq!(resolve(Some("prior = \"mocap\"\n"), None), Filter::Pf);
+        assert_eq!(resolve(Some("[filter]\nkind = \"pf\"\n"), None), Filter::Pf);
+        assert_eq!(resolve(None, Some(Filter::Apf { layers: 5 })), Filter::Apf { layers: 5 });
+        let mocap = TrackConfig::resolve(None, 4, Overrides { prior: Some(Prior::Mocap), ..Overrides::default() }).unwrap();
+        assert_eq!(mocap.filter, Filter::Pf);
     }
 
     #[test]

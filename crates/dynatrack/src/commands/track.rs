@@ -21,10 +21,11 @@ pub struct TrackArgs {
     /// file's].
     #[arg(long, value_enum)]
     prior: Option<Prior>,
-    /// Filter: pf (particle filter) or apf (annealed particle filter) [default: pf, or the config file's].
+    /// Filter: pf (particle filter) or apf (annealed particle filter) [default: the config
+    /// file's, else apf with 3 layers for the physics prior and pf for the others].
     #[arg(long, value_enum)]
     filter: Option<FilterKind>,
-    /// Annealing layers of the apf filter.
+    /// Annealing layers of `--filter apf`.
     #[arg(long, default_value_t = 5)]
     layers: usize,
     /// A TOML file of tracker settings (see the README); command-line options override it.
