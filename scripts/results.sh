@@ -18,16 +18,19 @@ for controller in hybrid joint; do
     "$bin" replay "$cmu/02/02_01.amc" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --controller "$controller"
 done
 "$bin" synth --motion "$out/walk.motion.json" --rig ring4 --fps 30 --noise high --shape-jitter 0.1 --seed 5 --out "$out/walk4" >/dev/null
-printf '| method | particles | abs (mm) | rel (mm) | frames/s | penetration (mm) | floating (mm) | foot skate (mm/frame) | jitter |\n|---|---|---|---|---|---|---|---|---|\n'
+printf '| method | particles | abs (mm) | rel (mm) | frames/s | penetration (mm) | floating (mm) | flight (s) | foot skate (m/s) | jitter (m/s³) |\n|---|---|---|---|---|---|---|---|---|---|\n'
+# The plausibility cells of a track's or eval's JSON: its own, or with `truth_` its truth's.
+plausibility_cells() { python3 -c "import json,sys; p=json.load(sys.stdin)['${1:-}plausibility']; print('%.1f | %.1f | %.2f | %.3f | %.0f' % (p['penetration_mm'], p['float_mm'], p['flight_s'], p['skate_m_per_s'], p['jitter_m_per_s3']))"; }
 for particles in 100 250; do
     for method in "physics pf" "smooth pf" "smooth apf" "mocap pf"; do
         set -- $method
         "$bin" track "$out/walk4" --prior "$1" --filter "$2" --particles "$particles" \
             --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --out "$out/track-$1-$2-$particles" --json |
-            python3 -c "import json,sys; d=json.load(sys.stdin); p=d['plausibility']; print('| $1 $2 | $particles | %.1f ± %.1f | %.1f ± %.1f | %.1f | %.1f | %.1f | %.1f | %.0f |' % (d['abs_mm']['mean'], d['abs_mm']['std'], d['rel_mm']['mean'], d['rel_mm']['std'], d['frames_per_s'], p['penetration_mm'], p['float_mm'], p['skate_mm_per_frame'], p['jitter']))"
+            python3 -c "import json,sys; d=json.load(sys.stdin); p=d['plausibility']; print('| $1 $2 | $particles | %.1f ± %.1f | %.1f ± %.1f | %.1f | %.1f | %.1f | %.2f | %.3f | %.0f |' % (d['abs_mm']['mean'], d['abs_mm']['std'], d['rel_mm']['mean'], d['rel_mm']['std'], d['frames_per_s'], p['penetration_mm'], p['float_mm'], p['flight_s'], p['skate_m_per_s'], p['jitter_m_per_s3']))"
     done
 done
-printf '| truth | | 0 | 0 | | %s |\n' "$("$bin" eval "$out/walk4/truth.motion.json" --truth "$out/walk4/truth.motion.json" --json | python3 -c "import json,sys; p=json.load(sys.stdin)['plausibility']; print('%.1f | %.1f | %.1f | %.0f' % (p['penetration_mm'], p['float_mm'], p['skate_mm_per_frame'], p['jitter']))")"
+# The truth at the tracks' frame times (the same rate and dropped frames as every track above).
+printf '| ground truth | | 0 | 0 | | %s |\n' "$("$bin" eval "$out/track-physics-pf-250" --truth "$out/walk4/truth.motion.json" --json | plausibility_cells truth_)"
 "$bin" import "$cmu/02/02_03.amc" --out "$out/jog.motion.json" >/dev/null
 "$bin" synth --motion "$out/jog.motion.json" --rig ring4 --fps 30 --noise high --shape-jitter 0.1 --seed 6 --out "$out/jog4" >/dev/null
 "$bin" synth --motion "$out/walk.motion.json" --rig mono --fps 30 --noise high --shape-jitter 0.1 --seed 5 --out "$out/walk1" >/dev/null

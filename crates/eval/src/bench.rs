@@ -45,6 +45,8 @@ pub struct MethodResult {
     pub rel_mm: MeanStd,
     /// Mean plausibility over runs.
     pub plausibility: Plausibility,
+    /// Mean plausibility of the ground truth at the runs' frame times (the reference).
+    pub truth_plausibility: Plausibility,
     /// Mean speed over runs.
     pub frames_per_s: f64,
     /// Number of runs (sequences × seeds).
@@ -73,7 +75,7 @@ pub fn bench(
     let mut results = std::collections::BTreeMap::new();
     for (name, method) in methods {
         let (mut abs, mut rel, mut speed) = (Vec::new(), Vec::new(), Vec::new());
-        let mut plausibility = Plausibility::default();
+        let (mut plausibility, mut truth_plausibility) = (Vec::new(), Vec::new());
         let mut per_sequence = std::collections::BTreeMap::new();
         for sequence in sequences {
             let mut sequence_abs = Vec::new();
@@ -91,11 +93,8 @@ pub fn bench(
                     sequence_abs.push(a.0);
                 }
                 speed.push(outcome.frames_per_s());
-                let p = outcome.plausibility;
-                plausibility.penetration_mm += p.penetration_mm;
-                plausibility.float_mm += p.float_mm;
-                plausibility.skate_mm_per_frame += p.skate_mm_per_frame;
-                plausibility.jitter += p.jitter;
+                plausibility.push(outcome.plausibility);
+                truth_plausibility.extend(outcome.truth_plausibility);
                 done += 1;
                 progress(done, total);
             }
@@ -103,30 +102,38 @@ pub fn bench(
                 per_sequence.insert(sequence_name(sequence), mean_std(&sequence_abs).into());
             }
         }
-        let runs = speed.len().max(1) as f64;
-        plausibility.penetration_mm /= runs;
-        plausibility.float_mm /= runs;
-        plausibility.skate_mm_per_frame /= runs;
-        plausibility.jitter /= runs;
         results.insert(
             name.clone(),
-            MethodResult { abs_mm: mean_std(&abs).into(), rel_mm: mean_std(&rel).into(), plausibility, frames_per_s: mean_std(&speed).0, runs: speed.len(), sequences: per_sequence },
+            MethodResult {
+                abs_mm: mean_std(&abs).into(),
+                rel_mm: mean_std(&rel).into(),
+                plausibility: Plausibility::mean(&plausibility),
+                truth_plausibility: Plausibility::mean(&truth_plausibility),
+                frames_per_s: mean_std(&speed).0,
+                runs: speed.len(),
+                sequences: per_sequence,
+            },
         );
     }
     Ok(results)
 }
 
-/// The results as a markdown table, in the order of `methods`.
+/// The plausibility columns of a results row: penetration, floating, flight, foot skate, jitter.
+pub fn plausibility_cells(p: &Plausibility) -> String {
+    format!("{:.1} | {:.1} | {:.2} | {:.3} | {:.0}", p.penetration_mm, p.float_mm, p.flight_s, p.skate_m_per_s, p.jitter_m_per_s3)
+}
+
+/// The results as a markdown table, in the order of `methods`, ending with the ground truth's
+/// plausibility at the same frame times.
 pub fn bench_markdown(results: &std::collections::BTreeMap<String, MethodResult>, methods: &[(String, Method)]) -> String {
-    let mut text = String::from("| method | abs (mm) | rel (mm) | penetration (mm) | floating (mm) | foot skate (mm/frame) | jitter | frames/s |\n|---|---|---|---|---|---|---|---|\n");
+    let mut text = String::from("| method | abs (mm) | rel (mm) | penetration (mm) | floating (mm) | flight (s) | foot skate (m/s) | jitter (m/s³) | frames/s |\n|---|---|---|---|---|---|---|---|---|\n");
     for (name, _) in methods {
         if let Some(r) = results.get(name) {
-            let p = &r.plausibility;
-            text.push_str(&format!(
-                "| {name} | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.1} | {:.1} | {:.1} | {:.0} | {:.1} |\n",
-                r.abs_mm.mean, r.abs_mm.std, r.rel_mm.mean, r.rel_mm.std, p.penetration_mm, p.float_mm, p.skate_mm_per_frame, p.jitter, r.frames_per_s
-            ));
+            text.push_str(&format!("| {name} | {:.1} ± {:.1} | {:.1} ± {:.1} | {} | {:.1} |\n", r.abs_mm.mean, r.abs_mm.std, r.rel_mm.mean, r.rel_mm.std, plausibility_cells(&r.plausibility), r.frames_per_s));
         }
+    }
+    if let Some(r) = methods.iter().find_map(|(name, _)| results.get(name)) {
+        text.push_str(&format!("| ground truth | | | {} | |\n", plausibility_cells(&r.truth_plausibility)));
     }
     text.push_str(&per_sequence_markdown(results, methods));
     text
@@ -187,7 +194,7 @@ mod tests {
     fn result(walk: f64, jog: f64) -> MethodResult {
         let sequences = [("walk4".to_string(), MeanStd { mean: walk, std: 1.0 }), ("jog4".to_string(), MeanStd { mean: jog, std: 2.0 })].into_iter().collect();
         let overall = MeanStd { mean: 0.5 * (walk + jog), std: 0.0 };
-        MethodResult { abs_mm: overall, rel_mm: overall, plausibility: Plausibility::default(), frames_per_s: 1.0, runs: 2, sequences }
+        MethodResult { abs_mm: overall, rel_mm: overall, plausibility: Plausibility::default(), truth_plausibility: Plausibility::default(), frames_per_s: 1.0, runs: 2, sequences }
     }
 
     #[test]

@@ -1,112 +1,317 @@
-//! Physical plausibility of a track, as measured in recent physics-based capture work, over the
-//! figure's markers and soles (toe and heel markers) in a known scene:
+//! Physical plausibility of a motion in a known scene, over the figure's markers and its soles
+//! (the toe and heel markers), in units that do not depend on the frame rate. Every metric is
+//! measured on the markers resampled at 30 Hz ([`MarkerSamples`]): a track and its truth are
+//! compared at the same rate whatever theirs, dropped frames included, and the jitter of a 60 Hz
+//! capture is not inflated by the finer differences (the third difference of tremor grows with
+//! the cube of the rate).
 //!
-//! - penetration (mm): per frame, the depth of the deepest marker below the scene's surface
-//!   under it; the mean over frames;
-//! - floating (mm): per frame, how far the lowest sole point is above the surface beyond the
-//!   contact tolerance ([`CONTACT_TOLERANCE_M`]), that is how high the body hovers with no foot
-//!   on the ground; the mean over frames (flight phases of running or jumping count too);
-//! - foot skate (mm per frame): the horizontal displacement of a sole point between consecutive
-//!   frames in which it is in contact (within the tolerance of the surface) in both; the mean
-//!   over all such pairs;
-//! - jitter (mm per frame³): the norm of the third finite difference of every marker's position,
-//!   `p[f+1] − 3 p[f] + 3 p[f−1] − p[f−2]`, averaged over markers and frames (frames are taken
-//!   as they come, even when some were dropped).
+//! - Contact: a sole point is in contact from one frame to the next when it is within
+//!   [`CONTACT_HEIGHT_M`] of the surface in both and moves vertically slower than
+//!   [`CONTACT_VERTICAL_SPEED_M_S`], for at least [`MIN_CONTACT_S`] on end. This is how PhysCap
+//!   (Shimada, Golyanik, Xu and Theobalt, "PhysCap: Physically Plausible Monocular 3D Motion
+//!   Capture in Real Time", SIGGRAPH Asia 2020) labels foot contacts in motion capture, a foot
+//!   point near the ground and nearly still, with a duration added: a swinging toe skims the
+//!   ground for a moment at the low point of its swing, level and fast, a planted one stays. A
+//!   track with ground truth takes the truth's contacts at its own frame times (the contact labels
+//!   are known: a foot should stay where the person planted it), else its own.
+//! - Flight (s): the time in ballistic phases, frames in which no sole point is within
+//!   [`CONTACT_HEIGHT_M`] of the surface while the pelvis accelerates downwards by more than
+//!   [`FREE_FALL_SHARE`] of gravity over [`FREE_FALL_WINDOW_S`] (the body in free fall: running,
+//!   jumping); the truth's flight when there is a truth.
+//! - Penetration (mm): per frame, the depth of the deepest marker below the surface under it.
+//! - Floating (mm): per frame outside flight, how far the lowest sole point is above the surface
+//!   beyond [`CONTACT_HEIGHT_M`]: how high the body hovers with no foot on the ground.
+//! - Foot skate (m/s): over every contact of a sole point, the horizontal distance from where the
+//!   point is when the contact starts to where it is when it ends, summed, over the contacts'
+//!   summed duration: how fast a planted foot slides. (A planted foot trembling in place is
+//!   jitter, not skate: measured frame to frame, the tremor of a 60 Hz motion-capture fit alone
+//!   made 0.07 m/s.)
+//! - Jitter (m/s³): the magnitude of the third time derivative of every marker's position (third
+//!   differences of the samples), averaged over markers and samples.
+//!
+//! The thresholds were chosen on motion capture fitted to the figure (CMU 02_01 and SNU's 16_15)
+//! and checked on others (see the tests and the README): with them a capture skates at 0.01-0.04
+//! m/s.
 
 use body::markers::SOLES;
 use body::{Figure, Q};
 use nalgebra::Vector3;
 use physics::Scene;
 
-/// A sole point this close to the surface is in contact, m.
-pub const CONTACT_TOLERANCE_M: f64 = 0.02;
+/// A sole point this close to the surface may be in contact, m.
+pub const CONTACT_HEIGHT_M: f64 = 0.03;
 
-/// The plausibility metrics of a track.
+/// A sole point in contact moves vertically slower than this, m/s.
+pub const CONTACT_VERTICAL_SPEED_M_S: f64 = 0.15;
+
+/// A contact lasts at least this long, s.
+pub const MIN_CONTACT_S: f64 = 0.1;
+
+/// The body is in free fall when its pelvis accelerates downwards by more than this share of
+/// gravity.
+pub const FREE_FALL_SHARE: f64 = 0.5;
+
+/// Every metric is measured on the motion resampled at this step, the tracked sequences' 30 Hz,
+/// s.
+pub const EVALUATION_STEP_S: f64 = 1.0 / 30.0;
+
+/// The pelvis's vertical acceleration is measured over this time on either side of a sample, s.
+pub const FREE_FALL_WINDOW_S: f64 = 0.05;
+
+/// Gravity, m/s².
+const GRAVITY_M_S2: f64 = 9.81;
+
+/// The sole points (toe and heel markers, left then right).
+const SOLE_POINTS: [usize; 4] = [SOLES[0][0], SOLES[0][1], SOLES[1][0], SOLES[1][1]];
+
+/// The plausibility metrics of a motion.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Plausibility {
     /// Mean deepest penetration, mm.
     pub penetration_mm: f64,
-    /// Mean floating height, mm.
+    /// Mean floating height outside flight, mm.
     pub float_mm: f64,
-    /// Mean horizontal slide of sole points in contact, mm per frame.
-    pub skate_mm_per_frame: f64,
-    /// Mean third difference of marker positions, mm per frame³.
-    pub jitter: f64,
+    /// Time in flight, s.
+    pub flight_s: f64,
+    /// Mean horizontal slide of sole points in contact, m/s.
+    pub skate_m_per_s: f64,
+    /// Mean magnitude of the markers' third time derivative, m/s³.
+    pub jitter_m_per_s3: f64,
 }
 
-/// The metrics of poses of `figure` in `scene`.
-pub fn plausibility(figure: &Figure, poses: &[Q], scene: &Scene) -> Plausibility {
-    if poses.is_empty() {
+impl Plausibility {
+    /// The mean of every metric over `values` (all zero when there are none).
+    pub fn mean(values: &[Plausibility]) -> Plausibility {
+        let n = values.len().max(1) as f64;
+        let sum = |metric: fn(&Plausibility) -> f64| values.iter().map(metric).sum::<f64>() / n;
+        Plausibility {
+            penetration_mm: sum(|p| p.penetration_mm),
+            float_mm: sum(|p| p.float_mm),
+            flight_s: sum(|p| p.flight_s),
+            skate_m_per_s: sum(|p| p.skate_m_per_s),
+            jitter_m_per_s3: sum(|p| p.jitter_m_per_s3),
+        }
+    }
+}
+
+/// The figure's markers every [`EVALUATION_STEP_S`] over a motion's time span: the motion
+/// resampled at the tracked sequences' rate by linear interpolation, so that motions of any frame
+/// rate, with dropped frames or not, are measured alike.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MarkerSamples {
+    /// Per sample, the figure's markers, m.
+    markers: Vec<Vec<Vector3<f64>>>,
+}
+
+impl MarkerSamples {
+    /// Samples of markers (per frame, the figure's markers) at `times_s` (increasing).
+    pub fn new(markers: &[Vec<Vector3<f64>>], times_s: &[f64]) -> MarkerSamples {
+        let Some((&first, &last)) = times_s.first().zip(times_s.last()) else { return MarkerSamples { markers: Vec::new() } };
+        let count = ((last - first) / EVALUATION_STEP_S + 1e-6).floor() as usize + 1;
+        let markers = (0..count)
+            .map(|k| {
+                let t = first + k as f64 * EVALUATION_STEP_S;
+                let after = times_s.partition_point(|&u| u < t).clamp(1.min(times_s.len() - 1), times_s.len() - 1);
+                let before = after.saturating_sub(1);
+                let share = if after == before { 0.0 } else { ((t - times_s[before]) / (times_s[after] - times_s[before])).clamp(0.0, 1.0) };
+                markers[before].iter().zip(&markers[after]).map(|(a, b)| a + (b - a) * share).collect()
+            })
+            .collect();
+        MarkerSamples { markers }
+    }
+
+    /// Samples of the markers of poses of `figure` at `times_s` (increasing).
+    pub fn of_poses(figure: &Figure, poses: &[Q], times_s: &[f64]) -> MarkerSamples {
+        MarkerSamples::new(&poses.iter().map(|q| figure.marker_positions(q)).collect::<Vec<_>>(), times_s)
+    }
+}
+
+/// Where the feet are planted and when the body flies, over samples of a motion.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Contacts {
+    /// Per sole point ([`SOLE_POINTS`]), its contacts as ranges of samples `first..=last`.
+    contacts: [Vec<(usize, usize)>; 4],
+    /// Per sample, whether the body is in flight.
+    flight: Vec<bool>,
+}
+
+impl Contacts {
+    /// The contacts and flight of a motion's samples in `scene`.
+    pub fn detect(samples: &MarkerSamples, scene: &Scene) -> Contacts {
+        let markers = &samples.markers;
+        let height = |p: &Vector3<f64>| p.z - scene.support_height_m(p.x, p.y);
+        let min_steps = (MIN_CONTACT_S / EVALUATION_STEP_S).round() as usize;
+        let contacts = SOLE_POINTS.map(|s| {
+            let touching = |f: usize| {
+                let (a, b) = (&markers[f][s], &markers[f + 1][s]);
+                height(a) < CONTACT_HEIGHT_M && height(b) < CONTACT_HEIGHT_M && (b.z - a.z).abs() < CONTACT_VERTICAL_SPEED_M_S * EVALUATION_STEP_S
+            };
+            let mut runs = Vec::new();
+            let mut start = None;
+            for f in 0..markers.len() {
+                match (start, f + 1 < markers.len() && touching(f)) {
+                    (None, true) => start = Some(f),
+                    (Some(first), false) => {
+                        if f - first >= min_steps {
+                            runs.push((first, f));
+                        }
+                        start = None;
+                    }
+                    _ => {}
+                }
+            }
+            runs
+        });
+        let window = (FREE_FALL_WINDOW_S / EVALUATION_STEP_S).round().max(1.0) as usize;
+        let flight = (0..markers.len())
+            .map(|f| {
+                if markers.len() <= 2 * window {
+                    return false;
+                }
+                let airborne = SOLE_POINTS.iter().all(|&s| height(&markers[f][s]) >= CONTACT_HEIGHT_M);
+                // Near the ends, the acceleration of the nearest sample where it can be measured.
+                let c = f.clamp(window, markers.len() - 1 - window);
+                let h = window as f64 * EVALUATION_STEP_S;
+                let acceleration = (markers[c + window][0].z - 2.0 * markers[c][0].z + markers[c - window][0].z) / (h * h);
+                airborne && acceleration < -FREE_FALL_SHARE * GRAVITY_M_S2
+            })
+            .collect();
+        Contacts { contacts, flight }
+    }
+}
+
+/// The metrics of a motion's samples in `scene`, with `contacts` (detected on samples of the same
+/// times: the motion's own, or its truth's).
+pub fn plausibility(samples: &MarkerSamples, scene: &Scene, contacts: &Contacts) -> Plausibility {
+    let markers = &samples.markers;
+    if markers.is_empty() {
         return Plausibility::default();
     }
-    let markers: Vec<Vec<Vector3<f64>>> = poses.iter().map(|q| figure.marker_positions(q)).collect();
     let height = |p: &Vector3<f64>| p.z - scene.support_height_m(p.x, p.y);
-    let soles = SOLES.as_flattened();
-    let frames = markers.len() as f64;
-    let penetration = markers.iter().map(|m| m.iter().map(|p| (-height(p)).max(0.0)).fold(0.0, f64::max)).sum::<f64>() / frames;
-    let float = markers
-        .iter()
-        .map(|m| (soles.iter().map(|&s| height(&m[s])).fold(f64::INFINITY, f64::min) - CONTACT_TOLERANCE_M).max(0.0))
-        .sum::<f64>()
-        / frames;
-    let (mut skate, mut pairs) = (0.0, 0usize);
-    for w in markers.windows(2) {
-        for &s in soles {
-            if height(&w[0][s]) < CONTACT_TOLERANCE_M && height(&w[1][s]) < CONTACT_TOLERANCE_M {
-                skate += (w[1][s] - w[0][s]).xy().norm();
-                pairs += 1;
-            }
+    let mean = |values: &mut dyn Iterator<Item = f64>| {
+        let (sum, count) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
+        if count == 0 {
+            0.0
+        } else {
+            sum / count as f64
+        }
+    };
+    let penetration = mean(&mut markers.iter().map(|m| m.iter().map(|p| (-height(p)).max(0.0)).fold(0.0, f64::max)));
+    let float = mean(&mut markers.iter().zip(&contacts.flight).filter(|(_, &flying)| !flying).map(|(m, _)| {
+        let lowest = SOLE_POINTS.iter().map(|&s| height(&m[s])).fold(f64::INFINITY, f64::min);
+        (lowest - CONTACT_HEIGHT_M).max(0.0)
+    }));
+    let flight_steps = contacts.flight.iter().filter(|&&flying| flying).count();
+    let (mut slide_m, mut contact_steps) = (0.0, 0usize);
+    for (&s, runs) in SOLE_POINTS.iter().zip(&contacts.contacts) {
+        for &(first, last) in runs {
+            slide_m += (markers[last][s] - markers[first][s]).xy().norm();
+            contact_steps += last - first;
         }
     }
-    let (mut jitter, mut terms) = (0.0, 0usize);
-    for w in markers.windows(4) {
-        for m in 0..w[0].len() {
-            jitter += (w[3][m] - 3.0 * w[2][m] + 3.0 * w[1][m] - w[0][m]).norm();
-            terms += 1;
-        }
-    }
+    let jitter = mean(&mut markers.windows(4).flat_map(|w| (0..w[0].len()).map(move |m| (w[3][m] - 3.0 * w[2][m] + 3.0 * w[1][m] - w[0][m]).norm())));
     Plausibility {
         penetration_mm: 1000.0 * penetration,
         float_mm: 1000.0 * float,
-        skate_mm_per_frame: if pairs == 0 { 0.0 } else { 1000.0 * skate / pairs as f64 },
-        jitter: if terms == 0 { 0.0 } else { 1000.0 * jitter / terms as f64 },
+        flight_s: flight_steps as f64 * EVALUATION_STEP_S,
+        skate_m_per_s: if contact_steps == 0 { 0.0 } else { slide_m / (contact_steps as f64 * EVALUATION_STEP_S) },
+        jitter_m_per_s3: jitter / EVALUATION_STEP_S.powi(3),
     }
+}
+
+/// The metrics of poses of `figure` at `times_s` in `scene`, with their own contacts.
+pub fn plausibility_of(figure: &Figure, poses: &[Q], times_s: &[f64], scene: &Scene) -> Plausibility {
+    let samples = MarkerSamples::of_poses(figure, poses, times_s);
+    plausibility(&samples, scene, &Contacts::detect(&samples, scene))
+}
+
+/// The metrics of a track (poses of `figure`) and of its truth (`truth_poses` of `truth_figure`,
+/// at the same `times_s`), both with the truth's contacts: `(track, truth)`.
+pub fn plausibility_against(figure: &Figure, poses: &[Q], truth_figure: &Figure, truth_poses: &[Q], times_s: &[f64], scene: &Scene) -> (Plausibility, Plausibility) {
+    let truth = MarkerSamples::of_poses(truth_figure, truth_poses, times_s);
+    let contacts = Contacts::detect(&truth, scene);
+    (plausibility(&MarkerSamples::of_poses(figure, poses, times_s), scene, &contacts), plausibility(&truth, scene, &contacts))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    /// Frame times at `fps` over `seconds`.
+    fn times(fps: f64, seconds: f64) -> Vec<f64> {
+        (0..=(seconds * fps).round() as usize).map(|f| f as f64 / fps).collect()
+    }
+
+    /// The neutral pose moved by `offset(t)` (root translation, m) at every time.
+    fn moved(figure: &Figure, times_s: &[f64], offset: impl Fn(f64) -> [f64; 3]) -> Vec<Q> {
+        times_s
+            .iter()
+            .map(|&t| {
+                let mut q = figure.neutral_pose();
+                for (k, d) in offset(t).into_iter().enumerate() {
+                    q[k] += d;
+                }
+                q
+            })
+            .collect()
+    }
+
     #[test]
-    fn known_values_on_hand_made_tracks() {
+    fn standing_still_on_the_ground_is_clean() {
         let figure = Figure::default();
-        let scene = Scene::flat();
-        // Standing still on the ground: nothing wrong.
-        let still = vec![figure.neutral_pose(); 10];
-        let clean = plausibility(&figure, &still, &scene);
-        assert!(clean.penetration_mm < 1e-6 && clean.float_mm < 1e-6 && clean.skate_mm_per_frame < 1e-6 && clean.jitter < 1e-6, "{clean:?}");
-        // 2 cm under the ground.
-        let sunk: Vec<Q> = still.iter().map(|q| {
-            let mut q = *q;
-            q[2] -= 0.02;
-            q
-        }).collect();
-        assert!((plausibility(&figure, &sunk, &scene).penetration_mm - 20.0).abs() < 1e-6);
-        // Sliding along x at 5 mm per frame with both feet on the ground.
-        let sliding: Vec<Q> = (0..10).map(|f| {
-            let mut q = figure.neutral_pose();
-            q[0] = 0.005 * f as f64;
-            q
-        }).collect();
-        let slide = plausibility(&figure, &sliding, &scene);
-        assert!((slide.skate_mm_per_frame - 5.0).abs() < 1e-6, "{slide:?}");
-        assert!(slide.jitter < 1e-6);
-        // 10 cm in the air: floating 80 mm above the tolerance.
-        let floating: Vec<Q> = still.iter().map(|q| {
-            let mut q = *q;
-            q[2] += 0.1;
-            q
-        }).collect();
-        assert!((plausibility(&figure, &floating, &scene).float_mm - 80.0).abs() < 1e-6);
+        let t = times(30.0, 1.0);
+        let p = plausibility_of(&figure, &moved(&figure, &t, |_| [0.0; 3]), &t, &Scene::flat());
+        assert!(p.penetration_mm == 0.0 && p.float_mm == 0.0 && p.flight_s == 0.0 && p.skate_m_per_s == 0.0 && p.jitter_m_per_s3 < 1e-6, "{p:?}");
+    }
+
+    #[test]
+    fn sinking_floating_and_falling_bodies_have_their_magnitudes() {
+        let (figure, scene) = (Figure::default(), Scene::flat());
+        let t = times(30.0, 1.0);
+        // 2 cm under the ground: the soles are the deepest markers.
+        let sunk = plausibility_of(&figure, &moved(&figure, &t, |_| [0.0, 0.0, -0.02]), &t, &scene);
+        assert!((sunk.penetration_mm - 20.0).abs() < 1e-6 && sunk.float_mm == 0.0, "{sunk:?}");
+        // Hovering 10 cm up: 70 mm beyond the contact height, and no flight (nothing falls).
+        let hovering = plausibility_of(&figure, &moved(&figure, &t, |_| [0.0, 0.0, 0.1]), &t, &scene);
+        assert!((hovering.float_mm - 70.0).abs() < 1e-6 && hovering.flight_s == 0.0 && hovering.skate_m_per_s == 0.0, "{hovering:?}");
+        // Dropped from 1 m for 0.4 s: in free fall all the way, not floating (13 samples of 1/30 s).
+        let drop = times(60.0, 0.4);
+        let falling = plausibility_of(&figure, &moved(&figure, &drop, |t| [0.0, 0.0, 1.0 - 0.5 * GRAVITY_M_S2 * t * t]), &drop, &scene);
+        assert!(falling.float_mm == 0.0 && (falling.flight_s - 13.0 / 30.0).abs() < 1e-9, "{falling:?}");
+        assert!(falling.jitter_m_per_s3 < 1e-6, "a parabola has no jerk: {falling:?}");
+    }
+
+    #[test]
+    fn a_skating_body_slides_at_its_speed_whatever_the_frame_rate() {
+        let (figure, scene) = (Figure::default(), Scene::flat());
+        for fps in [30.0, 60.0, 100.0] {
+            let t = times(fps, 1.0);
+            let skating = plausibility_of(&figure, &moved(&figure, &t, |t| [0.4 * t, 0.0, 0.0]), &t, &scene);
+            assert!((skating.skate_m_per_s - 0.4).abs() < 1e-9 && skating.jitter_m_per_s3 < 1e-6, "{fps} Hz: {skating:?}");
+        }
+    }
+
+    #[test]
+    fn a_track_is_held_to_the_contacts_of_its_truth() {
+        let (figure, scene) = (Figure::default(), Scene::flat());
+        let t = times(30.0, 1.0);
+        let planted = moved(&figure, &t, |_| [0.0; 3]);
+        // Sliding 0.3 m/s with a tremor of 1 cm up and down every frame: too restless to be in
+        // contact by itself, but the truth stood still, so the slide counts.
+        let restless = moved(&figure, &t, |t| [0.3 * t, 0.0, 0.01 * ((30.0 * t).round() as usize % 2) as f64]);
+        assert_eq!(plausibility_of(&figure, &restless, &t, &scene).skate_m_per_s, 0.0);
+        let (track, truth) = plausibility_against(&figure, &restless, &figure, &planted, &t, &scene);
+        assert!((track.skate_m_per_s - 0.3).abs() < 1e-9 && truth.skate_m_per_s == 0.0, "{track:?} {truth:?}");
+        assert!(track.jitter_m_per_s3 > 100.0, "{track:?}");
+    }
+
+    #[test]
+    fn dropped_frames_are_interpolated_and_means_averaged() {
+        let (figure, scene) = (Figure::default(), Scene::flat());
+        let t: Vec<f64> = times(30.0, 1.0).into_iter().enumerate().filter(|(f, _)| f % 3 != 1).map(|(_, t)| t).collect();
+        let skating = plausibility_of(&figure, &moved(&figure, &t, |t| [0.4 * t, 0.0, 0.0]), &t, &scene);
+        assert!((skating.skate_m_per_s - 0.4).abs() < 1e-9, "{skating:?}");
+        let p = Plausibility { penetration_mm: 1.0, float_mm: 2.0, flight_s: 3.0, skate_m_per_s: 4.0, jitter_m_per_s3: 5.0 };
+        assert_eq!(Plausibility::mean(&[p, Plausibility::default()]).skate_m_per_s, 2.0);
     }
 }

@@ -13,6 +13,8 @@ pub struct ReportInput<'a> {
     pub errors_mm: Option<(&'a [f64], &'a [f64])>,
     /// Plausibility metrics.
     pub plausibility: &'a Plausibility,
+    /// The ground truth's plausibility at the same frame times, when there is a truth.
+    pub truth_plausibility: Option<&'a Plausibility>,
     /// Frames per second of the run.
     pub frames_per_s: f64,
     /// The configuration, as pretty JSON.
@@ -65,10 +67,23 @@ pub fn html_report(input: &ReportInput) -> String {
         let (rm, rsd) = crate::metrics::mean_std(rel);
         html.push_str(&format!("<tr><th>absolute error</th><td>{am:.1} ± {asd:.1} mm</td></tr><tr><th>pelvis-relative error</th><td>{rm:.1} ± {rsd:.1} mm</td></tr>\n"));
     }
-    html.push_str(&format!(
-        "<tr><th>ground penetration</th><td>{:.1} mm</td></tr><tr><th>floating</th><td>{:.1} mm</td></tr><tr><th>foot skate</th><td>{:.1} mm/frame</td></tr><tr><th>jitter</th><td>{:.2} mm/frame³</td></tr>\n</table>\n",
-        p.penetration_mm, p.float_mm, p.skate_mm_per_frame, p.jitter
-    ));
+    html.push_str("</table>\n<h2>Plausibility</h2>\n<table>\n<tr><th></th><th>track</th>");
+    let columns: Vec<&Plausibility> = std::iter::once(p).chain(input.truth_plausibility).collect();
+    if input.truth_plausibility.is_some() {
+        html.push_str("<th>ground truth, at the track's frame times</th>");
+    }
+    html.push_str("</tr>\n");
+    let rows: [(&str, fn(&Plausibility) -> String); 5] = [
+        ("ground penetration", |p| format!("{:.1} mm", p.penetration_mm)),
+        ("floating", |p| format!("{:.1} mm", p.float_mm)),
+        ("flight", |p| format!("{:.2} s", p.flight_s)),
+        ("foot skate", |p| format!("{:.3} m/s", p.skate_m_per_s)),
+        ("jitter", |p| format!("{:.0} m/s³", p.jitter_m_per_s3)),
+    ];
+    for (name, cell) in rows {
+        html.push_str(&format!("<tr><th>{name}</th>{}</tr>\n", columns.iter().map(|p| format!("<td>{}</td>", cell(p))).collect::<String>()));
+    }
+    html.push_str("</table>\n");
     if let Some((abs, rel)) = input.errors_mm {
         html.push_str("<h2>Error over time</h2>\n");
         html.push_str(&line_plot(input.times_s, &[("absolute", abs, "#d62728"), ("pelvis-relative", rel, "#1f77b4")], "time (s)", "15-marker error (mm)"));

@@ -2,8 +2,9 @@
 //! body shape and the flaws of real background subtraction that make a benchmark honest.
 //!
 //! - Shape: the rendered person is the motion's figure with every segment length and limb
-//!   breadth scaled by its own factor drawn from `[1 − jitter, 1 + jitter]`; the ground truth is
-//!   that person's markers (the tracker does not know the shape).
+//!   breadth scaled by its own factor drawn from `[1 − jitter, 1 + jitter]`, raised or lowered so
+//!   that its floor is the motion's ([`mocap::floor_height_m`]); the ground truth is that
+//!   person's markers (the tracker does not know the shape).
 //! - Noise `low`: per frame, speckle (0.05 % of pixels flipped to foreground), 3 holes (discs of
 //!   2-4 px radius cleared inside the silhouette), the boundary eroded or dilated by 1 px (even
 //!   odds, or left alone), and with probability 1/2 a shadow blob on the ground under the feet.
@@ -190,6 +191,18 @@ pub fn synthesize(motion: &Motion, cameras: &[Camera], options: &SynthOptions, d
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(options.seed);
     let person = jittered_figure(motion.figure(), options.shape_jitter, &mut rng)?;
     let resampled = motion.resampled(options.fps)?;
+    // The person stands where the motion's figure stood: a shorter leg would float over the
+    // ground, a longer one sink into it.
+    let lift_m = mocap::floor_height_m(motion.figure(), resampled.frames()) - mocap::floor_height_m(&person, resampled.frames());
+    let poses: Vec<body::Q> = resampled
+        .frames()
+        .iter()
+        .map(|q| {
+            let mut q = *q;
+            q[2] += lift_m;
+            q
+        })
+        .collect();
     let mut kept: Vec<usize> = (0..resampled.len()).collect();
     if options.noise == Noise::High {
         kept.retain(|&f| f < 2 || !rng.gen_bool(0.1));
@@ -201,7 +214,7 @@ pub fn synthesize(motion: &Motion, cameras: &[Camera], options: &SynthOptions, d
     let mut raster = RasterScratch::default();
     let mut scratch = Mask::new(1, 1);
     for (n, &f) in kept.iter().enumerate() {
-        let q = resampled.frames()[f];
+        let q = poses[f];
         let frames: Frames = person.forward(&q);
         let markers = person.marker_positions(&q);
         let feet = 0.5 * (markers[body::markers::marker_index("lank").unwrap_or(11)] + markers[body::markers::marker_index("rank").unwrap_or(14)]);
@@ -221,7 +234,7 @@ pub fn synthesize(motion: &Motion, cameras: &[Camera], options: &SynthOptions, d
     }
     let times_s: Vec<f64> = kept.iter().map(|&f| f as f64 / options.fps).collect();
     // The truth is the rendered person at every frame of the nominal rate, dropped or not.
-    let truth = Motion::new(person.clone(), options.fps, resampled.frames().to_vec())?;
+    let truth = Motion::new(person.clone(), options.fps, poses)?;
     std::fs::write(dir.join("truth.motion.json"), truth.to_json()).map_err(|e| vision::VisionError::io(dir, e))?;
     std::fs::write(dir.join("truth.joints.csv"), write_tracks(&truth)).map_err(|e| vision::VisionError::io(dir, e))?;
     let scene_value = serde_json::from_str::<serde_json::Value>(&scene.to_json()).unwrap_or(serde_json::Value::Null);

@@ -3,7 +3,7 @@
 //! the filter run, and the errors against the ground truth.
 
 use crate::metrics::{marker_errors_mm, mean_std};
-use crate::plausibility::{plausibility, Plausibility};
+use crate::plausibility::{plausibility_against, plausibility_of, Plausibility};
 use crate::EvalError;
 use body::Figure;
 use control::ExemplarDatabase;
@@ -37,8 +37,11 @@ pub struct TrackOutcome {
     pub seconds: f64,
     /// Per-frame absolute and pelvis-relative 15-marker errors, mm (with ground truth).
     pub errors_mm: Option<(Vec<f64>, Vec<f64>)>,
-    /// Physical plausibility of the track in the sequence's scene.
+    /// Physical plausibility of the track in the sequence's scene (with the truth's contacts
+    /// when there is a ground truth).
     pub plausibility: Plausibility,
+    /// Physical plausibility of the ground truth at the track's frame times (the reference).
+    pub truth_plausibility: Option<Plausibility>,
 }
 
 impl TrackOutcome {
@@ -122,9 +125,17 @@ pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: imp
     let started = std::time::Instant::now();
     let track = tracker.run(start, progress).map_err(|e| EvalError::Invalid(e.to_string()))?;
     let seconds = started.elapsed().as_secs_f64();
-    let errors_mm = truth.as_ref().map(|truth| {
-        track.poses.iter().zip(&track.times_s).map(|(q, &t)| marker_errors_mm(&figure, q, truth.figure(), &truth.pose_at(t))).unzip()
-    });
-    let plausibility = plausibility(&figure, &track.poses, &scene);
-    Ok(TrackOutcome { track, figure, seconds, errors_mm, plausibility })
+    Ok(scored(track, figure, seconds, truth.as_ref(), &scene))
+}
+
+/// A track of `figure` scored against the sequence's ground truth (if any) in `scene`.
+pub fn scored(track: Track, figure: Figure, seconds: f64, truth: Option<&Motion>, scene: &Scene) -> TrackOutcome {
+    let Some(truth) = truth else {
+        let plausibility = plausibility_of(&figure, &track.poses, &track.times_s, scene);
+        return TrackOutcome { track, figure, seconds, errors_mm: None, plausibility, truth_plausibility: None };
+    };
+    let truth_poses: Vec<body::Q> = track.times_s.iter().map(|&t| truth.pose_at(t)).collect();
+    let errors_mm = track.poses.iter().zip(&truth_poses).map(|(q, truth_q)| marker_errors_mm(&figure, q, truth.figure(), truth_q)).unzip();
+    let (plausibility, truth_plausibility) = plausibility_against(&figure, &track.poses, truth.figure(), &truth_poses, &track.times_s, scene);
+    TrackOutcome { track, figure, seconds, errors_mm: Some(errors_mm), plausibility, truth_plausibility: Some(truth_plausibility) }
 }

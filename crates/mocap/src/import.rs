@@ -10,7 +10,7 @@ use crate::fit::{dimensions_from_rest, fit_poses, initial_pose, IkProblem, IkSet
 use crate::source::{LengthUnit, SourceMotion, UpAxis};
 use crate::tracks::{fit_tracks, read_tracks};
 use crate::{MocapError, Motion};
-use body::Figure;
+use body::{Figure, Q};
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
 
@@ -153,26 +153,32 @@ const FLOOR_QUANTILE: f64 = 0.1;
 /// A floor closer to zero than this is left where it is, m.
 const FLOOR_TOLERANCE_M: f64 = 0.01;
 
-/// A fitted BVH or ASF/AMC motion moved up or down so that its floor is at z = 0: such floors
-/// are rarely at exactly zero, and a few centimetres of penetration or floating would start any
-/// simulation with a jolt. The floor is the 10th percentile over frames of the lowest toe or heel
-/// marker (the soles), robust to jumps and to frames with a raised foot; one within 1 cm of zero
-/// is left alone (so a motion exported by dynatrack reads back unchanged), and joint tracks are
-/// taken as they are (their coordinates are the world's).
-fn on_the_floor(imported: Imported) -> Result<Imported, MocapError> {
-    let motion = &imported.motion;
-    let figure = motion.figure();
-    let soles = [body::markers::LEFT_TOE, body::markers::RIGHT_TOE, body::markers::HEELS[0], body::markers::HEELS[1]];
-    let mut lowest: Vec<f64> = motion
-        .frames()
+/// The floor under poses of `figure`, m: the 10th percentile over frames of the lowest toe or
+/// heel marker (the soles), robust to jumps and to frames with a raised foot.
+pub fn floor_height_m(figure: &Figure, poses: &[Q]) -> f64 {
+    let mut lowest: Vec<f64> = poses
         .iter()
         .map(|q| {
             let markers = figure.marker_positions(q);
-            soles.iter().map(|&m| markers[m].z).fold(f64::INFINITY, f64::min)
+            body::markers::SOLES.as_flattened().iter().map(|&m| markers[m].z).fold(f64::INFINITY, f64::min)
         })
         .collect();
+    if lowest.is_empty() {
+        return 0.0;
+    }
     lowest.sort_by(|a, b| a.total_cmp(b));
-    let floor = lowest[((lowest.len() - 1) as f64 * FLOOR_QUANTILE).round() as usize];
+    lowest[((lowest.len() - 1) as f64 * FLOOR_QUANTILE).round() as usize]
+}
+
+/// A fitted BVH or ASF/AMC motion moved up or down so that its floor ([`floor_height_m`]) is at
+/// z = 0: such floors are rarely at exactly zero, and a few centimetres of penetration or
+/// floating would start any simulation with a jolt. A floor within 1 cm of zero is left alone (so
+/// a motion exported by dynatrack reads back unchanged), and joint tracks are taken as they are
+/// (their coordinates are the world's; see [`crate::tracks`] for their feet).
+fn on_the_floor(imported: Imported) -> Result<Imported, MocapError> {
+    let motion = &imported.motion;
+    let figure = motion.figure();
+    let floor = floor_height_m(figure, motion.frames());
     if floor.abs() < FLOOR_TOLERANCE_M {
         return Ok(imported);
     }

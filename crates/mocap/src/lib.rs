@@ -21,7 +21,7 @@ pub use bvh::{read_bvh, write_bvh};
 pub use c3d::{read_c3d, write_c3d};
 pub use deepmimic::read_deepmimic;
 pub use error::MocapError;
-pub use import::{import, load_motions, FitError, ImportOptions, Imported, CMU_AMC_FPS};
+pub use import::{floor_height_m, import, load_motions, FitError, ImportOptions, Imported, CMU_AMC_FPS};
 pub use mot::write_mot;
 pub use motion::{interpolate_pose, Motion};
 pub use source::{LengthUnit, SourceMotion, UpAxis};

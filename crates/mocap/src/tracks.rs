@@ -9,10 +9,10 @@
 use body::bounds;
 use body::quote::excerpt;
 use crate::fit::{fit_poses, initial_pose, IkProblem, IkSettings};
-use crate::import::{FitError, Imported};
+use crate::import::{floor_height_m, FitError, Imported};
 use crate::source::{nice_rate, LengthUnit, UpAxis};
 use crate::{MocapError, Motion};
-use body::markers::{marker_index, marker_names, EVAL_MARKER_COUNT, EVAL_MARKER_NAMES, MARKER_COUNT};
+use body::markers::{marker_index, marker_names, EVAL_MARKER_COUNT, EVAL_MARKER_NAMES, FOOT_MARKER_NAMES, MARKER_COUNT};
 use body::{Dimensions, Figure, Q};
 use nalgebra::Vector3;
 use std::fmt::Write;
@@ -319,6 +319,8 @@ pub fn fit_tracks(tracks: &Tracks, progress: &mut dyn FnMut(usize, usize)) -> Re
     let poses = fit_poses(&problem, &tracks.frames, start, IkSettings::default(), |f| progress(f, total));
     let mut distances: Vec<f64> = poses.iter().zip(&tracks.frames).flat_map(|(q, o)| problem.residuals(q, o)).collect();
     let fit_error = FitError::from_distances_m(&mut distances);
+    let tracks_soles = FOOT_MARKER_NAMES.iter().any(|name| tracks.column(name).is_some());
+    let figure = if tracks_soles { figure } else { soles_on_the_floor(figure, &poses, &reference)? };
     let height = figure.height_m();
     Ok(Imported {
         motion: Motion::new(figure, tracks.fps(), poses)?,
@@ -327,6 +329,24 @@ pub fn fit_tracks(tracks: &Tracks, progress: &mut dyn FnMut(usize, usize)) -> Re
         metres_per_unit: 1.0,
         warnings: Vec::new(),
     })
+}
+
+/// Rounds of [`soles_on_the_floor`] (each moves the soles by nearly the floor's whole offset).
+const FLOOR_ROUNDS: usize = 3;
+
+/// The figure with its ankle height above the soles chosen so that the floor of its poses
+/// ([`floor_height_m`]) is at z = 0, the ground of the tracks' world, within the feet's range of
+/// `reference`: without toe or heel tracks the soles are otherwise the reference adult's guess and
+/// can sit a centimetre under the ground or over it. No tracked marker moves: the ankle joint
+/// stays where the tracks put it.
+fn soles_on_the_floor(mut figure: Figure, poses: &[Q], reference: &Dimensions) -> Result<Figure, MocapError> {
+    let (low, high) = (FEET.0 * reference.ankle_height_m, FEET.1 * reference.ankle_height_m);
+    for _ in 0..FLOOR_ROUNDS {
+        let mut dimensions = figure.dimensions().clone();
+        dimensions.ankle_height_m = (dimensions.ankle_height_m + floor_height_m(&figure, poses)).clamp(low, high);
+        figure = Figure::new(dimensions).map_err(|e| MocapError::Invalid(e.to_string()))?;
+    }
+    Ok(figure)
 }
 
 /// Squared marker residuals of poses on a figure of these dimensions.

@@ -1,8 +1,9 @@
 //! Figures fitted from joint tracks alone stay anatomically plausible: a CMU walk exported to the
 //! 15-marker joint-track CSV and imported again keeps its ASF-fitted dimensions, and tracks of a
-//! layout that puts the hip joints nearly together still give a plausible pelvis.
+//! layout that puts the hip joints nearly together still give a plausible pelvis, and feet
+//! standing on the tracks' ground.
 
-use mocap::{import, write_tracks, ImportOptions};
+use mocap::{floor_height_m, import, write_tracks, ImportOptions};
 use std::path::PathBuf;
 
 /// A file of `contents` in a folder of this test's own.
@@ -36,6 +37,9 @@ fn a_joint_track_round_trip_keeps_the_measured_dimensions() {
         let change = track_value / asf_value - 1.0;
         assert!(change.abs() < 0.10, "{name}: {asf_value:.3} m from the ASF, {track_value:.3} m from the tracks ({:+.0} %)", 100.0 * change);
     }
+    // No sole is tracked, yet the soles stand on the ground the ASF import put at z = 0.
+    let (asf_floor, track_floor) = (floor_height_m(asf.figure(), asf.frames()), floor_height_m(tracks.figure(), tracks.frames()));
+    assert!(asf_floor.abs() < 0.01 && (track_floor - asf_floor).abs() < 0.002, "floor {:.1} mm from the ASF, {:.1} mm from the tracks", 1000.0 * asf_floor, 1000.0 * track_floor);
 }
 
 #[test]

@@ -4,7 +4,7 @@ use anyhow::{bail, Result};
 use body::markers::EVAL_MARKER_COUNT;
 use eval::compare::{errors_against, Truth};
 use eval::metrics::{mean_std, MeanStd};
-use eval::plausibility::{plausibility, Plausibility};
+use eval::plausibility::{plausibility_against, plausibility_of, Plausibility};
 use mocap::{read_c3d, read_tracks, Motion, UpAxis};
 use physics::Scene;
 use std::path::PathBuf;
@@ -32,6 +32,9 @@ struct EvalSummary {
     abs_mm: MeanStd,
     rel_mm: MeanStd,
     plausibility: Plausibility,
+    /// The truth's own, at the track's frame times (a motion truth only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    truth_plausibility: Option<Plausibility>,
 }
 
 /// Runs the command.
@@ -61,20 +64,25 @@ pub fn run(args: EvalArgs) -> Result<()> {
     let (absolute, relative) = errors_against(&markers, &times_s, &truth)?;
     let (abs_mm, rel_mm) = (MeanStd::from(mean_std(&absolute)), MeanStd::from(mean_std(&relative)));
     let scene = Scene::resolve(&args.scene)?;
-    let summary = EvalSummary {
-        frames: absolute.len(),
-        abs_mm,
-        rel_mm,
-        plausibility: plausibility(motion.figure(), motion.frames(), &scene),
+    let (plausibility, truth_plausibility) = match &truth {
+        Truth::Motion(truth) => {
+            let truth_poses: Vec<_> = times_s.iter().map(|&t| truth.pose_at(t)).collect();
+            let (track, truth) = plausibility_against(motion.figure(), motion.frames(), truth.figure(), &truth_poses, &times_s, &scene);
+            (track, Some(truth))
+        }
+        Truth::Tracks(_) => (plausibility_of(motion.figure(), motion.frames(), &times_s, &scene), None),
     };
+    let summary = EvalSummary { frames: absolute.len(), abs_mm, rel_mm, plausibility, truth_plausibility };
     if args.json {
         println!("{}", serde_json::to_string(&summary)?);
     } else {
-        let p = &summary.plausibility;
         println!(
-            "{} frames: error {:.1} ± {:.1} mm absolute, {:.1} ± {:.1} mm pelvis-relative; penetration {:.1} mm, floating {:.1} mm, foot skate {:.1} mm/frame, jitter {:.2} mm/frame³",
-            summary.frames, summary.abs_mm.mean, summary.abs_mm.std, summary.rel_mm.mean, summary.rel_mm.std, p.penetration_mm, p.float_mm, p.skate_mm_per_frame, p.jitter
+            "{} frames: error {:.1} ± {:.1} mm absolute, {:.1} ± {:.1} mm pelvis-relative; {}",
+            summary.frames, summary.abs_mm.mean, summary.abs_mm.std, summary.rel_mm.mean, summary.rel_mm.std, super::plausibility_line(&summary.plausibility)
         );
+        if let Some(truth) = &summary.truth_plausibility {
+            println!("the truth's at the same times: {}", super::plausibility_line(truth));
+        }
     }
     Ok(())
 }

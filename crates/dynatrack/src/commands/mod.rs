@@ -36,3 +36,11 @@ pub fn motion_path(spec: &str) -> &str {
         _ => spec,
     }
 }
+
+/// Plausibility metrics on one line, in their units.
+pub fn plausibility_line(p: &eval::plausibility::Plausibility) -> String {
+    format!(
+        "penetration {:.1} mm, floating {:.1} mm, flight {:.2} s, foot skate {:.3} m/s, jitter {:.0} m/s³",
+        p.penetration_mm, p.float_mm, p.flight_s, p.skate_m_per_s, p.jitter_m_per_s3
+    )
+}

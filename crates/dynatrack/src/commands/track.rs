@@ -70,6 +70,8 @@ struct TrackSummary {
     #[serde(skip_serializing_if = "Option::is_none")]
     rel_mm: Option<MeanStd>,
     plausibility: eval::plausibility::Plausibility,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    truth_plausibility: Option<eval::plausibility::Plausibility>,
     timing: track::Timing,
     config: TrackConfig,
 }
@@ -84,6 +86,7 @@ struct Metrics {
     rel_mean_mm: f64,
     rel_std_mm: f64,
     plausibility: eval::plausibility::Plausibility,
+    truth_plausibility: Option<eval::plausibility::Plausibility>,
 }
 
 /// Runs the command.
@@ -135,6 +138,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         abs_mm: outcome.abs_mm().map(MeanStd::from),
         rel_mm: outcome.rel_mm().map(MeanStd::from),
         plausibility: outcome.plausibility,
+        truth_plausibility: outcome.truth_plausibility,
         timing: track.timing,
         config,
     };
@@ -145,11 +149,11 @@ pub fn run(args: TrackArgs) -> Result<()> {
         if let (Some(a), Some(r)) = (&summary.abs_mm, &summary.rel_mm) {
             print!(": error {:.1} ± {:.1} mm absolute, {:.1} ± {:.1} mm pelvis-relative", a.mean, a.std, r.mean, r.std);
         }
-        let p = &summary.plausibility;
-        println!(
-            "\nplausibility: penetration {:.1} mm, floating {:.1} mm, foot skate {:.1} mm/frame, jitter {:.2} mm/frame³\nwrote {}",
-            p.penetration_mm, p.float_mm, p.skate_mm_per_frame, p.jitter, args.out.display()
-        );
+        println!("\nplausibility: {}", super::plausibility_line(&summary.plausibility));
+        if let Some(truth) = &summary.truth_plausibility {
+            println!("the truth's at the same times: {}", super::plausibility_line(truth));
+        }
+        println!("wrote {}", args.out.display());
     }
     Ok(())
 }
@@ -181,6 +185,7 @@ pub fn write_track_outputs(dir: &std::path::Path, title: &str, sequence: &Sequen
             rel_mean_mm: rm,
             rel_std_mm: rsd,
             plausibility: outcome.plausibility,
+            truth_plausibility: outcome.truth_plausibility,
         }
     });
 
@@ -216,6 +221,7 @@ pub fn write_track_outputs(dir: &std::path::Path, title: &str, sequence: &Sequen
         times_s: &track.times_s,
         errors_mm: outcome.errors_mm.as_ref().map(|(a, r)| (a.as_slice(), r.as_slice())),
         plausibility: &outcome.plausibility,
+        truth_plausibility: outcome.truth_plausibility.as_ref(),
         frames_per_s: outcome.frames_per_s(),
         config_json: &config_json,
         overlays: &overlays,
