@@ -41,10 +41,13 @@ done
 # Tracking across people: each test walk rendered in 4 views (`synth --noise high --shape-jitter
 # 0.1`), tracked with 250 particles by the tracker whose figure is the test person's (the paper
 # assumes the body known) and whose priors are trained on the other subjects' walks only; mean ±
-# standard deviation of the absolute error over seeds 1-3. Extra tracker settings (TOML lines,
-# e.g. "noise_scale = 0.7") come from $TRACK_CONFIG.
+# standard deviation of the absolute error over seeds 1-3, the physics prior's output also
+# re-simulated (`--estimate simulated`). Extra tracker settings (TOML lines, e.g.
+# "noise_scale = 0.7") come from $TRACK_CONFIG. Every run's summary is kept in $out/runs.
 printf '%b\n' "${TRACK_CONFIG:-}" > "$out/track.toml"
-printf '\n| test walk | physics | pf-mocap | apf5-mocap | apf5-smooth |\n|---|---|---|---|---|\n'
+mkdir -p "$out/runs"
+methods=("physics pf 1 mean" "physics pf 1 simulated" "mocap pf 1 mean" "mocap apf 5 mean" "smooth apf 5 mean")
+printf '\n| test walk | physics | physics, simulated | pf-mocap | apf5-mocap | apf5-smooth |\n|---|---|---|---|---|---|\n'
 for test in 2:02_01:5 16:16_11:7; do
     IFS=: read -r subject trial seed <<<"$test"
     others=()
@@ -55,15 +58,32 @@ for test in 2:02_01:5 16:16_11:7; do
     [ -d "$out/$trial-4view" ] || "$bin" synth --motion "$out/$trial.motion.json" --rig ring4 --fps 30 --noise high --shape-jitter 0.1 --seed "$seed" --out "$out/$trial-4view" >/dev/null
     python3 -c "import json,sys; json.dump(json.load(open(sys.argv[1]))['figure'], open(sys.argv[2], 'w'))" "$out/$trial.motion.json" "$out/$trial.figure.json"
     row="| $trial |"
-    for method in "physics pf 1" "mocap pf 1" "mocap apf 5" "smooth apf 5"; do
+    for method in "${methods[@]}"; do
         set -- $method
-        errors=""
         for run in 1 2 3; do
-            errors="$errors $("$bin" track "$out/$trial-4view" --prior "$1" --filter "$2" --layers "$3" --particles 250 --train "${others[@]}" \
-                --figure "$out/$trial.figure.json" --config "$out/track.toml" --seed "$run" --overlay-every 0 --out "$out/track" --json |
-                python3 -c "import json,sys; print(json.load(sys.stdin)['abs_mm']['mean'])")"
+            "$bin" track "$out/$trial-4view" --prior "$1" --filter "$2" --layers "$3" --estimate "$4" --particles 250 --train "${others[@]}" \
+                --figure "$out/$trial.figure.json" --config "$out/track.toml" --seed "$run" --overlay-every 0 --out "$out/track" --json > "$out/runs/$trial-$1-$2$3-$4-$run.json"
         done
-        row="$row $(python3 -c "import statistics as s, sys; v=[float(x) for x in sys.argv[1:]]; print('%.1f ± %.1f' % (s.mean(v), s.pstdev(v)))" $errors) |"
+        row="$row $(python3 -c "import json, statistics as s, sys; v=[json.load(open(f))['abs_mm']['mean'] for f in sys.argv[1:]]; print('%.1f ± %.1f' % (s.mean(v), s.pstdev(v)))" "$out/runs/$trial-$1-$2$3-$4-"*.json) |"
     done
     echo "$row"
+done
+# The plausibility of the same runs (means over seeds), with the ground truth's at the tracks'
+# frame times, held to the same contacts.
+printf '\n| test walk | output | abs (mm) | penetration (mm) | floating (mm) | flight (s) | foot skate (m/s) | jitter (m/s³) | re-anchorings |\n|---|---|---|---|---|---|---|---|---|\n'
+for trial in 02_01 16_11; do
+    for method in "${methods[@]}" "physics pf 1 mean truth"; do
+        set -- $method
+        python3 - "$trial" "${5:-}" "$out/runs/$trial-$1-$2$3-$4-"*.json <<'PY'
+import json, statistics, sys
+trial, truth, files = sys.argv[1], sys.argv[2] == "truth", sys.argv[3:]
+runs = [json.load(open(f)) for f in files]
+key = "truth_plausibility" if truth else "plausibility"
+mean = lambda field: statistics.mean(r[key][field] for r in runs)
+name = "ground truth" if truth else files[0].rsplit("/", 1)[1][len(trial) + 1:-7]
+abs_mm = "0" if truth else "%.1f" % statistics.mean(r["abs_mm"]["mean"] for r in runs)
+reanchors = "%.1f" % statistics.mean(r["reanchors"] for r in runs) if not truth and "reanchors" in runs[0] else ""
+print("| %s | %s | %s | %.1f | %.1f | %.2f | %.3f | %.0f | %s |" % (trial, name, abs_mm, mean("penetration_mm"), mean("float_mm"), mean("flight_s"), mean("skate_m_per_s"), mean("jitter_m_per_s3"), reanchors))
+PY
+    done
 done

@@ -1,6 +1,7 @@
 //! Evaluation: synthetic benchmark sequences rendered from motion capture ([`synth`]), a
 //! normative walking motion ([`gait`]), pose error metrics ([`metrics`]), and tracking a
-//! sequence end to end against its ground truth ([`tracking`]).
+//! sequence end to end against its ground truth ([`tracking`]), its output optionally
+//! re-simulated into one physically valid motion ([`resimulation`]).
 
 pub mod bench;
 pub mod compare;
@@ -9,6 +10,7 @@ pub mod metrics;
 pub mod plausibility;
 pub mod prediction;
 pub mod report;
+pub mod resimulation;
 pub mod synth;
 pub mod terrain;
 pub mod tracking;

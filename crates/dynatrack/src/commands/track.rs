@@ -5,6 +5,7 @@ use crate::progress::progress;
 use anyhow::{Context, Result};
 use body::{bounds, Figure};
 use eval::metrics::{mean_std, MeanStd};
+use eval::resimulation::{resimulated, Estimate};
 use eval::tracking::{track_sequence, TrackOutcome, TrackRequest};
 use mocap::{load_motions, write_bvh, write_mot, write_tracks_at, write_trc, ImportOptions, Motion, Tracks};
 use std::path::PathBuf;
@@ -49,6 +50,12 @@ pub struct TrackArgs {
     /// Random seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// The output track: mean (the particles' weighted mean pose at every frame) or simulated
+    /// (the mean re-simulated, the controller following it through the physics from the first
+    /// frame, re-anchored to it where the body drifts more than 0.1 m: one physically valid
+    /// motion) [default: mean].
+    #[arg(long, value_parser = eval::resimulation::Estimate::NAMES, default_value = "mean")]
+    estimate: String,
     /// Write an overlay image of every view for every k-th frame (0: none).
     #[arg(long, default_value_t = 10)]
     overlay_every: usize,
@@ -72,6 +79,10 @@ struct TrackSummary {
     plausibility: eval::plausibility::Plausibility,
     #[serde(skip_serializing_if = "Option::is_none")]
     truth_plausibility: Option<eval::plausibility::Plausibility>,
+    estimate: String,
+    /// Frames at which the simulated estimate was re-anchored to the mean (simulated only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reanchors: Option<usize>,
     timing: track::Timing,
     config: TrackConfig,
 }
@@ -127,6 +138,13 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let bar = progress(sequence.len() as u64, "tracking", args.json);
     let outcome = track_sequence(&sequence, &request, |f| bar.set_position(f as u64))?;
     bar.finish_and_clear();
+    let (outcome, reanchors) = match Estimate::from_name(&args.estimate) {
+        Some(Estimate::Simulated) => {
+            let (simulated, reanchored_frames) = resimulated(&outcome, &sequence, &config)?;
+            (simulated, Some(reanchored_frames.len()))
+        }
+        _ => (outcome, None),
+    };
     write_track_outputs(&out, &args.sequence.display().to_string(), &sequence, &outcome, &config, args.overlay_every)?;
     outputs.publish()?;
     let track = &outcome.track;
@@ -139,6 +157,8 @@ pub fn run(args: TrackArgs) -> Result<()> {
         rel_mm: outcome.rel_mm().map(MeanStd::from),
         plausibility: outcome.plausibility,
         truth_plausibility: outcome.truth_plausibility,
+        estimate: args.estimate.clone(),
+        reanchors,
         timing: track.timing,
         config,
     };
@@ -152,6 +172,9 @@ pub fn run(args: TrackArgs) -> Result<()> {
         println!("\nplausibility: {}", super::plausibility_line(&summary.plausibility));
         if let Some(truth) = &summary.truth_plausibility {
             println!("the truth's at the same times: {}", super::plausibility_line(truth));
+        }
+        if let Some(n) = summary.reanchors {
+            println!("simulated estimate: re-anchored to the mean {n} times");
         }
         println!("wrote {}", args.out.display());
     }
