@@ -80,7 +80,9 @@ trial, truth, files = sys.argv[1], sys.argv[2] == "truth", sys.argv[3:]
 runs = [json.load(open(f)) for f in files]
 key = "truth_plausibility" if truth else "plausibility"
 mean = lambda field: statistics.mean(r[key][field] for r in runs)
-name = "ground truth" if truth else files[0].rsplit("/", 1)[1][len(trial) + 1:-7]
+prior, filtering, estimate = files[0].rsplit("/", 1)[1][len(trial) + 1:].split("-")[:3]
+method = "physics" if prior == "physics" else "%s-%s" % ("pf" if filtering == "pf1" else filtering, prior)
+name = "ground truth" if truth else method + (", simulated" if estimate == "simulated" else "")
 abs_mm = "0" if truth else "%.1f" % statistics.mean(r["abs_mm"]["mean"] for r in runs)
 reanchors = "%.1f" % statistics.mean(r["reanchors"] for r in runs) if not truth and "reanchors" in runs[0] else ""
 print("| %s | %s | %s | %.1f | %.1f | %.2f | %.3f | %.0f | %s |" % (trial, name, abs_mm, mean("penetration_mm"), mean("float_mm"), mean("flight_s"), mean("skate_m_per_s"), mean("jitter_m_per_s3"), reanchors))
