@@ -52,8 +52,8 @@ pub struct TrackArgs {
     seed: u64,
     /// The output track: mean (the particles' weighted mean pose at every frame) or simulated
     /// (the mean re-simulated, the controller following it through the physics from the first
-    /// frame, re-anchored to it where the body drifts more than 0.1 m: one physically valid
-    /// motion) [default: mean].
+    /// frame, re-anchored to it where the body drifts more than 0.1 m: a simulation between
+    /// re-anchorings).
     #[arg(long, value_parser = eval::resimulation::Estimate::NAMES, default_value = "mean")]
     estimate: String,
     /// Write an overlay image of every view for every k-th frame (0: none).
