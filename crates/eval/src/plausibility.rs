@@ -7,11 +7,12 @@
 //!
 //! - Contact: a sole point is in contact from one frame to the next when it is within
 //!   [`CONTACT_HEIGHT_M`] of the surface in both and moves vertically slower than
-//!   [`CONTACT_VERTICAL_SPEED_M_S`], for at least [`MIN_CONTACT_S`] on end. This is how PhysCap
-//!   (Shimada, Golyanik, Xu and Theobalt, "PhysCap: Physically Plausible Monocular 3D Motion
-//!   Capture in Real Time", SIGGRAPH Asia 2020) labels foot contacts in motion capture, a foot
-//!   point near the ground and nearly still, with a duration added: a swinging toe skims the
-//!   ground for a moment at the low point of its swing, level and fast, a planted one stays. A
+//!   [`CONTACT_VERTICAL_SPEED_M_S`], for at least [`MIN_CONTACT_S`] on end: the contact labels
+//!   of the physics-based capture literature, which we follow after PhysCap (Shimada, Golyanik,
+//!   Xu and Theobalt, "PhysCap: Physically Plausible Monocular 3D Motion Capture in Real Time",
+//!   SIGGRAPH Asia 2020: a foot point near the ground and nearly still), with a duration added:
+//!   a swinging toe skims the ground for a moment at the low point of its swing, level and fast,
+//!   a planted one stays. The thresholds are ours. A
 //!   track with ground truth takes the truth's contacts at its own frame times (the contact labels
 //!   are known: a foot should stay where the person planted it), else its own.
 //! - Flight (s): the time in ballistic phases, frames in which no sole point is within
@@ -30,8 +31,9 @@
 //!   differences of the samples), averaged over markers and samples.
 //!
 //! The thresholds were chosen on motion capture fitted to the figure (CMU 02_01 and SNU's 16_15)
-//! and checked on others (see the tests and the README): with them a capture skates at 0.01-0.04
-//! m/s.
+//! and checked on others (see the tests and the README): with them most captured walks skate at
+//! 0.01-0.04 m/s (CMU 02_02, whose fitted feet float, 0.06). Fitted jogs rarely hold a contact
+//! for 0.1 s, so their skate goes unmeasured.
 
 use body::markers::SOLES;
 use body::{Figure, Q};
