@@ -80,13 +80,16 @@ done
 # Tracking across people: each test rendered in 4 views (`synth --noise high --shape-jitter
 # 0.1`), tracked with 250 particles by the tracker whose figure is the test person's (the paper
 # assumes the body known) and whose priors are trained on the other subjects' motions of its kind
-# only; mean ± standard deviation of the absolute error (mm) over seeds 1-3, and the ratios the
+# only; mean ± standard deviation of the absolute error (mm) over seeds 1-3, the ratios the
 # paper's §4.3 margins are stated in (physics with the annealed filter against the mocap prior's
-# filters).
+# filters), and the annealed physics filter's output also re-simulated (`--estimate
+# simulated`). Every run's summary is kept in $out/runs.
 printf '%b\n' "${TRACK_CONFIG:-}" > "$out/track.toml"
-methods=("physics pf 1" "physics apf 3" "mocap pf 1" "mocap apf 5" "smooth apf 5")
-printf '\n| test | kind | physics PF | physics APF 3 | mocap PF | mocap APF 5 | smooth APF 5 | APF 3 physics / APF 5 mocap | APF 3 physics / PF mocap |\n|---|---|---|---|---|---|---|---|---|\n'
-for test in 2:02_01:walk:5 16:16_11:walk:7 16:s16_15:walk:8 16:s16_17:walk:9 2:02_03:jog:6 16:s16_36:jog:10; do
+mkdir -p "$out/runs"
+methods=("physics pf 1 mean" "physics apf 3 mean" "physics apf 3 simulated" "mocap pf 1 mean" "mocap apf 5 mean" "smooth apf 5 mean")
+tests=(2:02_01:walk:5 16:16_11:walk:7 16:s16_15:walk:8 16:s16_17:walk:9 2:02_03:jog:6 16:s16_36:jog:10)
+printf '\n| test | kind | physics PF | physics APF 3 | physics APF 3, simulated | mocap PF | mocap APF 5 | smooth APF 5 | APF 3 physics / APF 5 mocap | APF 3 physics / PF mocap |\n|---|---|---|---|---|---|---|---|---|---|\n'
+for test in "${tests[@]}"; do
     IFS=: read -r subject trial kind seed <<<"$test"
     mapfile -t train < <(training "$subject" "$trial" "$kind" other)
     [ -d "$out/$trial-4view" ] || "$bin" synth --motion "$out/$trial.motion.json" --rig ring4 --fps 30 --noise high --shape-jitter 0.1 --seed "$seed" --out "$out/$trial-4view" >/dev/null
@@ -95,14 +98,35 @@ for test in 2:02_01:walk:5 16:16_11:walk:7 16:s16_15:walk:8 16:s16_17:walk:9 2:0
     means=()
     for method in "${methods[@]}"; do
         set -- $method
-        errors=()
         for run in 1 2 3; do
-            errors+=("$("$bin" track "$out/$trial-4view" --prior "$1" --filter "$2" --layers "$3" --particles 250 --train "${train[@]}" \
-                --figure "$out/$trial.figure.json" --config "$out/track.toml" --seed "$run" --overlay-every 0 --out "$out/track" --json |
-                python3 -c "import json,sys; print(json.load(sys.stdin)['abs_mm']['mean'])")")
+            "$bin" track "$out/$trial-4view" --prior "$1" --filter "$2" --layers "$3" --estimate "$4" --particles 250 --train "${train[@]}" \
+                --figure "$out/$trial.figure.json" --config "$out/track.toml" --seed "$run" --overlay-every 0 --out "$out/track" --json > "$out/runs/$trial-$1-$2$3-$4-$run.json"
         done
-        row="$row $(mean_std "${errors[@]}") |"
-        means+=("$(python3 -c "import statistics as s, sys; print(s.mean(float(x) for x in sys.argv[1:]))" "${errors[@]}")")
+        runs=("$out/runs/$trial-$1-$2$3-$4-"[123].json)
+        row="$row $(python3 -c "import json, statistics as s, sys; v=[json.load(open(f))['abs_mm']['mean'] for f in sys.argv[1:]]; print('%.1f ± %.1f' % (s.mean(v), s.pstdev(v)))" "${runs[@]}") |"
+        means+=("$(python3 -c "import json, statistics as s, sys; print(s.mean(json.load(open(f))['abs_mm']['mean'] for f in sys.argv[1:]))" "${runs[@]}")")
     done
-    echo "$row $(python3 -c "import sys; m=[float(x) for x in sys.argv[1:]]; print('%.2f | %.2f |' % (m[1] / m[3], m[1] / m[2]))" "${means[@]}")"
+    echo "$row $(python3 -c "import sys; m=[float(x) for x in sys.argv[1:]]; print('%.2f | %.2f |' % (m[1] / m[4], m[1] / m[3]))" "${means[@]}")"
+done
+# The plausibility of the same runs (means over seeds), with the ground truth's at the tracks'
+# frame times, held to the same contacts.
+printf '\n| test | output | abs (mm) | penetration (mm) | floating (mm) | flight (s) | foot skate (m/s) | jitter (m/s³) | re-anchorings |\n|---|---|---|---|---|---|---|---|---|\n'
+for test in "${tests[@]}"; do
+    IFS=: read -r _ trial _ _ <<<"$test"
+    for method in "${methods[@]}" "physics pf 1 mean truth"; do
+        set -- $method
+        python3 - "$trial" "${5:-}" "$out/runs/$trial-$1-$2$3-$4-"*.json <<'PY'
+import json, statistics, sys
+trial, truth, files = sys.argv[1], sys.argv[2] == "truth", sys.argv[3:]
+runs = [json.load(open(f)) for f in files]
+key = "truth_plausibility" if truth else "plausibility"
+mean = lambda field: statistics.mean(r[key][field] for r in runs)
+prior, filtering, estimate = files[0].rsplit("/", 1)[1][len(trial) + 1:].split("-")[:3]
+method = "%s %s" % (prior, "PF" if filtering == "pf1" else "APF " + filtering[3:])
+name = "ground truth" if truth else method + (", simulated" if estimate == "simulated" else "")
+abs_mm = "0" if truth else "%.1f" % statistics.mean(r["abs_mm"]["mean"] for r in runs)
+reanchors = "%.1f" % statistics.mean(r["reanchors"] for r in runs) if not truth and "reanchors" in runs[0] else ""
+print("| %s | %s | %s | %.1f | %.1f | %.2f | %.3f | %.0f | %s |" % (trial, name, abs_mm, mean("penetration_mm"), mean("float_mm"), mean("flight_s"), mean("skate_m_per_s"), mean("jitter_m_per_s3"), reanchors))
+PY
+    done
 done

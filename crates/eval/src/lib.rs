@@ -1,7 +1,8 @@
 //! Evaluation (§4 of the paper): pose error metrics in mm ([`metrics`]), physical plausibility
 //! ([`plausibility`]), comparing a motion with a ground truth ([`compare`]), scoring a track against
 //! the sequence's ground truth ([`score`]), the prediction experiment of §4.2 ([`prediction`]),
-//! the benchmark over methods and seeds ([`bench`]) and the HTML report ([`report`]).
+//! the benchmark over methods and seeds ([`bench`]), the HTML report ([`report`]) and a track
+//! re-simulated into one physically valid motion ([`resimulation`]).
 
 pub mod bench;
 pub mod compare;
@@ -10,6 +11,7 @@ pub mod plausibility;
 pub mod prediction;
 pub mod report;
 pub mod score;
+pub mod resimulation;
 
 /// What can go wrong in an evaluation.
 #[derive(Debug, thiserror::Error)]

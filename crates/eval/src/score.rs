@@ -1,9 +1,9 @@
 //! Scoring a track (§4 of the paper): the per-frame 15-marker errors against the sequence's
 //! ground truth, absolute and pelvis-relative (mm), and the physical plausibility of the track in
-//! its scene.
+//! its scene, beside the ground truth's own at the track's frame times.
 
 use crate::metrics::{marker_errors_mm, mean_std};
-use crate::plausibility::{plausibility, Plausibility};
+use crate::plausibility::{plausibility_against, plausibility_of, Plausibility};
 use crate::EvalError;
 use track::{track_sequence, TrackOutcome, TrackRequest};
 use vision::Sequence;
@@ -36,8 +36,11 @@ pub struct ScoredTrack {
     pub run: TrackOutcome,
     /// The errors against the ground truth, when the sequence has one.
     pub errors: Option<Errors>,
-    /// Physical plausibility of the track in the sequence's scene.
+    /// Physical plausibility of the track in the sequence's scene (with the truth's contacts
+    /// when there is a ground truth).
     pub plausibility: Plausibility,
+    /// Physical plausibility of the ground truth at the track's frame times (the reference).
+    pub truth_plausibility: Option<Plausibility>,
 }
 
 impl ScoredTrack {
@@ -55,12 +58,14 @@ impl ScoredTrack {
 /// `run` scored against its ground truth and its scene.
 pub fn score(run: TrackOutcome) -> ScoredTrack {
     let (figure, track) = (&run.figure, &run.track);
-    let errors = run.truth.as_ref().map(|truth| {
-        let (absolute_mm, relative_mm) = track.poses.iter().zip(&track.times_s).map(|(q, &t)| marker_errors_mm(figure, q, truth.figure(), &truth.pose_at(t))).unzip();
-        Errors { absolute_mm, relative_mm }
-    });
-    let plausibility = plausibility(figure, &track.poses, &run.scene);
-    ScoredTrack { run, errors, plausibility }
+    let Some(truth) = run.truth.as_ref() else {
+        let plausibility = plausibility_of(figure, &track.poses, &track.times_s, &run.scene);
+        return ScoredTrack { run, errors: None, plausibility, truth_plausibility: None };
+    };
+    let truth_poses: Vec<body::Q> = track.times_s.iter().map(|&t| truth.pose_at(t)).collect();
+    let (absolute_mm, relative_mm) = track.poses.iter().zip(&truth_poses).map(|(q, truth_q)| marker_errors_mm(figure, q, truth.figure(), truth_q)).unzip();
+    let (plausibility, truth_plausibility) = plausibility_against(figure, &track.poses, truth.figure(), &truth_poses, &track.times_s, &run.scene);
+    ScoredTrack { errors: Some(Errors { absolute_mm, relative_mm }), plausibility, truth_plausibility: Some(truth_plausibility), run }
 }
 
 /// Tracks `sequence` as `request` says ([`track_sequence`], `progress(frame)` after every frame)

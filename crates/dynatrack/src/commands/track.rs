@@ -5,6 +5,7 @@ use crate::progress::progress;
 use anyhow::{Context, Result};
 use body::{bounds, Figure};
 use eval::metrics::MeanStd;
+use eval::resimulation::resimulated;
 use eval::score::{track_and_score, ScoredTrack};
 use mocap::{load_motions, write_bvh, write_mot, write_tracks_at, write_trc, ImportOptions, Motion, Tracks};
 use std::path::PathBuf;
@@ -50,6 +51,12 @@ pub struct TrackArgs {
     /// Random seed [default: 1, or the config file's].
     #[arg(long)]
     seed: Option<u64>,
+    /// The output track: mean (the particles' weighted mean pose at every frame) or simulated
+    /// (the mean re-simulated, the controller following it through the physics from the first
+    /// frame, re-anchored to it where the body drifts more than 0.1 m: a simulation between
+    /// re-anchorings).
+    #[arg(long, value_enum, default_value = "mean")]
+    estimate: Estimate,
     /// Write an overlay image of every view for every k-th frame (0: none).
     #[arg(long, default_value_t = 10)]
     overlay_every: usize,
@@ -70,6 +77,16 @@ enum FilterKind {
     Apf,
 }
 
+/// What a track outputs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+enum Estimate {
+    /// The particles' weighted mean pose at every frame.
+    Mean,
+    /// The mean re-simulated: one physically valid motion between re-anchorings.
+    Simulated,
+}
+
 #[derive(serde::Serialize)]
 struct TrackSummary {
     frames: usize,
@@ -80,6 +97,12 @@ struct TrackSummary {
     #[serde(skip_serializing_if = "Option::is_none")]
     rel_mm: Option<MeanStd>,
     plausibility: eval::plausibility::Plausibility,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    truth_plausibility: Option<eval::plausibility::Plausibility>,
+    estimate: Estimate,
+    /// Frames at which the simulated estimate was re-anchored to the mean (simulated only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reanchors: Option<usize>,
     timing: track::Timing,
     config: TrackConfig,
 }
@@ -94,6 +117,7 @@ struct Metrics {
     rel_mean_mm: f64,
     rel_std_mm: f64,
     plausibility: eval::plausibility::Plausibility,
+    truth_plausibility: Option<eval::plausibility::Plausibility>,
 }
 
 /// Runs the command.
@@ -128,6 +152,13 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let bar = progress(sequence.len() as u64, "tracking", args.json);
     let outcome = track_and_score(&sequence, &request, |f| bar.set_position(f as u64)).map_err(super::with_flags)?;
     bar.finish_and_clear();
+    let (outcome, reanchors) = match args.estimate {
+        Estimate::Simulated => {
+            let (simulated, reanchored_frames) = resimulated(&outcome, &config)?;
+            (simulated, Some(reanchored_frames.len()))
+        }
+        Estimate::Mean => (outcome, None),
+    };
     write_track_outputs(&out, &args.sequence.display().to_string(), &sequence, &outcome, &config, args.overlay_every)?;
     outputs.publish()?;
     let track = &outcome.run.track;
@@ -139,6 +170,9 @@ pub fn run(args: TrackArgs) -> Result<()> {
         abs_mm: outcome.abs_mm().map(MeanStd::from),
         rel_mm: outcome.rel_mm().map(MeanStd::from),
         plausibility: outcome.plausibility,
+        truth_plausibility: outcome.truth_plausibility,
+        estimate: args.estimate,
+        reanchors,
         timing: track.timing,
         config,
     };
@@ -149,11 +183,14 @@ pub fn run(args: TrackArgs) -> Result<()> {
         if let (Some(a), Some(r)) = (&summary.abs_mm, &summary.rel_mm) {
             print!(": error {:.1} ± {:.1} mm absolute, {:.1} ± {:.1} mm pelvis-relative", a.mean, a.std, r.mean, r.std);
         }
-        let p = &summary.plausibility;
-        println!(
-            "\nplausibility: penetration {:.1} mm, floating {:.1} mm, foot skate {:.1} mm/frame, jitter {:.2} mm/frame³\nwrote {}",
-            p.penetration_mm, p.float_mm, p.skate_mm_per_frame, p.jitter, args.out.display()
-        );
+        println!("\nplausibility: {}", super::plausibility_line(&summary.plausibility));
+        if let Some(truth) = &summary.truth_plausibility {
+            println!("the truth's at the same times: {}", super::plausibility_line(truth));
+        }
+        if let Some(n) = summary.reanchors {
+            println!("simulated estimate: re-anchored to the mean {n} times");
+        }
+        println!("wrote {}", args.out.display());
     }
     Ok(())
 }
@@ -185,6 +222,7 @@ pub fn write_track_outputs(dir: &std::path::Path, title: &str, sequence: &Sequen
             rel_mean_mm: rm,
             rel_std_mm: rsd,
             plausibility: outcome.plausibility,
+            truth_plausibility: outcome.truth_plausibility,
         }
     });
 
@@ -220,6 +258,7 @@ pub fn write_track_outputs(dir: &std::path::Path, title: &str, sequence: &Sequen
         times_s: &track.times_s,
         errors: outcome.errors.as_ref(),
         plausibility: &outcome.plausibility,
+        truth_plausibility: outcome.truth_plausibility.as_ref(),
         frames_per_s: outcome.run.frames_per_s(),
         config_json: &config_json,
         overlays: &overlays,
