@@ -1,41 +1,20 @@
 //! Evaluation (§4 of the paper): pose error metrics in mm ([`metrics`]), physical plausibility
-//! ([`plausibility`]), comparing a motion with a ground truth ([`compare`]), scoring a track against
-//! the sequence's ground truth ([`score`]), the prediction experiment of §4.2 ([`prediction`]),
-//! the benchmark over methods and seeds ([`bench`]) and the HTML report ([`report`]).
+//! ([`plausibility`]), comparing a motion with a ground truth ([`compare`]), scoring a track
+//! against the sequence's ground truth ([`score`]), and the HTML report and its plots
+//! ([`report`]).
 
-pub mod bench;
 pub mod compare;
 pub mod metrics;
 pub mod plausibility;
-pub mod prediction;
 pub mod report;
 pub mod score;
 
 /// What can go wrong in an evaluation.
 #[derive(Debug, thiserror::Error)]
 pub enum EvalError {
-    /// A motion could not be used.
-    #[error(transparent)]
-    Mocap(#[from] mocap::MocapError),
-    /// The physics model of the prediction experiment.
-    #[error(transparent)]
-    Physics(#[from] physics::PhysicsError),
-    /// The exemplar database of the prediction experiment.
-    #[error(transparent)]
-    Control(#[from] control::ControlError),
     /// The tracker.
     #[error(transparent)]
     Track(#[from] track::TrackError),
-    /// Test motions too short for the longest horizon of the prediction experiment.
-    #[error("no starting poses: the longest horizon needs test motions of more than {frames} frames at {fps} fps, the longest has {longest}")]
-    NoStarts {
-        /// Frames a test motion needs.
-        frames: usize,
-        /// The experiment's rate, frames/s.
-        fps: f64,
-        /// Frames of the longest test motion.
-        longest: usize,
-    },
     /// A track whose frame times do not increase.
     #[error("the track's frame times do not increase at frame {frame}: {time_s} s after {previous_s} s")]
     TimesNotIncreasing {

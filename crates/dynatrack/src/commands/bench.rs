@@ -4,7 +4,7 @@ use crate::output::{write, Outputs};
 use crate::progress::progress;
 use anyhow::{bail, Result};
 use body::bounds;
-use eval::bench::{bench, bench_markdown, bench_svg, Method};
+use experiments::bench::{bench, bench_markdown, bench_svg, Method};
 use mocap::{load_motions, ImportOptions};
 use std::path::PathBuf;
 use vision::Sequence;
@@ -60,7 +60,10 @@ pub fn run(args: BenchArgs) -> Result<()> {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     })
-    .map_err(super::with_flags)?;
+    .map_err(|e| match e {
+        experiments::ExperimentError::Eval(e) => super::with_flags(e),
+        e => e.into(),
+    })?;
     bar.finish_and_clear();
     let report = serde_json::json!({ "methods": results });
     write(&out.join("results.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;

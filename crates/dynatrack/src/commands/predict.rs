@@ -5,7 +5,7 @@ use crate::progress::progress;
 use anyhow::{bail, Result};
 use body::bounds;
 use body::quote::excerpt;
-use eval::prediction::{markdown, prediction_experiment, svg_plot, PredictionOptions};
+use experiments::prediction::{markdown, prediction_experiment, svg_plot, PredictionOptions};
 use mocap::{load_motions, ImportOptions};
 use std::path::PathBuf;
 

@@ -2,10 +2,10 @@
 //! particles, likelihood, noise model and constraints; mean and standard deviation over seeds
 //! (and sequences) of the errors, plausibility and speed.
 
-use crate::metrics::{mean_std, MeanStd};
-use crate::plausibility::Plausibility;
-use crate::score::track_and_score;
-use crate::EvalError;
+use crate::ExperimentError;
+use eval::metrics::{mean_std, MeanStd};
+use eval::plausibility::Plausibility;
+use eval::score::track_and_score;
 use mocap::Motion;
 use track::{Filter, Prior, TrackConfig, TrackRequest};
 use vision::Sequence;
@@ -67,7 +67,7 @@ pub fn bench(
     seeds: usize,
     particles: Option<usize>,
     mut progress: impl FnMut(usize, usize),
-) -> Result<std::collections::BTreeMap<String, MethodResult>, EvalError> {
+) -> Result<std::collections::BTreeMap<String, MethodResult>, ExperimentError> {
     let total = sequences.len() * methods.len() * seeds;
     let mut done = 0;
     let mut results = std::collections::BTreeMap::new();

@@ -10,8 +10,8 @@
 //! Gaussian noise of a given standard deviation (m for the root translation, rad for angles, and
 //! per second for velocities) to the initial dynamic pose before predicting at one horizon.
 
-use crate::metrics::{marker_errors_mm, mean_std};
-use crate::EvalError;
+use crate::ExperimentError;
+use eval::metrics::{marker_errors_mm, mean_std};
 use control::{ExemplarDatabase, RegressionConfig};
 use mocap::Motion;
 use physics::{PhysicsConfig, PhysicsModel, Scene, State};
@@ -154,7 +154,7 @@ struct Predictor {
 
 impl Predictor {
     /// Poses at every step up to `steps` ahead with one prior, from `start`.
-    fn predict(&self, prior: Prior, start: &State, steps: usize) -> Result<Vec<body::Q>, EvalError> {
+    fn predict(&self, prior: Prior, start: &State, steps: usize) -> Result<Vec<body::Q>, ExperimentError> {
         let config = TrackConfig::new(prior, Filter::Pf, 1);
         let motion = MotionModel::new(&config, self.model.figure(), &self.scene, Some(&self.database))?;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(ROLLOUT_SEED);
@@ -166,7 +166,7 @@ impl Predictor {
 type Samples = std::collections::BTreeMap<String, (Vec<Vec<f64>>, Vec<Vec<f64>>)>;
 
 /// Runs the experiment: the exemplar prior from `training`, starts from `tests`.
-pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &PredictionOptions, mut progress: impl FnMut(usize, usize)) -> Result<PredictionReport, EvalError> {
+pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &PredictionOptions, mut progress: impl FnMut(usize, usize)) -> Result<PredictionReport, ExperimentError> {
     let steps_of = |h: f64| ((h / PREDICTION_STEP_S).round() as usize).max(1);
     let max_steps = options.horizons_s.iter().map(|&h| steps_of(h)).max().unwrap_or(1).max(steps_of(options.noise_horizon_s));
     let mut sums: Samples =
@@ -184,7 +184,7 @@ pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &Pr
         .collect();
     if starts.is_empty() {
         let longest_test = motions.iter().map(Motion::len).max().unwrap_or(0);
-        return Err(EvalError::NoStarts { frames: max_steps + 1, fps: 1.0 / PREDICTION_STEP_S, longest: longest_test });
+        return Err(ExperimentError::NoStarts { frames: max_steps + 1, fps: 1.0 / PREDICTION_STEP_S, longest: longest_test });
     }
     let predictors: Vec<Predictor> = motions
         .iter()
@@ -192,7 +192,7 @@ pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &Pr
             let database = ExemplarDatabase::build(training, PREDICTION_STEP_S, RegressionConfig::default(), motion.figure())?;
             Ok(Predictor { database, model: PhysicsModel::new(motion.figure(), &Scene::flat(), &PhysicsConfig::default())?, scene: Scene::flat() })
         })
-        .collect::<Result<_, EvalError>>()?;
+        .collect::<Result<_, ExperimentError>>()?;
     let phases: Vec<Vec<Option<f64>>> = motions.iter().map(gait_phases).collect();
     let total = starts.len();
     for (n, &(m, f)) in starts.iter().enumerate() {
@@ -303,5 +303,5 @@ pub fn svg_plot(report: &PredictionReport, absolute: bool) -> String {
         .filter_map(|(p, colour)| report.priors.get(p).map(|e| (p, if absolute { e.abs_mm.as_slice() } else { e.rel_mm.as_slice() }, colour)))
         .collect();
     let label = if absolute { "absolute error (mm)" } else { "pelvis-relative error (mm)" };
-    crate::report::line_plot(&report.horizons_s, &series, "prediction horizon (s)", label)
+    eval::report::line_plot(&report.horizons_s, &series, "prediction horizon (s)", label)
 }
