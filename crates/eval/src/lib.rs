@@ -1,12 +1,10 @@
 //! Evaluation (§4 of the paper): pose error metrics in mm ([`metrics`]), physical plausibility
 //! ([`plausibility`]), comparing a motion with a ground truth ([`compare`]), scoring a track
-//! against the sequence's ground truth ([`score`]), and the HTML report and its plots
-//! ([`report`]).
+//! against the sequence's ground truth ([`score`]).
 
 pub mod compare;
 pub mod metrics;
 pub mod plausibility;
-pub mod report;
 pub mod score;
 
 /// What can go wrong in an evaluation.

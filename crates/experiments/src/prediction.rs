@@ -303,5 +303,5 @@ pub fn svg_plot(report: &PredictionReport, absolute: bool) -> String {
         .filter_map(|(p, colour)| report.priors.get(p).map(|e| (p, if absolute { e.abs_mm.as_slice() } else { e.rel_mm.as_slice() }, colour)))
         .collect();
     let label = if absolute { "absolute error (mm)" } else { "pelvis-relative error (mm)" };
-    eval::report::line_plot(&report.horizons_s, &series, "prediction horizon (s)", label)
+    report::line_plot(&report.horizons_s, &series, "prediction horizon (s)", label)
 }

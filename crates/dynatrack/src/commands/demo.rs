@@ -6,7 +6,6 @@
 //! with the annealed filter with the smooth prior (the fall also with the passive prior), each
 //! with its outputs and `report.html` (`<sequence>/<method>/`); a comparison table at the end.
 
-use super::track::write_track_outputs;
 use crate::output::{write, Outputs};
 use anyhow::{Context, Result};
 use body::Figure;
@@ -111,7 +110,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
             // The track's outputs and report, as `dynatrack track` writes them.
             let track_dir = dir.join(slug);
             std::fs::create_dir(&track_dir).with_context(|| format!("cannot create {}", track_dir.display()))?;
-            write_track_outputs(&track_dir, &format!("{name}: {method}"), &sequence, &outcome, &request.config, OVERLAY_EVERY)?;
+            report::write_track_outputs(&track_dir, &format!("{name}: {method}"), &sequence, &outcome, &request.config, OVERLAY_EVERY)?;
             let (abs, rel) = (outcome.abs_mm().unwrap_or((f64::NAN, 0.0)), outcome.rel_mm().unwrap_or((f64::NAN, 0.0)));
             let line = format!("| {name} | {method} | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.1} |", abs.0, abs.1, rel.0, rel.1, outcome.run.frames_per_s());
             println!("{line}");

@@ -1,12 +1,12 @@
 //! `dynatrack track`: a sequence tracked with a motion prior and a particle filter.
 
-use crate::output::{write, Outputs};
+use crate::output::Outputs;
 use crate::progress::progress;
 use anyhow::{Context, Result};
 use body::{bounds, Figure};
 use eval::metrics::MeanStd;
-use eval::score::{track_and_score, ScoredTrack};
-use mocap::{load_motions, write_bvh, write_mot, write_tracks_at, write_trc, ImportOptions, Motion, Tracks};
+use eval::score::track_and_score;
+use mocap::{load_motions, ImportOptions};
 use std::path::PathBuf;
 use track::{ConfigError, Filter, Overrides, Prior, TrackConfig, TrackRequest};
 use vision::Sequence;
@@ -83,18 +83,6 @@ struct TrackSummary {
     config: TrackConfig,
 }
 
-#[derive(serde::Serialize)]
-struct Metrics {
-    times_s: Vec<f64>,
-    abs_mm: Vec<f64>,
-    rel_mm: Vec<f64>,
-    abs_mean_mm: f64,
-    abs_std_mm: f64,
-    rel_mean_mm: f64,
-    rel_std_mm: f64,
-    plausibility: eval::plausibility::Plausibility,
-}
-
 /// Runs the command.
 pub fn run(args: TrackArgs) -> Result<()> {
     let init_file = args.init.as_deref().map(|spec| PathBuf::from(super::motion_path(spec)));
@@ -127,7 +115,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let bar = progress(sequence.len() as u64, "tracking", args.json);
     let outcome = track_and_score(&sequence, &request, |f| bar.set_position(f as u64)).map_err(super::with_flags)?;
     bar.finish_and_clear();
-    write_track_outputs(&out, &args.sequence.display().to_string(), &sequence, &outcome, &config, args.overlay_every)?;
+    report::write_track_outputs(&out, &args.sequence.display().to_string(), &sequence, &outcome, &config, args.overlay_every)?;
     outputs.publish()?;
     let track = &outcome.run.track;
 
@@ -165,64 +153,4 @@ fn toml_error(text: &str, error: &toml::de::Error) -> String {
         Some(span) => format!("line {}: {message}", text[..span.start.min(text.len())].matches('\n').count() + 1),
         None => message,
     }
-}
-
-/// Writes a track's outputs into the folder `dir` (a staging folder of [`Outputs`], or one
-/// inside it): the motion, BVH, joint-track CSV, OpenSim's `track.trc` markers and `track.mot`
-/// joint angles, `metrics.json` with ground truth, overlays of every `overlay_every`-th frame
-/// (0: none) and `report.html` titled `title`.
-pub fn write_track_outputs(dir: &std::path::Path, title: &str, sequence: &Sequence, outcome: &ScoredTrack, config: &TrackConfig, overlay_every: usize) -> Result<()> {
-    let (track, figure) = (&outcome.run.track, &outcome.run.figure);
-    let metrics = outcome.errors.as_ref().map(|errors| {
-        let ((am, asd), (rm, rsd)) = (errors.absolute(), errors.relative());
-        Metrics {
-            times_s: track.times_s.clone(),
-            abs_mm: errors.absolute_mm.clone(),
-            rel_mm: errors.relative_mm.clone(),
-            abs_mean_mm: am,
-            abs_std_mm: asd,
-            rel_mean_mm: rm,
-            rel_std_mm: rsd,
-            plausibility: outcome.plausibility,
-        }
-    });
-
-    let motion = Motion::new(figure.clone(), 1.0 / sequence.nominal_frame_s(), track.poses.clone())?;
-    write(&dir.join("track.motion.json"), motion.to_json().as_bytes())?;
-    write(&dir.join("track.bvh"), write_bvh(&motion).as_bytes())?;
-    write(&dir.join("track.joints.csv"), write_tracks_at(figure, &track.poses, &track.times_s).as_bytes())?;
-    let markers = Tracks::of_poses(figure, &track.poses, &track.times_s);
-    write(&dir.join("track.trc"), write_trc(&markers, "track.trc").as_bytes())?;
-    write(&dir.join("track.mot"), write_mot(&track.poses, &track.times_s, "track").as_bytes())?;
-    if let Some(m) = &metrics {
-        write(&dir.join("metrics.json"), serde_json::to_string_pretty(m)?.as_bytes())?;
-    }
-    let mut overlays = Vec::new();
-    if overlay_every > 0 {
-        std::fs::create_dir_all(dir.join("overlays"))?;
-        let mut raster = vision::RasterScratch::default();
-        for f in (0..sequence.len()).step_by(overlay_every) {
-            let frames = figure.forward(&track.poses[f]);
-            for (mask, camera) in sequence.masks(f)?.iter().zip(&sequence.cameras) {
-                let mut model = vision::Mask::new(camera.width, camera.height);
-                vision::render_silhouette(figure, &frames, camera, &mut model, &mut raster);
-                let name = format!("overlays/{}_{f:06}.png", camera.name);
-                let path = dir.join(&name);
-                mask.overlay(&model).save(&path).with_context(|| format!("cannot write {}", path.display()))?;
-                overlays.push(name);
-            }
-        }
-    }
-    let config_json = serde_json::to_string_pretty(config)?;
-    let report = eval::report::html_report(&eval::report::ReportInput {
-        title,
-        times_s: &track.times_s,
-        errors: outcome.errors.as_ref(),
-        plausibility: &outcome.plausibility,
-        frames_per_s: outcome.run.frames_per_s(),
-        config_json: &config_json,
-        overlays: &overlays,
-    });
-    write(&dir.join("report.html"), report.as_bytes())?;
-    Ok(())
 }

@@ -1,8 +1,8 @@
 //! The HTML report of a track: its configuration, errors over time (an inline SVG plot), physical
 //! plausibility, speed, and the overlay images written beside it.
 
-use crate::plausibility::Plausibility;
-use crate::score::Errors;
+use eval::plausibility::Plausibility;
+use eval::score::Errors;
 
 /// What a report shows.
 pub struct ReportInput<'a> {

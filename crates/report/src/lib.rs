@@ -1,0 +1,50 @@
+//! Presentation of a track (§4 of the paper's results): the HTML report with its inline SVG
+//! plots ([`html`]) and the files a track writes ([`outputs`]: motion, BVH, CSV, OpenSim,
+//! metrics in mm, overlays).
+
+pub mod html;
+pub mod outputs;
+
+pub use html::{html_report, line_plot, ReportInput};
+pub use outputs::write_track_outputs;
+
+/// What can go wrong writing a track's outputs.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// A folder could not be made.
+    #[error("cannot create folder {}", path.display())]
+    Folder {
+        /// The folder.
+        path: std::path::PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file could not be written.
+    #[error("cannot write {}", path.display())]
+    Write {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// An overlay image could not be written.
+    #[error("cannot write {}", path.display())]
+    Image {
+        /// The image file.
+        path: std::path::PathBuf,
+        /// Why.
+        #[source]
+        source: image::ImageError,
+    },
+    /// The track as a motion, or BVH, CSV or OpenSim text.
+    #[error(transparent)]
+    Mocap(#[from] mocap::MocapError),
+    /// Reading the sequence's masks.
+    #[error(transparent)]
+    Vision(#[from] vision::VisionError),
+    /// The metrics or the settings as JSON.
+    #[error(transparent)]
+    Json(#[from] serde_json::Error),
+}
