@@ -1,5 +1,5 @@
 //! The experiments of the paper's §4, built on `track`'s one motion model and `eval`'s scoring:
-//! every method on every sequence over seeds ([`bench`]: errors in mm, plausibility, frames/s)
+//! every method on every sequence over seeds ([`bench`](mod@bench): errors in mm, plausibility, frames/s)
 //! and the prediction experiment of §4.2 ([`prediction`]: every prior's deterministic step,
 //! horizons in s), each with its markdown and SVG writers.
 
