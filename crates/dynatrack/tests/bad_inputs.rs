@@ -664,6 +664,7 @@ fn option_cases(cases: &mut Vec<Case>) {
         ("bench {W}/nowhere --train {F}/m.motion.json --out {W}/out", "nowhere"),
         ("demo --particles 0 --out {W}/out", "--particles = 0"),
         ("demo --particles 10000000 --out {W}/out", "--particles = 10000000"),
+        ("demo --mocap {W}/nowhere --out {W}/out", "no cmu-asfamc/02/02_01.amc here"),
         ("figure --height 1e308", "height_m"),
         ("figure --height 4", "height_m"),
         ("figure --mass=-70", "mass_kg"),

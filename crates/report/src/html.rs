@@ -24,7 +24,8 @@ pub struct ReportInput<'a> {
     pub overlays: &'a [String],
 }
 
-fn escape(text: &str) -> String {
+/// `text` with the characters HTML gives a meaning escaped.
+pub(crate) fn escape(text: &str) -> String {
     text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 

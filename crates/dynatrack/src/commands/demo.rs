@@ -1,23 +1,27 @@
-//! `dynatrack demo`: the whole pipeline on data it makes itself. A walking motion from
-//! normative gait curves (training: 8 s at 1.2 m/s; test: 3 s at 1.1 m/s from another phase,
-//! rendered with a person of jittered shape) and a 2 s passive fall off a 0.5 m ledge (§4.8 of
-//! the paper: an impact the walking exemplars know nothing of), both as silhouettes in a 4-view
-//! and a 1-view rig with background-subtraction noise, each tracked with the physics prior and
-//! with the annealed filter with the smooth prior (the fall also with the passive prior), each
-//! with its outputs and `report.html` (`<sequence>/<method>/`); a comparison table at the end.
+//! `dynatrack demo`: the whole pipeline on real motion capture, from the repository's fixtures
+//! (`fixtures/mocap`, or `--mocap DIR` laid out alike). CMU subject 2's walk 02_01 (2 s) is held
+//! out; the priors are trained on the subject's other walk 02_02 and on subject 16's walks in two
+//! skeletons (16_11 and the SNU course's retargeting of 16_15). The walk is rendered with a person
+//! of jittered shape in a 4-view and a 1-view rig with background-subtraction noise and tracked
+//! by every method the README compares: the physics prior with the annealed filter of 3 layers
+//! (its default) and with the paper's plain filter, and the kinematic mocap and smooth priors
+//! with the plain filter and the annealed one of 5 layers. And a fall the tracker's simulator did
+//! not make: a figure 8 % longer and 20 kg heavier than the tracker's, at a 1 ms physics step
+//! (the tracker's is 1/300 s), walking off a 0.5 m ledge without motor forces (§4.8 of the paper:
+//! an impact the walking exemplars know nothing of), tracked with the physics, passive and
+//! annealed kinematic priors. Every track has its outputs and `report.html`
+//! (`<sequence>/<method>/`); `index.html` compares them all and `results.md` is the table.
 
 use crate::output::{write, Outputs};
-use anyhow::{Context, Result};
-use body::Figure;
-use synth::normative_walk;
-use synth::{synthesize, Noise, SynthOptions};
+use anyhow::{bail, Context, Result};
 use eval::score::track_and_score;
-use track::TrackRequest;
 use mocap::{load_motions, ImportOptions, Motion};
 use physics::{rollout, Passive, PhysicsConfig, PhysicsModel, Scene, Simulator, State};
+use report::{comparison_page, ComparisonRow};
 use std::fmt::Write;
 use std::path::PathBuf;
-use track::{Filter, Prior, TrackConfig};
+use synth::{synthesize, Noise, SynthOptions};
+use track::{Filter, Prior, TrackConfig, TrackRequest};
 use vision::{rig, Sequence};
 
 /// Overlays of every this many frames in the demo's reports.
@@ -25,12 +29,26 @@ const OVERLAY_EVERY: usize = 15;
 
 /// A method of the demo: its name in the table, its folder, its prior and filter.
 type Method = (&'static str, &'static str, Prior, Filter);
-const PHYSICS_PF: Method = ("physics PF", "physics-pf", Prior::Physics, Filter::Pf);
-const PASSIVE_PF: Method = ("passive PF", "passive-pf", Prior::Passive, Filter::Pf);
+const PHYSICS_APF3: Method = ("physics APF 3 (default)", "physics-apf3", Prior::Physics, Filter::Apf { layers: 3 });
+const PHYSICS_PF: Method = ("physics PF (the paper's)", "physics-pf", Prior::Physics, Filter::Pf);
+const MOCAP_PF: Method = ("mocap PF", "mocap-pf", Prior::Mocap, Filter::Pf);
+const MOCAP_APF5: Method = ("mocap APF 5", "mocap-apf5", Prior::Mocap, Filter::Apf { layers: 5 });
+const SMOOTH_PF: Method = ("smooth PF", "smooth-pf", Prior::Smooth, Filter::Pf);
 const SMOOTH_APF5: Method = ("smooth APF 5", "smooth-apf5", Prior::Smooth, Filter::Apf { layers: 5 });
+const PASSIVE_PF: Method = ("passive PF", "passive-pf", Prior::Passive, Filter::Pf);
 
 /// The scene of the demo's fall: a 0.5 m ledge, its edge at x = 0, the rigs' centre.
 const LEDGE: &str = "ledge:0.5";
+
+/// The test walk and the training motions, in the fixtures' layout.
+const TEST: &str = "cmu-asfamc/02/02_01.amc";
+const TRAINING: [&str; 3] = ["cmu-asfamc/02/02_02.amc", "bvh/16_11.bvh", "bvh/16_15_snu.bvh"];
+
+/// How the fall's figure differs from the tracker's: lengths ×1.08, 20 kg heavier, simulated
+/// at a 1 ms step.
+const FALL_LENGTH_SCALE: f64 = 1.08;
+const FALL_EXTRA_MASS_KG: f64 = 20.0;
+const FALL_TIMESTEP_S: f64 = 0.001;
 
 /// Options of `dynatrack demo`.
 #[derive(clap::Args)]
@@ -38,10 +56,10 @@ pub struct DemoArgs {
     /// Output folder.
     #[arg(long, default_value = "out/demo")]
     out: PathBuf,
-    /// Train and test on real motion capture from this folder instead (CMU subject 2:
-    /// `cmu-asfamc/02`, trained on 02_02, tested on 02_01).
-    #[arg(long)]
-    mocap: Option<PathBuf>,
+    /// The motion capture: a folder laid out as the repository's `fixtures/mocap`
+    /// (`cmu-asfamc/02/02_01.amc`, `02_02.amc`, `bvh/16_11.bvh`, `bvh/16_15_snu.bvh`).
+    #[arg(long, default_value = "fixtures/mocap")]
+    mocap: PathBuf,
     /// Particles per filter (per layer for the annealed filter) [default: the paper's, 250 with
     /// 4 views and 1000 with one].
     #[arg(long)]
@@ -53,40 +71,40 @@ pub fn run(args: DemoArgs) -> Result<()> {
     if let Some(n) = args.particles {
         body::bounds::count("--particles", n, 1, body::bounds::MAX_PARTICLES)?;
     }
-    let mut outputs = Outputs::new(&args.mocap);
+    if !args.mocap.join(TEST).is_file() {
+        bail!("{}: no {TEST} here; run the demo from the repository's folder or name the fixtures' mocap folder with --mocap", args.mocap.display());
+    }
+    let mut outputs = Outputs::new([&args.mocap]);
     let out = outputs.folder(&args.out)?;
-    let (training, test) = match &args.mocap {
-        Some(dir) => {
-            let options = ImportOptions::default();
-            let train = load_motions(&[dir.join("02_02.amc")], &options)?;
-            let test = load_motions(&[dir.join("02_01.amc")], &options)?.remove(0);
-            (train, test)
-        }
-        None => {
-            let figure = Figure::default();
-            // The test walk crosses the middle of the rigs' capture area.
-            (vec![normative_walk(&figure, 8.0, 1.2, 0.0, 60.0)?], normative_walk(&figure, 3.0, 1.1, 0.37, 60.0)?.centered())
-        }
-    };
-    println!("training motions: {} ({:.1} s); test motion {:.1} s at {:.2} m/s", training.len(), training.iter().map(Motion::duration_s).sum::<f64>(), test.duration_s(), test.mean_horizontal_speed_m_s());
+    let options = ImportOptions::default();
+    let test = load_motions(&[args.mocap.join(TEST)], &options)?.remove(0).centered();
+    let training = load_motions(&TRAINING.map(|f| args.mocap.join(f)), &options)?;
+    println!(
+        "test: CMU 02_01, {:.1} s at {:.2} m/s; training: {} motions of subjects 2 and 16 ({:.1} s)",
+        test.duration_s(),
+        test.mean_horizontal_speed_m_s(),
+        training.len(),
+        training.iter().map(Motion::duration_s).sum::<f64>()
+    );
     write(&out.join("walk.motion.json"), test.to_json().as_bytes())?;
 
-    // A passive fall off a ledge, simulated.
+    // A passive fall off a ledge by another figure at another physics step.
     let ledge = Scene::resolve(LEDGE)?;
-    let model = PhysicsModel::new(test.figure(), &ledge, &PhysicsConfig::default())?;
+    let dimensions = test.figure().dimensions();
+    let faller = body::Figure::new(dimensions.scaled(FALL_LENGTH_SCALE, 1.0, dimensions.mass_kg + FALL_EXTRA_MASS_KG))?;
+    let model = PhysicsModel::new(&faller, &ledge, &PhysicsConfig { timestep_s: FALL_TIMESTEP_S, ..PhysicsConfig::default() })?;
     let mut simulator = Simulator::new(&model)?;
-    let mut start = State::at_rest(ledge.standing_pose(test.figure(), -0.15, 0.0));
+    let mut start = State::at_rest(ledge.standing_pose(&faller, -0.15, 0.0));
     start.qdot[0] = 1.0;
     let fall = rollout(&mut simulator, &start, 60, 1.0 / 30.0, &mut Passive, |_| {})?;
-    let fall_motion = Motion::new(test.figure().clone(), 30.0, fall.states.iter().map(|s| s.q).collect())?;
+    let fall_motion = Motion::new(faller.clone(), 30.0, fall.states.iter().map(|s| s.q).collect())?;
     write(&out.join("ledge-fall.motion.json"), fall_motion.to_json().as_bytes())?;
-    println!("ledge fall: {} impact frames, pelvis from {:.2} m to {:.2} m", fall.impacts, start.q[2], fall.final_root_height_m());
+    println!("ledge fall ({:.2} m, {:.0} kg, 1 ms steps): {} impact frames, pelvis from {:.2} m to {:.2} m", faller.height_m(), faller.dimensions().mass_kg, fall.impacts, start.q[2], fall.final_root_height_m());
 
-    let mut table = String::from("| sequence | method | abs error (mm) | rel error (mm) | frames/s |\n|---|---|---|---|---|\n");
-    // The walks with the physics prior and the smooth APF; the fall also with the passive prior,
-    // which the walking exemplars (and so the physics prior's active policy) know nothing of.
-    let walk_methods = [PHYSICS_PF, SMOOTH_APF5];
-    let fall_methods = [PHYSICS_PF, PASSIVE_PF, SMOOTH_APF5];
+    let mut table = String::from("| sequence | method | abs error (mm) | rel error (mm) | penetration (mm) | foot skate (m/s) | frames/s |\n|---|---|---|---|---|---|---|\n");
+    let mut rows = Vec::new();
+    let walk_methods = [PHYSICS_APF3, PHYSICS_PF, MOCAP_PF, MOCAP_APF5, SMOOTH_PF, SMOOTH_APF5];
+    let fall_methods = [PHYSICS_APF3, PASSIVE_PF, MOCAP_APF5, SMOOTH_APF5];
     let sequences = [
         ("walk-4view", &test, "ring4", "flat", &walk_methods[..]),
         ("walk-1view", &test, "mono", "flat", &walk_methods[..]),
@@ -105,20 +123,36 @@ pub fn run(args: DemoArgs) -> Result<()> {
             if let Some(n) = args.particles {
                 config.particles = n;
             }
-            let request = TrackRequest { config, training: training.clone(), figure: None, start: None };
-            let outcome = track_and_score(&sequence, &request, |_| {})?;
-            // The track's outputs and report, as `dynatrack track` writes them.
+            // The fall is tracked with the test walk's figure: the tracker does not know the
+            // faller's size, as it does not know the walker's jittered shape.
+            let request = TrackRequest { config, training: training.clone(), figure: Some(test.figure().clone()), start: None };
+            let outcome = track_and_score(&sequence, &request, |_| {}).map_err(super::with_flags)?;
             let track_dir = dir.join(slug);
             std::fs::create_dir(&track_dir).with_context(|| format!("cannot create {}", track_dir.display()))?;
             report::write_track_outputs(&track_dir, &format!("{name}: {method}"), &sequence, &outcome, &request.config, OVERLAY_EVERY)?;
-            let (abs, rel) = (outcome.abs_mm().unwrap_or((f64::NAN, 0.0)), outcome.rel_mm().unwrap_or((f64::NAN, 0.0)));
-            let line = format!("| {name} | {method} | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.1} |", abs.0, abs.1, rel.0, rel.1, outcome.run.frames_per_s());
+            let (abs, rel) = (outcome.abs_mm(), outcome.rel_mm());
+            let cell = |v: Option<(f64, f64)>| v.map_or("–".into(), |(m, s)| format!("{m:.1} ± {s:.1}"));
+            let p = outcome.plausibility;
+            let line = format!("| {name} | {method} | {} | {} | {:.1} | {:.3} | {:.1} |", cell(abs), cell(rel), p.penetration_mm, p.skate_m_per_s, outcome.run.frames_per_s());
             println!("{line}");
             let _ = writeln!(table, "{line}");
+            rows.push(ComparisonRow {
+                sequence: name.into(),
+                method: method.into(),
+                report: format!("{name}/{slug}/report.html"),
+                overlay: sequence.cameras.first().map(|c| format!("{name}/{slug}/overlays/{}_{:06}.png", c.name, 0)),
+                abs_mm: abs,
+                rel_mm: rel,
+                plausibility: p,
+                truth_plausibility: outcome.truth_plausibility,
+                frames_per_s: outcome.run.frames_per_s(),
+            });
         }
     }
     write(&out.join("results.md"), table.as_bytes())?;
+    let intro = "<p>CMU subject 2's walk 02_01 (2 s, held out), the priors trained on 02_02 and on subject 16's walks in two skeletons; rendered in 4 views and in 1 view with a person of jittered shape and background-subtraction noise. The ledge fall was simulated by another figure (8 % longer, 20 kg heavier) at a 1 ms physics step. Errors are the 15-marker distances of the paper's §4.1; the ground truth's own plausibility is the first row of each table.</p>";
+    write(&out.join("index.html"), comparison_page("dynatrack demo: every method on real motion capture", intro, &rows).as_bytes())?;
     outputs.publish()?;
-    println!("wrote {}", args.out.display());
+    println!("wrote {} (open {}/index.html)", args.out.display(), args.out.display());
     Ok(())
 }
