@@ -36,6 +36,8 @@ COPIED = [
     ("mocap/deepmimic/LICENSE-DeepMimic.txt", "mocap/deepmimic/LICENSE-DeepMimic.txt"),
     ("real/brown-4view-frame/COPYING-bodytrack.txt", "real/brown/COPYING-bodytrack.txt"),
     (BROWN + "InitialPose.txt", "real/brown/InitialPose.txt"),
+    ("real/pose2sim-4view-video/calibration/Calib.qca.txt", "real/pose2sim/Calib.qca.txt"),
+    ("real/pose2sim-4view-video/LICENSE-pose2sim.txt", "real/pose2sim/LICENSE-pose2sim.txt"),
 ] + [(BROWN + f"CALIB/Camera{c}.cal", f"real/brown/CALIB/Camera{c}.cal") for c in range(1, 5)]
 # (8-bit BMP source, 1-bit PNG destination).
 SILHOUETTES = [(BROWN + f"FG{c}/image0000.bmp", f"real/brown/FG{c}/image0000.png") for c in range(1, 5)]

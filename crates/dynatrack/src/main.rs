@@ -24,7 +24,7 @@ enum Command {
     Import(commands::import::ImportArgs),
     /// Write a motion as BVH, joint-track CSV, OpenSim .trc/.mot or C3D.
     Export(commands::export::ExportArgs),
-    /// Convert calibration files (Bouguet .cal, OpenCV YAML) into the project's camera JSON.
+    /// Convert calibration files (Bouguet .cal, OpenCV YAML, Qualisys .qca.txt, Pose2Sim .toml) into the project's camera JSON or a Calib.toml.
     Cameras(commands::cameras::CamerasArgs),
     /// Foreground masks of raw frames by background subtraction.
     Silhouettes(commands::silhouettes::SilhouettesArgs),

@@ -503,12 +503,13 @@ fn data_cases(cases: &mut Vec<Case>) {
         (cal_text(&|n| n[2] = "y".repeat(1 << 20)), "is not a number"),
     ];
     for (text, fragment) in cal_cases {
-        cases.push(case("cameras {W}/cam.cal --out {W}/c.json", fragment).file("cam.cal", text));
+        cases.push(case("cameras {W}/cam.cal --size 640x480 --out {W}/c.json", fragment).file("cam.cal", text));
     }
     cases.push(case("cameras {W}/cam.cal --size 100000x100000 --out {W}/c.json", "--size = 100000x100000").file("cam.cal", cal_text(&|_| {})));
     cases.push(case("cameras {W}/cam.cal --size 0x480 --out {W}/c.json", "--size = 0x480").file("cam.cal", cal_text(&|_| {})));
     cases.push(case("cameras {W}/cam.cal --size big --out {W}/c.json", "--size `big`").file("cam.cal", cal_text(&|_| {})));
-    cases.push(case("cameras {W}/a/cam.cal {W}/b/cam.cal --out {W}/c.json", "two cameras are named `cam`").file("a/cam.cal", cal_text(&|_| {})).file("b/cam.cal", cal_text(&|_| {})));
+    cases.push(case("cameras {W}/cam.cal --out {W}/c.json", "cam.cal: this format holds no image size").file("cam.cal", cal_text(&|_| {})));
+    cases.push(case("cameras {W}/a/cam.cal {W}/b/cam.cal --size 640x480 --out {W}/c.json", "two cameras are named `cam`").file("a/cam.cal", cal_text(&|_| {})).file("b/cam.cal", cal_text(&|_| {})));
     cases.push(case("cameras {W}/notes.txt --out {W}/c.json", "not a calibration file").file("notes.txt", "hello"));
     let intri = "%YAML:1.0\n---\nK_01: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n  data: [ 500., 0., 320., 0., 510., 240., 0., 0., 1. ]\n";
     let extri = "%YAML:1.0\n---\nR_01: !!opencv-matrix\n  rows: 3\n  cols: 1\n  dt: d\n  data: [ 0.1, -0.2, 0.05 ]\nT_01: !!opencv-matrix\n  rows: 3\n  cols: 1\n  dt: d\n  data: [ 0.5, 0.2, 3.0 ]\n";
@@ -522,9 +523,32 @@ fn data_cases(cases: &mut Vec<Case>) {
         (format!("{intri}{intri}"), extri.into(), "two cameras are named `01`"),
     ];
     for (i, e, fragment) in yaml_cases {
-        cases.push(case("cameras {W}/intri.yml {W}/extri.yml --out {W}/c.json", fragment).file("intri.yml", i).file("extri.yml", e));
+        cases.push(case("cameras {W}/intri.yml {W}/extri.yml --size 640x480 --out {W}/c.json", fragment).file("intri.yml", i).file("extri.yml", e));
     }
     cases.push(case("cameras {W}/intri.yml --out {W}/c.json", "need their extri.yml").file("intri.yml", intri));
+    cases.push(case("cameras {W}/intri.yml {W}/extri.yml --out {W}/c.json", "intri.yml: this format holds no image size").file("intri.yml", intri).file("extri.yml", extri));
+    let qca = "<calibration><cameras><camera model=\"none\" serial=\"c1\"><fov_video left=\"0\" right=\"639\" top=\"0\" bottom=\"479\"/><intrinsic focalLengthU=\"32000\" focalLengthV=\"32000\" centerPointU=\"20480\" centerPointV=\"15360\" radialDistortion1=\"0\" radialDistortion2=\"0\" radialDistortion3=\"0\" tangentalDistortion1=\"0\" tangentalDistortion2=\"0\"/><transform r11=\"1\" r12=\"0\" r13=\"0\" r21=\"0\" r22=\"1\" r23=\"0\" r31=\"0\" r32=\"0\" r33=\"1\" x=\"0\" y=\"0\" z=\"3000\"/></camera></cameras></calibration>";
+    let qca_cases: Vec<(String, &str)> = vec![
+        (qca.replace("focalLengthU=\"32000\"", ""), "camera `c1`: `<intrinsic>` has no `focalLengthU`"),
+        (qca.replace("r11=\"1\"", "r11=\"x\""), "`<transform r11>` = `x` is not a number"),
+        (qca.replace("r11=\"1\"", "r11=\"2\""), "not orthonormal"),
+        (qca.replace("model=\"none\"", "model=\"Oqus\""), "no video camera"),
+        (qca.replace("</calibration>", ""), "not Qualisys XML"),
+    ];
+    for (text, fragment) in qca_cases {
+        cases.push(case("cameras {W}/c.qca.txt --out {W}/c.json", fragment).file("c.qca.txt", text));
+    }
+    let calib_toml = "[cam_01]\nname = \"c1\"\nsize = [640.0, 480.0]\nmatrix = [[500.0, 0.0, 320.0], [0.0, 500.0, 240.0], [0.0, 0.0, 1.0]]\ndistortions = [0.0, 0.0, 0.0, 0.0]\nrotation = [0.0, 0.0, 0.0]\ntranslation = [0.0, 0.0, 3.0]\nfisheye = false\n";
+    let toml_cases: Vec<(String, &str)> = vec![
+        (calib_toml.replace("size = [640.0, 480.0]\n", ""), "[cam_01]: missing field `size`"),
+        (calib_toml.replace("[0.0, 0.0, 0.0, 0.0]", "[0.0]"), "`distortions` has 1 values"),
+        (calib_toml.replace("fisheye = false", "fisheye = true"), "fisheye cameras are not supported"),
+        (calib_toml.replace("640.0", "640.5"), "not a whole number of pixels"),
+        (calib_toml.replace("matrix = [", "matrix = "), "Calib.toml"),
+    ];
+    for (text, fragment) in toml_cases {
+        cases.push(case("cameras {W}/Calib.toml --out {W}/c.json", fragment).file("Calib.toml", text));
+    }
 
     // Scene files and names, through `simulate` and `figure --mjcf`.
     let simulate = "simulate --seconds 0.1 --scene {W}/s.json --out {W}/o.motion.json";

@@ -1,4 +1,4 @@
-//! Opening image files, the one way every image is read: a regular file only (a FIFO would
+//! Opening image files (PNG, BMP, JPEG), the one way every image is read: a regular file only (a FIFO would
 //! block, a device never end), its format guessed from its bytes, its size checked against
 //! [`body::bounds::image_size`] from the header, before any pixel is decoded.
 
@@ -28,4 +28,9 @@ pub(crate) fn image_size(path: &Path) -> Result<(u32, u32), VisionError> {
 /// The decoded image.
 pub(crate) fn decode(path: &Path) -> Result<DynamicImage, VisionError> {
     DynamicImage::from_decoder(decoder(path)?).map_err(|e| VisionError::io(path, body::quote::parser_message(&e.to_string())))
+}
+
+/// A colour image file (PNG, BMP or JPEG) as 8-bit RGB.
+pub fn load_rgb(path: &Path) -> Result<image::RgbImage, VisionError> {
+    Ok(decode(path)?.to_rgb8())
 }

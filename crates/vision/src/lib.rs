@@ -1,24 +1,36 @@
 //! What the tracker sees: calibrated [`Camera`]s (the project's JSON, Bouguet `.cal`, OpenCV
-//! YAML), binary [`Mask`]s (silhouettes) and background subtraction, the figure's silhouette
-//! rasterized into a view ([`render_silhouette`]), the bidirectional silhouette likelihood and
+//! YAML, Qualisys `.qca.txt`, Pose2Sim `Calib.toml`), binary [`Mask`]s (silhouettes) and background subtraction, the figure's silhouette
+//! rasterized into a view ([`render_silhouette`]), a person's 2D keypoints and mask by BlazePose
+//! ([`PoseTracker`]) and keypoints triangulated across views ([`triangulate`]), the bidirectional silhouette likelihood and
 //! its two-frame coupled form ([`SilhouetteLikelihood`]), and sequence folders ([`Sequence`]).
 //! Knows nothing of physics.
 
 mod background;
+mod blazepose;
+mod calibration;
 mod camera;
 mod error;
 mod image_file;
 mod likelihood;
 mod mask;
+mod pose2sim_toml;
+mod qualisys;
 mod raster;
 mod rig;
 mod sequence;
+mod triangulate;
 
+pub use blazepose::{default_models_dir, onnxruntime_library, Keypoint, PoseModels, PoseObservation, PoseTracker, Region, KEYPOINT_NAMES};
 pub use background::{clean_up, dilate, erode, subtract_background, BackgroundModel, SubtractionConfig};
+pub use calibration::{load_calibration, parse_image_size};
 pub use camera::{cameras_from_json_value, check_unique_names, cameras_to_json, load_bouguet_cal, load_cameras_json, load_opencv_yaml, Camera};
 pub use error::VisionError;
+pub use image_file::load_rgb;
 pub use likelihood::{LikelihoodConfig, LikelihoodScratch, Observation, SilhouetteLikelihood};
 pub use mask::Mask;
+pub use pose2sim_toml::{cameras_to_pose2sim_toml, load_pose2sim_toml};
+pub use qualisys::load_qualisys;
 pub use raster::{reference_silhouette, render_silhouette, RasterScratch, CAP_POINTS, RIM_POINTS};
 pub use rig::{look_at, rig};
 pub use sequence::{GroundTruth, Sequence, SequenceView};
+pub use triangulate::triangulate;

@@ -225,3 +225,44 @@ fn bad_sequences_are_clear_errors() {
     std::fs::write(&cal, numbers.join("\n")).unwrap();
     assert!(load_bouguet_cal(&cal, "C1", 640, 480).unwrap_err().to_string().contains("expected 22 or 25 numbers"));
 }
+
+#[test]
+fn qualisys_calibration_and_its_pose2sim_toml_project_identically() {
+    let qca = testdata::fixture("real/pose2sim/Calib.qca.txt");
+    let cameras = load_calibration(&[qca], None).unwrap();
+    let names: Vec<&str> = cameras.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(names, ["cam01", "cam02", "cam03", "cam04"]);
+    // cam01: focalLengthU 107599.671875 / 64, centerPointU 34110.316406 / 64 − left 0, centre in mm.
+    let c = &cameras[0];
+    assert_eq!((c.width, c.height), (1088, 1920));
+    assert!((c.fx - 1681.2449).abs() < 1e-3 && (c.cx - 532.9737).abs() < 1e-3, "{c:?}");
+    assert!((c.center() - nalgebra::Vector3::new(1.4602, -1.9092, 1.8965)).norm() < 1e-3);
+    // The capture volume's centre (the world origin, on the floor) is in front of every camera
+    // and inside its image.
+    for c in &cameras {
+        let pixel = c.project(&nalgebra::Vector3::zeros()).unwrap_or_else(|| panic!("{}: origin behind the camera", c.name));
+        assert!(pixel.x > 0.0 && pixel.x < c.width as f64 && pixel.y > 0.0 && pixel.y < c.height as f64, "{}: origin at {pixel:?}", c.name);
+    }
+    let dir = temp_dir("qca-toml");
+    let toml = dir.join("Calib.toml");
+    std::fs::write(&toml, cameras_to_pose2sim_toml(&cameras)).unwrap();
+    let back = load_calibration(&[toml], None).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    for (a, b) in cameras.iter().zip(&back) {
+        assert_eq!((&a.name, a.width, a.height), (&b.name, b.width, b.height));
+        for _ in 0..200 {
+            let p = nalgebra::Vector3::new(rng.gen_range(-1.5..1.5), rng.gen_range(-1.5..1.5), rng.gen_range(0.0..2.0));
+            assert!((a.project(&p).unwrap() - b.project(&p).unwrap()).norm() < 1e-6, "{}: {p:?}", a.name);
+        }
+    }
+}
+
+#[test]
+fn formats_without_an_image_size_need_one() {
+    let cal = testdata::fixture("real/brown/CALIB/Camera1.cal");
+    let err = load_calibration(std::slice::from_ref(&cal), None).unwrap_err().to_string();
+    assert!(err.contains("Camera1.cal") && err.contains("no image size"), "{err}");
+    let cameras = load_calibration(&[cal], Some((640, 480))).unwrap();
+    assert_eq!((cameras[0].name.as_str(), cameras[0].width, cameras[0].height), ("Camera1", 640, 480));
+}
