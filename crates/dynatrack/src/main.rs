@@ -26,6 +26,8 @@ enum Command {
     Export(commands::export::ExportArgs),
     /// Convert calibration files (Bouguet .cal, OpenCV YAML, Qualisys .qca.txt, Pose2Sim .toml) into the project's camera JSON or a Calib.toml.
     Cameras(commands::cameras::CamerasArgs),
+    /// Build a sequence folder from calibrated videos or folders of frames: person masks and 2D keypoints by BlazePose, time offsets, cameras, floor.
+    Sequence(commands::sequence::SequenceArgs),
     /// Foreground masks of raw frames by background subtraction.
     Silhouettes(commands::silhouettes::SilhouettesArgs),
     /// Render a synthetic benchmark sequence (silhouettes in calibrated views) from a motion.
@@ -58,6 +60,7 @@ fn main() {
         Command::Simulate(args) => commands::simulate::run(args),
         Command::Import(args) => commands::import::run(args),
         Command::Cameras(args) => commands::cameras::run(args),
+        Command::Sequence(args) => commands::sequence::run(args),
         Command::Silhouettes(args) => commands::silhouettes::run(args),
         Command::Synth(args) => commands::synth::run(args),
         Command::Replay(args) => commands::replay::run(args),

@@ -550,6 +550,24 @@ fn data_cases(cases: &mut Vec<Case>) {
         cases.push(case("cameras {W}/Calib.toml --out {W}/c.json", fragment).file("Calib.toml", text));
     }
 
+    // Recordings through `sequence`: an unreadable video, fewer cameras than recordings, no person.
+    let one_camera = "{\"cameras\": [{\"name\": \"C1\", \"width\": 640, \"height\": 480, \"fx\": 500, \"fy\": 500, \"cx\": 320, \"cy\": 240, \"camera_from_world\": {\"rotation\": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], \"translation_m\": [0, 0, 3]}}]}";
+    cases.push(case("sequence --videos {W}/C1.mp4 --calib {W}/c.json --out {W}/seq", "C1.mp4: not a readable video").file("C1.mp4", "not a video").file("c.json", one_camera));
+    cases.push(case("sequence --videos {W}/missing.mp4 --calib {W}/c.json --out {W}/seq", "missing.mp4").file("c.json", one_camera));
+    cases.push(case("sequence --videos {F}/frames {F}/frames --calib {W}/c.json --fps 30 --out {W}/seq", "c.json: 1 cameras for 2 recordings").file("c.json", one_camera));
+    cases.push(
+        case("sequence --videos {W}/C1 --calib {W}/c.json --fps 30 --out {W}/seq", "C1: no person found in any of its 2 frames")
+            .file("c.json", one_camera)
+            .setup(|_, w| {
+                std::fs::create_dir_all(w.join("C1")).unwrap();
+                for f in 0..2 {
+                    vision::Mask::new(640, 480).save_png(&w.join(format!("C1/{f:06}.png"))).unwrap();
+                }
+            }),
+    );
+    cases.push(case("sequence --videos {F}/frames --calib {F}/cams.json --fps 30 --out {W}/seq", "4 cameras for 1 recordings: name each recording after its camera"));
+    cases.push(case("sequence --videos {F}/frames --calib {W}/c.json --out {W}/seq", "a folder of frames has no frame rate: give --fps").file("c.json", one_camera));
+
     // Scene files and names, through `simulate` and `figure --mjcf`.
     let simulate = "simulate --seconds 0.1 --scene {W}/s.json --out {W}/o.motion.json";
     let scene_cases: Vec<(&str, &str)> = vec![

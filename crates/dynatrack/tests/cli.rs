@@ -270,3 +270,36 @@ fn two_runs_on_one_output_never_mix() {
     // Nothing staged is left beside it.
     assert_eq!(std::fs::read_dir(&root).unwrap().count(), 2);
 }
+
+#[test]
+#[ignore = "needs the shared data"]
+fn sequence_from_the_pose2sim_videos_is_one_the_tracker_reads() {
+    let data = testdata::shared_data("real/pose2sim-4view-video").join("real/pose2sim-4view-video");
+    let dir = temp_dir("sequence");
+    let out = dir.join("seq");
+    let videos: Vec<String> = (1..=4).map(|c| data.join(format!("videos/cam0{c}.mp4")).display().to_string()).collect();
+    let calib = data.join("calibration/Calib.qca.txt").display().to_string();
+    let mut args = vec!["sequence", "--videos"];
+    args.extend(videos.iter().map(String::as_str));
+    args.extend(["--calib", &calib, "--frames", "20:30", "--fps", "30", "--offsets", "0,0,2,0", "--out", out.to_str().unwrap(), "--json"]);
+    let summary = json(&dynatrack(&args));
+    assert_eq!(summary["frames"], 5, "{summary}");
+    assert_eq!(summary["floor"]["source"], "calibration");
+    let lowest = summary["floor"]["lowest_foot_m"].as_f64().unwrap();
+    assert!(lowest.abs() < 0.1, "the calibration's floor is the lab's: lowest feet at {lowest} m");
+    for (v, view) in summary["views"].as_array().unwrap().iter().enumerate() {
+        assert_eq!(view["frames_without_person"], 0);
+        assert_eq!(view["cropped_from_calibration"], v < 2, "cam01 and cam02 are 1080 px wide, calibrated at 1088");
+    }
+    let sequence = vision::Sequence::load(&out).unwrap();
+    assert_eq!((sequence.len(), sequence.views.len()), (5, 4));
+    assert!((sequence.views[2].time_offset_s - 2.0 / 60.0).abs() < 1e-12);
+    assert!((sequence.times_s[1] - 2.0 / 60.0).abs() < 1e-12, "every second frame at 60 fps");
+    let keypoints = sequence.keypoints().unwrap().unwrap();
+    let masks = sequence.masks(0).unwrap();
+    for (track, mask) in keypoints.iter().zip(&masks) {
+        let hip = track[0].as_ref().unwrap()[23];
+        assert!(mask.get(hip.x.round() as u32, hip.y.round() as u32), "the left hip is inside the person's mask");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -194,7 +194,7 @@ pub fn synthesize(motion: &Motion, cameras: &[Camera], options: &SynthOptions, d
     if options.noise == Noise::High {
         kept.retain(|&f| f < 2 || !rng.gen_bool(0.1));
     }
-    let mut views: Vec<SequenceView> = cameras.iter().map(|c| SequenceView { camera: c.name.clone(), masks: Vec::new() }).collect();
+    let mut views: Vec<SequenceView> = cameras.iter().map(|c| SequenceView { camera: c.name.clone(), masks: Vec::new(), keypoints: None, time_offset_s: 0.0 }).collect();
     for camera in cameras {
         std::fs::create_dir_all(dir.join(&camera.name)).map_err(|e| vision::VisionError::io(dir, e))?;
     }
@@ -231,6 +231,7 @@ pub fn synthesize(motion: &Motion, cameras: &[Camera], options: &SynthOptions, d
         views,
         times_s,
         scene: Some(scene_value),
+        floor: None,
         ground_truth: Some(GroundTruth { motion: Some("truth.motion.json".into()), joints: Some("truth.joints.csv".into()) }),
     };
     sequence.save()?;

@@ -22,7 +22,8 @@ pub struct TrackRequest {
     pub training: Vec<Motion>,
     /// The tracker's figure [default: the first training motion's, else the default adult].
     pub figure: Option<Figure>,
-    /// The initial state [default: the sequence's ground truth at its first frame].
+    /// The initial state [default: the sequence's ground truth at its first frame, else the
+    /// fit to its keypoints' first frames, which gives the figure too].
     pub start: Option<State>,
 }
 
@@ -79,24 +80,31 @@ pub fn ground_truth(sequence: &Sequence) -> Result<Option<Motion>, EvalError> {
 pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: impl FnMut(usize)) -> Result<TrackOutcome, EvalError> {
     let scene = sequence_scene(sequence)?;
     let truth = ground_truth(sequence)?;
-    let start = match (&request.start, &truth) {
-        (Some(start), _) => *start,
-        (None, Some(truth)) => {
+    // Without --init or ground truth, the start and the figure's dimensions from the keypoints.
+    let from_keypoints = match (&request.start, &truth) {
+        (None, None) => track::start_from_keypoints(sequence).map_err(EvalError::Invalid)?,
+        _ => None,
+    };
+    let start = match (&request.start, &truth, &from_keypoints) {
+        (Some(start), _, _) => *start,
+        (None, Some(truth), _) => {
             let t = sequence.times_s[0];
             let frame = ((t * truth.fps()).round() as usize).min(truth.len() - 1);
             State { q: truth.pose_at(t), qdot: truth.velocity(frame) }
         }
-        (None, None) => {
+        (None, None, Some(found)) => found.state,
+        (None, None, None) => {
             return Err(EvalError::Invalid(format!(
-                "{}: no initialization: pass --init MOTION[:FRAME] or give the sequence a ground-truth motion",
+                "{}: no initialization: pass --init MOTION[:FRAME], or give the sequence keypoints or a ground-truth motion",
                 sequence.dir.display()
             )))
         }
     };
-    let figure = match (&request.figure, request.training.first()) {
-        (Some(figure), _) => figure.clone(),
-        (None, Some(motion)) => motion.figure().clone(),
-        (None, None) => Figure::default(),
+    let figure = match (&request.figure, &from_keypoints, request.training.first()) {
+        (Some(figure), _, _) => figure.clone(),
+        (None, Some(found), _) => found.figure.clone(),
+        (None, None, Some(motion)) => motion.figure().clone(),
+        (None, None, None) => Figure::default(),
     };
     // Joint limits learned from the training motions (§3.1, §4.1), holding the start pose; not
     // for the passive prior, which is there for what the training motions do not show (narrowed

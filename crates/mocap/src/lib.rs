@@ -25,5 +25,5 @@ pub use import::{import, load_motions, FitError, ImportOptions, Imported, CMU_AM
 pub use mot::write_mot;
 pub use motion::{interpolate_pose, Motion};
 pub use source::{LengthUnit, SourceMotion, UpAxis};
-pub use tracks::{read_tracks, write_tracks, write_tracks_at, Tracks};
+pub use tracks::{fit_tracks, read_tracks, write_tracks, write_tracks_at, Tracks};
 pub use trc::write_trc;

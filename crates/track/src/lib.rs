@@ -7,8 +7,10 @@
 //! stream seeded by (seed, f, l, i), and every reduction runs in particle order, so a run gives
 //! the same track whatever the number of threads.
 
+mod initialization;
 mod noise;
 
+pub use initialization::{start_from_keypoints, KeypointStart, INIT_FRAMES};
 pub use noise::{default_sigma, sigma_from_training, MIN_SIGMA, NOISE_QUANTILE};
 
 use body::{Figure, DOF_COUNT, Q};

@@ -163,3 +163,48 @@ fn the_passive_prior_needs_no_training_and_follows_a_fall() {
     assert!(passive < 50.0, "passive prior: {passive:.1} mm");
     assert!(passive < smooth, "passive {passive:.1} mm, smooth {smooth:.1} mm");
 }
+
+/// Tolerance of the automatic initialization: the mean distance of the 15 evaluation markers of
+/// the start found from keypoints to the truth's, mm (BlazePose's pelvis, thorax and head are
+/// means of hip, shoulder and ear keypoints; with 1 px of noise the start lands 2.5 mm away).
+const INIT_TOLERANCE_MM: f64 = 15.0;
+
+#[test]
+fn the_start_and_figure_come_from_keypoints_without_ground_truth() {
+    let mut sequence = sequence("keypoint-init");
+    let truth = Motion::load(&sequence.path(sequence.ground_truth.as_ref().unwrap().motion.as_ref().unwrap())).unwrap();
+    // Keypoints rendered from the truth's markers (BlazePose's hips, shoulders, ears and limbs),
+    // with 1 px of noise; the rest unseen.
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(4);
+    for (v, camera) in sequence.cameras.clone().iter().enumerate() {
+        let track: vision::KeypointTrack = sequence
+            .times_s
+            .iter()
+            .map(|&t| {
+                let markers = truth.figure().marker_positions(&truth.pose_at(t));
+                let mut points = vec![vision::Keypoint { x: 0.0, y: 0.0, visibility: 0.0 }; 33];
+                for (name, keypoints) in vision::MARKER_KEYPOINTS.iter().filter(|(_, k)| k.len() == 1) {
+                    let p = camera.project(&markers[body::markers::marker_index(name).unwrap()]).unwrap();
+                    let noise = |rng: &mut rand_chacha::ChaCha8Rng| rand::Rng::gen_range(rng, -1.0..1.0);
+                    points[keypoints[0]] = vision::Keypoint { x: p.x + noise(&mut rng), y: p.y + noise(&mut rng), visibility: 0.95 };
+                }
+                let head = camera.project(&markers[body::markers::marker_index("head").unwrap()]).unwrap();
+                points[7] = vision::Keypoint { x: head.x, y: head.y, visibility: 0.95 };
+                points[8] = points[7];
+                Some(points)
+            })
+            .collect();
+        let relative = std::path::PathBuf::from(format!("{}.keypoints.json", camera.name));
+        std::fs::write(sequence.path(&relative), vision::keypoint_track_to_json(&track)).unwrap();
+        sequence.views[v].keypoints = Some(relative);
+    }
+    sequence.ground_truth = None;
+    sequence.save().unwrap();
+    let sequence = Sequence::load(&sequence.dir).unwrap();
+    let found = track::start_from_keypoints(&sequence).unwrap().expect("the sequence has keypoints");
+    let (error_mm, _) = marker_errors_mm(&found.figure, &found.state.q, truth.figure(), &truth.frames()[0]);
+    println!("start from keypoints: {error_mm:.1} mm from the truth, fit {:.1} mm", found.fit_mean_mm);
+    assert!(error_mm < INIT_TOLERANCE_MM, "{error_mm:.1} mm");
+    let height = |f: &Figure| f.height_m();
+    assert!((height(&found.figure) - height(truth.figure())).abs() < 0.05, "{} m tall, truth {} m", height(&found.figure), height(truth.figure()));
+}

@@ -5,7 +5,8 @@
 //! `third_party/onnxruntime`, which `scripts/install-onnxruntime.sh` installs from PyPI) and not
 //! the pure-Rust `tract-onnx`: measured on this machine (2 shared cores, one thread each), `ort`
 //! builds in 23 s and runs the landmark model in 58 ms and the detector in 33 ms; `tract-onnx`
-//! 0.23 takes over 10 minutes to build in release (README, "Vision front end", has the table). The models are checked against `models/blazepose/SHA256SUMS` when loaded.
+//! 0.23 took 44 minutes (10.6 of CPU) to build in release and ran the landmark model about three
+//! times slower under the same load (README, "Vision front end", has the table). The models are checked against `models/blazepose/SHA256SUMS` when loaded.
 //!
 //! Per image, [`PoseTracker::observe`] carries the region of interest from the previous frame's
 //! landmarks (their hip centre and scale point) and runs the detector only at the start or when
@@ -25,6 +26,31 @@ pub const KEYPOINT_NAMES: [&str; 33] = [
     "mouth_left", "mouth_right", "left_shoulder", "right_shoulder", "left_elbow", "right_elbow", "left_wrist", "right_wrist",
     "left_pinky", "right_pinky", "left_index", "right_index", "left_thumb", "right_thumb", "left_hip", "right_hip", "left_knee",
     "right_knee", "left_ankle", "right_ankle", "left_heel", "right_heel", "left_foot_index", "right_foot_index",
+];
+
+/// The figure's markers (`body::markers` names) as BlazePose keypoints: each marker is the mean
+/// of its keypoints (the pelvis between the hips, the thorax between the shoulders, the head
+/// between the ears).
+pub const MARKER_KEYPOINTS: [(&str, &[usize]); 19] = [
+    ("pelvis", &[23, 24]),
+    ("thorax", &[11, 12]),
+    ("head", &[7, 8]),
+    ("lsho", &[11]),
+    ("lelb", &[13]),
+    ("lwri", &[15]),
+    ("rsho", &[12]),
+    ("relb", &[14]),
+    ("rwri", &[16]),
+    ("lhip", &[23]),
+    ("lkne", &[25]),
+    ("lank", &[27]),
+    ("rhip", &[24]),
+    ("rkne", &[26]),
+    ("rank", &[28]),
+    ("ltoe", &[31]),
+    ("lheel", &[29]),
+    ("rtoe", &[32]),
+    ("rheel", &[30]),
 ];
 
 /// The checksums the models must have (`sha256sum` format), embedded when this crate is built.
@@ -153,11 +179,18 @@ impl PoseModels {
         if !library.exists() {
             return Err(VisionError::io(&library, "no ONNX Runtime library (run `bash scripts/install-onnxruntime.sh`, or set ORT_DYLIB_PATH)"));
         }
-        let environment = ort::init_from(&library).map_err(|e| ort_error(&library.display().to_string(), e))?.build().map_err(|e| ort_error("ONNX Runtime", e))?;
+        // ONNX Runtime allows one environment a process: made by the first load, shared after.
+        static ENVIRONMENT: std::sync::Mutex<Option<ort::environment::Environment>> = std::sync::Mutex::new(None);
+        let mut shared = ENVIRONMENT.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        if shared.is_none() {
+            let made = ort::init_from(&library).map_err(|e| ort_error(&library.display().to_string(), e))?.build().map_err(|e| ort_error("ONNX Runtime", e))?;
+            *shared = Some(made);
+        }
+        let environment = shared.as_ref().expect("made above");
         let session = |name: &str| -> Result<Session, VisionError> {
             let bytes = checked_model(dir, name)?;
             let failed = |e: ort::Error| ort_error(&dir.join(name).display().to_string(), e);
-            Session::builder(&environment)
+            Session::builder(environment)
                 .map_err(failed)?
                 .with_intra_threads(1)
                 .map_err(|e| failed(e.into()))?

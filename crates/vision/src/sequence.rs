@@ -3,18 +3,25 @@
 //! ```json
 //! {
 //!   "cameras": [ {camera, as in the camera JSON}, ... ],
-//!   "views": [ {"camera": "C1", "masks": ["C1/000000.png", ...]}, ... ],
+//!   "views": [ {"camera": "C1", "masks": ["C1/000000.png", ...],
+//!               "keypoints": "keypoints/C1.json", "time_offset_s": 0.0167}, ... ],
 //!   "times_s": [0.0, 0.0333, ...],
 //!   "scene": "flat",
+//!   "floor": {"source": "calibration", "lowest_foot_m": 0.04},
 //!   "ground_truth": {"motion": "truth.motion.json", "joints": "truth.joints.csv"}
 //! }
 //! ```
 //!
 //! Paths are relative to the folder; every view has one mask per frame time (frames may be
 //! missing from the video, so times may be uneven); `scene` is a scene name or a scene JSON
-//! object, left to the caller; `ground_truth` is optional.
+//! object, left to the caller; `ground_truth` is optional. Sequences built from recordings
+//! (`dynatrack sequence`) add per view its detected 2D keypoints (a [`crate::KeypointTrack`]
+//! file) and its time offset (the view's recording time of frame time `t` is
+//! `t + time_offset_s`: the views were aligned when the masks were written), and how the ground
+//! plane z = 0 was found (`floor`).
 
 use crate::camera::{cameras_from_json_value, cameras_to_json, Camera};
+use crate::keypoint_track::{load_keypoint_track, KeypointTrack};
 use crate::likelihood::Observation;
 use crate::mask::Mask;
 use crate::VisionError;
@@ -31,6 +38,28 @@ pub struct SequenceView {
     pub camera: String,
     /// Mask files, one per frame, relative to the folder.
     pub masks: Vec<PathBuf>,
+    /// The view's 2D keypoints file, relative to the folder, if it has one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub keypoints: Option<PathBuf>,
+    /// The view's recording time minus the sequence's, s.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub time_offset_s: f64,
+}
+
+fn is_zero(value: &f64) -> bool {
+    *value == 0.0
+}
+
+/// How a sequence's ground plane (z = 0) was found.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Floor {
+    /// `calibration` (the calibration's world frame, z up, kept) or `feet` (the world lowered so
+    /// that the lowest triangulated foot keypoint of the sequence is on it).
+    pub source: String,
+    /// Height of the lowest triangulated foot keypoint above z = 0 in the sequence's world, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lowest_foot_m: Option<f64>,
 }
 
 /// Ground-truth files of a sequence, relative to the folder.
@@ -54,6 +83,8 @@ struct SequenceFile {
     #[serde(default)]
     scene: Option<serde_json::Value>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    floor: Option<Floor>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     ground_truth: Option<GroundTruth>,
 }
 
@@ -70,6 +101,8 @@ pub struct Sequence {
     pub times_s: Vec<f64>,
     /// Scene name or scene JSON object.
     pub scene: Option<serde_json::Value>,
+    /// How the ground plane was found, for sequences built from recordings.
+    pub floor: Option<Floor>,
     /// Ground truth, if any.
     pub ground_truth: Option<GroundTruth>,
 }
@@ -116,6 +149,12 @@ impl Sequence {
             for (f, mask) in view.masks.iter().enumerate() {
                 confined(mask).map_err(|e| VisionError::format(&path, format!("field `views[{v}].masks[{f}]`: {e}")))?;
             }
+            if let Some(keypoints) = &view.keypoints {
+                confined(keypoints).map_err(|e| VisionError::format(&path, format!("field `views[{v}].keypoints`: {e}")))?;
+            }
+            if !view.time_offset_s.is_finite() || view.time_offset_s.abs() > bounds::MAX_COORDINATE {
+                return Err(VisionError::format(&path, format!("field `views[{v}].time_offset_s` must be a number of magnitude at most {}", bounds::MAX_COORDINATE)));
+            }
         }
         bounds::count("frames", file.times_s.len(), 1, bounds::MAX_FRAMES).map_err(|e| VisionError::format(&path, format!("field `times_s`: {e}")))?;
         if file.times_s.iter().any(|t| !t.is_finite()) || file.times_s.windows(2).any(|w| w[1] <= w[0]) {
@@ -139,7 +178,7 @@ impl Sequence {
                 }
             }
         }
-        Ok(Sequence { dir: dir.to_path_buf(), cameras, views: file.views, times_s: file.times_s, scene: file.scene, ground_truth: file.ground_truth })
+        Ok(Sequence { dir: dir.to_path_buf(), cameras, views: file.views, times_s: file.times_s, scene: file.scene, floor: file.floor, ground_truth: file.ground_truth })
     }
 
     /// Number of frames.
@@ -186,6 +225,14 @@ impl Sequence {
         masks.into_iter().collect()
     }
 
+    /// Every view's 2D keypoints over the frames, in view order, or None when some view has none.
+    pub fn keypoints(&self) -> Result<Option<Vec<KeypointTrack>>, VisionError> {
+        self.views
+            .iter()
+            .map(|view| view.keypoints.as_ref().map(|relative| load_keypoint_track(&self.dir.join(relative), self.len())).transpose())
+            .collect::<Result<Option<Vec<_>>, _>>()
+    }
+
     /// The observation of frame `f` at `1/downscale` of the resolution.
     pub fn observation(&self, f: usize, downscale: u32) -> Result<Observation, VisionError> {
         Ok(Observation::from_full_resolution(&self.masks(f)?, downscale))
@@ -196,7 +243,14 @@ impl Sequence {
         let cameras: serde_json::Value = serde_json::from_str::<serde_json::Value>(&cameras_to_json(&self.cameras))
             .map_err(|e| VisionError::Invalid(e.to_string()))?["cameras"]
             .clone();
-        let file = SequenceFile { cameras, views: self.views.clone(), times_s: self.times_s.clone(), scene: self.scene.clone(), ground_truth: self.ground_truth.clone() };
+        let file = SequenceFile {
+            cameras,
+            views: self.views.clone(),
+            times_s: self.times_s.clone(),
+            scene: self.scene.clone(),
+            floor: self.floor.clone(),
+            ground_truth: self.ground_truth.clone(),
+        };
         let path = self.dir.join("sequence.json");
         let text = serde_json::to_string_pretty(&file).map_err(|e| VisionError::Invalid(e.to_string()))?;
         std::fs::write(&path, text).map_err(|e| VisionError::io(&path, e))

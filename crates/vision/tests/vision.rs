@@ -178,7 +178,7 @@ fn write_sequence(dir: &Path, cameras: &[Camera], mask_size: (u32, u32), frames:
         for m in &masks {
             Mask::new(mask_size.0, mask_size.1).save_png(&dir.join(m)).unwrap();
         }
-        views.push(SequenceView { camera: camera.name.clone(), masks });
+        views.push(SequenceView { camera: camera.name.clone(), masks, keypoints: None, time_offset_s: 0.0 });
     }
     let sequence = Sequence {
         dir: dir.to_path_buf(),
@@ -186,6 +186,7 @@ fn write_sequence(dir: &Path, cameras: &[Camera], mask_size: (u32, u32), frames:
         views,
         times_s: (0..frames).map(|f| f as f64 / 30.0).collect(),
         scene: Some(serde_json::json!("flat")),
+        floor: None,
         ground_truth: None,
     };
     sequence.save().unwrap();

@@ -8,6 +8,7 @@ pub mod figure;
 pub mod import;
 pub mod predict;
 pub mod replay;
+pub mod sequence;
 pub mod silhouettes;
 pub mod simulate;
 pub mod synth;

@@ -70,6 +70,9 @@ struct TrackSummary {
     #[serde(skip_serializing_if = "Option::is_none")]
     rel_mm: Option<MeanStd>,
     plausibility: eval::plausibility::Plausibility,
+    /// The figure's joints against the sequence's detected keypoints, px (with keypoints).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reprojection_px: Option<vision::Reprojection>,
     timing: track::Timing,
     config: TrackConfig,
 }
@@ -135,6 +138,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         abs_mm: outcome.abs_mm().map(MeanStd::from),
         rel_mm: outcome.rel_mm().map(MeanStd::from),
         plausibility: outcome.plausibility,
+        reprojection_px: vision::track_reprojection(&sequence, &outcome.figure, &track.poses)?,
         timing: track.timing,
         config,
     };
@@ -144,6 +148,10 @@ pub fn run(args: TrackArgs) -> Result<()> {
         print!("tracked {} frames in {:.1} s ({:.1} frames/s)", summary.frames, summary.seconds, summary.frames_per_s);
         if let (Some(a), Some(r)) = (&summary.abs_mm, &summary.rel_mm) {
             print!(": error {:.1} ± {:.1} mm absolute, {:.1} ± {:.1} mm pelvis-relative", a.mean, a.std, r.mean, r.std);
+        }
+        if let Some(r) = &summary.reprojection_px {
+            let views: Vec<String> = r.views.iter().map(|v| format!("{} {:.1}/{:.1}", v.camera, v.mean, v.p95)).collect();
+            print!("\nreprojection against the keypoints: mean {:.1} px, 95th percentile {:.1} px ({})", r.mean, r.p95, views.join(", "));
         }
         let p = &summary.plausibility;
         println!(
