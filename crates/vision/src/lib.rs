@@ -11,6 +11,7 @@ mod calibration;
 mod camera;
 mod error;
 mod image_file;
+mod keypoint_likelihood;
 mod keypoint_track;
 mod likelihood;
 mod mask;
@@ -39,6 +40,7 @@ pub use raster::{reference_silhouette, render_silhouette, RasterScratch, CAP_POI
 pub use recording::{lower_world, lowest_foot_height, observe_recording, triangulate_keypoint, triangulate_markers, ViewObservations, FOOT_KEYPOINTS};
 pub use reprojection::{mean_p95, reprojection_errors_px, track_reprojection, Reprojection, ViewReprojection};
 pub use rig::{look_at, rig};
+pub use keypoint_likelihood::{keypoint_cost, DetectedMarkers};
 pub use keypoint_track::{keypoint_track_to_json, load_keypoint_track, KeypointTrack};
 pub use sequence::{Floor, GroundTruth, Sequence, SequenceView};
 pub use sync::estimate_offsets;

@@ -11,9 +11,14 @@
 //! degrees off could score better than the truth. Over views,
 //! `log p(I | q) = −Σ_views cost / T` with temperature T ([`LikelihoodConfig::temperature`]).
 //! A dynamic pose is scored on two frames (eq. 10): `log p(I_f | q) + log p(I_f+1 | q + Δt·q̇)`,
-//! with Δt the actual time between those frames.
+//! with Δt the actual time between those frames. When the sequence has detected keypoints, each
+//! view's cost also gets [`LikelihoodConfig::keypoint_weight`] times its keypoint cost
+//! ([`crate::keypoint_cost`]).
 
 use crate::camera::Camera;
+use crate::keypoint_likelihood::{keypoint_cost, DetectedMarkers};
+use crate::{Keypoint, MARKER_KEYPOINTS};
+use nalgebra::Vector3;
 use crate::mask::Mask;
 use crate::raster::{render_silhouette, RasterScratch};
 use body::{Figure, Q};
@@ -32,6 +37,14 @@ pub struct LikelihoodConfig {
     /// becomes 320×240, a quarter of the pixels). At 4 (160×120) a limb is 2-3 pixels wide and
     /// the likelihood cannot tell a 5° twist of a shoulder from the truth in some views.
     pub downscale: u32,
+    /// Weight of a view's keypoint cost (in [0, 1), see `keypoint_likelihood`) added to its
+    /// silhouette cost (in [0, 1]), for sequences with keypoints; 0 ignores them. At 1 a view's
+    /// keypoints count as much as its silhouette.
+    pub keypoint_weight: f64,
+    /// Scale σ of the keypoint cost, full-resolution px: a marker σ from its detection costs half
+    /// an outlier. 10 px is about BlazePose's accuracy on the demo's 1920-px-tall views (1-2 %
+    /// of a body 700-900 px tall).
+    pub keypoint_scale_px: f64,
 }
 
 impl LikelihoodConfig {
@@ -42,13 +55,15 @@ impl LikelihoodConfig {
         bounds::within(&format!("{section}.alpha"), self.alpha, 0.0, 1.0)?;
         bounds::positive(&format!("{section}.temperature"), self.temperature, 1000.0)?;
         bounds::count(&format!("{section}.downscale"), self.downscale as usize, 1, bounds::MAX_DOWNSCALE as usize)?;
+        bounds::within(&format!("{section}.keypoint_weight"), self.keypoint_weight, 0.0, 1000.0)?;
+        bounds::positive(&format!("{section}.keypoint_scale_px"), self.keypoint_scale_px, 10_000.0)?;
         Ok(())
     }
 }
 
 impl Default for LikelihoodConfig {
     fn default() -> Self {
-        LikelihoodConfig { alpha: 0.5, temperature: 0.05, downscale: 2 }
+        LikelihoodConfig { alpha: 0.5, temperature: 0.05, downscale: 2, keypoint_weight: 1.0, keypoint_scale_px: 10.0 }
     }
 }
 
@@ -61,6 +76,8 @@ pub const COVERAGE_LEVELS: [f64; 3] = [0.25, 0.5, 0.75];
 pub struct Observation {
     levels: Vec<Vec<Mask>>,
     counts: Vec<Vec<u32>>,
+    /// Per view, the detected keypoints' markers at the working resolution (None: none detected).
+    keypoints: Vec<Option<DetectedMarkers>>,
 }
 
 impl Observation {
@@ -68,7 +85,15 @@ impl Observation {
     pub fn from_full_resolution(masks: &[Mask], factor: u32) -> Self {
         let levels: Vec<Vec<Mask>> = masks.par_iter().map(|m| m.coverage_levels(factor, &COVERAGE_LEVELS)).collect();
         let counts = levels.iter().map(|view| view.iter().map(Mask::count).collect()).collect();
-        Observation { levels, counts }
+        let keypoints = vec![None; masks.len()];
+        Observation { levels, counts, keypoints }
+    }
+
+    /// The observation with each view's detected keypoints (full-resolution pixels; None for a
+    /// view where no person was found), for images downscaled by `factor`.
+    pub fn with_keypoints(mut self, keypoints: &[Option<&Vec<Keypoint>>], factor: u32) -> Self {
+        self.keypoints = keypoints.iter().map(|k| k.map(|k| DetectedMarkers::new(k, factor))).collect();
+        self
     }
 
     /// The half-coverage mask of every view.
@@ -89,6 +114,9 @@ pub struct LikelihoodScratch {
     model: Vec<Mask>,
     raster: RasterScratch,
     costs: Vec<f64>,
+    /// The figure's markers (all of them), then those of [`MARKER_KEYPOINTS`], m.
+    markers: Vec<Vector3<f64>>,
+    keypoint_markers: Vec<Vector3<f64>>,
 }
 
 impl SilhouetteLikelihood {
@@ -113,6 +141,8 @@ impl SilhouetteLikelihood {
             model: self.cameras.iter().map(|c| Mask::new(c.width, c.height)).collect(),
             raster: RasterScratch::default(),
             costs: vec![0.0; self.cameras.len()],
+            markers: vec![Vector3::zeros(); body::markers::MARKER_COUNT],
+            keypoint_markers: Vec::with_capacity(MARKER_KEYPOINTS.len()),
         }
     }
 
@@ -120,6 +150,12 @@ impl SilhouetteLikelihood {
     pub fn view_costs(&self, figure: &Figure, q: &Q, observation: &Observation, scratch: &mut LikelihoodScratch, costs: &mut [f64]) {
         let frames = figure.forward(q);
         let alpha = self.config.alpha;
+        let keypoints = self.config.keypoint_weight > 0.0 && observation.keypoints.iter().any(Option::is_some);
+        if keypoints {
+            figure.marker_positions_into(&frames, &mut scratch.markers);
+            scratch.keypoint_markers.clear();
+            scratch.keypoint_markers.extend(MARKER_KEYPOINTS.iter().map(|(name, _)| scratch.markers[body::markers::marker_index(name).expect("a figure marker")]));
+        }
         for (v, camera) in self.cameras.iter().enumerate() {
             let model = &mut scratch.model[v];
             render_silhouette(figure, &frames, camera, model, &mut scratch.raster);
@@ -132,6 +168,10 @@ impl SilhouetteLikelihood {
                 cost += (1.0 - alpha) * unexplained + alpha * uncovered;
             }
             costs[v] = cost / COVERAGE_LEVELS.len() as f64;
+            if let (true, Some(detected)) = (keypoints, &observation.keypoints[v]) {
+                let sigma = self.config.keypoint_scale_px / self.config.downscale as f64;
+                costs[v] += self.config.keypoint_weight * keypoint_cost(camera, &scratch.keypoint_markers, detected, sigma);
+            }
         }
     }
 

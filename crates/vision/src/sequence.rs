@@ -233,9 +233,17 @@ impl Sequence {
             .collect::<Result<Option<Vec<_>>, _>>()
     }
 
-    /// The observation of frame `f` at `1/downscale` of the resolution.
+    /// The observation of frame `f` at `1/downscale` of the resolution, with its keypoints when
+    /// the sequence has them.
     pub fn observation(&self, f: usize, downscale: u32) -> Result<Observation, VisionError> {
-        Ok(Observation::from_full_resolution(&self.masks(f)?, downscale))
+        let observation = Observation::from_full_resolution(&self.masks(f)?, downscale);
+        Ok(match self.keypoints()? {
+            Some(tracks) => {
+                let frame: Vec<Option<&Vec<crate::Keypoint>>> = tracks.iter().map(|track| track[f].as_ref()).collect();
+                observation.with_keypoints(&frame, downscale)
+            }
+            None => observation,
+        })
     }
 
     /// Writes `dir/sequence.json` (the masks are the caller's to write).
