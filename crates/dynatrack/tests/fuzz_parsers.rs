@@ -13,7 +13,10 @@ use proptest::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::OnceLock;
-use vision::{cameras_to_json, load_bouguet_cal, load_cameras_json, load_opencv_yaml, rig, Mask, Sequence};
+use vision::{
+    cameras_to_json, cameras_to_pose2sim_toml, keypoint_track_to_json, load_bouguet_cal, load_cameras_json, load_keypoint_track, load_opencv_yaml, load_pose2sim_toml, load_qualisys, rig, Keypoint,
+    KeypointTrack, Mask, Sequence,
+};
 
 /// Cases per parser.
 const CASES: u32 = 1000;
@@ -237,6 +240,31 @@ proptest! {
         let dir = scratch();
         let path = file(&dir, "c.cal", &mutate(cal().as_bytes(), &mutations, &random));
         let _ = load_bouguet_cal(&path, "c", width, height);
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    #[test]
+    fn qualisys_never_panics((mutations, random) in input()) {
+        let dir = scratch();
+        let seed = std::fs::read(testdata::fixture("real/pose2sim/Calib.qca.txt")).unwrap();
+        let _ = load_qualisys(&file(&dir, "c.qca.txt", &mutate(&seed, &mutations, &random)));
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    #[test]
+    fn pose2sim_toml_never_panics((mutations, random) in input()) {
+        let dir = scratch();
+        let path = file(&dir, "Calib.toml", &mutate(cameras_to_pose2sim_toml(&rig("ring4").unwrap()).as_bytes(), &mutations, &random));
+        let _ = load_pose2sim_toml(&path);
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    #[test]
+    fn keypoint_track_never_panics((mutations, random) in input()) {
+        let dir = scratch();
+        let track: KeypointTrack = vec![Some(vec![Keypoint { x: 1.5, y: 2.5, visibility: 0.9 }; 33]), None];
+        let path = file(&dir, "k.json", &mutate(keypoint_track_to_json(&track).as_bytes(), &mutations, &random));
+        let _ = load_keypoint_track(&path, 2);
         let _ = std::fs::remove_dir_all(dir);
     }
 
