@@ -3,7 +3,8 @@
 //! particle filter with low-variance resampling and an annealed particle filter (Deutscher and
 //! Reid), weighted by the coupled silhouette likelihood (eq. 10).
 //!
-//! Modules: `config` (the settings), `motion` (the priors' one step), `noise` (Σ from training),
+//! Modules: `config` (the settings), `initialization` (the start from triangulated keypoints),
+//! `motion` (the priors' one step), `noise` (Σ from training),
 //! `filter` (the tracker's loop), `resampling` (the weighted particles), `estimate` (the
 //! expected pose), `session` (a sequence tracked end to end from training motions and settings)
 //! and `streams` (the random streams: particle i of frame f and annealing layer l
@@ -12,6 +13,7 @@
 mod config;
 mod estimate;
 mod filter;
+mod initialization;
 mod motion;
 mod noise;
 mod resampling;
@@ -20,6 +22,7 @@ mod streams;
 
 pub use config::{ConfigError, Filter, Overrides, TrackConfig, LEARNED_LIMITS_MARGIN_RAD};
 pub use filter::{annealing_exponent, Timing, Track, Tracker, PARTICLES_PER_WORKER, PENETRATION_TOLERANCE_M};
+pub use initialization::{start_from_keypoints, KeypointStart, INIT_FRAMES};
 pub use motion::{MotionModel, MotionState, MotionTools, Prior, Step};
 pub use noise::{default_sigma, sigma_from_training, MIN_SIGMA, NOISE_QUANTILE};
 pub use session::{ground_truth, sequence_scene, track_sequence, TrackOutcome, TrackRequest};
@@ -52,11 +55,19 @@ pub enum TrackError {
         /// The prior.
         prior: Prior,
     },
-    /// No start state: none given and the sequence has no ground truth.
-    #[error("{}: no initialization: give a start state or the sequence a ground-truth motion", sequence.display())]
+    /// No start state: none given and the sequence has no ground truth and no keypoints.
+    #[error("{}: no initialization: give a start state, or the sequence keypoints or a ground-truth motion", sequence.display())]
     NoStart {
         /// The sequence folder.
         sequence: std::path::PathBuf,
+    },
+    /// No start state from the sequence's keypoints.
+    #[error("{}: no start from the keypoints: {reason}", sequence.display())]
+    Keypoints {
+        /// The sequence folder.
+        sequence: std::path::PathBuf,
+        /// Why.
+        reason: String,
     },
 }
 

@@ -8,6 +8,7 @@ pub mod figure;
 pub mod import;
 pub mod predict;
 pub mod replay;
+pub mod sequence;
 pub mod silhouettes;
 pub mod simulate;
 pub mod synth;
@@ -18,7 +19,7 @@ pub fn with_flags(error: eval::EvalError) -> anyhow::Error {
     use ::track::TrackError;
     let flag = match &error {
         eval::EvalError::Track(TrackError::NeedsTraining { .. }) => "--train FILES",
-        eval::EvalError::Track(TrackError::NoStart { .. }) => "--init MOTION[:FRAME]",
+        eval::EvalError::Track(TrackError::NoStart { .. } | TrackError::Keypoints { .. }) => "--init MOTION[:FRAME]",
         _ => return error.into(),
     };
     anyhow::anyhow!("{error}: pass {flag}")

@@ -103,6 +103,9 @@ struct TrackSummary {
     /// Frames at which the simulated estimate was re-anchored to the mean (simulated only).
     #[serde(skip_serializing_if = "Option::is_none")]
     reanchors: Option<usize>,
+    /// The figure's joints against the sequence's detected keypoints, px (with keypoints).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reprojection_px: Option<vision::Reprojection>,
     timing: track::Timing,
     config: TrackConfig,
 }
@@ -160,6 +163,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         truth_plausibility: outcome.truth_plausibility,
         estimate: args.estimate,
         reanchors,
+        reprojection_px: vision::track_reprojection(&sequence, &outcome.run.figure, &track.poses)?,
         timing: track.timing,
         config,
     };
@@ -169,6 +173,10 @@ pub fn run(args: TrackArgs) -> Result<()> {
         print!("tracked {} frames in {:.1} s ({:.1} frames/s)", summary.frames, summary.seconds, summary.frames_per_s);
         if let (Some(a), Some(r)) = (&summary.abs_mm, &summary.rel_mm) {
             print!(": error {:.1} ± {:.1} mm absolute, {:.1} ± {:.1} mm pelvis-relative", a.mean, a.std, r.mean, r.std);
+        }
+        if let Some(r) = &summary.reprojection_px {
+            let views: Vec<String> = r.views.iter().map(|v| format!("{} {:.1}/{:.1}", v.camera, v.mean, v.p95)).collect();
+            print!("\nreprojection against the keypoints: mean {:.1} px, 95th percentile {:.1} px ({})", r.mean, r.p95, views.join(", "));
         }
         println!("\nplausibility: {}", super::plausibility_line(&summary.plausibility));
         if let Some(truth) = &summary.truth_plausibility {
