@@ -2,11 +2,12 @@
 # Reproduces the README's results tables (prediction, one tracking run, benchmarks over seeds)
 # from the shared CMU motion capture:
 #   scripts/results.sh [DATA_DIR] [OUT_DIR]
-# DATA_DIR defaults to ../shared/data, OUT_DIR to out/results. Needs `make build` first.
+# DATA_DIR defaults to ../shared/data, OUT_DIR to out/results. Needs `make build` first (or the
+# binary named by $DYNATRACK).
 set -euo pipefail
 data="${1:-../shared/data}"
 out="${2:-out/results}"
-bin=target/release/dynatrack
+bin="${DYNATRACK:-target/release/dynatrack}"
 cmu="$data/mocap/cmu-asfamc"
 mkdir -p "$out"
 "$bin" predict --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --test "$cmu/02/02_01.amc" --out "$out/predict"

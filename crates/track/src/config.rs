@@ -21,16 +21,18 @@ pub enum Filter {
 }
 
 impl Filter {
-    /// The filter a prior runs with unless told otherwise: the annealed filter with 3 layers for
-    /// the physics prior (beyond the paper, whose physics prior runs in a plain particle filter:
-    /// its simulated particles are diffused and reweighted by the annealed likelihood over two
-    /// more layers), the particle filter for the others. Chosen on the development walks of
-    /// `scripts/cross-subject.sh` (CMU 02_01 and 16_11, 4 views, 250 particles, seeds 1-3): the
-    /// plain filter 52.4 and 54.3 mm, 3 layers 46.7 and 46.1, 5 layers 44.1 and 46.9 (and
-    /// slower); reported on the held-out motions in the README.
-    pub fn default_for(prior: Prior) -> Filter {
+    /// The filter a prior runs with on `views` views unless told otherwise: with several views
+    /// the annealed filter with 3 layers for the physics prior (beyond the paper, whose physics
+    /// prior runs in a plain particle filter: its simulated particles are diffused and
+    /// reweighted by the annealed likelihood over two more layers), else the particle filter.
+    /// Chosen on the development walks of `scripts/cross-subject.sh` (CMU 02_01 and 16_11, 4
+    /// views, 250 particles, seeds 1-3): the plain filter 52.4 and 54.3 mm, 3 layers 46.7 and
+    /// 46.1, 5 layers 44.1 and 46.9 (and slower); reported on the held-out motions in the
+    /// README. With one view (1000 particles) the annealing did not pay: 52.2 against 46.6 mm
+    /// on the one-view walk of `scripts/results.sh` (seeds 1-3), 43.2 against 38.3 in the demo.
+    pub fn default_for(prior: Prior, views: usize) -> Filter {
         match prior {
-            Prior::Physics => Filter::Apf { layers: 3 },
+            Prior::Physics if views > 1 => Filter::Apf { layers: 3 },
             _ => Filter::Pf,
         }
     }
@@ -182,7 +184,7 @@ impl TrackConfig {
             }
         };
         config.prior = overrides.prior.unwrap_or(config.prior);
-        config.filter = overrides.filter.or(file_filter).unwrap_or(Filter::default_for(config.prior));
+        config.filter = overrides.filter.or(file_filter).unwrap_or(Filter::default_for(config.prior, views));
         config.particles = overrides.particles.unwrap_or(config.particles);
         config.seed = overrides.seed.unwrap_or(config.seed);
         config.validate()?;
@@ -217,6 +219,7 @@ mod tests {
     fn the_filter_defaults_to_the_priors_unless_given() {
         let resolve = |file, filter| TrackConfig::resolve(file, 4, Overrides { filter, ..Overrides::default() }).unwrap().filter;
         assert_eq!(resolve(None, None), Filter::Apf { layers: 3 });
+        assert_eq!(TrackConfig::resolve(None, 1, Overrides::default()).unwrap().filter, Filter::Pf);
         assert_eq!(resolve(Some("prior = \"mocap\"\n"), None), Filter::Pf);
         assert_eq!(resolve(Some("[filter]\nkind = \"pf\"\n"), None), Filter::Pf);
         assert_eq!(resolve(None, Some(Filter::Apf { layers: 5 })), Filter::Apf { layers: 5 });

@@ -4,7 +4,7 @@
 //! skeletons (16_11 and the SNU course's retargeting of 16_15). The walk is rendered with a person
 //! of jittered shape in a 4-view and a 1-view rig with background-subtraction noise and tracked
 //! by every method the README compares: the physics prior with the annealed filter of 3 layers
-//! (its default) and with the paper's plain filter, and the kinematic mocap and smooth priors
+//! (its default with several views) and with the paper's plain filter (its default with one), and the kinematic mocap and smooth priors
 //! with the plain filter and the annealed one of 5 layers. And a fall the tracker's simulator did
 //! not make: a figure 8 % longer and 20 kg heavier than the tracker's, at a 1 ms physics step
 //! (the tracker's is 1/300 s), walking off a 0.5 m ledge without motor forces (§4.8 of the paper:
@@ -29,8 +29,8 @@ const OVERLAY_EVERY: usize = 15;
 
 /// A method of the demo: its name in the table, its folder, its prior and filter.
 type Method = (&'static str, &'static str, Prior, Filter);
-const PHYSICS_APF3: Method = ("physics APF 3 (default)", "physics-apf3", Prior::Physics, Filter::Apf { layers: 3 });
-const PHYSICS_PF: Method = ("physics PF (the paper's)", "physics-pf", Prior::Physics, Filter::Pf);
+const PHYSICS_APF3: Method = ("physics APF 3", "physics-apf3", Prior::Physics, Filter::Apf { layers: 3 });
+const PHYSICS_PF: Method = ("physics PF", "physics-pf", Prior::Physics, Filter::Pf);
 const MOCAP_PF: Method = ("mocap PF", "mocap-pf", Prior::Mocap, Filter::Pf);
 const MOCAP_APF5: Method = ("mocap APF 5", "mocap-apf5", Prior::Mocap, Filter::Apf { layers: 5 });
 const SMOOTH_PF: Method = ("smooth PF", "smooth-pf", Prior::Smooth, Filter::Pf);

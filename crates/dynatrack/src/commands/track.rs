@@ -23,7 +23,7 @@ pub struct TrackArgs {
     #[arg(long, value_enum)]
     prior: Option<Prior>,
     /// Filter: pf (particle filter) or apf (annealed particle filter) [default: the config
-    /// file's, else apf with 3 layers for the physics prior and pf for the others].
+    /// file's, else apf with 3 layers for the physics prior with several views, pf otherwise].
     #[arg(long, value_enum)]
     filter: Option<FilterKind>,
     /// Annealing layers of `--filter apf`.
