@@ -8,7 +8,8 @@
 //! [`Figure::forward`] on a pose `q` ([`Q`]) for segment frames, markers and Jacobians.
 //!
 //! [`bounds`] states the resource bounds of the whole project and [`quote`] how input is quoted
-//! in error messages; every crate takes both from here.
+//! in error messages; every crate takes both from here, as it takes its normal draws from
+//! [`random`].
 
 pub mod bounds;
 mod dimensions;
@@ -20,6 +21,7 @@ mod limits;
 pub mod markers;
 mod mass;
 pub mod quote;
+pub mod random;
 mod shapes;
 pub mod skeleton;
 

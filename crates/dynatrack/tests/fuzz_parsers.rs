@@ -136,7 +136,7 @@ fn sequence() -> &'static (PathBuf, Vec<u8>, Vec<u8>) {
     SEQUENCE.get_or_init(|| {
         let dir = scratch().join("seq");
         let cameras: Vec<_> = rig("ring4").unwrap().into_iter().take(2).collect();
-        let options = SynthOptions { fps: 30.0, shape_jitter: 0.0, noise: Noise::None, seed: 1, scene: "flat".into() };
+        let options = SynthOptions { fps: 30.0, shape_jitter: 0.0, noise: Noise::None, seed: 1, scene: "flat".into(), keypoints: None };
         let two_frames = Motion::new(motion().figure().clone(), 30.0, motion().frames()[..2].to_vec()).unwrap();
         synthesize(&two_frames, &cameras, &options, &dir, |_, _| {}).unwrap();
         let json = std::fs::read(dir.join("sequence.json")).unwrap();

@@ -39,9 +39,14 @@ fn walk(seconds: f64, speed: f64, phase: f64) -> Motion {
 }
 
 fn sequence(name: &str) -> Sequence {
+    sequence_with(name, None)
+}
+
+/// The walk rendered in the ring of 4 views, with keypoints of this noise if any.
+fn sequence_with(name: &str, keypoints: Option<synth::KeypointNoise>) -> Sequence {
     let out = std::env::temp_dir().join(format!("dynatrack-track-{}-{name}", std::process::id()));
     // The rendered person's segments are 10 % off the tracker's figure, as with a real person.
-    let options = SynthOptions { fps: 30.0, shape_jitter: 0.1, noise: Noise::Low, seed: 2, scene: "flat".into() };
+    let options = SynthOptions { fps: 30.0, shape_jitter: 0.1, noise: Noise::Low, seed: 2, scene: "flat".into(), keypoints };
     synthesize(&walk(0.5, 1.0, 0.3), &rig("ring4").unwrap(), &options, &out, |_, _| {}).unwrap();
     Sequence::load(&out).unwrap()
 }
@@ -86,7 +91,7 @@ fn captured_walk(name: &str) -> (Sequence, Vec<Motion>) {
     let training = mocap::load_motions(&["mocap/cmu-asfamc/02/02_02.amc", "mocap/bvh/16_11.bvh"].map(testdata::fixture), &options).unwrap();
     let out = std::env::temp_dir().join(format!("dynatrack-track-{}-{name}", std::process::id()));
     let first_second = Motion::new(walk.figure().clone(), walk.fps(), walk.frames()[..121].to_vec()).unwrap();
-    let synth = SynthOptions { fps: 30.0, shape_jitter: 0.1, noise: Noise::Low, seed: 3, scene: "flat".into() };
+    let synth = SynthOptions { fps: 30.0, shape_jitter: 0.1, noise: Noise::Low, seed: 3, scene: "flat".into(), keypoints: None };
     synthesize(&first_second, &rig("ring4").unwrap(), &synth, &out, |_, _| {}).unwrap();
     (Sequence::load(&out).unwrap(), training)
 }
@@ -145,7 +150,7 @@ fn the_passive_prior_needs_no_training_and_follows_a_fall() {
     assert!(fall.impacts > 0, "the fall has no landing");
     let motion = Motion::new(figure.clone(), 30.0, fall.states.iter().map(|s| s.q).collect()).unwrap();
     let out = std::env::temp_dir().join(format!("dynatrack-track-{}-fall", std::process::id()));
-    let options = SynthOptions { fps: 30.0, shape_jitter: 0.0, noise: Noise::Low, seed: 4, scene: "ledge:0.5".into() };
+    let options = SynthOptions { fps: 30.0, shape_jitter: 0.0, noise: Noise::Low, seed: 4, scene: "ledge:0.5".into(), keypoints: None };
     synthesize(&motion, &rig("ring4").unwrap(), &options, &out, |_, _| {}).unwrap();
     let sequence = Sequence::load(&out).unwrap();
     // Each prior's noise from the same walk, as `track` estimates it.
@@ -166,45 +171,40 @@ fn the_passive_prior_needs_no_training_and_follows_a_fall() {
 
 /// Tolerance of the automatic initialization: the mean distance of the 15 evaluation markers of
 /// the start found from keypoints to the truth's, mm (BlazePose's pelvis, thorax and head are
-/// means of hip, shoulder and ear keypoints; with 1 px of noise the start lands 2.5 mm away).
+/// means of hip, shoulder and ear keypoints; with 1 px of noise the start lands 3.9 mm away).
 const INIT_TOLERANCE_MM: f64 = 15.0;
+/// The same with one view: default dimensions (the person is 10 % off) and depth from the floor
+/// (measured: 75 mm, the fit reprojecting at 1.8 px).
+const MONOCULAR_INIT_TOLERANCE_MM: f64 = 100.0;
 
-#[test]
-fn the_start_and_figure_come_from_keypoints_without_ground_truth() {
-    let mut sequence = sequence("keypoint-init");
+/// The start found from the keypoints of the first `views` views of the synthetic walk (1 px of
+/// noise, no swap) and its mean marker distance to the truth, mm.
+fn start_from_rendered_keypoints(name: &str, views: usize) -> (track::KeypointStart, Figure, f64) {
+    let mut sequence = sequence_with(name, Some(synth::KeypointNoise { sigma_px: 1.0, swap_probability: 0.0 }));
     let truth = Motion::load(&sequence.path(sequence.ground_truth.as_ref().unwrap().motion.as_ref().unwrap())).unwrap();
-    // Keypoints rendered from the truth's markers (BlazePose's hips, shoulders, ears and limbs),
-    // with 1 px of noise; the rest unseen.
-    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(4);
-    for (v, camera) in sequence.cameras.clone().iter().enumerate() {
-        let track: vision::KeypointTrack = sequence
-            .times_s
-            .iter()
-            .map(|&t| {
-                let markers = truth.figure().marker_positions(&truth.pose_at(t));
-                let mut points = vec![vision::Keypoint { x: 0.0, y: 0.0, visibility: 0.0 }; 33];
-                for (name, keypoints) in vision::MARKER_KEYPOINTS.iter().filter(|(_, k)| k.len() == 1) {
-                    let p = camera.project(&markers[body::markers::marker_index(name).unwrap()]).unwrap();
-                    let noise = |rng: &mut rand_chacha::ChaCha8Rng| rand::Rng::gen_range(rng, -1.0..1.0);
-                    points[keypoints[0]] = vision::Keypoint { x: p.x + noise(&mut rng), y: p.y + noise(&mut rng), visibility: 0.95 };
-                }
-                let head = camera.project(&markers[body::markers::marker_index("head").unwrap()]).unwrap();
-                points[7] = vision::Keypoint { x: head.x, y: head.y, visibility: 0.95 };
-                points[8] = points[7];
-                Some(points)
-            })
-            .collect();
-        let relative = std::path::PathBuf::from(format!("{}.keypoints.json", camera.name));
-        std::fs::write(sequence.path(&relative), vision::keypoint_track_to_json(&track)).unwrap();
-        sequence.views[v].keypoints = Some(relative);
-    }
+    sequence.cameras.truncate(views);
+    sequence.views.truncate(views);
     sequence.ground_truth = None;
     sequence.save().unwrap();
     let sequence = Sequence::load(&sequence.dir).unwrap();
     let found = track::start_from_keypoints(&sequence).unwrap().expect("the sequence has keypoints");
     let (error_mm, _) = marker_errors_mm(&found.figure, &found.state.q, truth.figure(), &truth.frames()[0]);
-    println!("start from keypoints: {error_mm:.1} mm from the truth, fit {:.1} mm", found.fit_mean_mm);
+    println!("start from {views} view(s): {error_mm:.1} mm from the truth, fit {:?} mm, reprojection {:.1} px", found.fit_mean_mm, found.reprojection_mean_px);
+    (found, truth.figure().clone(), error_mm)
+}
+
+#[test]
+fn the_start_and_figure_come_from_keypoints_without_ground_truth() {
+    let (found, truth, error_mm) = start_from_rendered_keypoints("keypoint-init", 4);
     assert!(error_mm < INIT_TOLERANCE_MM, "{error_mm:.1} mm");
     let height = |f: &Figure| f.height_m();
-    assert!((height(&found.figure) - height(truth.figure())).abs() < 0.05, "{} m tall, truth {} m", height(&found.figure), height(truth.figure()));
+    assert!((height(&found.figure) - height(&truth)).abs() < 0.05, "{} m tall, truth {} m", height(&found.figure), height(&truth));
+}
+
+#[test]
+fn one_view_starts_from_its_keypoints_with_the_default_figure() {
+    let (found, _, error_mm) = start_from_rendered_keypoints("keypoint-init-mono", 1);
+    assert_eq!((found.views, found.fit_mean_mm), (1, None));
+    assert_eq!(found.figure.dimensions(), Figure::default().dimensions());
+    assert!(error_mm < MONOCULAR_INIT_TOLERANCE_MM, "{error_mm:.1} mm");
 }

@@ -16,7 +16,8 @@ use control::{ExemplarDatabase, RegressionConfig};
 use mocap::Motion;
 use physics::{PhysicsConfig, PhysicsModel, Scene, State};
 use rand::SeedableRng;
-use track::{gaussian, Filter, MotionModel, Prior, TrackConfig};
+use body::random::gaussian;
+use track::{Filter, MotionModel, Prior, TrackConfig};
 
 /// Step of every prior in the experiment, s (0.05 s horizons are 3 steps).
 pub const PREDICTION_STEP_S: f64 = 1.0 / 60.0;

@@ -1,10 +1,12 @@
 //! Presentation of a track (§4 of the paper's results): the HTML report with its inline SVG
 //! plots ([`html`]), the files a track writes ([`outputs`]: motion, BVH, CSV, OpenSim, metrics
-//! in mm, overlays) and one page comparing the tracks of several methods ([`comparison`]).
+//! in mm, overlays), the overlay images themselves ([`overlay`]: the figure over a recorded
+//! image, a montage) and one page comparing the tracks of several methods ([`comparison`]).
 
 pub mod comparison;
 pub mod html;
 pub mod outputs;
+pub mod overlay;
 
 pub use comparison::{comparison_page, ComparisonRow};
 pub use html::{html_report, line_plot, ReportInput};

@@ -1,8 +1,10 @@
 //! The files a track writes (§4 of the paper's results): the motion (`track.motion.json`), BVH,
 //! the joint-track CSV, OpenSim's `.trc` markers and `.mot` joint angles, `metrics.json` (errors
-//! in mm) with ground truth, overlay images and `report.html`.
+//! in mm) with ground truth, overlay images (over the recorded video where the sequence keeps it,
+//! with a montage) and `report.html`.
 
 use crate::html::{html_report, ReportInput};
+use crate::overlay::{montage, overlay_on_image};
 use crate::ReportError;
 use eval::score::ScoredTrack;
 use mocap::{write_bvh, write_mot, write_tracks_at, write_trc, Motion, Tracks};
@@ -69,22 +71,7 @@ pub fn write_track_outputs(dir: &Path, title: &str, sequence: &Sequence, outcome
     if let Some(m) = &metrics {
         write(&dir.join("metrics.json"), serde_json::to_string_pretty(m)?.as_bytes())?;
     }
-    let mut overlays = Vec::new();
-    if overlay_every > 0 {
-        create_folder(&dir.join("overlays"))?;
-        let mut raster = vision::RasterScratch::default();
-        for f in (0..sequence.len()).step_by(overlay_every) {
-            let frames = figure.forward(&track.poses[f]);
-            for (mask, camera) in sequence.masks(f)?.iter().zip(&sequence.cameras) {
-                let mut model = vision::Mask::new(camera.width, camera.height);
-                vision::render_silhouette(figure, &frames, camera, &mut model, &mut raster);
-                let name = format!("overlays/{}_{f:06}.png", camera.name);
-                let path = dir.join(&name);
-                mask.overlay(&model).save(&path).map_err(|source| ReportError::Image { path: path.clone(), source })?;
-                overlays.push(name);
-            }
-        }
-    }
+    let overlays = if overlay_every > 0 { write_overlays(dir, sequence, figure, &track.poses, overlay_every)? } else { Vec::new() };
     let config_json = serde_json::to_string_pretty(config)?;
     let report = html_report(&ReportInput {
         title,
@@ -98,4 +85,54 @@ pub fn write_track_outputs(dir: &Path, title: &str, sequence: &Sequence, outcome
     });
     write(&dir.join("report.html"), report.as_bytes())?;
     Ok(())
+}
+
+/// Frames of the montage of a sequence with recorded images.
+const MONTAGE_FRAMES: usize = 5;
+/// Height of a montage tile, px.
+const MONTAGE_TILE_PX: u32 = 320;
+
+/// Writes `overlays/<camera>_<frame>.png` for every `every`-th frame: the figure over the
+/// recorded image where the sequence keeps one (with the detected keypoints), else over the
+/// mask; and, with recorded images, `overlays/montage.png` (views in rows, 5 frames spread over
+/// the sequence in columns). Returns the overlays' paths relative to `dir`, the montage first.
+fn write_overlays(dir: &Path, sequence: &Sequence, figure: &body::Figure, poses: &[body::Q], every: usize) -> Result<Vec<String>, ReportError> {
+    create_folder(&dir.join("overlays"))?;
+    let save = |image: &image::RgbImage, name: &str| -> Result<(), ReportError> {
+        let path = dir.join(name);
+        image.save(&path).map_err(|source| ReportError::Image { path: path.clone(), source })
+    };
+    let keypoints = sequence.keypoints()?;
+    let frames: Vec<usize> = (0..sequence.len()).step_by(every).collect();
+    let shown = MONTAGE_FRAMES.min(frames.len());
+    let montage_frames: Vec<usize> = (0..shown).map(|i| frames[if shown > 1 { i * (frames.len() - 1) / (shown - 1) } else { 0 }]).collect();
+    let mut rows: Vec<Vec<image::RgbImage>> = vec![Vec::new(); sequence.cameras.len()];
+    let mut names = Vec::new();
+    let mut raster = vision::RasterScratch::default();
+    for &f in &frames {
+        let segments = figure.forward(&poses[f]);
+        let markers = figure.marker_positions(&poses[f]);
+        let masks = sequence.masks(f)?;
+        for (v, (mask, camera)) in masks.iter().zip(&sequence.cameras).enumerate() {
+            let mut model = vision::Mask::new(camera.width, camera.height);
+            vision::render_silhouette(figure, &segments, camera, &mut model, &mut raster);
+            let seen = keypoints.as_ref().and_then(|tracks| tracks[v][f].as_deref());
+            let image = match sequence.image(v, f)? {
+                Some(recorded) => overlay_on_image(&recorded, &model, camera, &markers, seen),
+                None => mask.overlay(&model),
+            };
+            let name = format!("overlays/{}_{f:06}.png", camera.name);
+            save(&image, &name)?;
+            names.push(name);
+            if sequence.views[v].images.is_some() && montage_frames.contains(&f) {
+                rows[v].push(image);
+            }
+        }
+    }
+    if rows.iter().any(|row| !row.is_empty()) {
+        let name = "overlays/montage.png".to_string();
+        save(&montage(&rows, MONTAGE_TILE_PX), &name)?;
+        names.insert(0, name);
+    }
+    Ok(names)
 }

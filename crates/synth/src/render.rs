@@ -43,6 +43,9 @@ impl Noise {
     }
 }
 
+/// Mixed into the seed of the keypoints' generator.
+const KEYPOINT_SEED_MIX: u64 = 0x6b65_7970_6f69_6e74;
+
 /// Settings of a synthetic sequence.
 #[derive(Clone, Debug)]
 pub struct SynthOptions {
@@ -56,6 +59,8 @@ pub struct SynthOptions {
     pub seed: u64,
     /// Scene name or file, recorded in the sequence (shadows fall on its surface).
     pub scene: String,
+    /// 2D keypoints rendered beside the silhouettes (`keypoints/CAM.json`), with this noise.
+    pub keypoints: Option<crate::KeypointNoise>,
 }
 
 /// What was written.
@@ -207,12 +212,15 @@ pub fn synthesize(motion: &Motion, cameras: &[Camera], options: &SynthOptions, d
     if options.noise == Noise::High {
         kept.retain(|&f| f < 2 || !rng.gen_bool(0.1));
     }
-    let mut views: Vec<SequenceView> = cameras.iter().map(|c| SequenceView { camera: c.name.clone(), masks: Vec::new(), keypoints: None, time_offset_s: 0.0 }).collect();
+    let mut views: Vec<SequenceView> = cameras.iter().map(|c| SequenceView { camera: c.name.clone(), masks: Vec::new(), images: None, keypoints: None, time_offset_s: 0.0 }).collect();
     for camera in cameras {
         std::fs::create_dir_all(dir.join(&camera.name)).map_err(|e| vision::VisionError::io(dir, e))?;
     }
     let mut raster = RasterScratch::default();
     let mut scratch = Mask::new(1, 1);
+    // The keypoints draw from their own generator, so adding them leaves the masks as they were.
+    let mut keypoint_rng = rand_chacha::ChaCha8Rng::seed_from_u64(options.seed ^ KEYPOINT_SEED_MIX);
+    let mut keypoints: Vec<vision::KeypointTrack> = vec![Vec::new(); cameras.len()];
     for (n, &f) in kept.iter().enumerate() {
         let q = poses[f];
         let frames: Frames = person.forward(&q);
@@ -230,7 +238,20 @@ pub fn synthesize(motion: &Motion, cameras: &[Camera], options: &SynthOptions, d
             mask.save_png(&dir.join(&relative))?;
             view.masks.push(relative);
         }
+        if let Some(noise) = &options.keypoints {
+            for (track, camera) in keypoints.iter_mut().zip(cameras) {
+                track.push(Some(crate::render_keypoints(&person, &q, camera, noise, &mut keypoint_rng)));
+            }
+        }
         progress(n + 1, kept.len());
+    }
+    if options.keypoints.is_some() {
+        std::fs::create_dir_all(dir.join("keypoints")).map_err(|e| vision::VisionError::io(dir, e))?;
+        for ((view, track), camera) in views.iter_mut().zip(&keypoints).zip(cameras) {
+            let relative = PathBuf::from(format!("keypoints/{}.json", camera.name));
+            std::fs::write(dir.join(&relative), vision::keypoint_track_to_json(track)).map_err(|e| vision::VisionError::io(dir, e))?;
+            view.keypoints = Some(relative);
+        }
     }
     let times_s: Vec<f64> = kept.iter().map(|&f| f as f64 / options.fps).collect();
     // The truth is the rendered person at every frame of the nominal rate, dropped or not.

@@ -24,7 +24,7 @@ fn stepping_motion() -> Motion {
 fn high_noise_sequence_drops_frames_and_scores_the_truth_best() {
     let motion = stepping_motion();
     let out = std::env::temp_dir().join(format!("dynatrack-synth-{}", std::process::id()));
-    let options = SynthOptions { fps: 30.0, shape_jitter: 0.1, noise: Noise::High, seed: 4, scene: "flat".into() };
+    let options = SynthOptions { fps: 30.0, shape_jitter: 0.1, noise: Noise::High, seed: 4, scene: "flat".into(), keypoints: None };
     let summary = synthesize(&motion, &rig("ring4").unwrap(), &options, &out, |_, _| {}).unwrap();
     assert!(summary.dropped > 0 && summary.frames + summary.dropped == 31, "{summary:?}");
     let sequence = Sequence::load(&out).unwrap();

@@ -19,7 +19,7 @@ fn frames(c: &mut Criterion) {
     let training = vec![normative_walk(&figure, 6.0, 1.2, 0.0, 30.0).unwrap()];
     let test = normative_walk(&figure, 1.0, 1.1, 0.3, 30.0).unwrap();
     let dir = std::env::temp_dir().join(format!("dynatrack-bench-{}", std::process::id()));
-    let options = SynthOptions { fps: 30.0, shape_jitter: 0.05, noise: Noise::Low, seed: 1, scene: "flat".into() };
+    let options = SynthOptions { fps: 30.0, shape_jitter: 0.05, noise: Noise::Low, seed: 1, scene: "flat".into(), keypoints: None };
     synthesize(&test, &rig("ring4").unwrap(), &options, &dir, |_, _| {}).unwrap();
     let sequence = Sequence::load(&dir).unwrap();
     let scene = Scene::flat();

@@ -9,7 +9,8 @@
 
 use crate::motion::{MotionModel, MotionState, MotionTools, Step};
 use crate::resampling::{Particle, ParticleSet};
-use crate::streams::{gaussian, Stream};
+use crate::streams::Stream;
+use body::random::gaussian;
 use crate::{Filter, TrackConfig, TrackError};
 use body::{Figure, DOF_COUNT, Q};
 use control::ExemplarDatabase;

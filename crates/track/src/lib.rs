@@ -26,7 +26,7 @@ pub use initialization::{start_from_keypoints, KeypointStart, INIT_FRAMES};
 pub use motion::{MotionModel, MotionState, MotionTools, Prior, Step};
 pub use noise::{default_sigma, sigma_from_training, MIN_SIGMA, NOISE_QUANTILE};
 pub use session::{ground_truth, sequence_scene, track_sequence, TrackOutcome, TrackRequest};
-pub use streams::{gaussian, Stream};
+pub use streams::Stream;
 
 /// What can go wrong tracking.
 #[derive(Debug, thiserror::Error)]

@@ -2,7 +2,7 @@
 //! [`Stream`]), so particle i of frame f (and annealing layer l) draws the same numbers whatever
 //! the number of threads, and a seed gives the same track.
 
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 /// Which draws of a frame a stream serves.
@@ -56,8 +56,3 @@ impl Stream {
     }
 }
 
-/// A standard normal sample (Box–Muller).
-pub fn gaussian(rng: &mut impl Rng) -> f64 {
-    let (u, v): (f64, f64) = (rng.gen_range(f64::EPSILON..1.0), rng.gen());
-    (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-}

@@ -2,9 +2,10 @@
 //! the temporal median of the frames), a threshold on the largest per-channel difference, and
 //! morphological clean-up (an opening removes speckle, a closing fills pinholes).
 
+use crate::image_file::load_rgb;
 use crate::mask::Mask;
 use crate::VisionError;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Where the background comes from.
 #[derive(Clone, Debug)]
@@ -35,10 +36,6 @@ impl Default for SubtractionConfig {
     fn default() -> Self {
         SubtractionConfig { threshold: 30, open_radius: 1, close_radius: 2 }
     }
-}
-
-fn load_rgb(path: &Path) -> Result<image::RgbImage, VisionError> {
-    Ok(crate::image_file::decode(path)?.to_rgb8())
 }
 
 /// The mask grown by a square of radius `r`, px.

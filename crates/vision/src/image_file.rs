@@ -34,3 +34,13 @@ pub(crate) fn decode(path: &Path) -> Result<DynamicImage, VisionError> {
 pub fn load_rgb(path: &Path) -> Result<image::RgbImage, VisionError> {
     Ok(decode(path)?.to_rgb8())
 }
+
+/// JPEG quality of the recorded images a sequence keeps (0-100).
+const JPEG_QUALITY: u8 = 85;
+
+/// Writes an image as a JPEG (quality 85).
+pub fn save_jpeg(image: &image::RgbImage, path: &Path) -> Result<(), VisionError> {
+    let file = std::fs::File::create(path).map_err(|e| VisionError::io(path, e))?;
+    let mut encoder = image::codecs::jpeg::JpegEncoder::new_with_quality(std::io::BufWriter::new(file), JPEG_QUALITY);
+    encoder.encode_image(image).map_err(|e| VisionError::io(path, e))
+}

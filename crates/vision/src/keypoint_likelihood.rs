@@ -40,6 +40,17 @@ impl DetectedMarkers {
                 .collect(),
         )
     }
+
+    /// Marker `m`'s detection (px) and weight, or None when it was not seen.
+    pub fn get(&self, m: usize) -> Option<(Vector2<f64>, f64)> {
+        self.0.get(m).copied().flatten()
+    }
+
+    /// The detections with left and right exchanged (a detector's swap undone, or made).
+    pub fn mirrored(&self) -> DetectedMarkers {
+        let mirror = mirrored();
+        DetectedMarkers((0..self.0.len()).map(|m| self.0[mirror[m]]).collect())
+    }
 }
 
 /// For each marker of [`MARKER_KEYPOINTS`], its mirror (left for right and back; itself for the

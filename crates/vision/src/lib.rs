@@ -31,7 +31,7 @@ pub use background::{clean_up, dilate, erode, subtract_background, BackgroundMod
 pub use calibration::{load_calibration, parse_image_size};
 pub use camera::{cameras_from_json_value, check_unique_names, cameras_to_json, load_bouguet_cal, load_cameras_json, load_opencv_yaml, Camera};
 pub use error::VisionError;
-pub use image_file::load_rgb;
+pub use image_file::{load_rgb, save_jpeg};
 pub use likelihood::{LikelihoodConfig, LikelihoodScratch, Observation, SilhouetteLikelihood};
 pub use mask::Mask;
 pub use pose2sim_toml::{cameras_to_pose2sim_toml, load_pose2sim_toml};

@@ -28,9 +28,16 @@ pub struct ViewObservations {
 }
 
 /// Observes frames `first..end` of a recording (a video or a folder of images; `end` None for
-/// all), calling `each` after every frame. An error names the recording and the frame; all
-/// frames must share one size.
-pub fn observe_recording(path: &Path, models: &mut PoseModels, first: usize, end: Option<usize>, mut each: impl FnMut()) -> Result<ViewObservations, VisionError> {
+/// all), calling `each` after every frame with its position among those observed (0 for frame
+/// `first`) and its image; an error of `each` stops the reading. An error names the recording
+/// and the frame; all frames must share one size.
+pub fn observe_recording(
+    path: &Path,
+    models: &mut PoseModels,
+    first: usize,
+    end: Option<usize>,
+    mut each: impl FnMut(usize, &image::RgbImage) -> Result<(), VisionError>,
+) -> Result<ViewObservations, VisionError> {
     let start = Instant::now();
     let mut source = FrameSource::open(path)?;
     let mut tracker = PoseTracker::new();
@@ -56,7 +63,7 @@ pub fn observe_recording(path: &Path, models: &mut PoseModels, first: usize, end
                     masks.push(Mask::new(frame_size.0, frame_size.1));
                 }
             }
-            each();
+            each(index - first, &image)?;
         }
         index += 1;
     }

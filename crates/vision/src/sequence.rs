@@ -17,8 +17,9 @@
 //! object, left to the caller; `ground_truth` is optional. Sequences built from recordings
 //! (`dynatrack sequence`) add per view its detected 2D keypoints (a [`crate::KeypointTrack`]
 //! file) and its time offset (the view's recording time of frame time `t` is
-//! `t + time_offset_s`: the views were aligned when the masks were written), and how the ground
-//! plane z = 0 was found (`floor`).
+//! `t + time_offset_s`: the views were aligned when the masks were written), the recording's
+//! image of every frame (`images`, beside `masks`), and how the ground plane z = 0 was found
+//! (`floor`).
 
 use crate::camera::{cameras_from_json_value, cameras_to_json, Camera};
 use crate::keypoint_track::{load_keypoint_track, KeypointTrack};
@@ -38,6 +39,10 @@ pub struct SequenceView {
     pub camera: String,
     /// Mask files, one per frame, relative to the folder.
     pub masks: Vec<PathBuf>,
+    /// The recording's images (JPEG or PNG), one per frame, relative to the folder, for sequences
+    /// built from recordings: what overlays are drawn on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub images: Option<Vec<PathBuf>>,
     /// The view's 2D keypoints file, relative to the folder, if it has one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub keypoints: Option<PathBuf>,
@@ -149,6 +154,14 @@ impl Sequence {
             for (f, mask) in view.masks.iter().enumerate() {
                 confined(mask).map_err(|e| VisionError::format(&path, format!("field `views[{v}].masks[{f}]`: {e}")))?;
             }
+            if let Some(images) = &view.images {
+                if images.len() != file.times_s.len() {
+                    return Err(VisionError::format(&path, format!("field `views[{v}].images`: {} images for {} frame times", images.len(), file.times_s.len())));
+                }
+                for (f, image) in images.iter().enumerate() {
+                    confined(image).map_err(|e| VisionError::format(&path, format!("field `views[{v}].images[{f}]`: {e}")))?;
+                }
+            }
             if let Some(keypoints) = &view.keypoints {
                 confined(keypoints).map_err(|e| VisionError::format(&path, format!("field `views[{v}].keypoints`: {e}")))?;
             }
@@ -223,6 +236,19 @@ impl Sequence {
             })
             .collect();
         masks.into_iter().collect()
+    }
+
+    /// View `v`'s recorded image of frame `f` (None when the sequence keeps no images), checked
+    /// against its camera's size.
+    pub fn image(&self, v: usize, f: usize) -> Result<Option<image::RgbImage>, VisionError> {
+        let Some(images) = &self.views[v].images else { return Ok(None) };
+        let path = self.dir.join(&images[f]);
+        let image = crate::load_rgb(&path)?;
+        let camera = &self.cameras[v];
+        if (image.width(), image.height()) != (camera.width, camera.height) {
+            return Err(VisionError::format(&path, format!("image is {}x{}, camera {} is {}x{}", image.width(), image.height(), camera.name, camera.width, camera.height)));
+        }
+        Ok(Some(image))
     }
 
     /// Every view's 2D keypoints over the frames, in view order, or None when some view has none.

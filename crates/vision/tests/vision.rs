@@ -178,7 +178,7 @@ fn write_sequence(dir: &Path, cameras: &[Camera], mask_size: (u32, u32), frames:
         for m in &masks {
             Mask::new(mask_size.0, mask_size.1).save_png(&dir.join(m)).unwrap();
         }
-        views.push(SequenceView { camera: camera.name.clone(), masks, keypoints: None, time_offset_s: 0.0 });
+        views.push(SequenceView { camera: camera.name.clone(), masks, images: None, keypoints: None, time_offset_s: 0.0 });
     }
     let sequence = Sequence {
         dir: dir.to_path_buf(),

@@ -114,7 +114,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
     for (name, motion, rig_name, scene, methods) in sequences {
         let dir = out.join(name);
         std::fs::create_dir(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        let options = SynthOptions { fps: 30.0, shape_jitter: 0.05, noise: Noise::Low, seed: 7, scene: scene.into() };
+        let options = SynthOptions { fps: 30.0, shape_jitter: 0.05, noise: Noise::Low, seed: 7, scene: scene.into(), keypoints: None };
         let cameras = rig(rig_name).unwrap_or_default();
         synthesize(motion, &cameras, &options, &dir, |_, _| {})?;
         let sequence = Sequence::load(&dir)?;

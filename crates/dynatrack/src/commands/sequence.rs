@@ -1,6 +1,7 @@
 //! `dynatrack sequence`: a sequence folder from calibrated recordings (videos or folders of
 //! frames): each view's person masks and 2D keypoints by BlazePose, the views' time offsets
-//! (estimated from the keypoints' speeds or given), the cameras and the floor.
+//! (estimated from the keypoints' agreement through the calibration, or given), the cameras, the
+//! floor, and the recorded images of the frames kept (for overlays).
 
 use crate::output::{write, Outputs};
 use crate::progress::progress;
@@ -134,11 +135,18 @@ pub fn run(args: SequenceArgs) -> Result<()> {
         Some((a, b)) => (a.saturating_sub(margin), Some(b + margin)),
         None => (0, None),
     };
+    // Every frame observed is kept as a JPEG in the staging folder until the frames kept are known.
+    let observed_images = |camera: &Camera| staged.join("observed").join(&camera.name);
     let mut views: Vec<ViewObservations> = Vec::new();
-    for video in &args.videos {
+    for (video, camera) in args.videos.iter().zip(&cameras) {
         let mut models = PoseModels::load(&args.models)?;
         let bar = progress(end.map_or(0, |e| (e - first) as u64), &format!("observing {}", video.display()), args.json);
-        views.push(observe_recording(video, &mut models, first, end, || bar.inc(1))?);
+        let dir = observed_images(camera);
+        std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        views.push(observe_recording(video, &mut models, first, end, |at, image| {
+            bar.inc(1);
+            vision::save_jpeg(image, &dir.join(format!("{at:06}.jpg")))
+        })?);
         bar.finish_and_clear();
     }
     let mut fitted = Vec::new();
@@ -215,11 +223,22 @@ pub fn run(args: SequenceArgs) -> Result<()> {
             masks.push(relative);
             track.push(views[v].keypoints[at].clone());
         }
+        let image_dir = staged.join("images").join(&camera.name);
+        std::fs::create_dir_all(&image_dir).with_context(|| format!("cannot create {}", image_dir.display()))?;
+        let mut images = Vec::new();
+        for (i, &t) in kept.iter().enumerate() {
+            let relative = PathBuf::from(format!("images/{}/{i:06}.jpg", camera.name));
+            let observed = observed_images(&fitted[v].0).join(format!("{:06}.jpg", index(v, t).unwrap()));
+            std::fs::rename(&observed, staged.join(&relative)).with_context(|| format!("cannot move {} into the sequence", observed.display()))?;
+            images.push(relative);
+        }
         let keypoints = PathBuf::from(format!("keypoints/{}.json", camera.name));
         std::fs::create_dir_all(staged.join("keypoints")).context("cannot create the keypoints folder")?;
         write(&staged.join(&keypoints), keypoint_track_to_json(&track).as_bytes())?;
-        sequence_views.push(SequenceView { camera: camera.name.clone(), masks, keypoints: Some(keypoints), time_offset_s: offsets[v] as f64 / source_rate });
+        sequence_views.push(SequenceView { camera: camera.name.clone(), masks, images: Some(images), keypoints: Some(keypoints), time_offset_s: offsets[v] as f64 / source_rate });
     }
+    let observed = staged.join("observed");
+    std::fs::remove_dir_all(&observed).with_context(|| format!("cannot remove {}", observed.display()))?;
     let times_s: Vec<f64> = kept.iter().map(|&t| (t - kept[0]) as f64 / source_rate).collect();
     let sequence = Sequence { dir: staged.clone(), cameras: cameras.clone(), views: sequence_views, times_s, scene: Some(serde_json::json!("flat")), floor: Some(floor.clone()), ground_truth: None };
     sequence.save()?;

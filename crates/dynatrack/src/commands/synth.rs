@@ -11,6 +11,9 @@ use vision::{load_cameras_json, rig};
 /// Largest `--shape-jitter`: a segment scaled by half again or by half.
 const MAX_SHAPE_JITTER: f64 = 0.5;
 
+/// Largest `--keypoints-px`.
+const MAX_KEYPOINT_PX: f64 = 100.0;
+
 /// Options of `dynatrack synth`.
 #[derive(clap::Args)]
 #[command(group(clap::ArgGroup::new("views").required(true).args(["cameras", "rig"])))]
@@ -41,6 +44,14 @@ pub struct SynthArgs {
     /// Background-subtraction damage: none, low or high (high also drops frames).
     #[arg(long, default_value = "none")]
     noise: String,
+    /// Also render the 2D keypoints a detector would give (`keypoints/CAM.json`, BlazePose's
+    /// layout), each coordinate with this standard deviation of error, px.
+    #[arg(long, value_name = "PX")]
+    keypoints_px: Option<f64>,
+    /// With `--keypoints-px`: the probability that a view's frame has its left and right
+    /// keypoints exchanged (a detector's swap).
+    #[arg(long, default_value_t = 0.01, requires = "keypoints_px")]
+    keypoint_swaps: f64,
     /// Random seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -71,7 +82,12 @@ pub fn run(args: SynthArgs) -> Result<()> {
         (None, None) => bail!("give --cameras FILE or --rig ring4|mono"),
     };
     let Some(noise) = Noise::parse(&args.noise) else { bail!("--noise `{}` is not none, low or high", args.noise) };
-    let options = SynthOptions { fps: args.fps, shape_jitter: args.shape_jitter, noise, seed: args.seed, scene: args.scene.clone() };
+    if let Some(px) = args.keypoints_px {
+        body::bounds::within("--keypoints-px", px, 0.0, MAX_KEYPOINT_PX)?;
+        body::bounds::within("--keypoint-swaps", args.keypoint_swaps, 0.0, 1.0)?;
+    }
+    let keypoints = args.keypoints_px.map(|sigma_px| synth::KeypointNoise { sigma_px, swap_probability: args.keypoint_swaps });
+    let options = SynthOptions { fps: args.fps, shape_jitter: args.shape_jitter, noise, seed: args.seed, scene: args.scene.clone(), keypoints };
     let bar = progress(0, "rendering", args.json);
     let summary = synthesize(&motion, &cameras, &options, &out, |done, total| {
         bar.set_length(total as u64);
