@@ -301,5 +301,20 @@ fn sequence_from_the_pose2sim_videos_is_one_the_tracker_reads() {
         let hip = track[0].as_ref().unwrap()[23];
         assert!(mask.get(hip.x.round() as u32, hip.y.round() as u32), "the left hip is inside the person's mask");
     }
+    // The recorded images are kept for the overlays, and nothing observed but not kept.
+    for (v, camera) in sequence.cameras.iter().enumerate() {
+        let image = sequence.image(v, 4).unwrap().expect("the sequence keeps its images");
+        assert_eq!((image.width(), image.height()), (camera.width, camera.height));
+    }
+    assert!(!out.join("observed").exists());
+    // Tracked with no start given (from the keypoints), the figure is drawn over the video.
+    let tracked = dir.join("track");
+    let summary = json(&dynatrack(&["track", out.to_str().unwrap(), "--prior", "smooth", "--particles", "20", "--overlay-every", "2", "--out", tracked.to_str().unwrap(), "--json"]));
+    assert!(summary["reprojection_px"]["mean"].as_f64().unwrap() < 60.0, "{summary}");
+    let montage = image::open(tracked.join("overlays/montage.png")).unwrap();
+    assert_eq!(montage.height(), 4 * (320 + 4), "a row of tiles per view");
+    let overlay = image::open(tracked.join("overlays/cam03_000002.png")).unwrap().to_rgb8();
+    let yellow = overlay.pixels().filter(|p| p.0 == [255, 220, 0]).count();
+    assert!(yellow > 1000, "the skeleton is drawn over the video ({yellow} px)");
     std::fs::remove_dir_all(&dir).unwrap();
 }
