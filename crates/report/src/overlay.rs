@@ -59,15 +59,16 @@ pub fn overlay_on_image(image: &RgbImage, model: &Mask, camera: &Camera, markers
             *pixel = if edge { FIGURE } else { blend(*pixel, FIGURE, TINT) };
         }
     }
-    // Line widths and dot sizes scale with the image (3 px on a 1080-px side).
+    // Line widths and dot sizes scale with the image (limbs 4.5 px wide, detections 7.5 px in
+    // radius on a 1080-px side).
     let scale = (w.min(h) as f64 / 360.0).max(1.0);
     let projected: Vec<Option<Vector2<f64>>> = markers.iter().map(|m| camera.project(m)).collect();
     for (a, b) in LIMBS {
         let (Some(Some(pa)), Some(Some(pb))) = (marker_index(a).map(|i| projected[i]), marker_index(b).map(|i| projected[i])) else { continue };
-        draw_line(&mut out, pa, pb, scale, SKELETON);
+        draw_line(&mut out, pa, pb, 1.5 * scale, SKELETON);
     }
     for p in keypoints.unwrap_or(&[]).iter().filter(|k| k.visibility > MIN_VISIBILITY) {
-        draw_disc(&mut out, Vector2::new(p.x, p.y), 1.5 * scale, DETECTED);
+        draw_disc(&mut out, Vector2::new(p.x, p.y), 2.5 * scale, DETECTED);
     }
     out
 }

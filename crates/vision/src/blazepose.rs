@@ -117,12 +117,12 @@ impl Region {
 
     /// The image point of a crop point given as fractions of the side, `(-0.5, -0.5)` the crop's
     /// top-left corner.
-    fn to_image(&self, crop: Vector2<f64>) -> Vector2<f64> {
+    fn image_point(&self, crop: Vector2<f64>) -> Vector2<f64> {
         self.centre + self.size * self.rotation_matrix() * crop
     }
 
     /// The crop fractions of an image point.
-    fn to_crop(&self, image: Vector2<f64>) -> Vector2<f64> {
+    fn crop_point(&self, image: Vector2<f64>) -> Vector2<f64> {
         self.rotation_matrix().transpose() * (image - self.centre) / self.size
     }
 
@@ -238,7 +238,7 @@ impl PoseModels {
         for v in 0..LANDMARK_SIDE {
             for u in 0..LANDMARK_SIDE {
                 let crop = Vector2::new((u as f64 + 0.5) / LANDMARK_SIDE as f64 - 0.5, (v as f64 + 0.5) / LANDMARK_SIDE as f64 - 0.5);
-                let p = region.to_image(crop);
+                let p = region.image_point(crop);
                 let rgb = bilinear_rgb(image, p.x, p.y);
                 let at = (v * LANDMARK_SIDE + u) * 3;
                 for c in 0..3 {
@@ -256,7 +256,7 @@ impl PoseModels {
         }
         let point = |i: usize| {
             let row = &rows[i * LANDMARK_VALUES..(i + 1) * LANDMARK_VALUES];
-            region.to_image(Vector2::new(row[0] as f64 / LANDMARK_SIDE as f64 - 0.5, row[1] as f64 / LANDMARK_SIDE as f64 - 0.5))
+            region.image_point(Vector2::new(row[0] as f64 / LANDMARK_SIDE as f64 - 0.5, row[1] as f64 / LANDMARK_SIDE as f64 - 0.5))
         };
         let keypoints = (0..KEYPOINT_NAMES.len())
             .map(|i| {
@@ -414,7 +414,7 @@ fn crop_mask_to_image(logits: &[f32], region: &Region, width: u32, height: u32) 
     let (y0, y1) = (((region.centre.y - reach).floor().max(0.0)) as u32, ((region.centre.y + reach).ceil().min(height as f64 - 1.0)).max(0.0) as u32);
     for y in y0..=y1.min(height.saturating_sub(1)) {
         for x in x0..=x1.min(width.saturating_sub(1)) {
-            let crop = region.to_crop(Vector2::new(x as f64, y as f64));
+            let crop = region.crop_point(Vector2::new(x as f64, y as f64));
             if crop.x.abs() >= 0.5 || crop.y.abs() >= 0.5 {
                 continue;
             }
@@ -451,11 +451,11 @@ mod tests {
         assert!((region.size - 1000.0).abs() < 1e-9);
         // The crop's top centre is above the hip; a body lying with its head to the right turns
         // the crop's up to the image's right.
-        assert!((region.to_image(Vector2::new(0.0, -0.5)) - Vector2::new(500.0, 400.0)).norm() < 1e-9);
+        assert!((region.image_point(Vector2::new(0.0, -0.5)) - Vector2::new(500.0, 400.0)).norm() < 1e-9);
         let lying = Region::aligned(Vector2::new(500.0, 900.0), Vector2::new(900.0, 900.0));
-        assert!((lying.to_image(Vector2::new(0.0, -0.5)) - Vector2::new(1000.0, 900.0)).norm() < 1e-9);
+        assert!((lying.image_point(Vector2::new(0.0, -0.5)) - Vector2::new(1000.0, 900.0)).norm() < 1e-9);
         let p = Vector2::new(0.2, -0.1);
-        assert!((lying.to_crop(lying.to_image(p)) - p).norm() < 1e-12);
+        assert!((lying.crop_point(lying.image_point(p)) - p).norm() < 1e-12);
     }
 
     #[test]

@@ -194,6 +194,24 @@ impl Sequence {
         Ok(Sequence { dir: dir.to_path_buf(), cameras, views: file.views, times_s: file.times_s, scene: file.scene, floor: file.floor, ground_truth: file.ground_truth })
     }
 
+    /// The sequence seen by the named views only (in the order named), e.g. to track with some
+    /// views and hold the others out; an error names a view the sequence does not have.
+    pub fn with_views(&self, names: &[String]) -> Result<Sequence, VisionError> {
+        let mut selected = Sequence { cameras: Vec::new(), views: Vec::new(), ..self.clone() };
+        for name in names {
+            let v = self.views.iter().position(|view| &view.camera == name).ok_or_else(|| {
+                let known: Vec<&str> = self.views.iter().map(|view| view.camera.as_str()).collect();
+                VisionError::format(&self.dir.join("sequence.json"), format!("no view `{}` (the views are {})", excerpt(name), known.join(", ")))
+            })?;
+            selected.cameras.push(self.cameras[v].clone());
+            selected.views.push(self.views[v].clone());
+        }
+        if selected.views.is_empty() {
+            return Err(VisionError::format(&self.dir.join("sequence.json"), "no view selected"));
+        }
+        Ok(selected)
+    }
+
     /// Number of frames.
     pub fn len(&self) -> usize {
         self.times_s.len()

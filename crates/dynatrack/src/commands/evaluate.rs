@@ -1,6 +1,8 @@
-//! `dynatrack eval`: a track's errors against ground truth and its physical plausibility.
+//! `dynatrack eval`: a track's errors against ground truth, or its reprojection against a
+//! sequence's detected keypoints (real video has no ground truth: views held out of the tracking
+//! are the check), and its physical plausibility.
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use body::markers::EVAL_MARKER_COUNT;
 use eval::compare::{errors_against, Truth};
 use eval::metrics::MeanStd;
@@ -16,8 +18,13 @@ pub struct EvalArgs {
     /// `*.motion.json`.
     track: PathBuf,
     /// Ground truth: a `*.motion.json`, a 15-marker joint-track CSV or a C3D file of the markers (z up).
+    #[arg(long, required_unless_present = "keypoints")]
+    truth: Option<PathBuf>,
+    /// A sequence with detected keypoints (from `sequence`): the track's joints projected into
+    /// each of its views against them, px, per view. Views the track was not made with (`track
+    /// --views`) measure its 3D accuracy where there is no ground truth.
     #[arg(long)]
-    truth: PathBuf,
+    keypoints: Option<PathBuf>,
     /// Scene for the plausibility metrics: `flat`, `stairs[:…]`, `ledge[:…]` or a scene JSON file.
     #[arg(long, default_value = "flat")]
     scene: String,
@@ -29,8 +36,13 @@ pub struct EvalArgs {
 #[derive(serde::Serialize)]
 struct EvalSummary {
     frames: usize,
-    abs_mm: MeanStd,
-    rel_mm: MeanStd,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    abs_mm: Option<MeanStd>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rel_mm: Option<MeanStd>,
+    /// The track against the keypoints of `--keypoints`, px.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reprojection_px: Option<vision::Reprojection>,
     plausibility: Plausibility,
     /// The truth's own, at the track's frame times (a motion truth only).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -52,37 +64,70 @@ pub fn run(args: EvalArgs) -> Result<()> {
     if times_s.len() != motion.len() {
         bail!("{}: {} frame times for {} poses", args.track.display(), times_s.len(), motion.len());
     }
-    let truth_name = args.truth.to_string_lossy().to_ascii_lowercase();
-    let truth = if truth_name.ends_with(".csv") {
-        Truth::Tracks(read_tracks(&args.truth, UpAxis::Z, None)?)
-    } else if truth_name.ends_with(".c3d") {
-        Truth::Tracks(read_c3d(&args.truth, UpAxis::Z, None)?)
-    } else {
-        Truth::Motion(Motion::load(&args.truth)?)
+    let truth = args.truth.as_deref().map(load_truth).transpose()?;
+    let errors = match &truth {
+        Some(truth) => {
+            let markers: Vec<_> = motion.frames().iter().map(|q| motion.figure().marker_positions(q).into_iter().take(EVAL_MARKER_COUNT).collect()).collect();
+            Some(errors_against(&markers, &times_s, truth)?)
+        }
+        None => None,
     };
-    let markers: Vec<_> = motion.frames().iter().map(|q| motion.figure().marker_positions(q).into_iter().take(EVAL_MARKER_COUNT).collect()).collect();
-    let errors = errors_against(&markers, &times_s, &truth)?;
-    let (abs_mm, rel_mm) = (MeanStd::from(errors.absolute()), MeanStd::from(errors.relative()));
+    let reprojection_px = match &args.keypoints {
+        Some(dir) => {
+            let sequence = vision::Sequence::load(dir)?;
+            let (first, last) = (times_s[0], times_s[times_s.len() - 1]);
+            if sequence.times_s[0] < first - 1e-6 || sequence.times_s[sequence.len() - 1] > last + 1e-6 {
+                bail!("{}: its frames ({:.3}-{:.3} s) reach beyond the track's ({first:.3}-{last:.3} s)", dir.display(), sequence.times_s[0], sequence.times_s[sequence.len() - 1]);
+            }
+            let poses: Vec<body::Q> = sequence.times_s.iter().map(|&t| motion.pose_at(t)).collect();
+            let found = vision::track_reprojection(&sequence, motion.figure(), &poses)?;
+            Some(found.with_context(|| format!("{}: no detected keypoints to compare with", dir.display()))?)
+        }
+        None => None,
+    };
     let scene = Scene::resolve(&args.scene)?;
     let (plausibility, truth_plausibility) = match &truth {
-        Truth::Motion(truth) => {
+        Some(Truth::Motion(truth)) => {
             let truth_poses: Vec<_> = times_s.iter().map(|&t| truth.pose_at(t)).collect();
             let (track, truth) = plausibility_against(motion.figure(), motion.frames(), truth.figure(), &truth_poses, &times_s, &scene);
             (track, Some(truth))
         }
-        Truth::Tracks(_) => (plausibility_of(motion.figure(), motion.frames(), &times_s, &scene), None),
+        _ => (plausibility_of(motion.figure(), motion.frames(), &times_s, &scene), None),
     };
-    let summary = EvalSummary { frames: errors.absolute_mm.len(), abs_mm, rel_mm, plausibility, truth_plausibility };
+    let summary = EvalSummary {
+        frames: motion.len(),
+        abs_mm: errors.as_ref().map(|e| MeanStd::from(e.absolute())),
+        rel_mm: errors.as_ref().map(|e| MeanStd::from(e.relative())),
+        reprojection_px,
+        plausibility,
+        truth_plausibility,
+    };
     if args.json {
         println!("{}", serde_json::to_string(&summary)?);
     } else {
-        println!(
-            "{} frames: error {:.1} ± {:.1} mm absolute, {:.1} ± {:.1} mm pelvis-relative; {}",
-            summary.frames, summary.abs_mm.mean, summary.abs_mm.std, summary.rel_mm.mean, summary.rel_mm.std, super::plausibility_line(&summary.plausibility)
-        );
+        print!("{} frames", summary.frames);
+        if let (Some(a), Some(r)) = (&summary.abs_mm, &summary.rel_mm) {
+            print!(": error {:.1} ± {:.1} mm absolute, {:.1} ± {:.1} mm pelvis-relative", a.mean, a.std, r.mean, r.std);
+        }
+        if let Some(r) = &summary.reprojection_px {
+            print!("\n{}", super::reprojection_line(r));
+        }
+        println!("\nplausibility: {}", super::plausibility_line(&summary.plausibility));
         if let Some(truth) = &summary.truth_plausibility {
             println!("the truth's at the same times: {}", super::plausibility_line(truth));
         }
     }
     Ok(())
+}
+
+/// Ground truth by its file's extension: a joint-track CSV, a C3D of the markers, else a motion.
+fn load_truth(path: &std::path::Path) -> Result<Truth> {
+    let name = path.to_string_lossy().to_ascii_lowercase();
+    Ok(if name.ends_with(".csv") {
+        Truth::Tracks(read_tracks(path, UpAxis::Z, None)?)
+    } else if name.ends_with(".c3d") {
+        Truth::Tracks(read_c3d(path, UpAxis::Z, None)?)
+    } else {
+        Truth::Motion(Motion::load(path)?)
+    })
 }

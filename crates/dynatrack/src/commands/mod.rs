@@ -49,6 +49,12 @@ pub fn motion_path(spec: &str) -> &str {
     }
 }
 
+/// Reprojection against detected keypoints on one line: overall, then per view (mean/p95), px.
+pub fn reprojection_line(r: &vision::Reprojection) -> String {
+    let views: Vec<String> = r.views.iter().map(|v| format!("{} {:.1}/{:.1}", v.camera, v.mean, v.p95)).collect();
+    format!("reprojection against the keypoints: mean {:.1} px, 95th percentile {:.1} px ({})", r.mean, r.p95, views.join(", "))
+}
+
 /// Plausibility metrics on one line, in their units.
 pub fn plausibility_line(p: &eval::plausibility::Plausibility) -> String {
     format!(

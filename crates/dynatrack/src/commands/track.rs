@@ -48,6 +48,10 @@ pub struct TrackArgs {
     /// The tracker's figure (JSON) [default: the first training motion's, else the default adult].
     #[arg(long)]
     figure: Option<PathBuf>,
+    /// Track with these views only (camera names, comma-separated), e.g. to hold one out and
+    /// check the track against its keypoints with `eval --keypoints` [default: all].
+    #[arg(long, value_delimiter = ',')]
+    views: Vec<String>,
     /// Random seed [default: 1, or the config file's].
     #[arg(long)]
     seed: Option<u64>,
@@ -117,6 +121,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let mut outputs = Outputs::new(inputs);
     let out = outputs.folder(&args.out)?;
     let sequence = Sequence::load(&args.sequence)?;
+    let sequence = if args.views.is_empty() { sequence } else { sequence.with_views(&args.views)? };
     let text = args.config.as_deref().map(|path| body::bounds::read_text(path).with_context(|| format!("cannot read {}", path.display()))).transpose()?;
     if let Some(n) = args.particles {
         bounds::count("--particles", n, 1, bounds::MAX_PARTICLES)?;
@@ -175,8 +180,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
             print!(": error {:.1} ± {:.1} mm absolute, {:.1} ± {:.1} mm pelvis-relative", a.mean, a.std, r.mean, r.std);
         }
         if let Some(r) = &summary.reprojection_px {
-            let views: Vec<String> = r.views.iter().map(|v| format!("{} {:.1}/{:.1}", v.camera, v.mean, v.p95)).collect();
-            print!("\nreprojection against the keypoints: mean {:.1} px, 95th percentile {:.1} px ({})", r.mean, r.p95, views.join(", "));
+            print!("\n{}", super::reprojection_line(r));
         }
         println!("\nplausibility: {}", super::plausibility_line(&summary.plausibility));
         if let Some(truth) = &summary.truth_plausibility {
