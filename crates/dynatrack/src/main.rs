@@ -10,7 +10,7 @@ use clap::{Parser, Subcommand};
 
 /// Physically plausible 3D human motion from calibrated video.
 #[derive(Parser)]
-#[command(name = "dynatrack", version, about, long_about = None)]
+#[command(name = "dynatrack", version = commands::VERSION, about, long_about = None)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

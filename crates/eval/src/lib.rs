@@ -1,11 +1,13 @@
 //! Evaluation (§4 of the paper): pose error metrics in mm ([`metrics`]), physical plausibility
 //! ([`plausibility`]), comparing a motion with a ground truth ([`compare`]), scoring a track
-//! against the sequence's ground truth ([`score`]), and a track re-simulated into one
+//! against the sequence's ground truth ([`score`]), its quality without one (the silhouette
+//! overlap, [`quality`]), and a track re-simulated into one
 //! physically valid motion ([`resimulation`]).
 
 pub mod compare;
 pub mod metrics;
 pub mod plausibility;
+pub mod quality;
 pub mod score;
 pub mod resimulation;
 

@@ -4,16 +4,18 @@
 use body::markers::EVAL_MARKER_COUNT;
 use body::{Figure, Q};
 
+/// Absolute and pelvis-relative distance of each evaluation marker between two poses (each of
+/// its own figure), m.
+pub fn marker_distances_m(estimate_figure: &Figure, estimate: &Q, truth_figure: &Figure, truth: &Q) -> [(f64, f64); EVAL_MARKER_COUNT] {
+    let (a, b) = (estimate_figure.marker_positions(estimate), truth_figure.marker_positions(truth));
+    let (pa, pb) = (a[0], b[0]);
+    std::array::from_fn(|m| ((a[m] - b[m]).norm(), ((a[m] - pa) - (b[m] - pb)).norm()))
+}
+
 /// Absolute and pelvis-relative mean 15-marker distance between two poses (each of its own
 /// figure), mm.
 pub fn marker_errors_mm(estimate_figure: &Figure, estimate: &Q, truth_figure: &Figure, truth: &Q) -> (f64, f64) {
-    let (a, b) = (estimate_figure.marker_positions(estimate), truth_figure.marker_positions(truth));
-    let (pa, pb) = (a[0], b[0]);
-    let (mut absolute, mut relative) = (0.0, 0.0);
-    for m in 0..EVAL_MARKER_COUNT {
-        absolute += (a[m] - b[m]).norm();
-        relative += ((a[m] - pa) - (b[m] - pb)).norm();
-    }
+    let (absolute, relative) = marker_distances_m(estimate_figure, estimate, truth_figure, truth).iter().fold((0.0, 0.0), |(a, r), (da, dr)| (a + da, r + dr));
     (1000.0 * absolute / EVAL_MARKER_COUNT as f64, 1000.0 * relative / EVAL_MARKER_COUNT as f64)
 }
 

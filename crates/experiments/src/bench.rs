@@ -168,23 +168,10 @@ fn per_sequence_markdown(results: &std::collections::BTreeMap<String, MethodResu
     text
 }
 
-/// A bar chart of the methods' absolute errors (with ±1 standard deviation), as SVG.
+/// A bar chart of the methods' absolute errors (with ±1 standard deviation over runs), as SVG.
 pub fn bench_svg(results: &std::collections::BTreeMap<String, MethodResult>, methods: &[(String, Method)]) -> String {
-    let (w, h, m) = (120.0 * methods.len() as f64 + 100.0, 320.0, 50.0);
-    let max = results.values().map(|r| r.abs_mm.mean + r.abs_mm.std).filter(|v| v.is_finite()).fold(1.0, f64::max);
-    let mut svg = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"5\" y=\"20\">absolute 15-marker error (mm), max {max:.0}</text>\n");
-    for (i, (name, _)) in methods.iter().enumerate() {
-        let Some(r) = results.get(name) else { continue };
-        let x = m + 120.0 * i as f64;
-        let bar = (h - 2.0 * m) * r.abs_mm.mean / max;
-        let top = h - m - bar;
-        let err = (h - 2.0 * m) * r.abs_mm.std / max;
-        svg.push_str(&format!("<rect x=\"{x}\" y=\"{top:.1}\" width=\"80\" height=\"{bar:.1}\" fill=\"#1f77b4\"/>\n"));
-        svg.push_str(&format!("<line x1=\"{0}\" y1=\"{1:.1}\" x2=\"{0}\" y2=\"{2:.1}\" stroke=\"black\"/>\n", x + 40.0, top - err, top + err));
-        svg.push_str(&format!("<text x=\"{x}\" y=\"{}\">{name}</text>\n", h - m + 15.0));
-    }
-    svg.push_str("</svg>\n");
-    svg
+    let bars: Vec<(&str, f64, f64)> = methods.iter().filter_map(|(name, _)| results.get(name).map(|r| (name.as_str(), r.abs_mm.mean, r.abs_mm.std))).collect();
+    report::bar_plot(&bars, "mean ± std over runs", report::plot::PALETTE[1], "absolute 15-marker error (mm)")
 }
 
 #[cfg(test)]

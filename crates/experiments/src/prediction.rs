@@ -295,12 +295,11 @@ pub fn markdown(report: &PredictionReport) -> String {
 
 /// A line plot of error against horizon for every prior, as SVG.
 pub fn svg_plot(report: &PredictionReport, absolute: bool) -> String {
-    let colours = ["#777777", "#d62728", "#1f77b4", "#2ca02c", "#ff7f0e"];
-    let series: Vec<(&str, &[f64], &str)> = Prior::ALL
+    let series: Vec<report::Series> = Prior::ALL
         .map(label)
         .into_iter()
-        .zip(colours)
-        .filter_map(|(p, colour)| report.priors.get(p).map(|e| (p, if absolute { e.abs_mm.as_slice() } else { e.rel_mm.as_slice() }, colour)))
+        .zip(report::plot::PALETTE)
+        .filter_map(|(p, colour)| report.priors.get(p).map(|e| report::Series { name: p, values: if absolute { e.abs_mm.as_slice() } else { e.rel_mm.as_slice() }, colour, dashed: false }))
         .collect();
     let label = if absolute { "absolute error (mm)" } else { "pelvis-relative error (mm)" };
     report::line_plot(&report.horizons_s, &series, "prediction horizon (s)", label)

@@ -1,19 +1,20 @@
 //! One HTML page comparing tracks of the same sequences by several methods (`dynatrack demo`'s
-//! `index.html`): per sequence, the ground truth's plausibility and every method's absolute and
-//! pelvis-relative 15-marker errors (mm, §4.1 of the paper), plausibility (mm, s, m/s, m/s³) and
-//! speed, each linked to its own report, with its first overlay.
+//! `index.html`, `dynatrack bench`'s `results.html`): per sequence (or group of runs), the
+//! ground truth's plausibility and every method's absolute and pelvis-relative 15-marker errors
+//! (mm, §4.1 of the paper), plausibility (mm, s, m/s, m/s³) and speed, each linked to its own
+//! report when it has one, with its first overlay.
 
 use crate::html::escape;
 use eval::plausibility::Plausibility;
 
 /// One track in the comparison.
 pub struct ComparisonRow {
-    /// The sequence, e.g. `walk-4view`.
+    /// The sequence (or group of runs), e.g. `walk-4view`.
     pub sequence: String,
     /// The method, e.g. `physics APF 3`.
     pub method: String,
-    /// Its report, relative to the page.
-    pub report: String,
+    /// Its report, relative to the page, when it has one.
+    pub report: Option<String>,
     /// Its first overlay image, relative to the page.
     pub overlay: Option<String>,
     /// Mean and standard deviation of the absolute error, mm.
@@ -58,10 +59,12 @@ pub fn comparison_page(title: &str, intro: &str, rows: &[ComparisonRow]) -> Stri
         }
         for row in of_sequence {
             let overlay = row.overlay.as_ref().map_or(String::new(), |o| format!("<a href=\"{0}\"><img src=\"{0}\" alt=\"overlay\"></a>", escape(o)));
+            let method = match &row.report {
+                Some(report) => format!("<a href=\"{}\">{}</a>", escape(report), escape(&row.method)),
+                None => escape(&row.method),
+            };
             html.push_str(&format!(
-                "<tr><td><a href=\"{}\">{}</a></td><td>{}</td><td>{}</td>{}<td>{:.1}</td><td>{overlay}</td></tr>\n",
-                escape(&row.report),
-                escape(&row.method),
+                "<tr><td>{method}</td><td>{}</td><td>{}</td>{}<td>{:.1}</td><td>{overlay}</td></tr>\n",
                 mean_std(row.abs_mm),
                 mean_std(row.rel_mm),
                 plausibility_cells(&row.plausibility),
@@ -87,7 +90,7 @@ mod tests {
         let row = |sequence: &str, method: &str, abs: f64| ComparisonRow {
             sequence: sequence.into(),
             method: method.into(),
-            report: format!("{sequence}/{method}/report.html"),
+            report: Some(format!("{sequence}/{method}/report.html")),
             overlay: None,
             abs_mm: Some((abs, 1.0)),
             rel_mm: Some((abs - 2.0, 1.0)),

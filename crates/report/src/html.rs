@@ -1,76 +1,158 @@
-//! The HTML report of a track: its configuration, errors over time (an inline SVG plot), physical
-//! plausibility, speed, and the overlay images written beside it.
+//! The HTML report of a track, one self-contained page of sections, each a function of the
+//! [`ReportInput`]: a summary (with any warning of a collapsed track), the 3D view, the
+//! silhouette overlap per view, the errors over time and per joint (with ground truth), the key
+//! joint angles in degrees, the plausibility beside the ground truth's, the overlays and the
+//! provenance.
+//! A section is added by writing its function and listing it in [`html_report`].
 
+use crate::plot::{line_plot, Series, PALETTE};
+use crate::provenance::Provenance;
+use crate::viewer::{motion_viewer, ViewedTrack};
+use body::markers::EVAL_MARKER_NAMES;
+use body::skeleton::dof_index;
 use eval::plausibility::Plausibility;
-use eval::score::Errors;
+use eval::quality::{SilhouetteOverlap, COLLAPSE_FRAMES, COLLAPSE_IOU, COLLAPSE_SHARE_OF_MEDIAN};
+use eval::score::ScoredTrack;
 
 /// What a report shows.
 pub struct ReportInput<'a> {
     /// Title, e.g. the sequence's folder.
     pub title: &'a str,
-    /// Frame times, s.
-    pub times_s: &'a [f64],
-    /// Absolute and pelvis-relative errors per frame, mm, when there is ground truth.
-    pub errors: Option<&'a Errors>,
-    /// Plausibility metrics.
-    pub plausibility: &'a Plausibility,
-    /// The ground truth's plausibility at the same frame times, when there is a truth.
-    pub truth_plausibility: Option<&'a Plausibility>,
-    /// Frames per second of the run.
-    pub frames_per_s: f64,
-    /// The configuration, as pretty JSON.
-    pub config_json: &'a str,
-    /// Overlay images, relative to the report.
-    pub overlays: &'a [String],
+    /// The track, scored.
+    pub scored: &'a ScoredTrack,
+    /// The estimate's silhouette overlap with the observed masks.
+    pub overlap: &'a SilhouetteOverlap,
+    /// Where the track came from.
+    pub provenance: &'a Provenance,
+    /// The overlay images written beside the report.
+    pub overlays: &'a [Overlay],
 }
+
+/// An overlay image of one view at one frame.
+pub struct Overlay {
+    /// The image, relative to the report.
+    pub path: String,
+    /// The view's camera name.
+    pub view: String,
+    /// The frame.
+    pub frame: usize,
+    /// The frame's time, s.
+    pub time_s: f64,
+}
+
+/// A key joint angle plotted in degrees: its name, its DOF and the sign that makes flexion
+/// positive (a negative `*hip_y` or `*elb_y` swings the limb forward, a positive `*knee_y` bends
+/// the knee; see `body::skeleton`).
+const KEY_ANGLES: [(&str, [(&str, &str, f64); 2]); 3] = [
+    ("hip flexion", [("left", "lhip_y", -1.0), ("right", "rhip_y", -1.0)]),
+    ("knee flexion", [("left", "lknee_y", 1.0), ("right", "rknee_y", 1.0)]),
+    ("elbow flexion", [("left", "lelb_y", -1.0), ("right", "relb_y", -1.0)]),
+];
 
 /// `text` with the characters HTML gives a meaning escaped.
-pub(crate) fn escape(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
-}
-
-/// An SVG line plot of series (name, values, colour) against `xs` (increasing).
-pub fn line_plot(xs: &[f64], series: &[(&str, &[f64], &str)], x_label: &str, y_label: &str) -> String {
-    let (w, h, m) = (720.0, 300.0, 50.0);
-    let max_t = xs.last().copied().unwrap_or(1.0).max(1e-9);
-    let min_t = xs.first().copied().unwrap_or(0.0);
-    let max_y = series.iter().flat_map(|(_, v, _)| v.iter()).cloned().filter(|v| v.is_finite()).fold(1.0, f64::max);
-    let x = |t: f64| m + (w - 2.0 * m) * (t - min_t) / (max_t - min_t).max(1e-9);
-    let y = |v: f64| h - m - (h - 2.0 * m) * v / max_y;
-    let mut svg = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n");
-    svg.push_str(&format!(
-        "<line x1=\"{m}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"black\"/><line x1=\"{m}\" y1=\"{m}\" x2=\"{m}\" y2=\"{}\" stroke=\"black\"/>\n",
-        h - m,
-        w - m,
-        h - m,
-        h - m
-    ));
-    svg.push_str(&format!("<text x=\"{}\" y=\"{}\">{x_label}</text><text x=\"5\" y=\"20\">{y_label}, max {max_y:.0}</text>\n", w / 2.0 - 60.0, h - 10.0));
-    for (i, (name, values, colour)) in series.iter().enumerate() {
-        let points: Vec<String> = xs.iter().zip(values.iter()).map(|(t, v)| format!("{:.1},{:.1}", x(*t), y(*v))).collect();
-        svg.push_str(&format!("<polyline fill=\"none\" stroke=\"{colour}\" stroke-width=\"2\" points=\"{}\"/>\n", points.join(" ")));
-        svg.push_str(&format!("<text x=\"{}\" y=\"{}\" fill=\"{colour}\">{name}</text>\n", w - m - 90.0, m + 15.0 * i as f64));
-    }
-    svg.push_str("</svg>\n");
-    svg
+pub fn escape(text: &str) -> String {
+    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
 /// The report as a self-contained HTML page.
-pub fn html_report(input: &ReportInput) -> String {
-    let p = input.plausibility;
-    let mut html = format!(
-        "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>dynatrack: {0}</title>\n<style>body{{font-family:sans-serif;margin:2em;max-width:60em}}td,th{{padding:0.2em 0.8em;text-align:left}}img{{width:320px;margin:2px}}pre{{background:#f4f4f4;padding:1em}}</style></head><body>\n<h1>dynatrack track: {0}</h1>\n",
-        escape(input.title)
-    );
-    html.push_str("<h2>Summary</h2>\n<table>\n");
-    html.push_str(&format!("<tr><th>frames</th><td>{}</td></tr><tr><th>speed</th><td>{:.1} frames/s</td></tr>\n", input.times_s.len(), input.frames_per_s));
-    if let Some(errors) = input.errors {
-        let ((am, asd), (rm, rsd)) = (errors.absolute(), errors.relative());
+pub fn html_report(input: &ReportInput) -> Result<String, serde_json::Error> {
+    let sections = [
+        summary_section(input),
+        viewer_section(input)?,
+        overlap_section(input),
+        error_section(input),
+        marker_error_section(input),
+        joint_angle_section(input),
+        plausibility_section(input),
+        overlay_section(input),
+        provenance_section(input.provenance)?,
+    ];
+    Ok(format!(
+        "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>dynatrack: {0}</title>\n<style>{STYLE}</style></head><body>\n<h1>dynatrack track: {0}</h1>\n{1}</body></html>\n",
+        escape(input.title),
+        sections.concat()
+    ))
+}
+
+/// The page's style sheet.
+const STYLE: &str = "body{font-family:sans-serif;margin:2em;max-width:62em}td,th{padding:0.2em 0.8em;text-align:left;vertical-align:top}figure{display:inline-block;margin:2px}figure img{width:320px}figcaption{font-size:0.85em;color:#444}pre{background:#f4f4f4;padding:1em;overflow-x:auto}.warning{background:#fde8e8;border:1px solid #d62728;padding:0.6em 1em}canvas{border:1px solid #ccc;touch-action:none}td.num{text-align:right}";
+
+/// Frames, speed, mean errors with ground truth, the median overlap per view and a warning for
+/// every collapse.
+fn summary_section(input: &ReportInput) -> String {
+    let scored = input.scored;
+    let mut html = String::from("<h2>Summary</h2>\n");
+    for collapse in &input.overlap.collapses {
+        html.push_str(&format!("<p class=\"warning\">Warning: the track may be lost: {}.</p>\n", escape(&collapse.to_string())));
+    }
+    html.push_str(&format!("<table>\n<tr><th>frames</th><td>{}</td></tr><tr><th>speed</th><td>{:.1} frames/s</td></tr>\n", scored.run.track.poses.len(), scored.run.frames_per_s()));
+    if let (Some((am, asd)), Some((rm, rsd))) = (scored.abs_mm(), scored.rel_mm()) {
         html.push_str(&format!("<tr><th>absolute error</th><td>{am:.1} ± {asd:.1} mm</td></tr><tr><th>pelvis-relative error</th><td>{rm:.1} ± {rsd:.1} mm</td></tr>\n"));
     }
-    html.push_str("</table>\n<h2>Plausibility</h2>\n<table>\n<tr><th></th><th>track</th>");
-    let columns: Vec<&Plausibility> = std::iter::once(p).chain(input.truth_plausibility).collect();
-    if input.truth_plausibility.is_some() {
+    let medians: Vec<String> = input.overlap.views.iter().zip(input.overlap.medians()).map(|(v, m)| format!("{} {m:.2}", escape(v))).collect();
+    html.push_str(&format!("<tr><th>median silhouette overlap (IoU)</th><td>{}</td></tr>\n</table>\n", medians.join(", ")));
+    html
+}
+
+/// The silhouette overlap of every view over time, and the collapse rule.
+fn overlap_section(input: &ReportInput) -> String {
+    let overlap = input.overlap;
+    let series: Vec<Series> = overlap.views.iter().zip(&overlap.iou).zip(PALETTE.iter().cycle()).map(|((view, iou), colour)| Series { name: view, values: iou, colour, dashed: false }).collect();
+    format!(
+        "<h2>Silhouette overlap</h2>\n<p>Intersection over union of the estimate's rendered silhouette and the observed mask, per view and frame: a quality signal that needs no ground truth. A view is reported lost where its overlap stays below {COLLAPSE_IOU} or below {COLLAPSE_SHARE_OF_MEDIAN} × its median for {COLLAPSE_FRAMES} or more consecutive frames.</p>\n{}",
+        line_plot(&input.scored.run.track.times_s, &series, "time (s)", "silhouette overlap (IoU)")
+    )
+}
+
+/// The absolute and pelvis-relative errors over time (with ground truth).
+fn error_section(input: &ReportInput) -> String {
+    let Some(errors) = &input.scored.errors else { return String::new() };
+    let series = [
+        Series { name: "absolute", values: &errors.absolute_mm, colour: PALETTE[0], dashed: false },
+        Series { name: "pelvis-relative", values: &errors.relative_mm, colour: PALETTE[1], dashed: false },
+    ];
+    format!("<h2>Error over time</h2>\n{}", line_plot(&input.scored.run.track.times_s, &series, "time (s)", "mean 15-marker error (mm)"))
+}
+
+/// Each evaluation marker's mean errors (with ground truth).
+fn marker_error_section(input: &ReportInput) -> String {
+    let Some(errors) = &input.scored.marker_errors else { return String::new() };
+    let rows: String = EVAL_MARKER_NAMES
+        .iter()
+        .zip(errors.absolute_mm.iter().zip(&errors.relative_mm))
+        .map(|(name, (a, r))| format!("<tr><th>{name}</th><td class=\"num\">{a:.1}</td><td class=\"num\">{r:.1}</td></tr>\n"))
+        .collect();
+    format!("<h2>Error per joint</h2>\n<p>Mean distance of each evaluation marker to the ground truth's over the frames.</p>\n<table>\n<tr><th>marker</th><th>absolute (mm)</th><th>pelvis-relative (mm)</th></tr>\n{rows}</table>\n")
+}
+
+/// The key joint angles over time in degrees, the ground truth's dashed beside them.
+fn joint_angle_section(input: &ReportInput) -> String {
+    let run = &input.scored.run;
+    let times = &run.track.times_s;
+    let truth_poses: Option<Vec<body::Q>> = run.truth.as_ref().map(|truth| times.iter().map(|&t| truth.pose_at(t)).collect());
+    let angle_deg = |poses: &[body::Q], dof: usize, sign: f64| -> Vec<f64> { poses.iter().map(|q| sign * q[dof].to_degrees()).collect() };
+    let mut html = String::from("<h2>Joint angles</h2>\n<p>Flexion positive, degrees; the ground truth dashed in the same colour.</p>\n");
+    for (title, sides) in KEY_ANGLES {
+        let mut curves: Vec<(String, Vec<f64>, &str, bool)> = Vec::new();
+        for ((side, dof_name, sign), colour) in sides.iter().zip(PALETTE) {
+            let Some(dof) = dof_index(dof_name) else { continue };
+            curves.push((format!("{side} estimate"), angle_deg(&run.track.poses, dof, *sign), colour, false));
+            if let Some(truth) = &truth_poses {
+                curves.push((format!("{side} truth"), angle_deg(truth, dof, *sign), colour, true));
+            }
+        }
+        let series: Vec<Series> = curves.iter().map(|(name, values, colour, dashed)| Series { name, values, colour, dashed: *dashed }).collect();
+        html.push_str(&format!("<h3>{title}</h3>\n{}", line_plot(times, &series, "time (s)", &format!("{title} (°)"))));
+    }
+    html
+}
+
+/// The plausibility metrics, the ground truth's beside them as the reference.
+fn plausibility_section(input: &ReportInput) -> String {
+    let scored = input.scored;
+    let columns: Vec<&Plausibility> = std::iter::once(&scored.plausibility).chain(scored.truth_plausibility.as_ref()).collect();
+    let mut html = String::from("<h2>Plausibility</h2>\n<table>\n<tr><th></th><th>track</th>");
+    if scored.truth_plausibility.is_some() {
         html.push_str("<th>ground truth, at the track's frame times</th>");
     }
     html.push_str("</tr>\n");
@@ -85,16 +167,53 @@ pub fn html_report(input: &ReportInput) -> String {
         html.push_str(&format!("<tr><th>{name}</th>{}</tr>\n", columns.iter().map(|p| format!("<td>{}</td>", cell(p))).collect::<String>()));
     }
     html.push_str("</table>\n");
-    if let Some(errors) = input.errors {
-        html.push_str("<h2>Error over time</h2>\n");
-        html.push_str(&line_plot(input.times_s, &[("absolute", &errors.absolute_mm, "#d62728"), ("pelvis-relative", &errors.relative_mm, "#1f77b4")], "time (s)", "15-marker error (mm)"));
-    }
-    if !input.overlays.is_empty() {
-        html.push_str("<h2>Overlays</h2>\n<p>Observed silhouette grey, the estimated figure red, both orange.</p>\n");
-        for image in input.overlays {
-            html.push_str(&format!("<img src=\"{0}\" alt=\"{0}\">\n", escape(image)));
-        }
-    }
-    html.push_str(&format!("<h2>Configuration</h2>\n<pre>{}</pre>\n</body></html>\n", escape(input.config_json)));
     html
+}
+
+/// The estimate (and the ground truth) playing in 3D.
+fn viewer_section(input: &ReportInput) -> Result<String, serde_json::Error> {
+    let run = &input.scored.run;
+    let times = &run.track.times_s;
+    let truth_poses: Option<Vec<body::Q>> = run.truth.as_ref().map(|truth| times.iter().map(|&t| truth.pose_at(t)).collect());
+    let mut tracks = vec![ViewedTrack { name: "estimate", colour: PALETTE[0], figure: &run.figure, poses: &run.track.poses }];
+    if let (Some(truth), Some(poses)) = (&run.truth, &truth_poses) {
+        tracks.push(ViewedTrack { name: "ground truth", colour: PALETTE[7], figure: truth.figure(), poses });
+    }
+    Ok(format!("<h2>3D view</h2>\n{}", motion_viewer(times, &tracks, &run.scene)?))
+}
+
+/// The overlay images, each captioned with its view, frame and time.
+fn overlay_section(input: &ReportInput) -> String {
+    if input.overlays.is_empty() {
+        return String::new();
+    }
+    let mut html = String::from("<h2>Overlays</h2>\n<p>Observed silhouette grey, the estimated figure red, both orange.</p>\n");
+    for o in input.overlays {
+        let caption = format!("view {}, frame {}, {:.2} s", o.view, o.frame, o.time_s);
+        html.push_str(&format!("<figure><img src=\"{0}\" alt=\"{1}\"><figcaption>{1}</figcaption></figure>\n", escape(&o.path), escape(&caption)));
+    }
+    html
+}
+
+/// The command line, version, sequence, training motions, figure, initial pose, scene and every
+/// setting.
+fn provenance_section(p: &Provenance) -> Result<String, serde_json::Error> {
+    let training = if p.training.is_empty() { "none".to_string() } else { format!("{} motions from {}", p.training_motions, p.training.join(", ")) };
+    let rows = [
+        ("command line", p.command_line.join(" ")),
+        ("version", p.version.clone()),
+        ("sequence", p.sequence.clone()),
+        ("training motions", training),
+        ("figure", p.figure_source.clone()),
+        ("initial pose", p.initial_pose.clone()),
+    ];
+    let mut html = String::from("<h2>Provenance</h2>\n<table>\n");
+    for (name, value) in rows {
+        html.push_str(&format!("<tr><th>{name}</th><td><code>{}</code></td></tr>\n", escape(&value)));
+    }
+    html.push_str("</table>\n");
+    for (name, json) in [("Figure dimensions", serde_json::to_string_pretty(&p.figure)?), ("Scene", serde_json::to_string_pretty(&p.scene)?), ("Settings (the resolved configuration)", serde_json::to_string_pretty(&p.config)?)] {
+        html.push_str(&format!("<h3>{name}</h3>\n<pre>{}</pre>\n", escape(&json)));
+    }
+    Ok(html)
 }

@@ -1,14 +1,21 @@
-//! Presentation of a track (§4 of the paper's results): the HTML report with its inline SVG
-//! plots ([`html`]), the files a track writes ([`outputs`]: motion, BVH, CSV, OpenSim, metrics
-//! in mm, overlays) and one page comparing the tracks of several methods ([`comparison`]).
+//! Presentation of a track (§4 of the paper's results): the HTML report ([`html`]) with its
+//! plots ([`plot`], inline SVG) and its 3D view ([`viewer`]), the track's provenance
+//! ([`provenance`]), the files a track writes ([`outputs`]: motion, BVH, CSV, OpenSim, metrics in
+//! mm, silhouette overlap, provenance, overlays) and one page comparing the tracks of several
+//! methods ([`comparison`]).
 
 pub mod comparison;
 pub mod html;
 pub mod outputs;
+pub mod plot;
+pub mod provenance;
+pub mod viewer;
 
 pub use comparison::{comparison_page, ComparisonRow};
-pub use html::{html_report, line_plot, ReportInput};
+pub use html::{html_report, Overlay, ReportInput};
 pub use outputs::write_track_outputs;
+pub use plot::{bar_plot, line_plot, Series};
+pub use provenance::{Invocation, Provenance};
 
 /// What can go wrong writing a track's outputs.
 #[derive(Debug, thiserror::Error)]

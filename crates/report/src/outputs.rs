@@ -1,17 +1,19 @@
 //! The files a track writes (§4 of the paper's results): the motion (`track.motion.json`), BVH,
 //! the joint-track CSV, OpenSim's `.trc` markers and `.mot` joint angles, `metrics.json` (errors
-//! in mm) with ground truth, overlay images and `report.html`.
+//! in mm) with ground truth, `quality.json` (the silhouette overlap), `provenance.json`, overlay
+//! images and `report.html`.
 
-use crate::html::{html_report, ReportInput};
+use crate::html::{html_report, Overlay, ReportInput};
+use crate::provenance::Provenance;
 use crate::ReportError;
-use eval::score::ScoredTrack;
+use eval::quality::SilhouetteOverlap;
+use eval::score::{MarkerErrors, ScoredTrack};
 use mocap::{write_bvh, write_mot, write_tracks_at, write_trc, Motion, Tracks};
 use std::path::Path;
-use track::TrackConfig;
 use vision::Sequence;
 
 /// `metrics.json`: per-frame errors (mm) at the track's times, their means and standard
-/// deviations, and the plausibility metrics.
+/// deviations, each marker's mean errors, and the plausibility metrics.
 #[derive(serde::Serialize)]
 struct Metrics {
     times_s: Vec<f64>,
@@ -21,6 +23,8 @@ struct Metrics {
     abs_std_mm: f64,
     rel_mean_mm: f64,
     rel_std_mm: f64,
+    /// Each evaluation marker's mean errors.
+    markers: MarkerErrors,
     plausibility: eval::plausibility::Plausibility,
     truth_plausibility: Option<eval::plausibility::Plausibility>,
 }
@@ -40,11 +44,11 @@ fn write(path: &Path, contents: &[u8]) -> Result<(), ReportError> {
 
 /// Writes a track's outputs into the folder `dir` (the command line's staging folder, or one
 /// inside it): the motion, BVH, joint-track CSV, OpenSim's `track.trc` markers and `track.mot`
-/// joint angles, `metrics.json` with ground truth, overlays of every `overlay_every`-th frame
-/// (0: none) and `report.html` titled `title`.
-pub fn write_track_outputs(dir: &Path, title: &str, sequence: &Sequence, outcome: &ScoredTrack, config: &TrackConfig, overlay_every: usize) -> Result<(), ReportError> {
+/// joint angles, `metrics.json` with ground truth, `quality.json` (`overlap`), `provenance.json`,
+/// overlays of every `overlay_every`-th frame (0: none) and `report.html` titled `title`.
+pub fn write_track_outputs(dir: &Path, title: &str, sequence: &Sequence, outcome: &ScoredTrack, overlap: &SilhouetteOverlap, provenance: &Provenance, overlay_every: usize) -> Result<(), ReportError> {
     let (track, figure) = (&outcome.run.track, &outcome.run.figure);
-    let metrics = outcome.errors.as_ref().map(|errors| {
+    let metrics = outcome.errors.as_ref().zip(outcome.marker_errors.as_ref()).map(|(errors, markers)| {
         let ((am, asd), (rm, rsd)) = (errors.absolute(), errors.relative());
         Metrics {
             times_s: track.times_s.clone(),
@@ -54,6 +58,7 @@ pub fn write_track_outputs(dir: &Path, title: &str, sequence: &Sequence, outcome
             abs_std_mm: asd,
             rel_mean_mm: rm,
             rel_std_mm: rsd,
+            markers: markers.clone(),
             plausibility: outcome.plausibility,
             truth_plausibility: outcome.truth_plausibility,
         }
@@ -69,6 +74,8 @@ pub fn write_track_outputs(dir: &Path, title: &str, sequence: &Sequence, outcome
     if let Some(m) = &metrics {
         write(&dir.join("metrics.json"), serde_json::to_string_pretty(m)?.as_bytes())?;
     }
+    write(&dir.join("quality.json"), serde_json::to_string_pretty(overlap)?.as_bytes())?;
+    write(&dir.join("provenance.json"), serde_json::to_string_pretty(provenance)?.as_bytes())?;
     let mut overlays = Vec::new();
     if overlay_every > 0 {
         create_folder(&dir.join("overlays"))?;
@@ -81,21 +88,11 @@ pub fn write_track_outputs(dir: &Path, title: &str, sequence: &Sequence, outcome
                 let name = format!("overlays/{}_{f:06}.png", camera.name);
                 let path = dir.join(&name);
                 mask.overlay(&model).save(&path).map_err(|source| ReportError::Image { path: path.clone(), source })?;
-                overlays.push(name);
+                overlays.push(Overlay { path: name, view: camera.name.clone(), frame: f, time_s: track.times_s[f] });
             }
         }
     }
-    let config_json = serde_json::to_string_pretty(config)?;
-    let report = html_report(&ReportInput {
-        title,
-        times_s: &track.times_s,
-        errors: outcome.errors.as_ref(),
-        plausibility: &outcome.plausibility,
-        truth_plausibility: outcome.truth_plausibility.as_ref(),
-        frames_per_s: outcome.run.frames_per_s(),
-        config_json: &config_json,
-        overlays: &overlays,
-    });
+    let report = html_report(&ReportInput { title, scored: outcome, overlap, provenance, overlays: &overlays })?;
     write(&dir.join("report.html"), report.as_bytes())?;
     Ok(())
 }

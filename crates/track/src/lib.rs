@@ -25,7 +25,7 @@ pub use filter::{annealing_exponent, Timing, Track, Tracker, PARTICLES_PER_WORKE
 pub use initialization::{start_from_keypoints, KeypointStart, INIT_FRAMES};
 pub use motion::{MotionModel, MotionState, MotionTools, Prior, Step};
 pub use noise::{default_sigma, sigma_from_training, MIN_SIGMA, NOISE_QUANTILE};
-pub use session::{ground_truth, sequence_scene, track_sequence, TrackOutcome, TrackRequest};
+pub use session::{ground_truth, sequence_scene, track_sequence, FigureSource, StartSource, TrackOutcome, TrackRequest};
 pub use streams::{gaussian, Stream};
 
 /// What can go wrong tracking.

@@ -25,6 +25,30 @@ pub struct TrackRequest {
     pub start: Option<State>,
 }
 
+/// Where a track's initial state came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StartSource {
+    /// Given with the request (`track --init`).
+    Given,
+    /// The sequence's ground truth at its first frame.
+    GroundTruth,
+    /// Fitted to the keypoints triangulated in the sequence's first frames.
+    Keypoints,
+}
+
+/// Where the tracker's figure (its dimensions) came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FigureSource {
+    /// Given with the request (`track --figure`).
+    Given,
+    /// Fitted to the sequence's keypoints with the start.
+    Keypoints,
+    /// The first training motion's.
+    Training,
+    /// The default adult.
+    Default,
+}
+
 /// A track with what it was tracked in and against.
 #[derive(Clone, Debug)]
 pub struct TrackOutcome {
@@ -32,6 +56,10 @@ pub struct TrackOutcome {
     pub track: Track,
     /// The tracker's figure.
     pub figure: Figure,
+    /// Where the initial state came from.
+    pub start_source: StartSource,
+    /// Where the figure came from.
+    pub figure_source: FigureSource,
     /// The sequence's scene.
     pub scene: Scene,
     /// The sequence's ground-truth motion, if it has one.
@@ -73,21 +101,21 @@ pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: imp
         (None, None) => start_from_keypoints(sequence)?,
         _ => None,
     };
-    let start = match (&request.start, &truth, &from_keypoints) {
-        (Some(start), _, _) => *start,
+    let (start, start_source) = match (&request.start, &truth, &from_keypoints) {
+        (Some(start), _, _) => (*start, StartSource::Given),
         (None, Some(truth), _) => {
             let t = sequence.times_s[0];
             let frame = ((t * truth.fps()).round() as usize).min(truth.len() - 1);
-            State { q: truth.pose_at(t), qdot: truth.velocity(frame) }
+            (State { q: truth.pose_at(t), qdot: truth.velocity(frame) }, StartSource::GroundTruth)
         }
-        (None, None, Some(found)) => found.state,
+        (None, None, Some(found)) => (found.state, StartSource::Keypoints),
         (None, None, None) => return Err(TrackError::NoStart { sequence: sequence.dir.clone() }),
     };
-    let figure = match (&request.figure, &from_keypoints, request.training.first()) {
-        (Some(figure), _, _) => figure.clone(),
-        (None, Some(found), _) => found.figure.clone(),
-        (None, None, Some(motion)) => motion.figure().clone(),
-        (None, None, None) => Figure::default(),
+    let (figure, figure_source) = match (&request.figure, &from_keypoints, request.training.first()) {
+        (Some(figure), _, _) => (figure.clone(), FigureSource::Given),
+        (None, Some(found), _) => (found.figure.clone(), FigureSource::Keypoints),
+        (None, None, Some(motion)) => (motion.figure().clone(), FigureSource::Training),
+        (None, None, None) => (Figure::default(), FigureSource::Default),
     };
     // Joint limits learned from the training motions (§3.1, §4.1), holding the start pose; not
     // for the passive prior, which is there for what the training motions do not show (narrowed
@@ -121,5 +149,5 @@ pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: imp
     let started = std::time::Instant::now();
     let track = tracker.run(start, progress)?;
     let seconds = started.elapsed().as_secs_f64();
-    Ok(TrackOutcome { track, figure, scene, truth, seconds })
+    Ok(TrackOutcome { track, figure, start_source, figure_source, scene, truth, seconds })
 }

@@ -27,7 +27,7 @@ pub struct BenchArgs {
     /// Particles [default: 250 with several views, 1000 with one].
     #[arg(long)]
     particles: Option<usize>,
-    /// Output folder (results.json, results.md, errors.svg).
+    /// Output folder (results.json, results.md, errors.svg, results.html).
     #[arg(long)]
     out: PathBuf,
     /// Print the results as one JSON object on stdout.
@@ -69,6 +69,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     write(&out.join("results.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
     write(&out.join("results.md"), bench_markdown(&results, &methods).as_bytes())?;
     write(&out.join("errors.svg"), bench_svg(&results, &methods).as_bytes())?;
+    write(&out.join("results.html"), bench_page(&results, &methods, &args).as_bytes())?;
     outputs.publish()?;
     if args.json {
         println!("{report}");
@@ -77,4 +78,34 @@ pub fn run(args: BenchArgs) -> Result<()> {
         println!("wrote {}", args.out.display());
     }
     Ok(())
+}
+
+/// `results.html`: every method's means over all runs on one page (`report::comparison_page`),
+/// under the bar chart of the absolute errors.
+fn bench_page(results: &std::collections::BTreeMap<String, experiments::bench::MethodResult>, methods: &[(String, Method)], args: &BenchArgs) -> String {
+    let sequences: Vec<String> = args.sequences.iter().map(|s| s.display().to_string()).collect();
+    let group = format!("{} sequences × {} seeds", sequences.len(), args.seeds);
+    let rows: Vec<report::ComparisonRow> = methods
+        .iter()
+        .filter_map(|(name, _)| {
+            let r = results.get(name)?;
+            Some(report::ComparisonRow {
+                sequence: group.clone(),
+                method: name.clone(),
+                report: None,
+                overlay: None,
+                abs_mm: Some((r.abs_mm.mean, r.abs_mm.std)),
+                rel_mm: Some((r.rel_mm.mean, r.rel_mm.std)),
+                plausibility: r.plausibility,
+                truth_plausibility: Some(r.truth_plausibility),
+                frames_per_s: r.frames_per_s,
+            })
+        })
+        .collect();
+    let intro = format!(
+        "<p>Sequences: {}. Means and standard deviations over runs (each run's mean error); the ground truth's plausibility at the runs' frame times is the first row. Per sequence: <code>results.md</code>.</p>\n{}",
+        report::html::escape(&sequences.join(", ")),
+        bench_svg(results, methods)
+    );
+    report::comparison_page("dynatrack bench: every method over seeds", &intro, &rows)
 }

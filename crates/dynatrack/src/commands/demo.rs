@@ -78,7 +78,8 @@ pub fn run(args: DemoArgs) -> Result<()> {
     let out = outputs.folder(&args.out)?;
     let options = ImportOptions::default();
     let test = load_motions(&[args.mocap.join(TEST)], &options)?.remove(0).centered();
-    let training = load_motions(&TRAINING.map(|f| args.mocap.join(f)), &options)?;
+    let training_files = TRAINING.map(|f| args.mocap.join(f));
+    let training = load_motions(&training_files, &options)?;
     println!(
         "test: CMU 02_01, {:.1} s at {:.2} m/s; training: {} motions of subjects 2 and 16 ({:.1} s)",
         test.duration_s(),
@@ -118,6 +119,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
         let cameras = rig(rig_name).unwrap_or_default();
         synthesize(motion, &cameras, &options, &dir, |_, _| {})?;
         let sequence = Sequence::load(&dir)?;
+        let invocation = super::invocation(&args.out.join(name), &training_files, training.len());
         for &(method, slug, prior, filter) in methods {
             let mut config = TrackConfig::new(prior, filter, cameras.len());
             if let Some(n) = args.particles {
@@ -129,7 +131,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
             let outcome = track_and_score(&sequence, &request, |_| {}).map_err(super::with_flags)?;
             let track_dir = dir.join(slug);
             std::fs::create_dir(&track_dir).with_context(|| format!("cannot create {}", track_dir.display()))?;
-            report::write_track_outputs(&track_dir, &format!("{name}: {method}"), &sequence, &outcome, &request.config, OVERLAY_EVERY)?;
+            super::write_track(&track_dir, &format!("{name}: {method}"), &sequence, &outcome, &request.config, &invocation, OVERLAY_EVERY)?;
             let (abs, rel) = (outcome.abs_mm(), outcome.rel_mm());
             let cell = |v: Option<(f64, f64)>| v.map_or("–".into(), |(m, s)| format!("{m:.1} ± {s:.1}"));
             let p = outcome.plausibility;
@@ -139,7 +141,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
             rows.push(ComparisonRow {
                 sequence: name.into(),
                 method: method.into(),
-                report: format!("{name}/{slug}/report.html"),
+                report: Some(format!("{name}/{slug}/report.html")),
                 overlay: sequence.cameras.first().map(|c| format!("{name}/{slug}/overlays/{}_{:06}.png", c.name, 0)),
                 abs_mm: abs,
                 rel_mm: rel,

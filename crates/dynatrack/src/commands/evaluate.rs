@@ -1,6 +1,6 @@
 //! `dynatrack eval`: a track's errors against ground truth and its physical plausibility.
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use body::markers::EVAL_MARKER_COUNT;
 use eval::compare::{errors_against, Truth};
 use eval::metrics::MeanStd;
@@ -18,9 +18,11 @@ pub struct EvalArgs {
     /// Ground truth: a `*.motion.json`, a 15-marker joint-track CSV or a C3D file of the markers (z up).
     #[arg(long)]
     truth: PathBuf,
-    /// Scene for the plausibility metrics: `flat`, `stairs[:…]`, `ledge[:…]` or a scene JSON file.
-    #[arg(long, default_value = "flat")]
-    scene: String,
+    /// Scene for the plausibility metrics: `flat`, `stairs[:…]`, `ledge[:…]` or a scene JSON file
+    /// [default: the scene recorded in the track folder's `provenance.json`, else that of the
+    /// sequence whose folder holds the truth, else flat].
+    #[arg(long)]
+    scene: Option<String>,
     /// Print the summary as one JSON object on stdout.
     #[arg(long)]
     json: bool,
@@ -31,6 +33,8 @@ struct EvalSummary {
     frames: usize,
     abs_mm: MeanStd,
     rel_mm: MeanStd,
+    /// Where the scene came from: `--scene`, the track's `provenance.json`, the truth's sequence, or the default flat ground.
+    scene_from: String,
     plausibility: Plausibility,
     /// The truth's own, at the track's frame times (a motion truth only).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -63,7 +67,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
     let markers: Vec<_> = motion.frames().iter().map(|q| motion.figure().marker_positions(q).into_iter().take(EVAL_MARKER_COUNT).collect()).collect();
     let errors = errors_against(&markers, &times_s, &truth)?;
     let (abs_mm, rel_mm) = (MeanStd::from(errors.absolute()), MeanStd::from(errors.relative()));
-    let scene = Scene::resolve(&args.scene)?;
+    let (scene, scene_from) = scene(&args)?;
     let (plausibility, truth_plausibility) = match &truth {
         Truth::Motion(truth) => {
             let truth_poses: Vec<_> = times_s.iter().map(|&t| truth.pose_at(t)).collect();
@@ -72,7 +76,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
         }
         Truth::Tracks(_) => (plausibility_of(motion.figure(), motion.frames(), &times_s, &scene), None),
     };
-    let summary = EvalSummary { frames: errors.absolute_mm.len(), abs_mm, rel_mm, plausibility, truth_plausibility };
+    let summary = EvalSummary { frames: errors.absolute_mm.len(), abs_mm, rel_mm, scene_from, plausibility, truth_plausibility };
     if args.json {
         println!("{}", serde_json::to_string(&summary)?);
     } else {
@@ -83,6 +87,27 @@ pub fn run(args: EvalArgs) -> Result<()> {
         if let Some(truth) = &summary.truth_plausibility {
             println!("the truth's at the same times: {}", super::plausibility_line(truth));
         }
+        println!("scene: {}", summary.scene_from);
     }
     Ok(())
+}
+
+/// The scene of the plausibility metrics and where it came from: `--scene`, else the track
+/// folder's `provenance.json`, else the sequence whose folder holds the truth, else flat ground.
+fn scene(args: &EvalArgs) -> Result<(Scene, String)> {
+    if let Some(name) = &args.scene {
+        return Ok((Scene::resolve(name)?, format!("--scene {name}")));
+    }
+    let provenance = args.track.join("provenance.json");
+    if provenance.is_file() {
+        let text = body::bounds::read_text(&provenance).with_context(|| format!("cannot read {}", provenance.display()))?;
+        let value: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("{}: not JSON", provenance.display()))?;
+        let source = format!("{}: field `scene`", provenance.display());
+        return Ok((Scene::from_value(value["scene"].clone(), &source)?, format!("recorded in {}", provenance.display())));
+    }
+    if let Some(folder) = args.truth.parent().filter(|f| f.join("sequence.json").is_file()) {
+        let sequence = vision::Sequence::load(folder)?;
+        return Ok((track::sequence_scene(&sequence)?, format!("the sequence {}", folder.display())));
+    }
+    Ok((Scene::flat(), "flat ground (the default)".into()))
 }

@@ -14,6 +14,32 @@ pub mod simulate;
 pub mod synth;
 pub mod track;
 
+/// The program's version as the reports record it: the crate's, and `git describe` of the
+/// source it was built from.
+pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (", env!("DYNATRACK_GIT_DESCRIBE"), ")");
+
+/// This run's invocation for a track of `sequence` trained on `training` (files or folders as
+/// given), which held `training_motions` motions.
+pub fn invocation(sequence: &std::path::Path, training: &[std::path::PathBuf], training_motions: usize) -> report::Invocation {
+    report::Invocation {
+        command_line: std::env::args().collect(),
+        version: VERSION.into(),
+        sequence: sequence.display().to_string(),
+        training: training.iter().map(|p| p.display().to_string()).collect(),
+        training_motions,
+    }
+}
+
+/// Writes a track's outputs and report into `dir` (`report::write_track_outputs`) with its
+/// silhouette overlap and provenance, and returns the overlap.
+pub fn write_track(dir: &std::path::Path, title: &str, sequence: &vision::Sequence, scored: &eval::score::ScoredTrack, config: &::track::TrackConfig, invocation: &report::Invocation, overlay_every: usize) -> anyhow::Result<eval::quality::SilhouetteOverlap> {
+    let run = &scored.run;
+    let overlap = eval::quality::silhouette_overlap(sequence, &run.figure, &run.track.poses)?;
+    let provenance = report::Provenance::new(invocation, &run.figure, run.figure_source, run.start_source, &run.scene, config);
+    report::write_track_outputs(dir, title, sequence, scored, &overlap, &provenance, overlay_every)?;
+    Ok(overlap)
+}
+
 /// A tracking error with the command-line option that supplies what it misses.
 pub fn with_flags(error: eval::EvalError) -> anyhow::Error {
     use ::track::TrackError;

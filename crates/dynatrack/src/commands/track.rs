@@ -106,8 +106,17 @@ struct TrackSummary {
     /// The figure's joints against the sequence's detected keypoints, px (with keypoints).
     #[serde(skip_serializing_if = "Option::is_none")]
     reprojection_px: Option<vision::Reprojection>,
+    quality: QualitySummary,
     timing: track::Timing,
     config: TrackConfig,
+}
+
+/// The track's quality without ground truth: the median silhouette overlap (IoU) of every view
+/// and the runs of frames where it collapsed (`eval::quality`).
+#[derive(serde::Serialize)]
+struct QualitySummary {
+    median_iou: std::collections::BTreeMap<String, f64>,
+    collapses: Vec<eval::quality::Collapse>,
 }
 
 /// Runs the command.
@@ -133,6 +142,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         ConfigError::Bounds(e) => anyhow::anyhow!("{settings}: {e}"),
     })?;
     let training = if args.train.is_empty() { Vec::new() } else { load_motions(&args.train, &ImportOptions { skeleton: args.skeleton.clone(), ..ImportOptions::default() })? };
+    let invocation = super::invocation(&args.sequence, &args.train, training.len());
     let request = TrackRequest {
         config: config.clone(),
         training,
@@ -149,7 +159,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         }
         Estimate::Mean => (outcome, None),
     };
-    report::write_track_outputs(&out, &args.sequence.display().to_string(), &sequence, &outcome, &config, args.overlay_every)?;
+    let overlap = super::write_track(&out, &args.sequence.display().to_string(), &sequence, &outcome, &config, &invocation, args.overlay_every)?;
     outputs.publish()?;
     let track = &outcome.run.track;
 
@@ -164,6 +174,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         estimate: args.estimate,
         reanchors,
         reprojection_px: vision::track_reprojection(&sequence, &outcome.run.figure, &track.poses)?,
+        quality: QualitySummary { median_iou: overlap.views.iter().cloned().zip(overlap.medians()).collect(), collapses: overlap.collapses.clone() },
         timing: track.timing,
         config,
     };
@@ -184,6 +195,11 @@ pub fn run(args: TrackArgs) -> Result<()> {
         }
         if let Some(n) = summary.reanchors {
             println!("simulated estimate: re-anchored to the mean {n} times");
+        }
+        let medians: Vec<String> = summary.quality.median_iou.iter().map(|(view, m)| format!("{view} {m:.2}")).collect();
+        println!("median silhouette overlap (IoU): {}", medians.join(", "));
+        for collapse in &summary.quality.collapses {
+            println!("warning: the track may be lost: {collapse}");
         }
         println!("wrote {}", args.out.display());
     }
