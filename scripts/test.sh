@@ -4,6 +4,9 @@
 # Tests that need the shared data (`../shared/data`, or $DYNATRACK_DATA) are
 # `#[ignore = "needs the shared data"]`: they run when that folder exists, or always when
 # DYNATRACK_REQUIRE_DATA=1 (CI), where a missing folder fails them; otherwise they are counted.
+# The check of a report in headless Chromium (scripts/check-report-chromium.sh, run by a test of
+# crates/dynatrack/tests/cli.rs) passes without checking when there is no `chromium`; the
+# summary line says so.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo="${CARGO:-cargo}"
@@ -19,5 +22,8 @@ else
     "$cargo" test --workspace --no-fail-fast 2>&1 | tee "$log" || status=$?
     skipped="$(grep -c "\.\.\. ignored, $reason\$" "$log" || true)"
     echo "test summary: $skipped tests skipped because each $reason, not found at $data (set DYNATRACK_DATA; CI sets DYNATRACK_REQUIRE_DATA=1 and skips none)"
+fi
+if ! command -v chromium >/dev/null && ! command -v chromium-browser >/dev/null; then
+    echo "test summary: the report's headless-browser check skipped: chromium not found (apt-get install chromium)"
 fi
 exit "$status"

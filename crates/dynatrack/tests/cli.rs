@@ -143,9 +143,7 @@ fn captured_walk(dir: &Path) -> PathBuf {
 #[test]
 fn track_follows_a_captured_walk() {
     let root = temp_dir("track");
-    let motion = captured_walk(&root);
-    let sequence = root.join("walk4");
-    json(&dynatrack(&["synth", "--motion", motion.to_str().unwrap(), "--rig", "ring4", "--out", sequence.to_str().unwrap(), "--json"]));
+    let (_, sequence) = rendered_walk(&root);
     let out = root.join("out");
     let training = testdata::fixture("mocap/cmu-asfamc/02/02_02.amc");
     let args = ["track", sequence.to_str().unwrap(), "--prior", "physics", "--particles", "100", "--train", training.to_str().unwrap(), "--out", out.to_str().unwrap(), "--json"];
@@ -155,9 +153,72 @@ fn track_follows_a_captured_walk() {
     // mm off on average (measured with `eval`). This one, trained on the subject's other walk:
     // 33-48 mm over seeds 1-5; 70 mm leaves the worst seed a margin of half its error.
     assert!(summary["abs_mm"]["mean"].as_f64().unwrap() < 70.0, "{summary}");
-    for file in ["track.motion.json", "track.bvh", "track.joints.csv", "track.trc", "track.mot", "metrics.json"] {
+    for file in ["track.motion.json", "track.bvh", "track.joints.csv", "track.trc", "track.mot", "metrics.json", "quality.json", "provenance.json", "report.html"] {
         assert!(out.join(file).is_file(), "{file}");
     }
+    assert_eq!(summary["quality"]["collapses"], serde_json::json!([]), "{summary}");
+    assert!(summary["quality"]["median_iou"]["C1"].as_f64().unwrap() > 0.5, "{summary}");
+    let report = std::fs::read_to_string(out.join("report.html")).unwrap();
+    for needle in ["time (s)", "silhouette overlap (IoU)", "knee flexion (°)", "viewer-canvas", "02_02.amc", "the sequence's ground truth at its first frame", "&quot;particles&quot;: 100"] {
+        assert!(report.contains(needle), "the report lacks {needle}");
+    }
+}
+
+/// The captured walk rendered in 4 views into `root/walk4`: its motion and the sequence.
+fn rendered_walk(root: &Path) -> (PathBuf, PathBuf) {
+    let motion = captured_walk(root);
+    let sequence = root.join("walk4");
+    json(&dynatrack(&["synth", "--motion", motion.to_str().unwrap(), "--rig", "ring4", "--out", sequence.to_str().unwrap(), "--json"]));
+    (motion, sequence)
+}
+
+#[test]
+fn a_lost_track_is_warned_of_and_eval_takes_the_recorded_scene() {
+    let root = temp_dir("lost");
+    let (motion, sequence) = rendered_walk(&root);
+    // Started 2 m beside the person, the estimate never meets the silhouettes.
+    let mut value: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&motion).unwrap()).unwrap();
+    for frame in value["frames"].as_array_mut().unwrap() {
+        frame[1] = (frame[1].as_f64().unwrap() + 2.0).into();
+    }
+    let away = root.join("away.motion.json");
+    std::fs::write(&away, value.to_string()).unwrap();
+    let out = root.join("out");
+    let track = |json_flag: bool| {
+        let mut args = vec!["track", sequence.to_str().unwrap(), "--prior", "smooth", "--particles", "20", "--init", away.to_str().unwrap(), "--overlay-every", "0", "--out", out.to_str().unwrap()];
+        if json_flag {
+            args.push("--json");
+        }
+        dynatrack(&args)
+    };
+    let summary = json(&track(true));
+    let collapses = summary["quality"]["collapses"].as_array().unwrap();
+    assert_eq!(collapses.len(), 4, "every view lost: {summary}");
+    assert_eq!(collapses[0]["first_frame"], 0, "{summary}");
+    let text = String::from_utf8_lossy(&track(false).stdout).into_owned();
+    assert!(text.contains("warning: the track may be lost: view C1"), "{text}");
+    assert!(std::fs::read_to_string(out.join("report.html")).unwrap().contains("class=\"warning\""));
+    let truth = sequence.join("truth.motion.json");
+    let eval = json(&dynatrack(&["eval", out.to_str().unwrap(), "--truth", truth.to_str().unwrap(), "--json"]));
+    assert!(eval["scene_from"].as_str().unwrap().contains("provenance.json"), "{eval}");
+    let eval = json(&dynatrack(&["eval", out.join("track.motion.json").to_str().unwrap(), "--truth", truth.to_str().unwrap(), "--json"]));
+    assert!(eval["scene_from"].as_str().unwrap().contains("the sequence"), "{eval}");
+}
+
+#[test]
+fn the_report_loads_in_headless_chromium_with_its_3d_view_drawn() {
+    let root = temp_dir("chromium");
+    let (_, sequence) = rendered_walk(&root);
+    let out = root.join("out");
+    json(&dynatrack(&["track", sequence.to_str().unwrap(), "--prior", "smooth", "--particles", "20", "--overlay-every", "0", "--out", out.to_str().unwrap(), "--json"]));
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/check-report-chromium.sh");
+    let output = Command::new("bash").arg(&script).arg(out.join("report.html")).arg(root.join("report.png")).output().unwrap();
+    if output.status.code() == Some(2) {
+        // scripts/test.sh says so in its summary line.
+        eprintln!("skipped: chromium not found");
+        return;
+    }
+    assert!(output.status.success(), "{}{}", String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr));
 }
 
 #[test]

@@ -94,7 +94,8 @@
     context.fillStyle = "#ffffff";
     context.fillRect(0, 0, canvas.width, canvas.height);
     drawGround();
-    for (const track of data.tracks) drawFigure(track, f);
+    // The estimate (the first track) last, on top.
+    for (const track of data.tracks.slice().reverse()) drawFigure(track, f);
     context.font = "13px sans-serif";
     data.tracks.forEach((track, i) => {
       context.fillStyle = track.colour;
