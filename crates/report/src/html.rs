@@ -198,7 +198,7 @@ fn overlay_section(input: &ReportInput) -> String {
 /// The command line, version, sequence, training motions, figure, initial pose, scene and every
 /// setting.
 fn provenance_section(p: &Provenance) -> Result<String, serde_json::Error> {
-    let training = if p.training.is_empty() { "none".to_string() } else { format!("{} motions from {}", p.training_motions, p.training.join(", ")) };
+    let training = if p.training.is_empty() { "none".to_string() } else { format!("{} from {}", p.training_motions, p.training.join(", ")) };
     let rows = [
         ("command line", p.command_line.join(" ")),
         ("version", p.version.clone()),

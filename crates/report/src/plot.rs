@@ -59,7 +59,8 @@ pub fn bar_plot(bars: &[(&str, f64, f64)], name: &str, colour: &str, y_label: &s
     let top = bars.iter().map(|(_, v, e)| v + e).filter(|v| v.is_finite()).fold(0.0, f64::max).max(1e-9) * 1.05;
     let fill = self::colour(colour);
     svg(&[(name, colour, false)], |area| {
-        let mut chart = chart_builder(area).build_cartesian_2d((0..bars.len()).into_segmented(), 0.0..top)?;
+        // plotters' segments of `0..n` run to n inclusive: n bars take `0..n - 1`.
+        let mut chart = chart_builder(area).build_cartesian_2d((0..bars.len().max(2) - 1).into_segmented(), 0.0..top)?;
         chart
             .configure_mesh()
             .y_desc(y_label)
@@ -71,7 +72,11 @@ pub fn bar_plot(bars: &[(&str, f64, f64)], name: &str, colour: &str, y_label: &s
                 SegmentValue::Last => String::new(),
             })
             .draw()?;
-        chart.draw_series(bars.iter().enumerate().map(|(i, (_, v, _))| Rectangle::new([(SegmentValue::Exact(i), 0.0), (SegmentValue::Exact(i + 1), *v)], fill.filled()).into_dyn()))?;
+        chart.draw_series(bars.iter().enumerate().map(|(i, (_, v, _))| {
+            let mut bar = Rectangle::new([(SegmentValue::Exact(i), 0.0), (SegmentValue::Exact(i + 1), *v)], fill.filled());
+            bar.set_margin(0, 0, 16, 16);
+            bar
+        }))?;
         chart.draw_series(bars.iter().enumerate().filter(|(_, (_, _, e))| *e > 0.0).map(|(i, (_, v, e))| PathElement::new(vec![(SegmentValue::CenterOf(i), v - e), (SegmentValue::CenterOf(i), v + e)], BLACK)))?;
         Ok(())
     })
