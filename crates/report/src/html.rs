@@ -40,10 +40,13 @@ pub struct Overlay {
     pub time_s: f64,
 }
 
-/// A key joint angle plotted in degrees: its name, its DOF and the sign that makes flexion
-/// positive (a negative `*hip_y` or `*elb_y` swings the limb forward, a positive `*knee_y` bends
-/// the knee; see `body::skeleton`).
-const KEY_ANGLES: [(&str, [(&str, &str, f64); 2]); 3] = [
+/// One side of a key joint angle: the side, its DOF, and the sign that makes flexion positive (a
+/// negative `*hip_y` or `*elb_y` swings the limb forward, a positive `*knee_y` bends the knee;
+/// see `body::skeleton`).
+type Side = (&'static str, &'static str, f64);
+
+/// The key joint angles plotted in degrees, each with its left and right side.
+const KEY_ANGLES: [(&str, [Side; 2]); 3] = [
     ("hip flexion", [("left", "lhip_y", -1.0), ("right", "rhip_y", -1.0)]),
     ("knee flexion", [("left", "lknee_y", 1.0), ("right", "rknee_y", 1.0)]),
     ("elbow flexion", [("left", "lelb_y", -1.0), ("right", "relb_y", -1.0)]),
@@ -156,7 +159,8 @@ fn plausibility_section(input: &ReportInput) -> String {
         html.push_str("<th>ground truth, at the track's frame times</th>");
     }
     html.push_str("</tr>\n");
-    let rows: [(&str, fn(&Plausibility) -> String); 5] = [
+    type Row = (&'static str, fn(&Plausibility) -> String);
+    let rows: [Row; 5] = [
         ("ground penetration", |p| format!("{:.1} mm", p.penetration_mm)),
         ("floating", |p| format!("{:.1} mm", p.float_mm)),
         ("flight", |p| format!("{:.2} s", p.flight_s)),

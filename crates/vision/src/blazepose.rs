@@ -117,12 +117,12 @@ impl Region {
 
     /// The image point of a crop point given as fractions of the side, `(-0.5, -0.5)` the crop's
     /// top-left corner.
-    fn to_image(&self, crop: Vector2<f64>) -> Vector2<f64> {
+    fn to_image(self, crop: Vector2<f64>) -> Vector2<f64> {
         self.centre + self.size * self.rotation_matrix() * crop
     }
 
     /// The crop fractions of an image point.
-    fn to_crop(&self, image: Vector2<f64>) -> Vector2<f64> {
+    fn to_crop(self, image: Vector2<f64>) -> Vector2<f64> {
         self.rotation_matrix().transpose() * (image - self.centre) / self.size
     }
 
