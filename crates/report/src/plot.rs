@@ -163,7 +163,7 @@ mod tests {
         assert!(svg.starts_with("<svg"), "{svg}");
         assert!(svg.contains("time (s)") && svg.contains("error (mm)"));
         assert!(svg.matches("<text").count() > 8, "tick labels on both axes");
-        let legend = svg.find(">\nabsolute\n</text>").or_else(|| svg.find("absolute")).unwrap();
+        let legend = svg.find(">\nabsolute\n</text>").expect("the legend's entry");
         let x: f64 = svg[..legend].rsplit("<text x=\"").next().unwrap().split('"').next().unwrap().parse().unwrap();
         assert!(x > (WIDTH - LEGEND_WIDTH) as f64, "the legend at x = {x} is right of the plotting area");
     }
