@@ -1,19 +1,21 @@
 //! The files a track writes (§4 of the paper's results): the motion (`track.motion.json`), BVH,
 //! the joint-track CSV, OpenSim's `.trc` markers and `.mot` joint angles, `metrics.json` (errors
-//! in mm) with ground truth, overlay images (over the recorded video where the sequence keeps it,
-//! with a montage) and `report.html`.
+//! in mm) with ground truth, `quality.json` (the silhouette overlap), `provenance.json`, overlay
+//! images (over the recorded video where the sequence keeps it, with a montage) and
+//! `report.html`.
 
-use crate::html::{html_report, ReportInput};
+use crate::html::{html_report, Overlay, ReportInput};
 use crate::overlay::{montage, overlay_on_image};
+use crate::provenance::Provenance;
 use crate::ReportError;
-use eval::score::ScoredTrack;
+use eval::quality::SilhouetteOverlap;
+use eval::score::{MarkerErrors, ScoredTrack};
 use mocap::{write_bvh, write_mot, write_tracks_at, write_trc, Motion, Tracks};
 use std::path::Path;
-use track::TrackConfig;
 use vision::Sequence;
 
 /// `metrics.json`: per-frame errors (mm) at the track's times, their means and standard
-/// deviations, and the plausibility metrics.
+/// deviations, each marker's mean errors, and the plausibility metrics.
 #[derive(serde::Serialize)]
 struct Metrics {
     times_s: Vec<f64>,
@@ -23,6 +25,8 @@ struct Metrics {
     abs_std_mm: f64,
     rel_mean_mm: f64,
     rel_std_mm: f64,
+    /// Each evaluation marker's mean errors.
+    markers: MarkerErrors,
     plausibility: eval::plausibility::Plausibility,
     truth_plausibility: Option<eval::plausibility::Plausibility>,
 }
@@ -42,11 +46,11 @@ fn write(path: &Path, contents: &[u8]) -> Result<(), ReportError> {
 
 /// Writes a track's outputs into the folder `dir` (the command line's staging folder, or one
 /// inside it): the motion, BVH, joint-track CSV, OpenSim's `track.trc` markers and `track.mot`
-/// joint angles, `metrics.json` with ground truth, overlays of every `overlay_every`-th frame
-/// (0: none) and `report.html` titled `title`.
-pub fn write_track_outputs(dir: &Path, title: &str, sequence: &Sequence, outcome: &ScoredTrack, config: &TrackConfig, overlay_every: usize) -> Result<(), ReportError> {
+/// joint angles, `metrics.json` with ground truth, `quality.json` (`overlap`), `provenance.json`,
+/// overlays of every `overlay_every`-th frame (0: none) and `report.html` titled `title`.
+pub fn write_track_outputs(dir: &Path, title: &str, sequence: &Sequence, outcome: &ScoredTrack, overlap: &SilhouetteOverlap, provenance: &Provenance, overlay_every: usize) -> Result<(), ReportError> {
     let (track, figure) = (&outcome.run.track, &outcome.run.figure);
-    let metrics = outcome.errors.as_ref().map(|errors| {
+    let metrics = outcome.errors.as_ref().zip(outcome.marker_errors.as_ref()).map(|(errors, markers)| {
         let ((am, asd), (rm, rsd)) = (errors.absolute(), errors.relative());
         Metrics {
             times_s: track.times_s.clone(),
@@ -56,6 +60,7 @@ pub fn write_track_outputs(dir: &Path, title: &str, sequence: &Sequence, outcome
             abs_std_mm: asd,
             rel_mean_mm: rm,
             rel_std_mm: rsd,
+            markers: markers.clone(),
             plausibility: outcome.plausibility,
             truth_plausibility: outcome.truth_plausibility,
         }
@@ -71,18 +76,10 @@ pub fn write_track_outputs(dir: &Path, title: &str, sequence: &Sequence, outcome
     if let Some(m) = &metrics {
         write(&dir.join("metrics.json"), serde_json::to_string_pretty(m)?.as_bytes())?;
     }
-    let overlays = if overlay_every > 0 { write_overlays(dir, sequence, figure, &track.poses, overlay_every)? } else { Vec::new() };
-    let config_json = serde_json::to_string_pretty(config)?;
-    let report = html_report(&ReportInput {
-        title,
-        times_s: &track.times_s,
-        errors: outcome.errors.as_ref(),
-        plausibility: &outcome.plausibility,
-        truth_plausibility: outcome.truth_plausibility.as_ref(),
-        frames_per_s: outcome.run.frames_per_s(),
-        config_json: &config_json,
-        overlays: &overlays,
-    });
+    write(&dir.join("quality.json"), serde_json::to_string_pretty(overlap)?.as_bytes())?;
+    write(&dir.join("provenance.json"), serde_json::to_string_pretty(provenance)?.as_bytes())?;
+    let overlays = if overlay_every > 0 { write_overlays(dir, sequence, figure, track, overlay_every)? } else { Vec::new() };
+    let report = html_report(&ReportInput { title, scored: outcome, overlap, provenance, overlays: &overlays })?;
     write(&dir.join("report.html"), report.as_bytes())?;
     Ok(())
 }
@@ -95,8 +92,8 @@ const MONTAGE_TILE_PX: u32 = 320;
 /// Writes `overlays/<camera>_<frame>.png` for every `every`-th frame: the figure over the
 /// recorded image where the sequence keeps one (with the detected keypoints), else over the
 /// mask; and, with recorded images, `overlays/montage.png` (views in rows, 5 frames spread over
-/// the sequence in columns). Returns the overlays' paths relative to `dir`, the montage first.
-fn write_overlays(dir: &Path, sequence: &Sequence, figure: &body::Figure, poses: &[body::Q], every: usize) -> Result<Vec<String>, ReportError> {
+/// the sequence in columns). Returns the overlays (the montage is not one of them).
+fn write_overlays(dir: &Path, sequence: &Sequence, figure: &body::Figure, track: &track::Track, every: usize) -> Result<Vec<Overlay>, ReportError> {
     create_folder(&dir.join("overlays"))?;
     let save = |image: &image::RgbImage, name: &str| -> Result<(), ReportError> {
         let path = dir.join(name);
@@ -110,8 +107,8 @@ fn write_overlays(dir: &Path, sequence: &Sequence, figure: &body::Figure, poses:
     let mut names = Vec::new();
     let mut raster = vision::RasterScratch::default();
     for &f in &frames {
-        let segments = figure.forward(&poses[f]);
-        let markers = figure.marker_positions(&poses[f]);
+        let segments = figure.forward(&track.poses[f]);
+        let markers = figure.marker_positions(&track.poses[f]);
         let masks = sequence.masks(f)?;
         for (v, (mask, camera)) in masks.iter().zip(&sequence.cameras).enumerate() {
             let mut model = vision::Mask::new(camera.width, camera.height);
@@ -123,16 +120,14 @@ fn write_overlays(dir: &Path, sequence: &Sequence, figure: &body::Figure, poses:
             };
             let name = format!("overlays/{}_{f:06}.png", camera.name);
             save(&image, &name)?;
-            names.push(name);
+            names.push(Overlay { path: name, view: camera.name.clone(), frame: f, time_s: track.times_s[f] });
             if sequence.views[v].images.is_some() && montage_frames.contains(&f) {
                 rows[v].push(image);
             }
         }
     }
     if rows.iter().any(|row| !row.is_empty()) {
-        let name = "overlays/montage.png".to_string();
-        save(&montage(&rows, MONTAGE_TILE_PX), &name)?;
-        names.insert(0, name);
+        save(&montage(&rows, MONTAGE_TILE_PX), "overlays/montage.png")?;
     }
     Ok(names)
 }

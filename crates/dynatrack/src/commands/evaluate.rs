@@ -25,9 +25,11 @@ pub struct EvalArgs {
     /// --views`) measure its 3D accuracy where there is no ground truth.
     #[arg(long)]
     keypoints: Option<PathBuf>,
-    /// Scene for the plausibility metrics: `flat`, `stairs[:…]`, `ledge[:…]` or a scene JSON file.
-    #[arg(long, default_value = "flat")]
-    scene: String,
+    /// Scene for the plausibility metrics: `flat`, `stairs[:…]`, `ledge[:…]` or a scene JSON file
+    /// [default: the scene recorded in the track folder's `provenance.json`, else that of the
+    /// sequence whose folder holds the truth or the keypoints, else flat].
+    #[arg(long)]
+    scene: Option<String>,
     /// Print the summary as one JSON object on stdout.
     #[arg(long)]
     json: bool,
@@ -43,6 +45,8 @@ struct EvalSummary {
     /// The track against the keypoints of `--keypoints`, px.
     #[serde(skip_serializing_if = "Option::is_none")]
     reprojection_px: Option<vision::Reprojection>,
+    /// Where the scene came from: `--scene`, the track's `provenance.json`, the truth's sequence, or the default flat ground.
+    scene_from: String,
     plausibility: Plausibility,
     /// The truth's own, at the track's frame times (a motion truth only).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -85,7 +89,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
         }
         None => None,
     };
-    let scene = Scene::resolve(&args.scene)?;
+    let (scene, scene_from) = scene(&args)?;
     let (plausibility, truth_plausibility) = match &truth {
         Some(Truth::Motion(truth)) => {
             let truth_poses: Vec<_> = times_s.iter().map(|&t| truth.pose_at(t)).collect();
@@ -99,6 +103,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
         abs_mm: errors.as_ref().map(|e| MeanStd::from(e.absolute())),
         rel_mm: errors.as_ref().map(|e| MeanStd::from(e.relative())),
         reprojection_px,
+        scene_from,
         plausibility,
         truth_plausibility,
     };
@@ -116,6 +121,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
         if let Some(truth) = &summary.truth_plausibility {
             println!("the truth's at the same times: {}", super::plausibility_line(truth));
         }
+        println!("scene: {}", summary.scene_from);
     }
     Ok(())
 }
@@ -130,4 +136,25 @@ fn load_truth(path: &std::path::Path) -> Result<Truth> {
     } else {
         Truth::Motion(Motion::load(path)?)
     })
+}
+
+/// The scene of the plausibility metrics and where it came from: `--scene`, else the track
+/// folder's `provenance.json`, else the sequence whose folder holds the truth, else flat ground.
+fn scene(args: &EvalArgs) -> Result<(Scene, String)> {
+    if let Some(name) = &args.scene {
+        return Ok((Scene::resolve(name)?, format!("--scene {name}")));
+    }
+    let provenance = args.track.join("provenance.json");
+    if provenance.is_file() {
+        let text = body::bounds::read_text(&provenance).with_context(|| format!("cannot read {}", provenance.display()))?;
+        let value: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("{}: not JSON", provenance.display()))?;
+        let source = format!("{}: field `scene`", provenance.display());
+        return Ok((Scene::from_value(value["scene"].clone(), &source)?, format!("recorded in {}", provenance.display())));
+    }
+    let beside = args.truth.as_deref().and_then(|truth| truth.parent()).or(args.keypoints.as_deref());
+    if let Some(folder) = beside.filter(|f| f.join("sequence.json").is_file()) {
+        let sequence = vision::Sequence::load(folder)?;
+        return Ok((track::sequence_scene(&sequence)?, format!("the sequence {}", folder.display())));
+    }
+    Ok((Scene::flat(), "flat ground (the default)".into()))
 }
