@@ -13,6 +13,31 @@ pub const EVAL_MARKER_NAMES: [&str; 15] =
 /// Names of the foot markers, which follow the evaluation markers.
 pub const FOOT_MARKER_NAMES: [&str; 4] = ["ltoe", "lheel", "rtoe", "rheel"];
 
+/// The limbs of a stick figure drawn through the markers, as pairs of marker names (the spine,
+/// head, arms, legs and each foot's triangle of ankle, heel and toe).
+pub const LIMBS: [(&str, &str); 20] = [
+    ("pelvis", "thorax"),
+    ("thorax", "head"),
+    ("thorax", "lsho"),
+    ("lsho", "lelb"),
+    ("lelb", "lwri"),
+    ("thorax", "rsho"),
+    ("rsho", "relb"),
+    ("relb", "rwri"),
+    ("pelvis", "lhip"),
+    ("lhip", "lkne"),
+    ("lkne", "lank"),
+    ("lank", "lheel"),
+    ("lheel", "ltoe"),
+    ("lank", "ltoe"),
+    ("pelvis", "rhip"),
+    ("rhip", "rkne"),
+    ("rkne", "rank"),
+    ("rank", "rheel"),
+    ("rheel", "rtoe"),
+    ("rank", "rtoe"),
+];
+
 /// Number of evaluation markers.
 pub const EVAL_MARKER_COUNT: usize = EVAL_MARKER_NAMES.len();
 /// Number of markers in all.

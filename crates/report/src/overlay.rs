@@ -5,34 +5,11 @@
 //! mask and the silhouette are shown as [`vision::Mask::overlay`] colours them. The montage puts
 //! several views' overlays of several frames in one picture.
 
-use body::markers::marker_index;
+use body::markers::{marker_index, LIMBS};
 use image::{imageops, Rgb, RgbImage};
 use nalgebra::Vector2;
 use vision::{Camera, Keypoint, Mask};
 
-/// The limbs drawn, as pairs of marker names.
-const LIMBS: [(&str, &str); 20] = [
-    ("pelvis", "thorax"),
-    ("thorax", "head"),
-    ("thorax", "lsho"),
-    ("lsho", "lelb"),
-    ("lelb", "lwri"),
-    ("thorax", "rsho"),
-    ("rsho", "relb"),
-    ("relb", "rwri"),
-    ("pelvis", "lhip"),
-    ("lhip", "lkne"),
-    ("lkne", "lank"),
-    ("lank", "lheel"),
-    ("lheel", "ltoe"),
-    ("ltoe", "lank"),
-    ("pelvis", "rhip"),
-    ("rhip", "rkne"),
-    ("rkne", "rank"),
-    ("rank", "rheel"),
-    ("rheel", "rtoe"),
-    ("rtoe", "rank"),
-];
 /// Share of the figure's colour in its tinted pixels.
 const TINT: f32 = 0.45;
 const FIGURE: Rgb<u8> = Rgb([230, 30, 30]);

@@ -3,33 +3,9 @@
 //! Self-contained: the data is embedded as JSON and drawn by `viewer.js` on a canvas, with no
 //! network and no library.
 
-use body::markers::marker_index;
+use body::markers::{marker_index, LIMBS};
 use body::{Figure, Q};
 use physics::Scene;
-
-/// The segments drawn between markers, by marker name.
-const BONES: [(&str, &str); 20] = [
-    ("pelvis", "thorax"),
-    ("thorax", "head"),
-    ("thorax", "lsho"),
-    ("lsho", "lelb"),
-    ("lelb", "lwri"),
-    ("thorax", "rsho"),
-    ("rsho", "relb"),
-    ("relb", "rwri"),
-    ("pelvis", "lhip"),
-    ("lhip", "lkne"),
-    ("lkne", "lank"),
-    ("lank", "lheel"),
-    ("lheel", "ltoe"),
-    ("lank", "ltoe"),
-    ("pelvis", "rhip"),
-    ("rhip", "rkne"),
-    ("rkne", "rank"),
-    ("rank", "rheel"),
-    ("rheel", "rtoe"),
-    ("rank", "rtoe"),
-];
 
 /// One stick figure of the view.
 pub struct ViewedTrack<'a> {
@@ -63,7 +39,7 @@ struct TrackData<'a> {
 
 /// The view's HTML: a canvas, play/pause, a frame slider, the data and the script.
 pub fn motion_viewer(times_s: &[f64], tracks: &[ViewedTrack], scene: &Scene) -> Result<String, serde_json::Error> {
-    let bones = BONES.iter().filter_map(|(a, b)| Some([marker_index(a)?, marker_index(b)?])).collect();
+    let bones = LIMBS.iter().filter_map(|(a, b)| Some([marker_index(a)?, marker_index(b)?])).collect();
     let tracks = tracks
         .iter()
         .map(|t| TrackData {
@@ -86,14 +62,14 @@ mod tests {
 
     #[test]
     fn every_bone_joins_two_markers_and_the_data_is_embedded() {
-        assert!(BONES.iter().all(|(a, b)| marker_index(a).is_some() && marker_index(b).is_some()));
+        assert!(LIMBS.iter().all(|(a, b)| marker_index(a).is_some() && marker_index(b).is_some()));
         let figure = Figure::default();
         let poses = vec![[0.0; body::DOF_COUNT]; 2];
         let html = motion_viewer(&[0.0, 0.1], &[ViewedTrack { name: "estimate", colour: "#d62728", figure: &figure, poses: &poses }], &Scene::flat()).unwrap();
         assert!(html.contains("<canvas id=\"viewer-canvas\""));
         let json = html.split("id=\"viewer-data\">").nth(1).unwrap().split("</script>").next().unwrap();
         let value: serde_json::Value = serde_json::from_str(json).unwrap();
-        assert_eq!(value["bones"].as_array().unwrap().len(), BONES.len());
+        assert_eq!(value["bones"].as_array().unwrap().len(), LIMBS.len());
         assert_eq!(value["tracks"][0]["frames"][1].as_array().unwrap().len(), 3 * figure.markers().len());
         assert!(!html.contains("http"), "no network");
     }

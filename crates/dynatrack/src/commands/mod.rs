@@ -75,6 +75,30 @@ pub fn motion_path(spec: &str) -> &str {
     }
 }
 
+/// What a track's summary says of its quality, one fact a line: the errors against ground truth
+/// (after `lead`, e.g. "98 frames"), the reprojection against keypoints, the plausibility and the
+/// truth's own.
+pub fn quality_lines(
+    lead: &str,
+    errors: Option<(&eval::metrics::MeanStd, &eval::metrics::MeanStd)>,
+    reprojection: Option<&vision::Reprojection>,
+    plausibility: &eval::plausibility::Plausibility,
+    truth_plausibility: Option<&eval::plausibility::Plausibility>,
+) -> String {
+    let mut text = lead.to_string();
+    if let Some((a, r)) = errors {
+        text += &format!(": error {:.1} ± {:.1} mm absolute, {:.1} ± {:.1} mm pelvis-relative", a.mean, a.std, r.mean, r.std);
+    }
+    if let Some(r) = reprojection {
+        text += &format!("\n{}", reprojection_line(r));
+    }
+    text += &format!("\nplausibility: {}", plausibility_line(plausibility));
+    if let Some(truth) = truth_plausibility {
+        text += &format!("\nthe truth's at the same times: {}", plausibility_line(truth));
+    }
+    text
+}
+
 /// Reprojection against detected keypoints on one line: overall, then per view (mean/p95), px.
 pub fn reprojection_line(r: &vision::Reprojection) -> String {
     let views: Vec<String> = r.views.iter().map(|v| format!("{} {:.1}/{:.1}", v.camera, v.mean, v.p95)).collect();

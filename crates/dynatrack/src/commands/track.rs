@@ -186,17 +186,8 @@ pub fn run(args: TrackArgs) -> Result<()> {
     if args.json {
         println!("{}", serde_json::to_string(&summary)?);
     } else {
-        print!("tracked {} frames in {:.1} s ({:.1} frames/s)", summary.frames, summary.seconds, summary.frames_per_s);
-        if let (Some(a), Some(r)) = (&summary.abs_mm, &summary.rel_mm) {
-            print!(": error {:.1} ± {:.1} mm absolute, {:.1} ± {:.1} mm pelvis-relative", a.mean, a.std, r.mean, r.std);
-        }
-        if let Some(r) = &summary.reprojection_px {
-            print!("\n{}", super::reprojection_line(r));
-        }
-        println!("\nplausibility: {}", super::plausibility_line(&summary.plausibility));
-        if let Some(truth) = &summary.truth_plausibility {
-            println!("the truth's at the same times: {}", super::plausibility_line(truth));
-        }
+        let errors = summary.abs_mm.as_ref().zip(summary.rel_mm.as_ref());
+        println!("{}", super::quality_lines(&format!("tracked {} frames in {:.1} s ({:.1} frames/s)", summary.frames, summary.seconds, summary.frames_per_s), errors, summary.reprojection_px.as_ref(), &summary.plausibility, summary.truth_plausibility.as_ref()));
         if let Some(n) = summary.reanchors {
             println!("simulated estimate: re-anchored to the mean {n} times");
         }
