@@ -164,22 +164,33 @@ pub struct Overrides {
 struct Dependent {
     particles: Option<usize>,
     filter: Option<Filter>,
+    likelihood: Option<DependentLikelihood>,
+}
+
+/// The likelihood's setting whose default depends on the images' size, as a file gives it.
+#[derive(serde::Deserialize)]
+struct DependentLikelihood {
+    downscale: Option<u32>,
 }
 
 impl TrackConfig {
-    /// The settings of a run on a sequence of `views` views: the paper's defaults for that many
-    /// views ([`TrackConfig::new`]), then every field the TOML text `file` sets, then every
-    /// override given; a filter neither gives is the prior's ([`Filter::default_for`]); checked
-    /// ([`TrackConfig::validate`]).
-    pub fn resolve(file: Option<&str>, views: usize, overrides: Overrides) -> Result<TrackConfig, ConfigError> {
-        let defaults = TrackConfig::new(Prior::Physics, Filter::Pf, views);
+    /// The settings of a run on a sequence of `views` views whose images are at most
+    /// `largest_side_px` on a side: the paper's defaults for that many views
+    /// ([`TrackConfig::new`]) with the downscale for that size ([`vision::downscale_for`]), then
+    /// every field the TOML text `file` sets, then every override given; a filter neither gives
+    /// is the prior's ([`Filter::default_for`]); checked ([`TrackConfig::validate`]).
+    pub fn resolve(file: Option<&str>, views: usize, largest_side_px: u32, overrides: Overrides) -> Result<TrackConfig, ConfigError> {
+        let mut defaults = TrackConfig::new(Prior::Physics, Filter::Pf, views);
+        defaults.likelihood.downscale = vision::downscale_for(largest_side_px);
         let (mut config, file_filter) = match file {
             None => (defaults, None),
             Some(text) => {
-                // Every field the file leaves out is filled from `Default` (4 views), then the
-                // view-dependent ones it leaves out are put back to the defaults for `views`.
-                let from_file: TrackConfig = toml::from_str(text)?;
+                // Every field the file leaves out is filled from `Default` (4 views, 640×480),
+                // then the ones that depend on the views or the image size it leaves out are put
+                // back to the defaults for this sequence.
+                let mut from_file: TrackConfig = toml::from_str(text)?;
                 let given: Dependent = toml::from_str(text)?;
+                from_file.likelihood.downscale = given.likelihood.and_then(|l| l.downscale).unwrap_or(defaults.likelihood.downscale);
                 (TrackConfig { particles: given.particles.unwrap_or(defaults.particles), ..from_file }, given.filter)
             }
         };
@@ -198,40 +209,48 @@ mod tests {
 
     #[test]
     fn a_file_without_particles_gets_the_defaults_of_its_view_count() {
-        let resolve = |views| TrackConfig::resolve(Some("rho = 0.4\n"), views, Overrides::default()).unwrap();
+        let resolve = |views| TrackConfig::resolve(Some("rho = 0.4\n"), views, 640, Overrides::default()).unwrap();
         let (one, four) = (resolve(1), resolve(4));
         assert_eq!((one.particles, four.particles), (1000, 250));
         assert_eq!((one.rho, four.rho), (0.4, 0.4));
-        assert_eq!(TrackConfig::resolve(None, 1, Overrides::default()).unwrap().particles, 1000);
+        assert_eq!(TrackConfig::resolve(None, 1, 640, Overrides::default()).unwrap().particles, 1000);
+    }
+
+    #[test]
+    fn the_downscale_follows_the_image_size_unless_the_file_sets_it() {
+        let downscale = |file, side| TrackConfig::resolve(file, 4, side, Overrides::default()).unwrap().likelihood.downscale;
+        assert_eq!((downscale(None, 640), downscale(None, 1920), downscale(None, 320)), (2, 4, 1));
+        assert_eq!(downscale(Some("[likelihood]\ntemperature = 0.1\n"), 1920), 4);
+        assert_eq!(downscale(Some("[likelihood]\ndownscale = 3\n"), 1920), 3);
     }
 
     #[test]
     fn the_command_line_overrides_only_what_it_gives() {
         let file = Some("seed = 7\nparticles = 64\nprior = \"smooth\"\n[regression]\nk = 6\n");
-        let kept = TrackConfig::resolve(file, 1, Overrides::default()).unwrap();
+        let kept = TrackConfig::resolve(file, 1, 640, Overrides::default()).unwrap();
         assert_eq!((kept.seed, kept.particles, kept.prior, kept.regression.k), (7, 64, Prior::Smooth, 6));
         assert_eq!(kept.regression.w, RegressionConfig::default().w);
-        let overridden = TrackConfig::resolve(file, 1, Overrides { seed: Some(2), prior: Some(Prior::Mocap), ..Overrides::default() }).unwrap();
+        let overridden = TrackConfig::resolve(file, 1, 640, Overrides { seed: Some(2), prior: Some(Prior::Mocap), ..Overrides::default() }).unwrap();
         assert_eq!((overridden.seed, overridden.particles, overridden.prior, overridden.regression.k), (2, 64, Prior::Mocap, 6));
     }
 
     #[test]
     fn the_filter_defaults_to_the_priors_unless_given() {
-        let resolve = |file, filter| TrackConfig::resolve(file, 4, Overrides { filter, ..Overrides::default() }).unwrap().filter;
+        let resolve = |file, filter| TrackConfig::resolve(file, 4, 640, Overrides { filter, ..Overrides::default() }).unwrap().filter;
         assert_eq!(resolve(None, None), Filter::Apf { layers: 3 });
-        assert_eq!(TrackConfig::resolve(None, 1, Overrides::default()).unwrap().filter, Filter::Pf);
+        assert_eq!(TrackConfig::resolve(None, 1, 640, Overrides::default()).unwrap().filter, Filter::Pf);
         assert_eq!(resolve(Some("prior = \"mocap\"\n"), None), Filter::Pf);
         assert_eq!(resolve(Some("[filter]\nkind = \"pf\"\n"), None), Filter::Pf);
         assert_eq!(resolve(None, Some(Filter::Apf { layers: 5 })), Filter::Apf { layers: 5 });
-        let mocap = TrackConfig::resolve(None, 4, Overrides { prior: Some(Prior::Mocap), ..Overrides::default() }).unwrap();
+        let mocap = TrackConfig::resolve(None, 4, 640, Overrides { prior: Some(Prior::Mocap), ..Overrides::default() }).unwrap();
         assert_eq!(mocap.filter, Filter::Pf);
     }
 
     #[test]
     fn resolved_settings_are_checked() {
-        let error = TrackConfig::resolve(Some("[likelihood]\ndownscale = 0\n"), 4, Overrides::default()).unwrap_err();
+        let error = TrackConfig::resolve(Some("[likelihood]\ndownscale = 0\n"), 4, 640, Overrides::default()).unwrap_err();
         assert!(error.to_string().contains("likelihood.downscale = 0"), "{error}");
-        let error = TrackConfig::resolve(None, 4, Overrides { particles: Some(0), ..Overrides::default() }).unwrap_err();
+        let error = TrackConfig::resolve(None, 4, 640, Overrides { particles: Some(0), ..Overrides::default() }).unwrap_err();
         assert!(error.to_string().contains("particles = 0"), "{error}");
     }
 }

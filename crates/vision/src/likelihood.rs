@@ -35,11 +35,14 @@ pub struct LikelihoodConfig {
     pub temperature: f64,
     /// Working resolution: images are downscaled by this factor along each side (2: 640×480
     /// becomes 320×240, a quarter of the pixels). At 4 (160×120) a limb is 2-3 pixels wide and
-    /// the likelihood cannot tell a 5° twist of a shoulder from the truth in some views.
+    /// the likelihood cannot tell a 5° twist of a shoulder from the truth in some views. A
+    /// tracker's default is [`downscale_for`] its images (2 for 640×480, 4 for 1080×1920).
     pub downscale: u32,
     /// Weight of a view's keypoint cost (in [0, 1), see `keypoint_likelihood`) added to its
     /// silhouette cost (in [0, 1]), for sequences with keypoints; 0 ignores them. At 1 a view's
-    /// keypoints count as much as its silhouette.
+    /// keypoints count as much as its silhouette. 0.5 by default: of 0, 0.5 and 1, the weight
+    /// with the lowest error on a development walk over three priors in 4 views and 1
+    /// (`scripts/keypoints.sh`).
     pub keypoint_weight: f64,
     /// Scale σ of the keypoint cost, full-resolution px: a marker σ from its detection costs half
     /// an outlier. 10 px is about BlazePose's accuracy on the demo's 1920-px-tall views (1-2 %
@@ -61,9 +64,21 @@ impl LikelihoodConfig {
     }
 }
 
+/// The larger side of the working images a default downscale aims at, px: the 320×240 at which
+/// the likelihood's settings were chosen (640×480 halved) has a larger side of 320, and any
+/// image up to 480 px on its larger side is worked on at full resolution or halved alike.
+pub const WORKING_SIDE_PX: u32 = 480;
+
+/// The default downscale for images whose larger side is `largest_side_px`: the smallest whole
+/// factor that brings that side to [`WORKING_SIDE_PX`] or less (640 → 2, 1280 → 3, 1920 → 4;
+/// 480 or less → 1).
+pub fn downscale_for(largest_side_px: u32) -> u32 {
+    largest_side_px.div_ceil(WORKING_SIDE_PX).max(1)
+}
+
 impl Default for LikelihoodConfig {
     fn default() -> Self {
-        LikelihoodConfig { alpha: 0.5, temperature: 0.05, downscale: 2, keypoint_weight: 1.0, keypoint_scale_px: 10.0 }
+        LikelihoodConfig { alpha: 0.5, temperature: 0.05, downscale: 2, keypoint_weight: 0.5, keypoint_scale_px: 10.0 }
     }
 }
 

@@ -141,8 +141,9 @@ pub fn run(args: TrackArgs) -> Result<()> {
         FilterKind::Apf => Filter::Apf { layers: args.layers },
     });
     let overrides = Overrides { prior: args.prior, filter, particles: args.particles, seed: args.seed };
+    let largest_side_px = sequence.cameras.iter().map(|c| c.width.max(c.height)).max().unwrap_or(vision::WORKING_SIDE_PX);
     let settings = args.config.as_deref().map_or("settings".into(), |p| p.display().to_string());
-    let config = TrackConfig::resolve(text.as_deref(), sequence.cameras.len(), overrides).map_err(|e| match e {
+    let config = TrackConfig::resolve(text.as_deref(), sequence.cameras.len(), largest_side_px, overrides).map_err(|e| match e {
         ConfigError::Toml(e) => anyhow::anyhow!("{settings}: {}", toml_error(text.as_deref().unwrap_or_default(), &e)),
         ConfigError::Bounds(e) => anyhow::anyhow!("{settings}: {e}"),
     })?;
