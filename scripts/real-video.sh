@@ -8,7 +8,8 @@
 # one, in the views held out (`eval --keypoints`). The priors train on walks and a jump (CMU
 # 02_02, 02_04, 16_11): nothing like this movement.
 #   scripts/real-video.sh [DATA_DIR] [OUT_DIR]
-# Needs `make build` (or $DYNATRACK). About 15 minutes on 2 cores. Prints a markdown table.
+# Needs `make build` (or $DYNATRACK). About 8 minutes on 2 cores (the sequence itself 2-3 more).
+# Prints a markdown table.
 set -euo pipefail
 data="${1:-../shared/data}"
 out="${2:-out/real-video}"
