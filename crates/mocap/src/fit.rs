@@ -7,10 +7,11 @@
 //! small pull towards the previous frame (1e-4 per DOF, which keeps unobservable DOFs such as
 //! the head's twist still), warm-started from the previous frame, with every joint DOF kept
 //! within the figure's limits (projected steps). Euler angles stay continuous because every
-//! frame starts from the last.
+//! frame starts from the last. A fit's result is an [`Imported`] motion with its [`FitError`];
+//! [`floor_height_m`] finds the floor under fitted poses.
 
 use crate::source::SourceMotion;
-use crate::MocapError;
+use crate::{MocapError, Motion};
 use body::euler::unwrap_near;
 use body::markers::LEFT_TOE;
 use body::{Dimensions, Figure, Segment, DOF_COUNT, Q};
@@ -463,3 +464,65 @@ pub fn fit_poses(
     }
     poses
 }
+
+/// Distances between the fitted figure's points and the source points they were fitted to.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct FitError {
+    /// Mean, mm.
+    pub mean: f64,
+    /// 95th percentile, mm.
+    pub p95: f64,
+    /// Largest, mm.
+    pub max: f64,
+}
+
+impl FitError {
+    /// Statistics of distances in metres, reported in millimetres.
+    pub fn from_distances_m(distances: &mut [f64]) -> Self {
+        if distances.is_empty() {
+            return FitError { mean: 0.0, p95: 0.0, max: 0.0 };
+        }
+        distances.sort_by(|a, b| a.total_cmp(b));
+        let n = distances.len();
+        let mean = distances.iter().sum::<f64>() / n as f64;
+        let p95 = distances[((0.95 * (n - 1) as f64).round() as usize).min(n - 1)];
+        FitError { mean: mean * 1000.0, p95: p95 * 1000.0, max: distances[n - 1] * 1000.0 }
+    }
+}
+
+/// A fitted motion and how it was made.
+#[derive(Clone, Debug)]
+pub struct Imported {
+    /// The fitted motion.
+    pub motion: Motion,
+    /// Fit error over all frames and fitted points.
+    pub fit_error: FitError,
+    /// Height of the source skeleton, m.
+    pub source_height_m: f64,
+    /// Metres per unit of the source file.
+    pub metres_per_unit: f64,
+    /// Notes for the user.
+    pub warnings: Vec<String>,
+}
+
+/// Share of frames whose lowest sole point is taken as the floor height.
+const FLOOR_QUANTILE: f64 = 0.1;
+
+/// The floor under poses of `figure`, m: the 10th percentile over frames of the lowest toe or
+/// heel marker (the soles), robust to jumps and to frames with a raised foot.
+pub fn floor_height_m(figure: &Figure, poses: &[Q]) -> f64 {
+    let mut lowest: Vec<f64> = poses
+        .iter()
+        .map(|q| {
+            let markers = figure.marker_positions(q);
+            body::markers::SOLES.as_flattened().iter().map(|&m| markers[m].z).fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    if lowest.is_empty() {
+        return 0.0;
+    }
+    lowest.sort_by(|a, b| a.total_cmp(b));
+    lowest[((lowest.len() - 1) as f64 * FLOOR_QUANTILE).round() as usize]
+}
+
+

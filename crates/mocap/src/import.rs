@@ -6,11 +6,11 @@ use crate::asf::read_asf_amc;
 use crate::bvh::read_bvh;
 use crate::c3d::read_c3d;
 use crate::deepmimic::read_deepmimic;
-use crate::fit::{dimensions_from_rest, fit_poses, initial_pose, IkProblem, IkSettings, Mapping, Side, Target};
+use crate::fit::{dimensions_from_rest, fit_poses, floor_height_m, initial_pose, FitError, IkProblem, IkSettings, Imported, Mapping, Side, Target};
 use crate::source::{LengthUnit, SourceMotion, UpAxis};
 use crate::tracks::{fit_tracks, read_tracks};
 use crate::{MocapError, Motion};
-use body::{Figure, Q};
+use body::Figure;
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
 
@@ -32,46 +32,6 @@ pub struct ImportOptions {
     pub unit: Option<LengthUnit>,
     /// A mapping file from fitting targets to source joint names.
     pub mapping: Option<PathBuf>,
-}
-
-/// Distances between the fitted figure's points and the source points they were fitted to.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct FitError {
-    /// Mean, mm.
-    pub mean: f64,
-    /// 95th percentile, mm.
-    pub p95: f64,
-    /// Largest, mm.
-    pub max: f64,
-}
-
-impl FitError {
-    /// Statistics of distances in metres, reported in millimetres.
-    pub fn from_distances_m(distances: &mut [f64]) -> Self {
-        if distances.is_empty() {
-            return FitError { mean: 0.0, p95: 0.0, max: 0.0 };
-        }
-        distances.sort_by(|a, b| a.total_cmp(b));
-        let n = distances.len();
-        let mean = distances.iter().sum::<f64>() / n as f64;
-        let p95 = distances[((0.95 * (n - 1) as f64).round() as usize).min(n - 1)];
-        FitError { mean: mean * 1000.0, p95: p95 * 1000.0, max: distances[n - 1] * 1000.0 }
-    }
-}
-
-/// A fitted motion and how it was made.
-#[derive(Clone, Debug)]
-pub struct Imported {
-    /// The fitted motion.
-    pub motion: Motion,
-    /// Fit error over all frames and fitted points.
-    pub fit_error: FitError,
-    /// Height of the source skeleton, m.
-    pub source_height_m: f64,
-    /// Metres per unit of the source file.
-    pub metres_per_unit: f64,
-    /// Notes for the user.
-    pub warnings: Vec<String>,
 }
 
 /// The ASF beside an AMC file: `02.asf` for `02_01.amc`.
@@ -147,28 +107,8 @@ fn import_file(path: &Path, options: &ImportOptions, mut progress: impl FnMut(us
     }
 }
 
-/// Share of frames whose lowest sole point is taken as the floor height.
-const FLOOR_QUANTILE: f64 = 0.1;
-
 /// A floor closer to zero than this is left where it is, m.
 const FLOOR_TOLERANCE_M: f64 = 0.01;
-
-/// The floor under poses of `figure`, m: the 10th percentile over frames of the lowest toe or
-/// heel marker (the soles), robust to jumps and to frames with a raised foot.
-pub fn floor_height_m(figure: &Figure, poses: &[Q]) -> f64 {
-    let mut lowest: Vec<f64> = poses
-        .iter()
-        .map(|q| {
-            let markers = figure.marker_positions(q);
-            body::markers::SOLES.as_flattened().iter().map(|&m| markers[m].z).fold(f64::INFINITY, f64::min)
-        })
-        .collect();
-    if lowest.is_empty() {
-        return 0.0;
-    }
-    lowest.sort_by(|a, b| a.total_cmp(b));
-    lowest[((lowest.len() - 1) as f64 * FLOOR_QUANTILE).round() as usize]
-}
 
 /// A fitted BVH or ASF/AMC motion moved up or down so that its floor ([`floor_height_m`]) is at
 /// z = 0: such floors are rarely at exactly zero, and a few centimetres of penetration or

@@ -8,8 +8,7 @@
 
 use body::bounds;
 use body::quote::excerpt;
-use crate::fit::{fit_poses, initial_pose, IkProblem, IkSettings};
-use crate::import::{floor_height_m, FitError, Imported};
+use crate::fit::{fit_poses, floor_height_m, initial_pose, FitError, IkProblem, IkSettings, Imported};
 use crate::source::{nice_rate, LengthUnit, UpAxis};
 use crate::{MocapError, Motion};
 use body::markers::{marker_index, marker_names, EVAL_MARKER_COUNT, EVAL_MARKER_NAMES, FOOT_MARKER_NAMES, MARKER_COUNT};
