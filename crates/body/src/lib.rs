@@ -32,4 +32,4 @@ pub use limits::{JointLimits, LimitViolation};
 pub use markers::Marker;
 pub use mass::MassProperties;
 pub use shapes::{Attached, CollisionShape, VisualShape};
-pub use skeleton::{Axis, Segment, DOF_COUNT, DOF_NAMES, ROOT_DOF_COUNT, SEGMENT_COUNT};
+pub use skeleton::{Axis, Segment, DOF_COUNT, DOF_NAMES, JOINT_DOF_COUNT, ROOT_DOF_COUNT, SEGMENT_COUNT};

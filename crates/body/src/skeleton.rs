@@ -77,6 +77,8 @@ pub const SEGMENT_COUNT: usize = 13;
 pub const DOF_COUNT: usize = 31;
 /// Number of root DOFs (3 translations then 3 rotations); they come first in `q`.
 pub const ROOT_DOF_COUNT: usize = 6;
+/// Number of joint DOFs (every DOF but the root's), each with its own servo in the simulation.
+pub const JOINT_DOF_COUNT: usize = DOF_COUNT - ROOT_DOF_COUNT;
 
 impl Segment {
     /// All segments in tree order (index = `segment as usize`).

@@ -1,15 +1,19 @@
 //! What turns the simulation into a motion prior (§3.2.1-3.2.2): the [`ExemplarDatabase`] of the
 //! active policy (kNN kernel regression of the next desired pose), the hybrid and joint-only
 //! [`PoseController`]s that follow it through the servos, policy switching, active rollouts, and
-//! an estimate re-simulated into one physically valid motion ([`resimulate`]).
+//! an estimate re-simulated into one physically valid motion ([`resimulate`]) with its kinetics
+//! ([`kinetics`]: ground reaction forces and centres of pressure per foot, contacts, servo
+//! torques).
 
 mod controller;
 mod exemplars;
+pub mod kinetics;
 mod policy;
 mod resimulate;
 mod rollout;
 
 pub use controller::{ControllerConfig, ControllerKind, PoseController};
+pub use kinetics::{FrameKinetics, Kinetics, KineticsSummary, PerFoot};
 pub use exemplars::{ExemplarDatabase, QueryScratch, RegressionConfig, COVARIANCE_SHRINKAGE, FOLLOWED_FRAMES_AFTER_A_JUMP, POSE_FEATURES, VELOCITY_FEATURES};
 pub use policy::{next_policy, Policy, SwitchingConfig};
 pub use resimulate::{resimulate, Resimulation, REANCHOR_DISTANCE_M};

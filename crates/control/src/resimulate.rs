@@ -6,8 +6,10 @@
 //! where at the end of a frame its 15 evaluation markers are on average more than
 //! [`REANCHOR_DISTANCE_M`] from the estimate's, it is put back onto the estimate (re-anchored:
 //! the estimated pose, at the velocity of the estimate's last frame), and the re-anchorings are
-//! counted. Between re-anchorings the motion is a simulation.
+//! counted. Between re-anchorings the motion is a simulation. Its kinetics (contact forces per
+//! foot, centres of pressure, servo torques: [`crate::kinetics`]) are recorded frame by frame.
 
+use crate::kinetics::Kinetics;
 use crate::{ControlError, PoseController};
 use body::markers::EVAL_MARKER_COUNT;
 use body::{Figure, DOF_COUNT, Q};
@@ -25,8 +27,11 @@ pub const TARGET_SMOOTHING_FRAMES: usize = 2;
 pub struct Resimulation {
     /// The simulated pose at every frame of the estimate.
     pub poses: Vec<Q>,
-    /// The frames at which the body was re-anchored to the estimate.
+    /// The frames at which the body was re-anchored to the estimate (at the end of the frame's
+    /// simulation, after its kinetics).
     pub reanchored_frames: Vec<usize>,
+    /// The simulated loads of every frame after the first.
+    pub kinetics: Kinetics,
 }
 
 /// The desired pose of frame `f`: the mean of the estimate over [`TARGET_SMOOTHING_FRAMES`] on
@@ -54,7 +59,8 @@ fn marker_distance_m(figure: &Figure, a: &Q, b: &Q) -> f64 {
 /// one) from its first pose, at the velocity of its first frame, with `controller` following it.
 pub fn resimulate(simulator: &mut Simulator<'_>, controller: &mut PoseController<'_>, estimate: &[Q], times_s: &[f64]) -> Result<Resimulation, ControlError> {
     let figure = simulator.model().figure();
-    let Some(first) = estimate.first() else { return Ok(Resimulation { poses: Vec::new(), reanchored_frames: Vec::new() }) };
+    let mut kinetics = Kinetics::new(figure.mass_kg());
+    let Some(first) = estimate.first() else { return Ok(Resimulation { poses: Vec::new(), reanchored_frames: Vec::new(), kinetics }) };
     let start_velocity = match (estimate.get(1), times_s.get(1)) {
         (Some(next), Some(t)) => velocity(first, next, t - times_s[0]),
         _ => [0.0; DOF_COUNT],
@@ -65,7 +71,8 @@ pub fn resimulate(simulator: &mut Simulator<'_>, controller: &mut PoseController
     for f in 1..estimate.len() {
         let dt_s = times_s[f] - times_s[f - 1];
         controller.set_target(&smoothed(estimate, f));
-        simulator.step(dt_s, controller)?;
+        let (_, loads) = simulator.step_with_loads(dt_s, controller)?;
+        kinetics.push(times_s[f - 1], times_s[f], loads);
         let mut pose = simulator.state().q;
         if marker_distance_m(figure, &pose, &estimate[f]) > REANCHOR_DISTANCE_M {
             pose = estimate[f];
@@ -74,7 +81,7 @@ pub fn resimulate(simulator: &mut Simulator<'_>, controller: &mut PoseController
         }
         poses.push(pose);
     }
-    Ok(Resimulation { poses, reanchored_frames })
+    Ok(Resimulation { poses, reanchored_frames, kinetics })
 }
 
 #[cfg(test)]

@@ -1,9 +1,10 @@
 //! Evaluation (§4 of the paper): pose error metrics in mm ([`metrics`]), physical plausibility
 //! ([`plausibility`]), comparing a motion with a ground truth ([`compare`]), scoring a track
-//! against the sequence's ground truth ([`score`]), and a track re-simulated into one
-//! physically valid motion ([`resimulation`]).
+//! against the sequence's ground truth ([`score`]), a track re-simulated into one physically
+//! valid motion ([`resimulation`]), and its kinetics held to its kinematics ([`kinetics`]).
 
 pub mod compare;
+pub mod kinetics;
 pub mod metrics;
 pub mod plausibility;
 pub mod score;

@@ -38,7 +38,7 @@
 use body::markers::SOLES;
 use body::{Figure, Q};
 use nalgebra::Vector3;
-use physics::Scene;
+use physics::{Scene, GRAVITY_M_S2};
 
 /// A sole point this close to the surface may be in contact, m.
 pub const CONTACT_HEIGHT_M: f64 = 0.03;
@@ -59,9 +59,6 @@ pub const EVALUATION_STEP_S: f64 = 1.0 / 30.0;
 
 /// The pelvis's vertical acceleration is measured over this time on either side of a sample, s.
 pub const FREE_FALL_WINDOW_S: f64 = 0.05;
-
-/// Gravity, m/s².
-const GRAVITY_M_S2: f64 = 9.81;
 
 /// The sole points (toe and heel markers, left then right).
 const SOLE_POINTS: [usize; 4] = [SOLES[0][0], SOLES[0][1], SOLES[1][0], SOLES[1][1]];
@@ -179,6 +176,13 @@ impl Contacts {
             })
             .collect();
         Contacts { contacts, flight }
+    }
+
+    /// Per foot (left, right), per step from sample k to k + 1, whether its toe or its heel is
+    /// in contact.
+    pub fn foot_stance(&self) -> [Vec<bool>; 2] {
+        let steps = self.flight.len().saturating_sub(1);
+        std::array::from_fn(|foot| (0..steps).map(|k| self.contacts[2 * foot..2 * foot + 2].iter().flatten().any(|&(first, last)| first <= k && k < last)).collect())
     }
 }
 

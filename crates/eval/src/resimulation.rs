@@ -1,16 +1,27 @@
-//! The tracker's output as one simulated motion (`track --estimate simulated`): the mean
-//! estimate re-simulated ([`control::resimulate`]) in the sequence's scene, with the tracker's
-//! figure, physics and controller settings, and scored as the mean is.
+//! The tracker's output as one simulated motion (`track --estimate simulated`) and the source of
+//! a track's kinetics: the mean estimate re-simulated ([`control::resimulate`]) in the
+//! sequence's scene, with the tracker's figure, physics and controller settings, and scored as
+//! the mean is.
 
 use crate::score::{score, ScoredTrack};
 use crate::EvalError;
-use control::{resimulate, ControllerKind, PoseController};
+use control::{resimulate, ControllerKind, Kinetics, PoseController};
 use physics::{PhysicsModel, Simulator};
 use track::{Track, TrackConfig, TrackOutcome};
 
-/// The mean track of `scored` (tracked with `config`) re-simulated and scored, with the frames
-/// at which it was re-anchored to the mean; the time taken is added to the run's.
-pub fn resimulated(scored: &ScoredTrack, config: &TrackConfig) -> Result<(ScoredTrack, Vec<usize>), EvalError> {
+/// A mean track re-simulated.
+#[derive(Clone, Debug)]
+pub struct Resimulated {
+    /// The simulated track, scored; its time includes the re-simulation's.
+    pub scored: ScoredTrack,
+    /// The frames at which it was re-anchored to the mean.
+    pub reanchored_frames: Vec<usize>,
+    /// Its loads frame by frame.
+    pub kinetics: Kinetics,
+}
+
+/// The mean track of `scored` (tracked with `config`) re-simulated and scored.
+pub fn resimulated(scored: &ScoredTrack, config: &TrackConfig) -> Result<Resimulated, EvalError> {
     let run = &scored.run;
     let started = std::time::Instant::now();
     let model = PhysicsModel::new(&run.figure, &run.scene, &config.physics)?;
@@ -19,5 +30,5 @@ pub fn resimulated(scored: &ScoredTrack, config: &TrackConfig) -> Result<(Scored
     let simulation = resimulate(&mut simulator, &mut controller, &run.track.poses, &run.track.times_s)?;
     let track = Track { poses: simulation.poses, ..run.track.clone() };
     let seconds = run.seconds + started.elapsed().as_secs_f64();
-    Ok((score(TrackOutcome { track, seconds, ..run.clone() }), simulation.reanchored_frames))
+    Ok(Resimulated { scored: score(TrackOutcome { track, seconds, ..run.clone() }), reanchored_frames: simulation.reanchored_frames, kinetics: simulation.kinetics })
 }

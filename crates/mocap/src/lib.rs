@@ -1,7 +1,7 @@
 //! Motion capture in and out: [`Motion`] (the figure's poses over time, `*.motion.json`); readers
 //! of BVH, ASF/AMC, joint-track CSV and DeepMimic motions into a [`SourceMotion`]; fitting the figure's dimensions
 //! and poses to them ([`import`]); writers of BVH, joint-track CSV, OpenSim's `.trc` markers and
-//! `.mot` joint angles, and C3D (also read, as joint tracks).
+//! `.mot` tables (joint angles, loads), and C3D (also read, as joint tracks).
 
 mod asf;
 mod bvh;
@@ -22,7 +22,7 @@ pub use c3d::{read_c3d, write_c3d};
 pub use deepmimic::read_deepmimic;
 pub use error::MocapError;
 pub use import::{floor_height_m, import, load_motions, FitError, ImportOptions, Imported, CMU_AMC_FPS};
-pub use mot::write_mot;
+pub use mot::{write_mot, write_mot_table};
 pub use motion::{interpolate_pose, Motion};
 pub use source::{LengthUnit, SourceMotion, UpAxis};
 pub use tracks::{fit_tracks, read_tracks, write_tracks, write_tracks_at, Tracks};

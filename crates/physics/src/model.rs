@@ -112,9 +112,31 @@ impl Default for PhysicsConfig {
     }
 }
 
+/// Gravity in the simulation, pointing down the world's z axis, m/s².
+pub const GRAVITY_M_S2: f64 = 9.81;
+
 /// Name of the MuJoCo geom of a scene box.
 pub fn scene_box_name(index: usize) -> String {
     format!("scene_box{index}")
+}
+
+/// Name of the MuJoCo geom of the `n`-th collision shape of `segment` (in the order of
+/// [`Figure::collision_shapes`]).
+fn geom_name(segment: Segment, n: usize) -> String {
+    format!("{}_{n}", segment.name())
+}
+
+/// The segments that carry the feet, left then right: each shank's box is its foot.
+pub const FOOT_SEGMENTS: [Segment; 2] = [Segment::LShank, Segment::RShank];
+
+/// Names of the MuJoCo geoms of the feet, left then right: the box among each shank's collision
+/// shapes, or `None` for a figure without one.
+pub(crate) fn foot_geom_names(figure: &Figure) -> Option<[String; 2]> {
+    let foot = |shank: Segment| {
+        let mut shapes = figure.collision_shapes().iter().filter(|s| s.segment == shank);
+        shapes.position(|s| matches!(s.shape, CollisionShape::Box { .. })).map(|n| geom_name(shank, n))
+    };
+    Some([foot(FOOT_SEGMENTS[0])?, foot(FOOT_SEGMENTS[1])?])
 }
 
 /// Name of the site at the pelvis origin that the balance servos act on.
@@ -210,7 +232,7 @@ fn write_body(xml: &mut String, figure: &Figure, config: &PhysicsConfig, segment
     );
     let shapes: Vec<&Attached<CollisionShape>> = figure.collision_shapes().iter().filter(|s| s.segment == segment).collect();
     for (n, shape) in shapes.iter().enumerate() {
-        write_geom(xml, &inner, &shape.shape, &format!("{}_{n}", segment.name()));
+        write_geom(xml, &inner, &shape.shape, &geom_name(segment, n));
     }
     for child in Segment::ALL.iter().filter(|s| s.parent() == Some(segment)) {
         write_body(xml, figure, config, *child, depth + 1);
@@ -226,7 +248,7 @@ pub fn mjcf(figure: &Figure, scene: &Scene, config: &PhysicsConfig) -> String {
     let _ = writeln!(xml, r#"  <compiler angle="radian" autolimits="true"/>"#);
     let _ = writeln!(
         xml,
-        r#"  <option timestep="{}" integrator="implicitfast" gravity="0 0 -9.81" cone="pyramidal"/>"#,
+        r#"  <option timestep="{}" integrator="implicitfast" gravity="0 0 -{GRAVITY_M_S2}" cone="pyramidal"/>"#,
         config.timestep_s
     );
     // Contacts and joint limits as stiff as the time step allows (MuJoCo needs a time constant

@@ -12,7 +12,8 @@
 //! model (a few hundred kB) so that it can switch actuation off, and set the time step so that a
 //! step lasts exactly the requested duration, without touching other threads.
 
-use crate::model::{mjcf, scene_box_name, PhysicsConfig, GROUND_GEOM};
+use crate::loads::{LoadSum, Loads};
+use crate::model::{foot_geom_names, mjcf, scene_box_name, PhysicsConfig, GROUND_GEOM};
 use crate::scene::Scene;
 use crate::PhysicsError;
 use body::euler::{euler_rate_matrix, euler_rates_from_angular_velocity, root_euler_from_quaternion, root_quaternion, ROOT_AXES};
@@ -110,7 +111,10 @@ pub struct PhysicsModel {
     figure: Figure,
     scene: Scene,
     config: PhysicsConfig,
-    geom_part: Vec<ContactPart>,
+    /// What each MuJoCo geom belongs to.
+    pub(crate) geom_part: Vec<ContactPart>,
+    /// The MuJoCo geoms of the feet, left then right.
+    pub(crate) foot_geoms: [usize; 2],
     /// Force bound of every actuator (joint servos, then balance servos), N·m.
     actuator_force_limit: Vec<f64>,
 }
@@ -135,6 +139,12 @@ impl PhysicsModel {
                 None => ContactPart::Scene(scene_box_name(geom - 1)),
             })
             .collect();
+        let foot_geoms = foot_geom_names(figure)
+            .and_then(|names| {
+                let [left, right] = names.map(|name| model.name_to_id(MjtObjBase::mjOBJ_GEOM, &name));
+                Some([left?, right?])
+            })
+            .ok_or_else(|| PhysicsError::Model("the figure has no foot box under a shank".into()))?;
         let mut actuator_force_limit: Vec<f64> =
             (ROOT_DOF_COUNT..DOF_COUNT).map(|dof| config.strength.limit_nm(dof, figure.mass_kg())).collect();
         if config.balance {
@@ -146,6 +156,7 @@ impl PhysicsModel {
             scene: scene.clone(),
             config: config.clone(),
             geom_part,
+            foot_geoms,
             actuator_force_limit,
         })
     }
@@ -260,6 +271,21 @@ impl<'m> Simulator<'m> {
     /// `controller` before every time step. A diverging simulation is an error for this
     /// particle; the state is then meaningless until the next [`Simulator::set_state`].
     pub fn step(&mut self, duration_s: f64, controller: &mut dyn Controller) -> Result<StepReport, PhysicsError> {
+        self.advance(duration_s, controller, None)
+    }
+
+    /// [`Simulator::step`], also returning the loads of the step (contact forces on the feet and
+    /// the rest of the figure, servo torques), each the mean over its time steps (see
+    /// [`crate::loads`]).
+    pub fn step_with_loads(&mut self, duration_s: f64, controller: &mut dyn Controller) -> Result<(StepReport, Loads), PhysicsError> {
+        let mut loads = LoadSum::default();
+        let report = self.advance(duration_s, controller, Some(&mut loads))?;
+        Ok((report, loads.mean()))
+    }
+
+    /// Simulates `duration_s` as [`Simulator::step`] says, adding every time step's loads to
+    /// `loads` when given.
+    fn advance(&mut self, duration_s: f64, controller: &mut dyn Controller, mut loads: Option<&mut LoadSum>) -> Result<StepReport, PhysicsError> {
         if !(duration_s > 0.0 && duration_s.is_finite()) {
             return Err(PhysicsError::Config(format!("step duration {duration_s} s must be positive")));
         }
@@ -281,6 +307,9 @@ impl<'m> Simulator<'m> {
             self.scan_scene_contacts(&mut report);
             self.data.step2();
             self.check_finite()?;
+            if let Some(loads) = loads.as_deref_mut() {
+                loads.add_time_step(self.model, &self.data, duration_s / time_steps as f64);
+            }
         }
         Ok(report)
     }

@@ -73,6 +73,35 @@ fn passive_drop_lands_with_an_impact_and_comes_to_rest() {
 }
 
 #[test]
+fn the_ground_stops_a_dropped_body_with_its_momentum_and_then_carries_its_weight() {
+    // Dropped from 0.5 m at rest and at rest again 4 s later: the ground's vertical impulse is
+    // gravity's over the 4 s, none of it before the feet arrive (0.32 s of free fall), and at
+    // rest the ground carries the weight.
+    let model = model(Scene::flat());
+    let weight_n = model.figure().mass_kg() * physics::GRAVITY_M_S2;
+    let mut sim = Simulator::new(&model).unwrap();
+    let mut q = model.figure().neutral_pose();
+    q[2] += 0.5;
+    sim.set_state(&State::at_rest(q));
+    let frame = 1.0 / 60.0;
+    let loads: Vec<physics::Loads> = (0..240).map(|_| sim.step_with_loads(frame, &mut Passive).unwrap().1).collect();
+    let vertical: Vec<f64> = loads.iter().map(|l| l.vertical_force_n() / weight_n).collect();
+    assert!(vertical[..18].iter().all(|&v| v == 0.0), "a force in free fall: {:?}", &vertical[..18]);
+    let mean = vertical.iter().sum::<f64>() / vertical.len() as f64;
+    assert!((mean - 1.0).abs() < 0.01, "mean vertical ground force {mean:.4} of the weight");
+    let resting = vertical[210..].iter().sum::<f64>() / 30.0;
+    assert!((resting - 1.0).abs() < 0.01, "at rest the ground carries {resting:.4} of the weight");
+    for l in &loads {
+        for part in l.feet.iter().chain([&l.rest]) {
+            let pushes_up = part.force_n.z >= 0.0;
+            let on_the_floor = part.centre_of_pressure_m.is_none_or(|c| c.z.abs() < 0.01);
+            assert!(pushes_up && on_the_floor, "{part:?}");
+        }
+        assert!(l.joint_torques_nm.iter().chain(&l.balance_torques_nm).all(|&t| t == 0.0), "a passive body's servos pushed");
+    }
+}
+
+#[test]
 fn contact_approach_speeds_are_the_touching_points_velocities() {
     // A figure 2 mm into the ground, moving down and turning: each contact's approach speed is
     // the downward velocity of its point, as the figure's own kinematics gives it.

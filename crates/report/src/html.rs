@@ -1,5 +1,6 @@
 //! The HTML report of a track: its configuration, errors over time (an inline SVG plot), physical
-//! plausibility, speed, and the overlay images written beside it.
+//! plausibility, speed, the vertical ground reaction per foot, and the overlay images written
+//! beside it.
 
 use eval::plausibility::Plausibility;
 use eval::score::Errors;
@@ -22,6 +23,8 @@ pub struct ReportInput<'a> {
     pub config_json: &'a str,
     /// Overlay images, relative to the report.
     pub overlays: &'a [String],
+    /// The loads of the estimate re-simulated.
+    pub kinetics: &'a control::Kinetics,
 }
 
 /// `text` with the characters HTML gives a meaning escaped.
@@ -88,6 +91,13 @@ pub fn html_report(input: &ReportInput) -> String {
     if let Some(errors) = input.errors {
         html.push_str("<h2>Error over time</h2>\n");
         html.push_str(&line_plot(input.times_s, &[("absolute", &errors.absolute_mm, "#d62728"), ("pelvis-relative", &errors.relative_mm, "#1f77b4")], "time (s)", "15-marker error (mm)"));
+    }
+    if !input.kinetics.frames.is_empty() {
+        let frames = &input.kinetics.frames;
+        let times: Vec<f64> = frames.iter().map(|f| f.mid_s()).collect();
+        let [left, right] = [0, 1].map(|foot| frames.iter().map(|f| f.loads.feet[foot].force_n.z / input.kinetics.weight_n).collect::<Vec<f64>>());
+        html.push_str("<h2>Vertical ground reaction</h2>\n<p>Per foot, over the body weight: the estimate re-simulated (<code>track.forces.mot</code>).</p>\n");
+        html.push_str(&line_plot(&times, &[("left foot", &left, "#2ca02c"), ("right foot", &right, "#9467bd")], "time (s)", "vertical force / body weight"));
     }
     if !input.overlays.is_empty() {
         html.push_str("<h2>Overlays</h2>\n<p>Observed silhouette grey, the estimated figure red, both orange.</p>\n");

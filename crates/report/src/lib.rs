@@ -1,9 +1,11 @@
 //! Presentation of a track (§4 of the paper's results): the HTML report with its inline SVG
 //! plots ([`html`]), the files a track writes ([`outputs`]: motion, BVH, CSV, OpenSim, metrics
-//! in mm, overlays) and one page comparing the tracks of several methods ([`comparison`]).
+//! in mm, overlays; the kinetics as OpenSim tables, [`kinetics`]) and one page comparing the
+//! tracks of several methods ([`comparison`]).
 
 pub mod comparison;
 pub mod html;
+pub mod kinetics;
 pub mod outputs;
 
 pub use comparison::{comparison_page, ComparisonRow};

@@ -1,9 +1,12 @@
 //! The files a track writes (§4 of the paper's results): the motion (`track.motion.json`), BVH,
-//! the joint-track CSV, OpenSim's `.trc` markers and `.mot` joint angles, `metrics.json` (errors
-//! in mm) with ground truth, overlay images and `report.html`.
+//! the joint-track CSV, OpenSim's `.trc` markers and `.mot` joint angles, the kinetics
+//! (`track.forces.mot`, `track.torques.mot`), `metrics.json` (errors in mm) with ground truth,
+//! overlay images and `report.html`.
 
 use crate::html::{html_report, ReportInput};
+use crate::kinetics::{forces_mot, torques_mot};
 use crate::ReportError;
+use control::Kinetics;
 use eval::score::ScoredTrack;
 use mocap::{write_bvh, write_mot, write_tracks_at, write_trc, Motion, Tracks};
 use std::path::Path;
@@ -40,9 +43,10 @@ fn write(path: &Path, contents: &[u8]) -> Result<(), ReportError> {
 
 /// Writes a track's outputs into the folder `dir` (the command line's staging folder, or one
 /// inside it): the motion, BVH, joint-track CSV, OpenSim's `track.trc` markers and `track.mot`
-/// joint angles, `metrics.json` with ground truth, overlays of every `overlay_every`-th frame
-/// (0: none) and `report.html` titled `title`.
-pub fn write_track_outputs(dir: &Path, title: &str, sequence: &Sequence, outcome: &ScoredTrack, config: &TrackConfig, overlay_every: usize) -> Result<(), ReportError> {
+/// joint angles, `kinetics` (the track's, from its estimate re-simulated) as `track.forces.mot`
+/// and `track.torques.mot`, `metrics.json` with ground truth, overlays of every
+/// `overlay_every`-th frame (0: none) and `report.html` titled `title`.
+pub fn write_track_outputs(dir: &Path, title: &str, sequence: &Sequence, outcome: &ScoredTrack, kinetics: &Kinetics, config: &TrackConfig, overlay_every: usize) -> Result<(), ReportError> {
     let (track, figure) = (&outcome.run.track, &outcome.run.figure);
     let metrics = outcome.errors.as_ref().map(|errors| {
         let ((am, asd), (rm, rsd)) = (errors.absolute(), errors.relative());
@@ -66,6 +70,8 @@ pub fn write_track_outputs(dir: &Path, title: &str, sequence: &Sequence, outcome
     let markers = Tracks::of_poses(figure, &track.poses, &track.times_s);
     write(&dir.join("track.trc"), write_trc(&markers, "track.trc").as_bytes())?;
     write(&dir.join("track.mot"), write_mot(&track.poses, &track.times_s, "track").as_bytes())?;
+    write(&dir.join("track.forces.mot"), forces_mot(kinetics, "track.forces").as_bytes())?;
+    write(&dir.join("track.torques.mot"), torques_mot(kinetics, "track.torques").as_bytes())?;
     if let Some(m) = &metrics {
         write(&dir.join("metrics.json"), serde_json::to_string_pretty(m)?.as_bytes())?;
     }
@@ -95,6 +101,7 @@ pub fn write_track_outputs(dir: &Path, title: &str, sequence: &Sequence, outcome
         frames_per_s: outcome.run.frames_per_s(),
         config_json: &config_json,
         overlays: &overlays,
+        kinetics,
     });
     write(&dir.join("report.html"), report.as_bytes())?;
     Ok(())

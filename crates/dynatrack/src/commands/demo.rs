@@ -14,6 +14,7 @@
 
 use crate::output::{write, Outputs};
 use anyhow::{bail, Context, Result};
+use eval::resimulation::resimulated;
 use eval::score::track_and_score;
 use mocap::{load_motions, ImportOptions, Motion};
 use physics::{rollout, Passive, PhysicsConfig, PhysicsModel, Scene, Simulator, State};
@@ -129,7 +130,8 @@ pub fn run(args: DemoArgs) -> Result<()> {
             let outcome = track_and_score(&sequence, &request, |_| {}).map_err(super::with_flags)?;
             let track_dir = dir.join(slug);
             std::fs::create_dir(&track_dir).with_context(|| format!("cannot create {}", track_dir.display()))?;
-            report::write_track_outputs(&track_dir, &format!("{name}: {method}"), &sequence, &outcome, &request.config, OVERLAY_EVERY)?;
+            let kinetics = resimulated(&outcome, &request.config)?.kinetics;
+            report::write_track_outputs(&track_dir, &format!("{name}: {method}"), &sequence, &outcome, &kinetics, &request.config, OVERLAY_EVERY)?;
             let (abs, rel) = (outcome.abs_mm(), outcome.rel_mm());
             let cell = |v: Option<(f64, f64)>| v.map_or("–".into(), |(m, s)| format!("{m:.1} ± {s:.1}"));
             let p = outcome.plausibility;

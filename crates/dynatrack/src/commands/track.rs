@@ -5,6 +5,7 @@ use crate::progress::progress;
 use anyhow::{Context, Result};
 use body::{bounds, Figure};
 use eval::metrics::MeanStd;
+use eval::kinetics::KineticsReport;
 use eval::resimulation::resimulated;
 use eval::score::track_and_score;
 use mocap::{load_motions, ImportOptions};
@@ -103,6 +104,8 @@ struct TrackSummary {
     /// Frames at which the simulated estimate was re-anchored to the mean (simulated only).
     #[serde(skip_serializing_if = "Option::is_none")]
     reanchors: Option<usize>,
+    /// The loads of the mean re-simulated (with either estimate).
+    kinetics: KineticsReport,
     /// The figure's joints against the sequence's detected keypoints, px (with keypoints).
     #[serde(skip_serializing_if = "Option::is_none")]
     reprojection_px: Option<vision::Reprojection>,
@@ -142,14 +145,14 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let bar = progress(sequence.len() as u64, "tracking", args.json);
     let outcome = track_and_score(&sequence, &request, |f| bar.set_position(f as u64)).map_err(super::with_flags)?;
     bar.finish_and_clear();
+    // The kinetics are always those of the mean re-simulated, whichever estimate is written.
+    let simulation = resimulated(&outcome, &config)?;
+    let kinetics = KineticsReport::of(&simulation);
     let (outcome, reanchors) = match args.estimate {
-        Estimate::Simulated => {
-            let (simulated, reanchored_frames) = resimulated(&outcome, &config)?;
-            (simulated, Some(reanchored_frames.len()))
-        }
+        Estimate::Simulated => (simulation.scored, Some(simulation.reanchored_frames.len())),
         Estimate::Mean => (outcome, None),
     };
-    report::write_track_outputs(&out, &args.sequence.display().to_string(), &sequence, &outcome, &config, args.overlay_every)?;
+    report::write_track_outputs(&out, &args.sequence.display().to_string(), &sequence, &outcome, &simulation.kinetics, &config, args.overlay_every)?;
     outputs.publish()?;
     let track = &outcome.run.track;
 
@@ -163,6 +166,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         truth_plausibility: outcome.truth_plausibility,
         estimate: args.estimate,
         reanchors,
+        kinetics,
         reprojection_px: vision::track_reprojection(&sequence, &outcome.run.figure, &track.poses)?,
         timing: track.timing,
         config,
@@ -185,6 +189,15 @@ pub fn run(args: TrackArgs) -> Result<()> {
         if let Some(n) = summary.reanchors {
             println!("simulated estimate: re-anchored to the mean {n} times");
         }
+        let k = &summary.kinetics;
+        println!(
+            "kinetics (the mean re-simulated, {} re-anchorings): vertical ground reaction {:.3} of the body weight on average, peak {:.2}; stance left {:.0} %, right {:.0} %",
+            k.reanchors,
+            k.summary.vertical_grf_over_weight_mean,
+            k.summary.vertical_grf_over_weight_peak,
+            100.0 * k.summary.stance_fraction.left,
+            100.0 * k.summary.stance_fraction.right
+        );
         println!("wrote {}", args.out.display());
     }
     Ok(())

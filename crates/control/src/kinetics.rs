@@ -1,0 +1,123 @@
+//! The kinetics of a simulated motion, frame by frame: the loads of every frame's physics steps
+//! (the scene's force on each foot with its centre of pressure and torque, on the rest of the
+//! figure, and the servo torques: [`physics::loads`], the mean over the frame's MuJoCo time
+//! steps), whether each foot is in contact, and a summary over the motion in units of body
+//! weight. [`crate::resimulate`] records them for an estimate re-simulated: they are the forces
+//! that make the simulated body move as it does, not measured ones, and a re-anchoring (the body
+//! put back onto the estimate) changes its momentum with no force.
+
+use body::{DOF_NAMES, ROOT_DOF_COUNT};
+use physics::{Loads, GRAVITY_M_S2};
+
+/// A foot is in contact (stance) during a frame when the scene pushes it up by more than this
+/// share of the body weight on average over the frame (2 %: about 15 N for 75 kg; a toe brushing
+/// the floor in swing bears less).
+pub const CONTACT_WEIGHT_SHARE: f64 = 0.02;
+
+/// Something of each foot.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct PerFoot<T> {
+    /// The left foot's.
+    pub left: T,
+    /// The right foot's.
+    pub right: T,
+}
+
+impl<T> PerFoot<T> {
+    /// From the left and the right foot's, in that order.
+    pub fn new([left, right]: [T; 2]) -> Self {
+        PerFoot { left, right }
+    }
+}
+
+/// The kinetics of one frame: the loads from the previous frame to this one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameKinetics {
+    /// When the interval starts (the previous frame's time), s.
+    pub start_s: f64,
+    /// When it ends (this frame's time), s.
+    pub end_s: f64,
+    /// The mean loads over the interval.
+    pub loads: Loads,
+    /// Whether each foot (left, right) is in contact ([`CONTACT_WEIGHT_SHARE`]).
+    pub contact: [bool; 2],
+}
+
+impl FrameKinetics {
+    /// The middle of the interval, s: the time its mean loads stand for.
+    pub fn mid_s(&self) -> f64 {
+        0.5 * (self.start_s + self.end_s)
+    }
+}
+
+/// The kinetics of a motion of a body of weight `weight_n`: one [`FrameKinetics`] per frame
+/// after the first.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Kinetics {
+    /// The body weight, N.
+    pub weight_n: f64,
+    /// Per frame after the first, its loads.
+    pub frames: Vec<FrameKinetics>,
+}
+
+/// The kinetics of a motion in a few numbers (the `kinetics` of `track --json`). Means and
+/// shares are over time (frames weighted by their duration).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct KineticsSummary {
+    /// Mean vertical force of the scene on the figure (feet and every other part) over the body
+    /// weight; 1 when the body ends as fast as it started and was never re-anchored.
+    pub vertical_grf_over_weight_mean: f64,
+    /// The largest frame's vertical force over the body weight.
+    pub vertical_grf_over_weight_peak: f64,
+    /// Share of the time each foot is in contact.
+    pub stance_fraction: PerFoot<f64>,
+    /// Share of the time both feet are in contact.
+    pub double_support_fraction: f64,
+    /// Share of the time neither foot is in contact.
+    pub no_foot_contact_fraction: f64,
+    /// Share of the time some other part of the figure (a shank, an arm, the trunk) bears a load
+    /// from the scene.
+    pub other_contact_fraction: f64,
+    /// The largest frame's joint servo torque in magnitude, N·m.
+    pub peak_joint_torque_nm: f64,
+    /// The joint DOF of that torque.
+    pub peak_joint_torque_dof: &'static str,
+}
+
+impl Kinetics {
+    /// No frames yet, for a body of mass `mass_kg`.
+    pub fn new(mass_kg: f64) -> Self {
+        Kinetics { weight_n: mass_kg * GRAVITY_M_S2, frames: Vec::new() }
+    }
+
+    /// Adds the frame from `start_s` to `end_s` with its mean loads.
+    pub fn push(&mut self, start_s: f64, end_s: f64, loads: Loads) {
+        let contact = loads.feet.map(|foot| foot.force_n.z > CONTACT_WEIGHT_SHARE * self.weight_n);
+        self.frames.push(FrameKinetics { start_s, end_s, loads, contact });
+    }
+
+    /// The summary over every frame (its means NaN without frames).
+    pub fn summary(&self) -> KineticsSummary {
+        let duration_s: f64 = self.frames.iter().map(|f| f.end_s - f.start_s).sum();
+        let share = |holds: &dyn Fn(&FrameKinetics) -> bool| self.frames.iter().filter(|f| holds(f)).map(|f| f.end_s - f.start_s).sum::<f64>() / duration_s;
+        let vertical = |f: &FrameKinetics| f.loads.vertical_force_n() / self.weight_n;
+        let (mut peak_torque, mut peak_dof) = (0.0f64, 0);
+        for f in &self.frames {
+            for (k, torque) in f.loads.joint_torques_nm.iter().enumerate() {
+                if torque.abs() > peak_torque {
+                    (peak_torque, peak_dof) = (torque.abs(), k);
+                }
+            }
+        }
+        KineticsSummary {
+            vertical_grf_over_weight_mean: self.frames.iter().map(|f| vertical(f) * (f.end_s - f.start_s)).sum::<f64>() / duration_s,
+            vertical_grf_over_weight_peak: self.frames.iter().map(vertical).fold(f64::NAN, f64::max),
+            stance_fraction: PerFoot::new([0, 1].map(|foot| share(&|f| f.contact[foot]))),
+            double_support_fraction: share(&|f| f.contact == [true, true]),
+            no_foot_contact_fraction: share(&|f| f.contact == [false, false]),
+            other_contact_fraction: share(&|f| f.loads.rest.centre_of_pressure_m.is_some()),
+            peak_joint_torque_nm: peak_torque,
+            peak_joint_torque_dof: DOF_NAMES[ROOT_DOF_COUNT + peak_dof],
+        }
+    }
+}
