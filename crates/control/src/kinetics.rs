@@ -99,7 +99,8 @@ impl Kinetics {
     /// The summary over every frame (its means NaN without frames).
     pub fn summary(&self) -> KineticsSummary {
         let duration_s: f64 = self.frames.iter().map(|f| f.end_s - f.start_s).sum();
-        let share = |holds: &dyn Fn(&FrameKinetics) -> bool| self.frames.iter().filter(|f| holds(f)).map(|f| f.end_s - f.start_s).sum::<f64>() / duration_s;
+        // Sums fold from 0 (a sum of no f64 is −0).
+        let share = |holds: &dyn Fn(&FrameKinetics) -> bool| self.frames.iter().filter(|f| holds(f)).fold(0.0, |sum, f| sum + f.end_s - f.start_s) / duration_s;
         let vertical = |f: &FrameKinetics| f.loads.vertical_force_n() / self.weight_n;
         let (mut peak_torque, mut peak_dof) = (0.0f64, 0);
         for f in &self.frames {
@@ -118,6 +119,45 @@ impl Kinetics {
             other_contact_fraction: share(&|f| f.loads.rest.centre_of_pressure_m.is_some()),
             peak_joint_torque_nm: peak_torque,
             peak_joint_torque_dof: DOF_NAMES[ROOT_DOF_COUNT + peak_dof],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{resimulate, ControllerConfig, ControllerKind, PoseController};
+    use body::markers::SOLES;
+    use body::Figure;
+    use physics::{PhysicsConfig, PhysicsModel, Scene, Simulator};
+
+    #[test]
+    fn a_standing_body_stands_on_both_feet_with_its_weight_under_them() {
+        let (figure, scene) = (Figure::default(), Scene::flat());
+        let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default()).unwrap();
+        let mut simulator = Simulator::new(&model).unwrap();
+        let mut controller = PoseController::new(&figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid);
+        let times_s: Vec<f64> = (0..61).map(|f| f as f64 / 30.0).collect();
+        let estimate = vec![figure.neutral_pose(); times_s.len()];
+        let standing = resimulate(&mut simulator, &mut controller, &estimate, &times_s).unwrap();
+        assert!(standing.reanchored_frames.is_empty());
+        let kinetics = &standing.kinetics;
+        let summary = kinetics.summary();
+        assert_eq!(kinetics.frames.len(), 60);
+        assert!((summary.vertical_grf_over_weight_mean - 1.0).abs() < 0.01, "{summary:?}");
+        let always = |share: f64| (share - 1.0).abs() < 1e-9;
+        assert!(always(summary.stance_fraction.left) && always(summary.stance_fraction.right) && always(summary.double_support_fraction), "{summary:?}");
+        assert!(summary.other_contact_fraction == 0.0, "{summary:?}");
+        let markers = figure.marker_positions(&figure.neutral_pose());
+        for frame in &kinetics.frames[15..] {
+            for (foot, load) in frame.loads.feet.iter().enumerate() {
+                let share = load.force_n.z / kinetics.weight_n;
+                assert!((0.35..0.65).contains(&share), "foot {foot} carries {share:.3} of the weight");
+                let cop = load.centre_of_pressure_m.unwrap();
+                let [toe, heel] = SOLES[foot].map(|m| markers[m]);
+                let (along, across) = ((cop - heel).xy().dot(&(toe - heel).xy().normalize()), (cop - heel).xy().perp(&(toe - heel).xy().normalize()));
+                assert!(cop.z.abs() < 0.01 && (-0.03..(toe - heel).xy().norm() + 0.03).contains(&along) && across.abs() < 0.06, "foot {foot}: {cop:?}");
+                assert!(load.torque_n_m.xy().norm() < 2.0, "foot {foot}: {:?}", load.torque_n_m);
+            }
         }
     }
 }

@@ -155,9 +155,19 @@ fn track_follows_a_captured_walk() {
     // mm off on average (measured with `eval`). This one, trained on the subject's other walk:
     // 33-48 mm over seeds 1-5; 70 mm leaves the worst seed a margin of half its error.
     assert!(summary["abs_mm"]["mean"].as_f64().unwrap() < 70.0, "{summary}");
-    for file in ["track.motion.json", "track.bvh", "track.joints.csv", "track.trc", "track.mot", "metrics.json"] {
+    for file in ["track.motion.json", "track.bvh", "track.joints.csv", "track.trc", "track.mot", "track.forces.mot", "track.torques.mot", "metrics.json"] {
         assert!(out.join(file).is_file(), "{file}");
     }
+    // The kinetics of the mean re-simulated: one row per frame after the first, the ground
+    // carrying about the body weight over the second (start-up and re-anchorings included).
+    let kinetics = &summary["kinetics"];
+    let mean = kinetics["vertical_grf_over_weight_mean"].as_f64().unwrap();
+    assert!((0.8..1.2).contains(&mean) && kinetics["stance_fraction"]["left"].as_f64().unwrap() > 0.0, "{kinetics}");
+    let forces = std::fs::read_to_string(out.join("track.forces.mot")).unwrap();
+    let header: Vec<&str> = forces.lines().skip_while(|l| *l != "endheader").nth(1).unwrap().split('\t').collect();
+    assert_eq!(header[..4], ["time", "L_ground_force_vx", "L_ground_force_vy", "L_ground_force_vz"]);
+    assert!(forces.contains("nRows=30\n") && forces.contains("inDegrees=no\n") && header.len() == 30, "{header:?}");
+    assert!(std::fs::read_to_string(out.join("report.html")).unwrap().contains("Vertical ground reaction"));
 }
 
 #[test]

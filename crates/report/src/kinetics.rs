@@ -67,3 +67,41 @@ pub fn torques_mot(kinetics: &Kinetics, name: &str) -> String {
     let rows: Vec<Vec<f64>> = kinetics.frames.iter().map(|f| f.loads.joint_torques_nm.iter().chain(&f.loads.balance_torques_nm).copied().collect()).collect();
     write_mot_table(name, false, &columns, &times_s(kinetics), &rows)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use physics::Loads;
+
+    /// The values of a `.mot` table's rows after its header, by column name.
+    fn column(text: &str, name: &str) -> Vec<f64> {
+        let mut lines = text.lines().skip_while(|l| *l != "endheader").skip(1);
+        let header: Vec<&str> = lines.next().unwrap().split('\t').collect();
+        let k = header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"));
+        lines.map(|l| l.split('\t').nth(k).unwrap().parse().unwrap()).collect()
+    }
+
+    #[test]
+    fn the_tables_hold_the_loads_in_opensim_axes_at_the_intervals_middles() {
+        let mut kinetics = Kinetics::new(75.0);
+        let mut loads = Loads::default();
+        // The left foot pushed up by 700 N and forward by 50 N at 0.1 m left of the origin.
+        loads.feet[0].force_n = Vector3::new(50.0, 0.0, 700.0);
+        loads.feet[0].centre_of_pressure_m = Some(Vector3::new(0.2, 0.1, 0.0));
+        loads.joint_torques_nm[3] = -12.5;
+        kinetics.push(0.0, 0.1, loads);
+        kinetics.push(0.1, 0.2, Loads::default());
+        let forces = forces_mot(&kinetics, "f");
+        assert!(forces.starts_with("f\nversion=1\nnRows=2\nnColumns=30\ninDegrees=no\nendheader\n"), "{forces}");
+        assert_eq!(column(&forces, "time"), [0.05, 0.15]);
+        assert_eq!(column(&forces, "L_ground_force_vx"), [50.0, 0.0]);
+        assert_eq!(column(&forces, "L_ground_force_vy"), [700.0, 0.0]);
+        assert_eq!(column(&forces, "L_ground_force_pz"), [-0.1, 0.0]);
+        assert_eq!(column(&forces, "L_contact"), [1.0, 0.0]);
+        assert_eq!(column(&forces, "R_contact"), [0.0, 0.0]);
+        assert_eq!(column(&forces, "other_ground_torque_z"), [0.0, 0.0]);
+        let torques = torques_mot(&kinetics, "t");
+        assert_eq!(column(&torques, &format!("{}_moment", body::DOF_NAMES[body::ROOT_DOF_COUNT + 3])), [-12.5, 0.0]);
+        assert_eq!(column(&torques, "balance_z_moment"), [0.0, 0.0]);
+    }
+}

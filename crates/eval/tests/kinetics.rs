@@ -1,0 +1,34 @@
+//! The kinetics of a captured walk re-simulated obey physics: the ground carries the body weight
+//! on average (within 5 %, with the re-anchorings' jumps of momentum included), and the feet the
+//! simulation loads are the feet the simulated walk plants (its kinematic contacts, as the
+//! plausibility metrics detect them) most of the time.
+
+use control::{resimulate, ControllerConfig, ControllerKind, PoseController};
+use eval::kinetics::stance_agreement;
+use mocap::{import, ImportOptions};
+use physics::{PhysicsConfig, PhysicsModel, Scene, Simulator};
+
+#[test]
+fn a_resimulated_walk_carries_its_weight_on_the_feet_it_plants() {
+    let options = ImportOptions { fps: Some(30.0), ..ImportOptions::default() };
+    let walk = import(&testdata::fixture("mocap/cmu-asfamc/02/02_01.amc"), &options, |_, _| {}).unwrap().motion;
+    let (figure, scene) = (walk.figure(), Scene::flat());
+    let model = PhysicsModel::new(figure, &scene, &PhysicsConfig::default()).unwrap();
+    let mut simulator = Simulator::new(&model).unwrap();
+    let mut controller = PoseController::new(figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid);
+    let times_s = walk.times_s();
+    let simulated = resimulate(&mut simulator, &mut controller, walk.frames(), &times_s).unwrap();
+    let summary = simulated.kinetics.summary();
+    let agreement = stance_agreement(&simulated.kinetics, figure, &simulated.poses, &times_s, &scene);
+    let with_capture = stance_agreement(&simulated.kinetics, figure, walk.frames(), &times_s, &scene);
+    eprintln!(
+        "02_01 re-simulated, {} frames, re-anchored at {:?}: {summary:?}; stance agreement with the simulated poses' contacts {agreement:?}, with the capture's {with_capture:?}",
+        times_s.len(),
+        simulated.reanchored_frames
+    );
+    assert!((summary.vertical_grf_over_weight_mean - 1.0).abs() < 0.05, "{summary:?}");
+    assert!(agreement.left > 0.7 && agreement.right > 0.7, "{agreement:?}");
+    // A walk: each foot in stance for a good part of the time, and nothing but the feet touching.
+    let stance = summary.stance_fraction;
+    assert!(stance.left > 0.25 && stance.right > 0.25 && summary.other_contact_fraction == 0.0, "{summary:?}");
+}
