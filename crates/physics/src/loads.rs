@@ -6,9 +6,9 @@
 //! - A contact's force is MuJoCo's constraint force (`mj_contactForce`, in the contact's frame:
 //!   normal, then the two tangents), rotated into world axes by the contact frame and signed as
 //!   the scene's force on the figure. A contact belongs to a foot when its geom is that foot's
-//!   box (the box of each shank, [`crate::FOOT_SEGMENTS`]); every other contact of the figure with the
-//!   scene (a shank's capsule, a hand, the pelvis in a fall) goes to [`Loads::rest`]. Contacts
-//!   between segments are internal forces and left out.
+//!   box (the box of each shank, [`crate::FOOT_SEGMENTS`]); every other contact of the figure
+//!   with the scene (a shank's capsule, a hand, the pelvis in a fall) goes to [`Loads::rest`].
+//!   Contacts between segments are internal forces and left out.
 //! - The centre of pressure of a part is the mean of its contact points (MuJoCo's, midway between
 //!   the two surfaces) weighted by their normal forces and time; the torque is the moment of the
 //!   part's contact forces about that point, so that the mean force applied there with that
@@ -16,9 +16,10 @@
 //!   the free moment and the horizontal ones are small (the points lie within the penetration
 //!   depth of the floor).
 //! - The servo torques are MuJoCo's actuator forces at the start of each time step
-//!   (`actuator_force`: kv · (q̇_d − q̇), within the strength bounds, see [`crate::model`]); MuJoCo
-//!   integrates the servos' damping implicitly, so the torque acting over a time step is slightly
-//!   smaller where the joint speeds up towards q̇_d. They are zero in a passive step.
+//!   (`actuator_force`: kv · (q̇_d − q̇), within the strength bounds of
+//!   [`crate::JointStrength`]); MuJoCo integrates the servos' damping implicitly, so the torque
+//!   acting over a time step is slightly smaller where the joint speeds up towards q̇_d. They are
+//!   zero in a passive step.
 
 use crate::simulation::PhysicsModel;
 use crate::ContactPart;
