@@ -79,7 +79,8 @@ pub fn run(args: DemoArgs) -> Result<()> {
     let out = outputs.folder(&args.out)?;
     let options = ImportOptions::default();
     let test = load_motions(&[args.mocap.join(TEST)], &options)?.remove(0).centered();
-    let training = load_motions(&TRAINING.map(|f| args.mocap.join(f)), &options)?;
+    let training_files = TRAINING.map(|f| args.mocap.join(f));
+    let training = load_motions(&training_files, &options)?;
     println!(
         "test: CMU 02_01, {:.1} s at {:.2} m/s; training: {} motions of subjects 2 and 16 ({:.1} s)",
         test.duration_s(),
@@ -115,10 +116,11 @@ pub fn run(args: DemoArgs) -> Result<()> {
     for (name, motion, rig_name, scene, methods) in sequences {
         let dir = out.join(name);
         std::fs::create_dir(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        let options = SynthOptions { fps: 30.0, shape_jitter: 0.05, noise: Noise::Low, seed: 7, scene: scene.into() };
+        let options = SynthOptions { fps: 30.0, shape_jitter: 0.05, noise: Noise::Low, seed: 7, scene: scene.into(), keypoints: None };
         let cameras = rig(rig_name).unwrap_or_default();
         synthesize(motion, &cameras, &options, &dir, |_, _| {})?;
         let sequence = Sequence::load(&dir)?;
+        let invocation = super::invocation(&args.out.join(name), &training_files, training.len());
         for &(method, slug, prior, filter) in methods {
             let mut config = TrackConfig::new(prior, filter, cameras.len());
             if let Some(n) = args.particles {
@@ -131,7 +133,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
             let track_dir = dir.join(slug);
             std::fs::create_dir(&track_dir).with_context(|| format!("cannot create {}", track_dir.display()))?;
             let kinetics = resimulated(&outcome, &request.config)?.kinetics;
-            report::write_track_outputs(&track_dir, &format!("{name}: {method}"), &sequence, &outcome, &kinetics, &request.config, OVERLAY_EVERY)?;
+            super::write_track(&track_dir, &format!("{name}: {method}"), &sequence, &outcome, &kinetics, &request.config, &invocation, OVERLAY_EVERY)?;
             let (abs, rel) = (outcome.abs_mm(), outcome.rel_mm());
             let cell = |v: Option<(f64, f64)>| v.map_or("–".into(), |(m, s)| format!("{m:.1} ± {s:.1}"));
             let p = outcome.plausibility;
@@ -141,7 +143,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
             rows.push(ComparisonRow {
                 sequence: name.into(),
                 method: method.into(),
-                report: format!("{name}/{slug}/report.html"),
+                report: Some(format!("{name}/{slug}/report.html")),
                 overlay: sequence.cameras.first().map(|c| format!("{name}/{slug}/overlays/{}_{:06}.png", c.name, 0)),
                 abs_mm: abs,
                 rel_mm: rel,

@@ -14,6 +14,43 @@ pub mod simulate;
 pub mod synth;
 pub mod track;
 
+/// The program's version as the reports record it: the crate's, and `git describe` of the
+/// source it was built from.
+pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (", env!("DYNATRACK_GIT_DESCRIBE"), ")");
+
+/// This run's invocation for a track of `sequence` trained on `training` (files or folders as
+/// given), which held `training_motions` motions.
+pub fn invocation(sequence: &std::path::Path, training: &[std::path::PathBuf], training_motions: usize) -> report::Invocation {
+    report::Invocation {
+        command_line: std::env::args().collect(),
+        version: VERSION.into(),
+        sequence: sequence.display().to_string(),
+        training: training.iter().map(|p| p.display().to_string()).collect(),
+        training_motions,
+    }
+}
+
+/// Writes a track's outputs and report into `dir` (`report::write_track_outputs`) with its
+/// kinetics (of its mean re-simulated), silhouette overlap and provenance, and returns the
+/// overlap.
+#[allow(clippy::too_many_arguments)] // the outputs' sources, each used once; a struct would only rename them
+pub fn write_track(
+    dir: &std::path::Path,
+    title: &str,
+    sequence: &vision::Sequence,
+    scored: &eval::score::ScoredTrack,
+    kinetics: &control::Kinetics,
+    config: &::track::TrackConfig,
+    invocation: &report::Invocation,
+    overlay_every: usize,
+) -> anyhow::Result<eval::quality::SilhouetteOverlap> {
+    let run = &scored.run;
+    let overlap = eval::quality::silhouette_overlap(sequence, &run.figure, &run.track.poses)?;
+    let provenance = report::Provenance::new(invocation, &run.figure, run.figure_source, run.start_source, &run.scene, config);
+    report::write_track_outputs(dir, title, sequence, scored, kinetics, &overlap, &provenance, overlay_every)?;
+    Ok(overlap)
+}
+
 /// A tracking error with the command-line option that supplies what it misses.
 pub fn with_flags(error: eval::EvalError) -> anyhow::Error {
     use ::track::TrackError;
@@ -47,6 +84,12 @@ pub fn motion_path(spec: &str) -> &str {
         Some((path, frame)) if !frame.is_empty() && frame.chars().all(|c| c.is_ascii_digit()) => path,
         _ => spec,
     }
+}
+
+/// Reprojection against detected keypoints on one line: overall, then per view (mean/p95), px.
+pub fn reprojection_line(r: &vision::Reprojection) -> String {
+    let views: Vec<String> = r.views.iter().map(|v| format!("{} {:.1}/{:.1}", v.camera, v.mean, v.p95)).collect();
+    format!("reprojection against the keypoints: mean {:.1} px, 95th percentile {:.1} px ({})", r.mean, r.p95, views.join(", "))
 }
 
 /// Plausibility metrics on one line, in their units.

@@ -49,6 +49,10 @@ pub struct TrackArgs {
     /// The tracker's figure (JSON) [default: the first training motion's, else the default adult].
     #[arg(long)]
     figure: Option<PathBuf>,
+    /// Track with these views only (camera names, comma-separated), e.g. to hold one out and
+    /// check the track against its keypoints with `eval --keypoints` [default: all].
+    #[arg(long, value_delimiter = ',')]
+    views: Vec<String>,
     /// Random seed [default: 1, or the config file's].
     #[arg(long)]
     seed: Option<u64>,
@@ -109,8 +113,17 @@ struct TrackSummary {
     /// The figure's joints against the sequence's detected keypoints, px (with keypoints).
     #[serde(skip_serializing_if = "Option::is_none")]
     reprojection_px: Option<vision::Reprojection>,
+    quality: QualitySummary,
     timing: track::Timing,
     config: TrackConfig,
+}
+
+/// The track's quality without ground truth: the median silhouette overlap (IoU) of every view
+/// and the runs of frames where it collapsed (`eval::quality`).
+#[derive(serde::Serialize)]
+struct QualitySummary {
+    median_iou: std::collections::BTreeMap<String, f64>,
+    collapses: Vec<eval::quality::Collapse>,
 }
 
 /// Runs the command.
@@ -120,6 +133,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let mut outputs = Outputs::new(inputs);
     let out = outputs.folder(&args.out)?;
     let sequence = Sequence::load(&args.sequence)?;
+    let sequence = if args.views.is_empty() { sequence } else { sequence.with_views(&args.views)? };
     let text = args.config.as_deref().map(|path| body::bounds::read_text(path).with_context(|| format!("cannot read {}", path.display()))).transpose()?;
     if let Some(n) = args.particles {
         bounds::count("--particles", n, 1, bounds::MAX_PARTICLES)?;
@@ -136,6 +150,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         ConfigError::Bounds(e) => anyhow::anyhow!("{settings}: {e}"),
     })?;
     let training = if args.train.is_empty() { Vec::new() } else { load_motions(&args.train, &ImportOptions { skeleton: args.skeleton.clone(), ..ImportOptions::default() })? };
+    let invocation = super::invocation(&args.sequence, &args.train, training.len());
     let request = TrackRequest {
         config: config.clone(),
         training,
@@ -152,7 +167,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         Estimate::Simulated => (simulation.scored, Some(simulation.reanchored_frames.len())),
         Estimate::Mean => (outcome, None),
     };
-    report::write_track_outputs(&out, &args.sequence.display().to_string(), &sequence, &outcome, &simulation.kinetics, &config, args.overlay_every)?;
+    let overlap = super::write_track(&out, &args.sequence.display().to_string(), &sequence, &outcome, &simulation.kinetics, &config, &invocation, args.overlay_every)?;
     outputs.publish()?;
     let track = &outcome.run.track;
 
@@ -168,6 +183,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         reanchors,
         kinetics,
         reprojection_px: vision::track_reprojection(&sequence, &outcome.run.figure, &track.poses)?,
+        quality: QualitySummary { median_iou: overlap.views.iter().cloned().zip(overlap.medians()).collect(), collapses: overlap.collapses.clone() },
         timing: track.timing,
         config,
     };
@@ -179,8 +195,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
             print!(": error {:.1} ± {:.1} mm absolute, {:.1} ± {:.1} mm pelvis-relative", a.mean, a.std, r.mean, r.std);
         }
         if let Some(r) = &summary.reprojection_px {
-            let views: Vec<String> = r.views.iter().map(|v| format!("{} {:.1}/{:.1}", v.camera, v.mean, v.p95)).collect();
-            print!("\nreprojection against the keypoints: mean {:.1} px, 95th percentile {:.1} px ({})", r.mean, r.p95, views.join(", "));
+            print!("\n{}", super::reprojection_line(r));
         }
         println!("\nplausibility: {}", super::plausibility_line(&summary.plausibility));
         if let Some(truth) = &summary.truth_plausibility {
@@ -198,6 +213,11 @@ pub fn run(args: TrackArgs) -> Result<()> {
             100.0 * k.summary.stance_fraction.left,
             100.0 * k.summary.stance_fraction.right
         );
+        let medians: Vec<String> = summary.quality.median_iou.iter().map(|(view, m)| format!("{view} {m:.2}")).collect();
+        println!("median silhouette overlap (IoU): {}", medians.join(", "));
+        for collapse in &summary.quality.collapses {
+            println!("warning: the track may be lost: {collapse}");
+        }
         println!("wrote {}", args.out.display());
     }
     Ok(())
