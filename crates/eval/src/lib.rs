@@ -1,10 +1,11 @@
 //! Evaluation (§4 of the paper): pose error metrics in mm ([`metrics`]), physical plausibility
 //! ([`plausibility`]), comparing a motion with a ground truth ([`compare`]), scoring a track
 //! against the sequence's ground truth ([`score`]), its quality without one (the silhouette
-//! overlap, [`quality`]), and a track re-simulated into one
-//! physically valid motion ([`resimulation`]).
+//! overlap, [`quality`]), a track re-simulated into one physically valid motion
+//! ([`resimulation`]), and its kinetics held to its kinematics ([`kinetics`]).
 
 pub mod compare;
+pub mod kinetics;
 pub mod metrics;
 pub mod plausibility;
 pub mod quality;

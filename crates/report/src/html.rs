@@ -1,7 +1,8 @@
 //! The HTML report of a track, one self-contained page of sections, each a function of the
 //! [`ReportInput`]: a summary (with any warning of a collapsed track), the 3D view, the
 //! silhouette overlap per view, the errors over time and per joint (with ground truth), the key
-//! joint angles in degrees, the plausibility beside the ground truth's, the overlays and the
+//! joint angles in degrees, the plausibility beside the ground truth's, the vertical ground
+//! reaction per foot (the kinetics of the estimate re-simulated), the overlays and the
 //! provenance.
 //! A section is added by writing its function and listing it in [`html_report`].
 
@@ -26,6 +27,8 @@ pub struct ReportInput<'a> {
     pub provenance: &'a Provenance,
     /// The overlay images written beside the report.
     pub overlays: &'a [Overlay],
+    /// The loads of the estimate re-simulated.
+    pub kinetics: &'a control::Kinetics,
 }
 
 /// An overlay image of one view at one frame.
@@ -67,6 +70,7 @@ pub fn html_report(input: &ReportInput) -> Result<String, serde_json::Error> {
         marker_error_section(input),
         joint_angle_section(input),
         plausibility_section(input),
+        kinetics_section(input.kinetics),
         overlay_section(input),
         provenance_section(input.provenance)?,
     ];
@@ -172,6 +176,23 @@ fn plausibility_section(input: &ReportInput) -> String {
     }
     html.push_str("</table>\n");
     html
+}
+
+/// The vertical ground reaction on each foot over time, in body weights.
+fn kinetics_section(kinetics: &control::Kinetics) -> String {
+    if kinetics.frames.is_empty() {
+        return String::new();
+    }
+    let times: Vec<f64> = kinetics.frames.iter().map(|f| f.mid_s()).collect();
+    let [left, right] = [0, 1].map(|foot| kinetics.frames.iter().map(|f| f.loads.feet[foot].force_n.z / kinetics.weight_n).collect::<Vec<f64>>());
+    let series = [
+        Series { name: "left foot", values: &left, colour: PALETTE[0], dashed: false },
+        Series { name: "right foot", values: &right, colour: PALETTE[1], dashed: false },
+    ];
+    format!(
+        "<h2>Vertical ground reaction</h2>\n<p>The scene's vertical force on each foot over the body weight, each frame's mean, in the estimate re-simulated (<code>track.forces.mot</code>).</p>\n{}",
+        line_plot(&times, &series, "time (s)", "vertical force / body weight")
+    )
 }
 
 /// The estimate (and the ground truth) playing in 3D.

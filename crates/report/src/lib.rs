@@ -1,12 +1,13 @@
 //! Presentation of a track (§4 of the paper's results): the HTML report ([`html`]) with its
 //! plots ([`plot`], inline SVG) and its 3D view ([`viewer`]), the track's provenance
 //! ([`provenance`]), the files a track writes ([`outputs`]: motion, BVH, CSV, OpenSim, metrics in
-//! mm, silhouette overlap, provenance, overlays), the overlay images themselves ([`overlay`]: the
-//! figure over a recorded image, a montage) and one page comparing the tracks of several methods
-//! ([`comparison`]).
+//! mm, silhouette overlap, provenance, overlays; the kinetics as OpenSim tables, [`kinetics`]),
+//! the overlay images themselves ([`overlay`]: the figure over a recorded image, a montage) and
+//! one page comparing the tracks of several methods ([`comparison`]).
 
 pub mod comparison;
 pub mod html;
+pub mod kinetics;
 pub mod outputs;
 pub mod overlay;
 pub mod plot;

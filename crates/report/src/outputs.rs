@@ -1,13 +1,15 @@
 //! The files a track writes (§4 of the paper's results): the motion (`track.motion.json`), BVH,
-//! the joint-track CSV, OpenSim's `.trc` markers and `.mot` joint angles, `metrics.json` (errors
-//! in mm) with ground truth, `quality.json` (the silhouette overlap), `provenance.json`, overlay
+//! the joint-track CSV, OpenSim's `.trc` markers and `.mot` joint angles, the kinetics
+//! (`track.forces.mot`, `track.torques.mot`), `metrics.json` (errors in mm) with ground truth, `quality.json` (the silhouette overlap), `provenance.json`, overlay
 //! images (over the recorded video where the sequence keeps it, with a montage) and
 //! `report.html`.
 
 use crate::html::{html_report, Overlay, ReportInput};
+use crate::kinetics::{forces_mot, torques_mot};
 use crate::overlay::{montage, overlay_on_image};
 use crate::provenance::Provenance;
 use crate::ReportError;
+use control::Kinetics;
 use eval::quality::SilhouetteOverlap;
 use eval::score::{MarkerErrors, ScoredTrack};
 use mocap::{write_bvh, write_mot, write_tracks_at, write_trc, Motion, Tracks};
@@ -46,9 +48,21 @@ fn write(path: &Path, contents: &[u8]) -> Result<(), ReportError> {
 
 /// Writes a track's outputs into the folder `dir` (the command line's staging folder, or one
 /// inside it): the motion, BVH, joint-track CSV, OpenSim's `track.trc` markers and `track.mot`
-/// joint angles, `metrics.json` with ground truth, `quality.json` (`overlap`), `provenance.json`,
-/// overlays of every `overlay_every`-th frame (0: none) and `report.html` titled `title`.
-pub fn write_track_outputs(dir: &Path, title: &str, sequence: &Sequence, outcome: &ScoredTrack, overlap: &SilhouetteOverlap, provenance: &Provenance, overlay_every: usize) -> Result<(), ReportError> {
+/// joint angles, `kinetics` (the track's, from its estimate re-simulated) as `track.forces.mot`
+/// and `track.torques.mot`, `metrics.json` with ground truth, `quality.json` (`overlap`),
+/// `provenance.json`, overlays of every `overlay_every`-th frame (0: none) and `report.html`
+/// titled `title`.
+#[allow(clippy::too_many_arguments)] // each is one of the outputs' sources; a struct of them would only rename them
+pub fn write_track_outputs(
+    dir: &Path,
+    title: &str,
+    sequence: &Sequence,
+    outcome: &ScoredTrack,
+    kinetics: &Kinetics,
+    overlap: &SilhouetteOverlap,
+    provenance: &Provenance,
+    overlay_every: usize,
+) -> Result<(), ReportError> {
     let (track, figure) = (&outcome.run.track, &outcome.run.figure);
     let metrics = outcome.errors.as_ref().zip(outcome.marker_errors.as_ref()).map(|(errors, markers)| {
         let ((am, asd), (rm, rsd)) = (errors.absolute(), errors.relative());
@@ -73,13 +87,15 @@ pub fn write_track_outputs(dir: &Path, title: &str, sequence: &Sequence, outcome
     let markers = Tracks::of_poses(figure, &track.poses, &track.times_s);
     write(&dir.join("track.trc"), write_trc(&markers, "track.trc").as_bytes())?;
     write(&dir.join("track.mot"), write_mot(&track.poses, &track.times_s, "track").as_bytes())?;
+    write(&dir.join("track.forces.mot"), forces_mot(kinetics, "track.forces").as_bytes())?;
+    write(&dir.join("track.torques.mot"), torques_mot(kinetics, "track.torques").as_bytes())?;
     if let Some(m) = &metrics {
         write(&dir.join("metrics.json"), serde_json::to_string_pretty(m)?.as_bytes())?;
     }
     write(&dir.join("quality.json"), serde_json::to_string_pretty(overlap)?.as_bytes())?;
     write(&dir.join("provenance.json"), serde_json::to_string_pretty(provenance)?.as_bytes())?;
     let overlays = if overlay_every > 0 { write_overlays(dir, sequence, figure, track, overlay_every)? } else { Vec::new() };
-    let report = html_report(&ReportInput { title, scored: outcome, overlap, provenance, overlays: &overlays })?;
+    let report = html_report(&ReportInput { title, scored: outcome, overlap, provenance, overlays: &overlays, kinetics })?;
     write(&dir.join("report.html"), report.as_bytes())?;
     Ok(())
 }

@@ -31,12 +31,23 @@ pub fn invocation(sequence: &std::path::Path, training: &[std::path::PathBuf], t
 }
 
 /// Writes a track's outputs and report into `dir` (`report::write_track_outputs`) with its
-/// silhouette overlap and provenance, and returns the overlap.
-pub fn write_track(dir: &std::path::Path, title: &str, sequence: &vision::Sequence, scored: &eval::score::ScoredTrack, config: &::track::TrackConfig, invocation: &report::Invocation, overlay_every: usize) -> anyhow::Result<eval::quality::SilhouetteOverlap> {
+/// kinetics (of its mean re-simulated), silhouette overlap and provenance, and returns the
+/// overlap.
+#[allow(clippy::too_many_arguments)] // the outputs' sources, each used once; a struct would only rename them
+pub fn write_track(
+    dir: &std::path::Path,
+    title: &str,
+    sequence: &vision::Sequence,
+    scored: &eval::score::ScoredTrack,
+    kinetics: &control::Kinetics,
+    config: &::track::TrackConfig,
+    invocation: &report::Invocation,
+    overlay_every: usize,
+) -> anyhow::Result<eval::quality::SilhouetteOverlap> {
     let run = &scored.run;
     let overlap = eval::quality::silhouette_overlap(sequence, &run.figure, &run.track.poses)?;
     let provenance = report::Provenance::new(invocation, &run.figure, run.figure_source, run.start_source, &run.scene, config);
-    report::write_track_outputs(dir, title, sequence, scored, &overlap, &provenance, overlay_every)?;
+    report::write_track_outputs(dir, title, sequence, scored, kinetics, &overlap, &provenance, overlay_every)?;
     Ok(overlap)
 }
 
