@@ -21,6 +21,9 @@ pub struct ComparisonRow {
     pub abs_mm: Option<(f64, f64)>,
     /// Mean and standard deviation of the pelvis-relative error, mm.
     pub rel_mm: Option<(f64, f64)>,
+    /// Mean distance of the figure's projected joints to the detected keypoints, px (sequences
+    /// with keypoints: real video, where there is no ground truth).
+    pub reprojection_px: Option<f64>,
     /// The track's plausibility.
     pub plausibility: Plausibility,
     /// The ground truth's plausibility at the track's frame times.
@@ -49,13 +52,13 @@ pub fn comparison_page(title: &str, intro: &str, rows: &[ComparisonRow]) -> Stri
             sequences.push(&row.sequence);
         }
     }
-    let header = "<tr><th>method</th><th>abs error (mm)</th><th>rel error (mm)</th><th>penetration (mm)</th><th>floating (mm)</th><th>flight (s)</th><th>foot skate (m/s)</th><th>jitter (m/s³)</th><th>frames/s</th><th>overlay</th></tr>\n";
+    let header = "<tr><th>method</th><th>abs error (mm)</th><th>rel error (mm)</th><th>reprojection (px)</th><th>penetration (mm)</th><th>floating (mm)</th><th>flight (s)</th><th>foot skate (m/s)</th><th>jitter (m/s³)</th><th>frames/s</th><th>overlay</th></tr>\n";
     let mean_std = |v: Option<(f64, f64)>| v.map_or("–".into(), |(m, s)| format!("{m:.1} ± {s:.1}"));
     for sequence in sequences {
         let of_sequence: Vec<&ComparisonRow> = rows.iter().filter(|r| r.sequence == sequence).collect();
         html.push_str(&format!("<h2>{}</h2>\n<table>\n{header}", escape(sequence)));
         if let Some(truth) = of_sequence.iter().find_map(|r| r.truth_plausibility) {
-            html.push_str(&format!("<tr class=\"truth\"><td>ground truth</td><td>0</td><td>0</td>{}<td></td><td></td></tr>\n", plausibility_cells(&truth)));
+            html.push_str(&format!("<tr class=\"truth\"><td>ground truth</td><td>0</td><td>0</td><td></td>{}<td></td><td></td></tr>\n", plausibility_cells(&truth)));
         }
         for row in of_sequence {
             let overlay = row.overlay.as_ref().map_or(String::new(), |o| format!("<a href=\"{0}\"><img src=\"{0}\" alt=\"overlay\"></a>", escape(o)));
@@ -64,9 +67,10 @@ pub fn comparison_page(title: &str, intro: &str, rows: &[ComparisonRow]) -> Stri
                 None => escape(&row.method),
             };
             html.push_str(&format!(
-                "<tr><td>{method}</td><td>{}</td><td>{}</td>{}<td>{:.1}</td><td>{overlay}</td></tr>\n",
+                "<tr><td>{method}</td><td>{}</td><td>{}</td><td>{}</td>{}<td>{:.1}</td><td>{overlay}</td></tr>\n",
                 mean_std(row.abs_mm),
                 mean_std(row.rel_mm),
+                row.reprojection_px.map_or("–".into(), |px| format!("{px:.1}")),
                 plausibility_cells(&row.plausibility),
                 row.frames_per_s
             ));
@@ -94,6 +98,7 @@ mod tests {
             overlay: None,
             abs_mm: Some((abs, 1.0)),
             rel_mm: Some((abs - 2.0, 1.0)),
+            reprojection_px: None,
             plausibility: plausibility(0.25),
             truth_plausibility: Some(plausibility(0.04)),
             frames_per_s: 10.0,

@@ -96,6 +96,7 @@ fn bench_page(results: &std::collections::BTreeMap<String, experiments::bench::M
                 overlay: None,
                 abs_mm: Some((r.abs_mm.mean, r.abs_mm.std)),
                 rel_mm: Some((r.rel_mm.mean, r.rel_mm.std)),
+                reprojection_px: None,
                 plausibility: r.plausibility,
                 truth_plausibility: Some(r.truth_plausibility),
                 frames_per_s: r.frames_per_s,

@@ -9,7 +9,9 @@
 //! not make: a figure 8 % longer and 20 kg heavier than the tracker's, at a 1 ms physics step
 //! (the tracker's is 1/300 s), walking off a 0.5 m ledge without motor forces (§4.8 of the paper:
 //! an impact the walking exemplars know nothing of), tracked with the physics, passive and
-//! annealed kinematic priors. Every track has its outputs and `report.html`
+//! annealed kinematic priors. When the shared data is there, the Pose2Sim demo's 4 real videos
+//! too: a sequence built from them and tracked from its keypoints ([`track_video`]). Every
+//! track has its outputs and `report.html`
 //! (`<sequence>/<method>/`); `index.html` compares them all and `results.md` is the table.
 
 use crate::output::{write, Outputs};
@@ -65,6 +67,20 @@ pub struct DemoArgs {
     /// 4 views and 1000 with one].
     #[arg(long)]
     particles: Option<usize>,
+    /// Real video to track too: a folder laid out as the shared data's Pose2Sim demo
+    /// (`videos/cam01.mp4` … `cam04.mp4`, `calibration/Calib.qca.txt`) [default: the one in
+    /// `$DYNATRACK_DATA` or `../shared/data`, when there is one].
+    #[arg(long)]
+    video: Option<PathBuf>,
+}
+
+/// The methods the demo tracks real video with.
+const VIDEO_METHODS: [Method; 2] = [SMOOTH_APF5, PHYSICS_APF3];
+
+/// The Pose2Sim demo's folder under the shared data, if it is there.
+fn default_video() -> Option<PathBuf> {
+    let data = std::env::var_os("DYNATRACK_DATA").map_or_else(|| PathBuf::from("../shared/data"), PathBuf::from);
+    Some(data.join("real/pose2sim-4view-video")).filter(|dir| dir.join("calibration/Calib.qca.txt").is_file())
 }
 
 /// Runs the command.
@@ -147,16 +163,76 @@ pub fn run(args: DemoArgs) -> Result<()> {
                 overlay: sequence.cameras.first().map(|c| format!("{name}/{slug}/overlays/{}_{:06}.png", c.name, 0)),
                 abs_mm: abs,
                 rel_mm: rel,
+                reprojection_px: None,
                 plausibility: p,
                 truth_plausibility: outcome.truth_plausibility,
                 frames_per_s: outcome.run.frames_per_s(),
             });
         }
     }
+    match args.video.clone().or_else(default_video) {
+        Some(video) => {
+            let mut video_rows = track_video(&video, &out.join("video-4view"), &training, &training_files, args.particles)?;
+            for row in &video_rows {
+                let reprojection = row.reprojection_px.map_or("–".into(), |px| format!("– (reprojection {px:.1} px)"));
+                let line = format!("| video-4view | {} | {reprojection} | – | {:.1} | {:.3} | {:.1} |", row.method, row.plausibility.penetration_mm, row.plausibility.skate_m_per_s, row.frames_per_s);
+                let _ = writeln!(table, "{line}");
+            }
+            rows.append(&mut video_rows);
+        }
+        None => println!("real video: skipped (no Pose2Sim demo in $DYNATRACK_DATA or ../shared/data; name one with --video)"),
+    }
     write(&out.join("results.md"), table.as_bytes())?;
-    let intro = "<p>CMU subject 2's walk 02_01 (2 s, held out), the priors trained on 02_02 and on subject 16's walks in two skeletons; rendered in 4 views and in 1 view with a person of jittered shape and background-subtraction noise. The ledge fall was simulated by another figure (8 % longer, 20 kg heavier) at a 1 ms physics step. Errors are the 15-marker distances of the paper's §4.1; the ground truth's own plausibility is the first row of each table.</p>";
+    let intro = "<p>CMU subject 2's walk 02_01 (2 s, held out), the priors trained on 02_02 and on subject 16's walks in two skeletons; rendered in 4 views and in 1 view with a person of jittered shape and background-subtraction noise. The ledge fall was simulated by another figure (8 % longer, 20 kg heavier) at a 1 ms physics step. The real video (when the shared data is there) is the Pose2Sim demo's 4 views, one person balancing and lunging, started from its keypoints; with no ground truth, its check is the reprojection of the figure's joints against the detected keypoints. Errors are the 15-marker distances of the paper's §4.1; the ground truth's own plausibility is the first row of each table.</p>";
     write(&out.join("index.html"), comparison_page("dynatrack demo: every method on real motion capture", intro, &rows).as_bytes())?;
     outputs.publish()?;
     println!("wrote {} (open {}/index.html)", args.out.display(), args.out.display());
     Ok(())
+}
+
+/// Real video end to end: a sequence built from the Pose2Sim demo's 4 videos in `video` (masks,
+/// keypoints, offsets, floor) into `dir`, tracked from its keypoints by [`VIDEO_METHODS`]; the
+/// rows of the comparison page, with the reprojection against the keypoints.
+fn track_video(video: &std::path::Path, dir: &std::path::Path, training: &[Motion], training_files: &[PathBuf], particles: Option<usize>) -> Result<Vec<ComparisonRow>> {
+    let videos: Vec<PathBuf> = (1..=4).map(|c| video.join(format!("videos/cam0{c}.mp4"))).collect();
+    let calib = video.join("calibration/Calib.qca.txt");
+    let seq = dir.join("sequence");
+    println!("real video: {} (4 views)", video.display());
+    super::sequence::run(super::sequence::SequenceArgs::of_videos(videos, calib, seq.clone()))?;
+    let sequence = Sequence::load(&seq)?;
+    let largest_side_px = sequence.cameras.iter().map(|c| c.width.max(c.height)).max().unwrap_or(vision::WORKING_SIDE_PX);
+    let invocation = super::invocation(&seq, training_files, training.len());
+    let mut rows = Vec::new();
+    for (method, slug, prior, filter) in VIDEO_METHODS {
+        let overrides = track::Overrides { prior: Some(prior), filter: Some(filter), particles, seed: None };
+        let config = TrackConfig::resolve(None, sequence.cameras.len(), largest_side_px, overrides)?;
+        let request = TrackRequest { config, training: training.to_vec(), figure: None, start: None };
+        let outcome = track_and_score(&sequence, &request, |_| {}).map_err(super::with_flags)?;
+        let track_dir = dir.join(slug);
+        std::fs::create_dir(&track_dir).with_context(|| format!("cannot create {}", track_dir.display()))?;
+        let kinetics = resimulated(&outcome, &request.config)?.kinetics;
+        super::write_track(&track_dir, &format!("video-4view: {method}"), &sequence, &outcome, &kinetics, &request.config, &invocation, OVERLAY_EVERY)?;
+        let reprojection = vision::track_reprojection(&sequence, &outcome.run.figure, &outcome.run.track.poses)?;
+        let p = outcome.plausibility;
+        println!(
+            "| video-4view | {method} | reprojection {} px | penetration {:.1} mm | skate {:.3} m/s | {:.1} frames/s |",
+            reprojection.as_ref().map_or("–".into(), |r| format!("{:.1}", r.mean)),
+            p.penetration_mm,
+            p.skate_m_per_s,
+            outcome.run.frames_per_s()
+        );
+        rows.push(ComparisonRow {
+            sequence: "video-4view".into(),
+            method: method.into(),
+            report: Some(format!("video-4view/{slug}/report.html")),
+            overlay: Some(format!("video-4view/{slug}/overlays/montage.png")),
+            abs_mm: None,
+            rel_mm: None,
+            reprojection_px: reprojection.map(|r| r.mean),
+            plausibility: p,
+            truth_plausibility: None,
+            frames_per_s: outcome.run.frames_per_s(),
+        });
+    }
+    Ok(rows)
 }

@@ -61,6 +61,14 @@ pub struct SequenceArgs {
     json: bool,
 }
 
+impl SequenceArgs {
+    /// The options of a sequence of `videos` with `calib` written to `out`, every other option
+    /// at its default (the demo's).
+    pub fn of_videos(videos: Vec<PathBuf>, calib: PathBuf, out: PathBuf) -> SequenceArgs {
+        SequenceArgs { videos, calib: vec![calib], out, fps: None, frames: None, offsets: None, max_offset: 30, floor: "calibration".into(), models: default_models_dir(), json: false }
+    }
+}
+
 /// `A:B` as a frame range.
 fn parse_range(text: &str) -> Result<(usize, usize)> {
     let range = text.split_once(':').and_then(|(a, b)| Some((a.parse::<usize>().ok()?, b.parse::<usize>().ok()?)));
