@@ -383,8 +383,9 @@ fn sequence_from_the_pose2sim_videos_is_one_the_tracker_reads() {
     assert!(summary["reprojection_px"]["mean"].as_f64().unwrap() < 60.0, "{summary}");
     let montage = image::open(tracked.join("overlays/montage.png")).unwrap();
     assert_eq!(montage.height(), 4 * (320 + 4), "a row of tiles per view");
-    let overlay = image::open(tracked.join("overlays/cam03_000002.png")).unwrap().to_rgb8();
-    let yellow = overlay.pixels().filter(|p| p.0 == [255, 220, 0]).count();
+    let overlay = image::open(tracked.join("overlays/cam03_000002.jpg")).unwrap().to_rgb8();
+    // JPEG moves colours a little: the skeleton's yellow within a few levels.
+    let yellow = overlay.pixels().filter(|p| p.0[0] > 230 && (200..240).contains(&p.0[1]) && p.0[2] < 40).count();
     assert!(yellow > 1000, "the skeleton is drawn over the video ({yellow} px)");
     std::fs::remove_dir_all(&dir).unwrap();
 }

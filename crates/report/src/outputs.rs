@@ -105,9 +105,9 @@ const MONTAGE_FRAMES: usize = 5;
 /// Height of a montage tile, px.
 const MONTAGE_TILE_PX: u32 = 320;
 
-/// Writes `overlays/<camera>_<frame>.png` for every `every`-th frame: the figure over the
-/// recorded image where the sequence keeps one (with the detected keypoints), else over the
-/// mask; and, with recorded images, `overlays/montage.png` (views in rows, 5 frames spread over
+/// Writes an overlay of every view for every `every`-th frame: `overlays/<camera>_<frame>.jpg`,
+/// the figure over the recorded image where the sequence keeps one (with the detected
+/// keypoints), else `overlays/<camera>_<frame>.png`, over the mask; and, with recorded images, `overlays/montage.png` (views in rows, 5 frames spread over
 /// the sequence in columns). Returns the overlays (the montage is not one of them).
 fn write_overlays(dir: &Path, sequence: &Sequence, figure: &body::Figure, track: &track::Track, every: usize) -> Result<Vec<Overlay>, ReportError> {
     create_folder(&dir.join("overlays"))?;
@@ -130,12 +130,21 @@ fn write_overlays(dir: &Path, sequence: &Sequence, figure: &body::Figure, track:
             let mut model = vision::Mask::new(camera.width, camera.height);
             vision::render_silhouette(figure, &segments, camera, &mut model, &mut raster);
             let seen = keypoints.as_ref().and_then(|tracks| tracks[v][f].as_deref());
-            let image = match sequence.image(v, f)? {
-                Some(recorded) => overlay_on_image(&recorded, &model, camera, &markers, seen),
-                None => mask.overlay(&model),
+            // Over a recorded photograph a JPEG (a tenth of a PNG's size); over a mask a PNG.
+            let (image, name) = match sequence.image(v, f)? {
+                Some(recorded) => {
+                    let image = overlay_on_image(&recorded, &model, camera, &markers, seen);
+                    let name = format!("overlays/{}_{f:06}.jpg", camera.name);
+                    vision::save_jpeg(&image, &dir.join(&name))?;
+                    (image, name)
+                }
+                None => {
+                    let image = mask.overlay(&model);
+                    let name = format!("overlays/{}_{f:06}.png", camera.name);
+                    save(&image, &name)?;
+                    (image, name)
+                }
             };
-            let name = format!("overlays/{}_{f:06}.png", camera.name);
-            save(&image, &name)?;
             names.push(Overlay { path: name, view: camera.name.clone(), frame: f, time_s: track.times_s[f] });
             if sequence.views[v].images.is_some() && montage_frames.contains(&f) {
                 rows[v].push(image);
