@@ -650,6 +650,17 @@ fn option_cases(cases: &mut Vec<Case>) {
         cases.push(config(&toml, fragment));
     }
     cases.push(case(&format!("{track} --config {{W}}/missing.toml"), "missing.toml"));
+    for (setting, fragment) in [
+        ("nonsense", "--set `nonsense` is not KEY=VALUE"),
+        ("likelihood.downscale=0", "likelihood.downscale = 0"),
+        ("particles=many", "--set: line 1"),
+        ("likelihood..alpha=1", "sections joined by dots"),
+        ("particles.x=1", "--set: line 1: invalid type: map"),
+        ("unknown=1", "unknown field `unknown`"),
+    ] {
+        cases.push(case(&format!("{track} --set {setting}"), fragment));
+    }
+    cases.push(case(&format!("{track} --config {{W}}/c.toml --set particles.x=1"), "`particles` is a setting, not a section").file("c.toml", "particles = 5\n"));
     // Nesting 100,000 deep in the JSON and TOML parsers: a limit, not a stack overflow.
     let deep = |open: &str, close: &str| format!("{}{}", open.repeat(100_000), close.repeat(100_000));
     cases.push(case(&format!("{track} --config {{W}}/deep.toml"), "recursion limit").file("deep.toml", format!("particles = {}\n", deep("[", "]"))));

@@ -215,6 +215,19 @@ fn a_lost_track_is_warned_of_and_eval_takes_the_recorded_scene() {
 }
 
 #[test]
+fn settings_given_with_set_reach_the_tracker_and_the_named_options_win() {
+    let root = temp_dir("set");
+    let (_, sequence) = rendered_walk(&root);
+    let out = root.join("out");
+    let set = ["--set", "likelihood.temperature=0.1", "--set", "prior=smooth", "--set", "particles=50", "--set", "regression.k=6"];
+    let mut args = vec!["track", sequence.to_str().unwrap(), "--particles", "20", "--overlay-every", "0", "--out", out.to_str().unwrap(), "--json"];
+    args.extend(set);
+    let config = json(&dynatrack(&args))["config"].clone();
+    assert_eq!((config["likelihood"]["temperature"].as_f64(), config["prior"].as_str()), (Some(0.1), Some("smooth")), "{config}");
+    assert_eq!((config["particles"].as_u64(), config["regression"]["k"].as_u64()), (Some(20), Some(6)), "{config}");
+}
+
+#[test]
 fn the_report_loads_in_headless_chromium_with_its_3d_view_drawn() {
     let root = temp_dir("chromium");
     let (_, sequence) = rendered_walk(&root);

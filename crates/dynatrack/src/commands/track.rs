@@ -2,7 +2,7 @@
 
 use crate::output::Outputs;
 use crate::progress::progress;
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use body::{bounds, Figure};
 use eval::metrics::MeanStd;
 use eval::kinetics::KineticsReport;
@@ -33,6 +33,11 @@ pub struct TrackArgs {
     /// A TOML file of tracker settings (see the README); command-line options override it.
     #[arg(long)]
     config: Option<PathBuf>,
+    /// Any tracker setting, as the config file names it (`KEY=VALUE`, repeatable; a dotted key
+    /// for a section's: `--set likelihood.keypoint_weight=0` `--set regression.k=6`); over the
+    /// config file; `--prior`, `--filter`, `--particles` and `--seed` still win.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
     /// Particles (per layer for apf) [default: 250 with several views, 1000 with one].
     #[arg(long)]
     particles: Option<usize>,
@@ -135,6 +140,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let sequence = Sequence::load(&args.sequence)?;
     let sequence = if args.views.is_empty() { sequence } else { sequence.with_views(&args.views)? };
     let text = args.config.as_deref().map(|path| body::bounds::read_text(path).with_context(|| format!("cannot read {}", path.display()))).transpose()?;
+    let text = with_settings(text, &args.set)?;
     if let Some(n) = args.particles {
         bounds::count("--particles", n, 1, bounds::MAX_PARTICLES)?;
     }
@@ -145,7 +151,12 @@ pub fn run(args: TrackArgs) -> Result<()> {
     });
     let overrides = Overrides { prior: args.prior, filter, particles: args.particles, seed: args.seed };
     let largest_side_px = sequence.cameras.iter().map(|c| c.width.max(c.height)).max().unwrap_or(vision::WORKING_SIDE_PX);
-    let settings = args.config.as_deref().map_or("settings".into(), |p| p.display().to_string());
+    let settings = match (&args.config, args.set.is_empty()) {
+        (Some(path), true) => path.display().to_string(),
+        (Some(path), false) => format!("{} with --set", path.display()),
+        (None, false) => "--set".into(),
+        (None, true) => "settings".into(),
+    };
     let config = TrackConfig::resolve(text.as_deref(), sequence.cameras.len(), largest_side_px, overrides).map_err(|e| match e {
         ConfigError::Toml(e) => anyhow::anyhow!("{settings}: {}", toml_error(text.as_deref().unwrap_or_default(), &e)),
         ConfigError::Bounds(e) => anyhow::anyhow!("{settings}: {e}"),
@@ -213,6 +224,36 @@ pub fn run(args: TrackArgs) -> Result<()> {
         println!("wrote {}", args.out.display());
     }
     Ok(())
+}
+
+/// The config file's text with each `--set KEY=VALUE` applied (the value as TOML, else as a
+/// string: `--set prior=smooth`), as TOML text; None when neither is given.
+fn with_settings(file: Option<String>, settings: &[String]) -> Result<Option<String>> {
+    if settings.is_empty() {
+        return Ok(file);
+    }
+    let mut table: toml::Table = match &file {
+        Some(text) => toml::from_str(text).map_err(|e| anyhow::anyhow!("{}", toml_error(text, &e)))?,
+        None => toml::Table::new(),
+    };
+    for setting in settings {
+        let quoted = body::quote::excerpt(setting);
+        let Some((key, value)) = setting.split_once('=') else { bail!("--set `{quoted}` is not KEY=VALUE") };
+        let path: Vec<&str> = key.trim().split('.').collect();
+        if path.iter().any(|part| part.is_empty() || !part.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')) {
+            bail!("--set `{quoted}`: the key must be a setting's name, its sections joined by dots (e.g. likelihood.downscale)");
+        }
+        let value = value.trim();
+        let parsed = toml::from_str::<toml::Table>(&format!("value = {value}")).ok().and_then(|mut t| t.remove("value")).unwrap_or_else(|| toml::Value::String(value.into()));
+        let (last, sections) = path.split_last().expect("a key has a part");
+        let mut at = &mut table;
+        for section in sections {
+            let entry = at.entry(section.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            at = entry.as_table_mut().with_context(|| format!("--set `{quoted}`: `{section}` is a setting, not a section"))?;
+        }
+        at.insert(last.to_string(), parsed);
+    }
+    Ok(Some(toml::to_string(&table)?))
 }
 
 /// A TOML error on one line: the line of the input it points at and the parser's message, with
