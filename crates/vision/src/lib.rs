@@ -32,7 +32,7 @@ pub use calibration::{load_calibration, parse_image_size};
 pub use camera::{cameras_from_json_value, check_unique_names, cameras_to_json, load_bouguet_cal, load_cameras_json, load_opencv_yaml, Camera};
 pub use error::VisionError;
 pub use image_file::{load_rgb, save_jpeg};
-pub use likelihood::{downscale_for, LikelihoodConfig, LikelihoodScratch, Observation, SilhouetteLikelihood, WORKING_SIDE_PX};
+pub use likelihood::{downscale_for, LikelihoodConfig, LikelihoodScratch, Observation, SilhouetteLikelihood, COVERAGE_LEVELS, WORKING_SIDE_PX};
 pub use mask::Mask;
 pub use pose2sim_toml::{cameras_to_pose2sim_toml, load_pose2sim_toml};
 pub use qualisys::load_qualisys;

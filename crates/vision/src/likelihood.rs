@@ -174,10 +174,10 @@ impl SilhouetteLikelihood {
         for (v, camera) in self.cameras.iter().enumerate() {
             let model = &mut scratch.model[v];
             render_silhouette(figure, &frames, camera, model, &mut scratch.raster);
-            let model_count = model.count();
+            let levels: [&Mask; COVERAGE_LEVELS.len()] = std::array::from_fn(|l| &observation.levels[v][l]);
+            let (model_count, overlaps) = model.count_and_overlaps(levels);
             let mut cost = 0.0;
-            for (level, &observed) in observation.levels[v].iter().zip(&observation.counts[v]) {
-                let both = model.overlap(level);
+            for (&both, &observed) in overlaps.iter().zip(&observation.counts[v]) {
                 let unexplained = if model_count == 0 { 1.0 } else { (model_count - both) as f64 / model_count as f64 };
                 let uncovered = if observed == 0 { 0.0 } else { (observed - both) as f64 / observed as f64 };
                 cost += (1.0 - alpha) * unexplained + alpha * uncovered;

@@ -82,24 +82,39 @@ impl Mask {
     /// Sets pixels `x0..x1` (clipped to the image) of row `y`.
     #[inline]
     pub fn set_span(&mut self, y: u32, x0: i64, x1: i64) {
-        let x0 = x0.max(0) as usize;
-        let x1 = (x1.min(self.width as i64)).max(0) as usize;
-        if x0 >= x1 || y >= self.height {
+        self.set_spans(y..y.saturating_add(1), |_| (x0, x1));
+    }
+
+    /// Sets, in each row `y` of `rows` (clipped to the image) from the top down, the pixels
+    /// `x0..x1` (clipped) of `(x0, x1) = span(y)`: a shape filled in one pass.
+    #[inline]
+    pub fn set_spans(&mut self, rows: std::ops::Range<u32>, mut span: impl FnMut(u32) -> (i64, i64)) {
+        let rows = rows.start as usize..(rows.end.min(self.height)) as usize;
+        if rows.is_empty() || self.words_per_row == 0 {
             return;
         }
-        self.touch(y as usize);
-        let row = &mut self.bits[y as usize * self.words_per_row..(y as usize + 1) * self.words_per_row];
-        let (first, last) = (x0 >> 6, (x1 - 1) >> 6);
-        let head = !0u64 << (x0 & 63);
-        let tail = !0u64 >> (63 - ((x1 - 1) & 63));
-        if first == last {
-            row[first] |= head & tail;
-        } else {
-            row[first] |= head;
-            for word in &mut row[first + 1..last] {
-                *word = !0;
+        self.touch(rows.start);
+        self.touch(rows.end - 1);
+        let width = self.width as i64;
+        let words = &mut self.bits[rows.start * self.words_per_row..rows.end * self.words_per_row];
+        for (y, row) in rows.zip(words.chunks_exact_mut(self.words_per_row)) {
+            let (x0, x1) = span(y as u32);
+            let (x0, x1) = (x0.max(0) as usize, x1.min(width).max(0) as usize);
+            if x0 >= x1 {
+                continue;
             }
-            row[last] |= tail;
+            let (first, last) = (x0 >> 6, (x1 - 1) >> 6);
+            let head = !0u64 << (x0 & 63);
+            let tail = !0u64 >> (63 - ((x1 - 1) & 63));
+            if first == last {
+                row[first] |= head & tail;
+            } else {
+                row[first] |= head;
+                for word in &mut row[first + 1..last] {
+                    *word = !0;
+                }
+                row[last] |= tail;
+            }
         }
     }
 
@@ -113,6 +128,22 @@ impl Mask {
         let live = self.live_words();
         let other_words = other.bits.get(live.clone()).unwrap_or(&[]);
         self.bits[live].iter().zip(other_words).map(|(a, b)| (a & b).count_ones()).sum()
+    }
+
+    /// Number of set pixels, and of pixels set both here and in each of `others` (the same size;
+    /// panics otherwise): one pass over the rows that may hold set pixels.
+    pub fn count_and_overlaps<const N: usize>(&self, others: [&Mask; N]) -> (u32, [u32; N]) {
+        assert!(others.iter().all(|other| (other.width, other.height) == (self.width, self.height)), "masks of different sizes");
+        let live = self.live_words();
+        let others = others.map(|other| &other.bits[live.clone()]);
+        let (mut count, mut overlaps) = (0, [0; N]);
+        for (i, &word) in self.bits[live].iter().enumerate() {
+            count += word.count_ones();
+            for (overlap, other) in overlaps.iter_mut().zip(&others) {
+                *overlap += (word & other[i]).count_ones();
+            }
+        }
+        (count, overlaps)
     }
 
     /// Pixels set here or in `other`.
@@ -269,6 +300,19 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn one_pass_counts_equal_the_separate_ones() {
+        let m = speckled(131, 37);
+        let mut others = [Mask::new(131, 37), speckled(131, 37), Mask::new(131, 37)];
+        others[0].set_spans(3..30, |y| (y as i64 - 5, 2 * y as i64 + 70));
+        let wedge = others[0].clone();
+        others[1].subtract(&wedge);
+        others[2].set_span(36, 0, 131);
+        let (count, overlaps) = m.count_and_overlaps([&others[0], &others[1], &others[2]]);
+        assert_eq!(count, m.count());
+        assert_eq!(overlaps, [m.overlap(&others[0]), m.overlap(&others[1]), m.overlap(&others[2])]);
     }
 
     #[test]

@@ -246,7 +246,7 @@ fn fill_convex(polygon: &[Vector2<f64>], mask: &mut Mask) {
         edge_end_y: f64,
     }
     let mut chains = [Chain { next: top, step: 1, x: 0.0, dx: 0.0, edge_end_y: f64::NEG_INFINITY }, Chain { next: top, step: n - 1, x: 0.0, dx: 0.0, edge_end_y: f64::NEG_INFINITY }];
-    for row in first_row..=last_row {
+    mask.set_spans(first_row as u32..last_row as u32 + 1, |row| {
         let y = row as f64;
         let mut xs = [0.0; 2];
         for (c, chain) in chains.iter_mut().enumerate() {
@@ -270,8 +270,8 @@ fn fill_convex(polygon: &[Vector2<f64>], mask: &mut Mask) {
             chain.x += chain.dx;
         }
         let (left, right) = if xs[0] < xs[1] { (xs[0], xs[1]) } else { (xs[1], xs[0]) };
-        mask.set_span(row as u32, left.ceil() as i64, right.floor() as i64 + 1);
-    }
+        (left.ceil() as i64, right.floor() as i64 + 1)
+    });
 }
 
 /// Whether a world point lies inside a visual shape placed by `rotation` and `origin`.

@@ -141,6 +141,56 @@ fn the_true_pose_beats_perturbed_poses_in_every_view() {
 }
 
 #[test]
+fn view_costs_equal_the_pixel_by_pixel_costs() {
+    // The likelihood counts the model and its overlaps with the observation's coverage masks
+    // word by word; here each pixel is visited on its own, on random poses scored against
+    // another pose's observation.
+    let figure = Figure::default();
+    let cameras = rig("ring4").unwrap();
+    let config = LikelihoodConfig::default();
+    let likelihood = SilhouetteLikelihood::new(&cameras, config);
+    let mut scratch = likelihood.scratch();
+    let mut raster = RasterScratch::default();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(23);
+    for _ in 0..10 {
+        let observed_pose = walking_pose(&figure, &mut rng);
+        let frames = figure.forward(&observed_pose);
+        let full: Vec<Mask> = cameras
+            .iter()
+            .map(|c| {
+                let mut m = Mask::new(c.width, c.height);
+                render_silhouette(&figure, &frames, c, &mut m, &mut raster);
+                m
+            })
+            .collect();
+        let observation = Observation::from_full_resolution(&full, config.downscale);
+        let q = walking_pose(&figure, &mut rng);
+        let mut costs = vec![0.0; cameras.len()];
+        likelihood.view_costs(&figure, &q, &observation, &mut scratch, &mut costs);
+        let frames = figure.forward(&q);
+        for (v, camera) in likelihood.cameras().iter().enumerate() {
+            let mut model = Mask::new(camera.width, camera.height);
+            render_silhouette(&figure, &frames, camera, &mut model, &mut raster);
+            let pixels: Vec<(u32, u32)> = (0..camera.height).flat_map(|y| (0..camera.width).map(move |x| (x, y))).collect();
+            let model_count = pixels.iter().filter(|&&(x, y)| model.get(x, y)).count() as f64;
+            let levels = full[v].coverage_levels(config.downscale, &COVERAGE_LEVELS);
+            let reference = levels
+                .iter()
+                .map(|level| {
+                    let observed = pixels.iter().filter(|&&(x, y)| level.get(x, y)).count() as f64;
+                    let both = pixels.iter().filter(|&&(x, y)| level.get(x, y) && model.get(x, y)).count() as f64;
+                    let unexplained = if model_count == 0.0 { 1.0 } else { (model_count - both) / model_count };
+                    let uncovered = if observed == 0.0 { 0.0 } else { (observed - both) / observed };
+                    (1.0 - config.alpha) * unexplained + config.alpha * uncovered
+                })
+                .sum::<f64>()
+                / COVERAGE_LEVELS.len() as f64;
+            assert!((costs[v] - reference).abs() <= 1e-12 * reference.abs(), "view {v}: {} against {reference}", costs[v]);
+        }
+    }
+}
+
+#[test]
 fn the_coupled_likelihood_scores_the_next_frame_at_the_predicted_pose() {
     // Eq. 10 on a moving pose: frame f observed at q, frame f+1 (Δt = 50 ms, not the nominal
     // 1/30 s) at q + Δt·q̇, computed here; the coupled score must be the sum of the two
