@@ -114,7 +114,7 @@ pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask
                     push_x_sorted_convex(far, &mut scratch.sorted);
                     let (near, far) = scratch.sorted.split_at(CAP_POINTS);
                     scratch.points.clear();
-                    merge_x_sorted(near.iter().copied(), far.iter().copied(), &mut scratch.points);
+                    merge_x_sorted(near.len(), |k| near[k], far.len(), |k| far[k], &mut scratch.points);
                     convex_hull(&mut scratch.points, &mut scratch.hull);
                     fill_convex(&scratch.hull, mask);
                 }
@@ -166,25 +166,25 @@ fn push_x_sorted_convex(polygon: &[Vector2<f64>], out: &mut Vec<Vector2<f64>>) {
     let (left, right) = extreme_vertices(polygon, |p| p.x);
     let wrap = |i: usize| if i >= n { i - n } else { i };
     let forward = wrap(right + n - left);
-    let ahead = (0..=forward).map(|k| polygon[wrap(left + k)]);
-    let behind = (1..n - forward).map(|k| polygon[wrap(left + n - k)]);
-    merge_x_sorted(ahead, behind, out);
+    merge_x_sorted(forward + 1, |k| polygon[wrap(left + k)], n - forward - 1, |k| polygon[wrap(left + n - 1 - k)], out);
 }
 
-/// Merges two runs sorted by x into `out`.
-fn merge_x_sorted(a: impl Iterator<Item = Vector2<f64>>, b: impl Iterator<Item = Vector2<f64>>, out: &mut Vec<Vector2<f64>>) {
-    let (mut a, mut b) = (a.peekable(), b.peekable());
-    loop {
-        let next = match (a.peek(), b.peek()) {
-            (Some(x), Some(y)) if x.x > y.x => b.next(),
-            (Some(_), _) => a.next(),
-            (None, _) => b.next(),
-        };
-        match next {
-            Some(p) => out.push(p),
-            None => break,
+/// Merges two runs sorted by x, of `a_len` points `a(0), a(1), …` and `b_len` points `b(…)`,
+/// into `out` (of equal x, `a`'s first).
+fn merge_x_sorted(a_len: usize, a: impl Fn(usize) -> Vector2<f64>, b_len: usize, b: impl Fn(usize) -> Vector2<f64>, out: &mut Vec<Vector2<f64>>) {
+    let (mut i, mut j) = (0, 0);
+    while i < a_len && j < b_len {
+        let (p, q) = (a(i), b(j));
+        if p.x > q.x {
+            out.push(q);
+            j += 1;
+        } else {
+            out.push(p);
+            i += 1;
         }
     }
+    out.extend((i..a_len).map(&a));
+    out.extend((j..b_len).map(&b));
 }
 
 fn cross(o: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
