@@ -212,7 +212,13 @@ fn overlay_section(input: &ReportInput) -> String {
     if input.overlays.is_empty() {
         return String::new();
     }
-    let mut html = String::from("<h2>Overlays</h2>\n<p>Observed silhouette grey, the estimated figure red, both orange.</p>\n");
+    // Overlays over recorded video are JPEGs (`outputs::write_overlays`), over masks PNGs.
+    let legend = if input.overlays.iter().any(|o| o.path.ends_with(".jpg")) {
+        "The estimate over the recorded video: its silhouette tinted red, its skeleton yellow, the detected keypoints green."
+    } else {
+        "Observed silhouette grey, the estimated figure red, both orange."
+    };
+    let mut html = format!("<h2>Overlays</h2>\n<p>{legend}</p>\n");
     for o in input.overlays {
         let caption = format!("view {}, frame {}, {:.2} s", o.view, o.frame, o.time_s);
         html.push_str(&format!("<figure><img src=\"{0}\" alt=\"{1}\"><figcaption>{1}</figcaption></figure>\n", escape(&o.path), escape(&caption)));
