@@ -103,13 +103,20 @@ mod tests {
             truth_plausibility: Some(plausibility(0.04)),
             frames_per_s: 10.0,
         };
-        let page = comparison_page("demo <1>", "<p>intro</p>", &[row("walk", "a", 40.0), row("walk", "b", 50.0), row("fall", "a", 90.0)]);
+        let page = comparison_page("demo <1>", "<p>intro</p>", &[
+            row("walk", "a", 40.0),
+            row("walk", "b", 50.0),
+            row("fall", "a", 90.0),
+            ComparisonRow { reprojection_px: Some(38.25), abs_mm: None, rel_mm: None, truth_plausibility: None, ..row("video", "c", 0.0) },
+        ]);
         assert!(page.contains("<title>demo &lt;1&gt;</title>"));
-        assert_eq!(page.matches("<h2>").count(), 2);
+        assert_eq!(page.matches("<h2>").count(), 3);
         assert_eq!(page.matches("class=\"truth\"").count(), 2);
         let walk = page.find("<h2>walk</h2>").unwrap();
         let (truth, b) = (page[walk..].find("0.040").unwrap(), page[walk..].find("walk/b/report.html").unwrap());
         assert!(truth < b, "the truth's row comes first");
-        assert!(page.contains("<td>50.0 ± 1.0</td><td>48.0 ± 1.0</td><td>1.0</td><td>2.0</td><td>0.00</td><td>0.250</td><td>100</td><td>10.0</td>"));
+        assert!(page.contains("<td>50.0 ± 1.0</td><td>48.0 ± 1.0</td><td>–</td><td>1.0</td><td>2.0</td><td>0.00</td><td>0.250</td><td>100</td><td>10.0</td>"));
+        // A real video's row: no ground truth, its reprojection against the keypoints.
+        assert!(page.contains("<td>–</td><td>–</td><td>38.2</td><td>1.0</td>"), "{page}");
     }
 }
