@@ -147,14 +147,16 @@ impl<'a> Tracker<'a> {
         // not depend on the thread count, and nothing is rebuilt per frame.
         let workers: Vec<Mutex<Worker>> = (0..n.div_ceil(PARTICLES_PER_WORKER)).map(|_| self.worker().map(Mutex::new)).collect::<Result<_, _>>()?;
         progress(1);
+        // The keypoint files, read once for the run.
+        let keypoints = self.sequence.keypoints()?;
         // The likelihood couples each frame with the next (eq. 10): that one is read ahead.
         let mut ahead: Option<Observation> = None;
         for f in 1..times.len() {
             let current = match ahead.take() {
                 Some(observation) => observation,
-                None => self.observation(f, &mut timing)?,
+                None => self.observation(f, keypoints.as_deref(), &mut timing)?,
             };
-            ahead = if f + 1 < times.len() { Some(self.observation(f + 1, &mut timing)?) } else { None };
+            ahead = if f + 1 < times.len() { Some(self.observation(f + 1, keypoints.as_deref(), &mut timing)?) } else { None };
             let next = ahead.as_ref().map(|o| (o, times[f + 1] - times[f]));
             self.frame(f, &mut particles, &workers, &current, next, &mut timing);
             poses.push(particles.expected_pose());
@@ -163,10 +165,10 @@ impl<'a> Tracker<'a> {
         Ok(Track { times_s: times.clone(), poses, timing })
     }
 
-    /// The downscaled silhouettes of frame `f`.
-    fn observation(&self, f: usize, timing: &mut Timing) -> Result<Observation, TrackError> {
+    /// The downscaled silhouettes of frame `f`, with its detected `keypoints` if any.
+    fn observation(&self, f: usize, keypoints: Option<&[vision::KeypointTrack]>, timing: &mut Timing) -> Result<Observation, TrackError> {
         let clock = Instant::now();
-        let observation = self.sequence.observation(f, self.config.likelihood.downscale)?;
+        let observation = self.sequence.observation(f, self.config.likelihood.downscale, keypoints)?;
         timing.observation_s += clock.elapsed().as_secs_f64();
         Ok(observation)
     }

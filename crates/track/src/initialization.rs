@@ -12,7 +12,7 @@ use body::{Figure, Q, DOF_COUNT};
 use mocap::{fit_tracks, Motion, Tracks};
 use nalgebra::{DMatrix, DVector, Vector2};
 use physics::State;
-use vision::{reprojection_errors_px, triangulate_markers, Camera, DetectedMarkers, Keypoint, Sequence, MARKER_KEYPOINTS};
+use vision::{triangulate_markers, Camera, DetectedMarkers, Keypoint, Sequence, MARKER_KEYPOINTS};
 
 /// Frames of the sequence's start the fit uses.
 pub const INIT_FRAMES: usize = 10;
@@ -56,13 +56,9 @@ pub fn start_from_keypoints(sequence: &Sequence) -> Result<Option<KeypointStart>
         (fitted.motion, Some(fitted.fit_error.mean))
     };
     let figure = motion.figure().clone();
-    let errors: Vec<f64> = (0..frames)
-        .flat_map(|f| {
-            let markers = figure.marker_positions(&motion.frames()[f]);
-            sequence.cameras.iter().zip(&tracks).filter_map(|(camera, track)| track[f].as_ref().map(|k| reprojection_errors_px(camera, &markers, k))).flatten().collect::<Vec<_>>()
-        })
-        .collect();
-    let reprojection_mean_px = errors.iter().sum::<f64>() / errors.len().max(1) as f64;
+    // Over the frames fitted only: the reprojection pairs each view's keypoints with the poses given.
+    let reprojection = vision::track_reprojection(sequence, &figure, motion.frames()).map_err(|e| failed(e.to_string()))?;
+    let reprojection_mean_px = reprojection.map_or(0.0, |r| r.mean);
     Ok(Some(KeypointStart { figure, state: State { q: motion.frames()[0], qdot: motion.velocity(0) }, fit_mean_mm, reprojection_mean_px, views: sequence.cameras.len() }))
 }
 
@@ -101,14 +97,15 @@ pub fn monocular_poses(figure: &Figure, camera: &Camera, track: &[Option<Vec<Key
     let depth = first_depth_m(figure, camera, first);
     let pelvis = first.get(marker_index("pelvis").expect("a figure marker")).map_or(Vector2::new(camera.cx, camera.cy), |(p, _)| p);
     let root = camera.center() + camera.ray(&pelvis) * depth;
+    let assignments = [first.clone(), first.mirrored()];
     let mut best: Option<(Q, f64)> = None;
     for h in 0..HEADINGS {
         let mut q = neutral;
         q[0] = root.x;
         q[1] = root.y;
         q[3] = h as f64 * std::f64::consts::TAU / HEADINGS as f64;
-        for observed in [first.clone(), first.mirrored()] {
-            let fit = MonocularFit { figure, camera, detected: &observed, previous: None }.solve(q);
+        for observed in &assignments {
+            let fit = MonocularFit { figure, camera, detected: observed, previous: None }.solve(q);
             if best.as_ref().is_none_or(|(_, cost)| fit.1 < *cost) {
                 best = Some(fit);
             }

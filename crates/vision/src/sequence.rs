@@ -277,17 +277,23 @@ impl Sequence {
             .collect::<Result<Option<Vec<_>>, _>>()
     }
 
-    /// The observation of frame `f` at `1/downscale` of the resolution, with its keypoints when
-    /// the sequence has them.
-    pub fn observation(&self, f: usize, downscale: u32) -> Result<Observation, VisionError> {
+    /// The observation of frame `f` at `1/downscale` of the resolution, with its keypoints from
+    /// `keypoints` (the sequence's [`Sequence::keypoints`], read once by the caller for the whole
+    /// run) when it has them.
+    pub fn observation(&self, f: usize, downscale: u32, keypoints: Option<&[KeypointTrack]>) -> Result<Observation, VisionError> {
         let observation = Observation::from_full_resolution(&self.masks(f)?, downscale);
-        Ok(match self.keypoints()? {
+        Ok(match keypoints {
             Some(tracks) => {
                 let frame: Vec<Option<&Vec<crate::Keypoint>>> = tracks.iter().map(|track| track[f].as_ref()).collect();
                 observation.with_keypoints(&frame, downscale)
             }
             None => observation,
         })
+    }
+
+    /// The larger side of the largest of its cameras' images, px.
+    pub fn largest_side_px(&self) -> u32 {
+        self.cameras.iter().map(|c| c.width.max(c.height)).max().unwrap_or(crate::WORKING_SIDE_PX)
     }
 
     /// Writes `dir/sequence.json` (the masks are the caller's to write).

@@ -200,12 +200,11 @@ fn track_video(video: &std::path::Path, dir: &std::path::Path, training: &[Motio
     println!("real video: {} (4 views)", video.display());
     super::sequence::run(super::sequence::SequenceArgs::of_videos(videos, calib, seq.clone()))?;
     let sequence = Sequence::load(&seq)?;
-    let largest_side_px = sequence.cameras.iter().map(|c| c.width.max(c.height)).max().unwrap_or(vision::WORKING_SIDE_PX);
     let invocation = super::invocation(&seq, training_files, training.len());
     let mut rows = Vec::new();
     for (method, slug, prior, filter) in VIDEO_METHODS {
         let overrides = track::Overrides { prior: Some(prior), filter: Some(filter), particles, seed: None };
-        let config = TrackConfig::resolve(None, sequence.cameras.len(), largest_side_px, overrides)?;
+        let config = TrackConfig::resolve(None, sequence.cameras.len(), sequence.largest_side_px(), overrides)?;
         let request = TrackRequest { config, training: training.to_vec(), figure: None, start: None };
         let outcome = track_and_score(&sequence, &request, |_| {}).map_err(super::with_flags)?;
         let track_dir = dir.join(slug);

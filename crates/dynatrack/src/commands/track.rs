@@ -150,14 +150,13 @@ pub fn run(args: TrackArgs) -> Result<()> {
         FilterKind::Apf => Filter::Apf { layers: args.layers },
     });
     let overrides = Overrides { prior: args.prior, filter, particles: args.particles, seed: args.seed };
-    let largest_side_px = sequence.cameras.iter().map(|c| c.width.max(c.height)).max().unwrap_or(vision::WORKING_SIDE_PX);
     let settings = match (&args.config, args.set.is_empty()) {
         (Some(path), true) => path.display().to_string(),
         (Some(path), false) => format!("{} with --set", path.display()),
         (None, false) => "--set".into(),
         (None, true) => "settings".into(),
     };
-    let config = TrackConfig::resolve(text.as_deref(), sequence.cameras.len(), largest_side_px, overrides).map_err(|e| match e {
+    let config = TrackConfig::resolve(text.as_deref(), sequence.cameras.len(), sequence.largest_side_px(), overrides).map_err(|e| match e {
         ConfigError::Toml(e) => anyhow::anyhow!("{settings}: {}", toml_error(text.as_deref().unwrap_or_default(), &e)),
         ConfigError::Bounds(e) => anyhow::anyhow!("{settings}: {e}"),
     })?;
