@@ -82,6 +82,9 @@ pub struct KineticsSummary {
     pub peak_joint_torque_nm: f64,
     /// The joint DOF of that torque.
     pub peak_joint_torque_dof: &'static str,
+    /// Mean magnitude of the residual force on the pelvis over the body weight: the external
+    /// help the motion needed (0 for a pure simulation; see [`crate::ResimulationConfig`]).
+    pub residual_force_over_weight_mean: f64,
 }
 
 impl Kinetics {
@@ -119,6 +122,7 @@ impl Kinetics {
             other_contact_fraction: share(&|f| f.loads.rest.centre_of_pressure_m.is_some()),
             peak_joint_torque_nm: peak_torque,
             peak_joint_torque_dof: DOF_NAMES[ROOT_DOF_COUNT + peak_dof],
+            residual_force_over_weight_mean: self.frames.iter().map(|f| f.loads.residual_force_n.norm() / self.weight_n * (f.end_s - f.start_s)).sum::<f64>() / duration_s,
         }
     }
 }
@@ -138,7 +142,7 @@ mod tests {
         let mut controller = PoseController::new(&figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid);
         let times_s: Vec<f64> = (0..61).map(|f| f as f64 / 30.0).collect();
         let estimate = vec![figure.neutral_pose(); times_s.len()];
-        let standing = resimulate(&mut simulator, &mut controller, &estimate, &times_s).unwrap();
+        let standing = resimulate(&mut simulator, &mut controller, &crate::ResimulationConfig::default(), &estimate, &times_s).unwrap();
         assert!(standing.reanchored_frames.is_empty());
         let kinetics = &standing.kinetics;
         let summary = kinetics.summary();

@@ -16,7 +16,7 @@ pub use controller::{ControllerConfig, ControllerKind, PoseController};
 pub use kinetics::{FrameKinetics, Kinetics, KineticsSummary, PerFoot};
 pub use exemplars::{ExemplarDatabase, QueryScratch, RegressionConfig, COVARIANCE_SHRINKAGE, FOLLOWED_FRAMES_AFTER_A_JUMP, POSE_FEATURES, VELOCITY_FEATURES};
 pub use policy::{next_policy, Policy, SwitchingConfig};
-pub use resimulate::{resimulate, Resimulation, REANCHOR_DISTANCE_M};
+pub use resimulate::{resimulate, Resimulation, ResimulationConfig};
 pub use rollout::active_rollout;
 
 /// What can go wrong building or running the prior.

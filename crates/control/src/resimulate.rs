@@ -1,23 +1,85 @@
-//! An estimate made one physically valid motion: the hybrid [`PoseController`] follows the
-//! estimated poses as its desired poses, frame by frame from the first, through the same
-//! [`Simulator`] as the physics prior, so that contacts, penetration, foot skate and kinetics are
-//! those of one simulated body (the desired pose is the estimate smoothed over a few frames,
-//! [`TARGET_SMOOTHING_FRAMES`]). The body walks by its own contacts and drifts from the estimate;
-//! where at the end of a frame its 15 evaluation markers are on average more than
-//! [`REANCHOR_DISTANCE_M`] from the estimate's, it is put back onto the estimate (re-anchored:
-//! the estimated pose, at the velocity of the estimate's last frame), and the re-anchorings are
-//! counted. Between re-anchorings the motion is a simulation. Its kinetics (contact forces per
-//! foot, centres of pressure, servo torques: [`crate::kinetics`]) are recorded frame by frame.
+//! An estimate made one simulated motion: the hybrid [`PoseController`] follows the estimated
+//! poses as its desired poses, frame by frame from the first, through the same [`Simulator`] as
+//! the physics prior, so that contacts, penetration, foot skate and kinetics are those of one
+//! simulated body (the desired pose is the estimate smoothed over a few frames,
+//! [`TARGET_SMOOTHING_FRAMES`]).
+//!
+//! The body walks by its own contacts and drifts from the estimate. Two things hold it near:
+//! - a **residual force** on the pelvis ([`ResimulationConfig::residual_hz`]), horizontal, a
+//!   critically damped spring towards the estimate's pelvis (smoothed as the desired pose) with
+//!   the body's mass, bounded by [`ResimulationConfig::residual_limit_weights`] body weights: the
+//!   "residual force" of physics-based capture (Yuan and Kitani, *Residual Force Control*, 2020;
+//!   SimPoE, 2021), an external help reported in the kinetics so that a user sees how much the
+//!   motion needed; with `residual_hz = 0` there is none and the motion is a pure simulation
+//!   between re-anchorings;
+//! - **re-anchoring**: where at the end of a frame its 15 evaluation markers are on average more
+//!   than [`ResimulationConfig::reanchor_distance_m`] from the estimate's, it is put back onto the
+//!   estimate (the estimated pose, at the velocity of the estimate's last frame), and the
+//!   re-anchorings are counted.
+//!
+//! Its kinetics (contact forces per foot, centres of pressure, servo torques, the residual force:
+//! [`crate::kinetics`]) are recorded frame by frame.
 
 use crate::kinetics::Kinetics;
 use crate::{ControlError, PoseController};
 use body::markers::EVAL_MARKER_COUNT;
 use body::{Figure, DOF_COUNT, Q};
-use physics::{Simulator, State};
+use nalgebra::Vector3;
+use physics::{Controller, ServoTarget, Simulator, State};
 
-/// A simulated body this far from the estimate is re-anchored to it: mean distance of the 15
-/// evaluation markers, m.
-pub const REANCHOR_DISTANCE_M: f64 = 0.1;
+/// Settings of the re-simulation.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ResimulationConfig {
+    /// Natural frequency of the residual force's spring on the pelvis, Hz (0: no residual force,
+    /// a pure simulation between re-anchorings).
+    pub residual_hz: f64,
+    /// Bound of the residual force, in body weights.
+    ///
+    /// The defaults, 3 Hz and 0.5, were chosen on the development walks CMU 02_01 and 16_11
+    /// (4 views, the physics APF 3 estimate, seed 1) among 1, 2 and 3 Hz and 0.2, 0.5 and 1 body
+    /// weights: without the force the re-simulation was 68.2 and 75.3 mm from the truth (the
+    /// mean 45.5 and 60.3) with 6 and 9 re-anchorings, at 3 Hz and 0.5 62.5 and 70.7 mm with 0
+    /// and 1 (at 1 body weight 3 % better on average, for twice the help). On the held-out walks
+    /// s16_15 and s16_17: 75.0 → 63.4 and 90.7 → 73.9 mm (the mean 58.9 and 71.7), re-anchorings
+    /// 7 → 0 and 10 → 1, the force 0.33-0.34 body weights on average.
+    pub residual_limit_weights: f64,
+    /// A simulated body this far from the estimate is re-anchored to it: mean distance of the 15
+    /// evaluation markers, m.
+    pub reanchor_distance_m: f64,
+}
+
+impl Default for ResimulationConfig {
+    fn default() -> Self {
+        ResimulationConfig { residual_hz: 3.0, residual_limit_weights: 0.5, reanchor_distance_m: 0.1 }
+    }
+}
+
+/// The pose controller with the residual force on the pelvis added (see the module
+/// documentation).
+struct HeldNear<'c, 'a> {
+    controller: &'c mut PoseController<'a>,
+    /// The pelvis's target position, world, m, and velocity, m/s.
+    position_m: Vector3<f64>,
+    velocity_m_per_s: Vector3<f64>,
+    /// Spring and damper per unit mass: s⁻² and s⁻¹.
+    stiffness: f64,
+    damping: f64,
+    mass_kg: f64,
+    limit_n: f64,
+}
+
+impl Controller for HeldNear<'_, '_> {
+    fn control(&mut self, state: &State, target: &mut ServoTarget) -> bool {
+        let active = self.controller.control(state, target);
+        let position = Vector3::new(state.q[0], state.q[1], state.q[2]);
+        let velocity = Vector3::new(state.qdot[0], state.qdot[1], state.qdot[2]);
+        let mut force = self.mass_kg * (self.stiffness * (self.position_m - position) + self.damping * (self.velocity_m_per_s - velocity));
+        force.z = 0.0;
+        target.root_force_n = force.cap_magnitude(self.limit_n);
+        active
+    }
+}
 
 /// Frames on either side of a frame whose estimates make its desired pose ([`smoothed`]).
 pub const TARGET_SMOOTHING_FRAMES: usize = 2;
@@ -57,8 +119,18 @@ fn marker_distance_m(figure: &Figure, a: &Q, b: &Q) -> f64 {
 
 /// Re-simulates `estimate` (poses of the simulator's figure at `times_s`, increasing, at least
 /// one) from its first pose, at the velocity of its first frame, with `controller` following it.
-pub fn resimulate(simulator: &mut Simulator<'_>, controller: &mut PoseController<'_>, estimate: &[Q], times_s: &[f64]) -> Result<Resimulation, ControlError> {
+pub fn resimulate(simulator: &mut Simulator<'_>, controller: &mut PoseController<'_>, config: &ResimulationConfig, estimate: &[Q], times_s: &[f64]) -> Result<Resimulation, ControlError> {
     let figure = simulator.model().figure();
+    let omega = 2.0 * std::f64::consts::PI * config.residual_hz;
+    let mut held = HeldNear {
+        controller,
+        position_m: Vector3::zeros(),
+        velocity_m_per_s: Vector3::zeros(),
+        stiffness: omega * omega,
+        damping: 2.0 * omega,
+        mass_kg: figure.mass_kg(),
+        limit_n: config.residual_limit_weights * figure.mass_kg() * physics::GRAVITY_M_S2,
+    };
     let mut kinetics = Kinetics::new(figure.mass_kg());
     let Some(first) = estimate.first() else { return Ok(Resimulation { poses: Vec::new(), reanchored_frames: Vec::new(), kinetics }) };
     let start_velocity = match (estimate.get(1), times_s.get(1)) {
@@ -70,11 +142,14 @@ pub fn resimulate(simulator: &mut Simulator<'_>, controller: &mut PoseController
     let mut reanchored_frames = Vec::new();
     for f in 1..estimate.len() {
         let dt_s = times_s[f] - times_s[f - 1];
-        controller.set_target(&smoothed(estimate, f));
-        let (_, loads) = simulator.step_with_loads(dt_s, controller)?;
+        let (desired, before) = (smoothed(estimate, f), smoothed(estimate, f - 1));
+        held.controller.set_target(&desired);
+        held.position_m = Vector3::new(desired[0], desired[1], desired[2]);
+        held.velocity_m_per_s = (held.position_m - Vector3::new(before[0], before[1], before[2])) / dt_s;
+        let (_, loads) = simulator.step_with_loads(dt_s, &mut held)?;
         kinetics.push(times_s[f - 1], times_s[f], loads);
         let mut pose = simulator.state().q;
-        if marker_distance_m(figure, &pose, &estimate[f]) > REANCHOR_DISTANCE_M {
+        if marker_distance_m(figure, &pose, &estimate[f]) > config.reanchor_distance_m {
             pose = estimate[f];
             simulator.set_state(&State { q: pose, qdot: velocity(&estimate[f - 1], &estimate[f], dt_s) });
             reanchored_frames.push(f);
@@ -98,7 +173,9 @@ mod tests {
         let mut controller = PoseController::new(&figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid);
         let times_s: Vec<f64> = (0..31).map(|f| f as f64 / 30.0).collect();
         let mut estimate = vec![figure.neutral_pose(); times_s.len()];
-        let standing = resimulate(&mut simulator, &mut controller, &estimate, &times_s).unwrap();
+        // A pure simulation: no residual force.
+        let config = ResimulationConfig { residual_hz: 0.0, ..ResimulationConfig::default() };
+        let standing = resimulate(&mut simulator, &mut controller, &config, &estimate, &times_s).unwrap();
         assert!(standing.reanchored_frames.is_empty(), "{:?}", standing.reanchored_frames);
         let drift = marker_distance_m(&figure, &standing.poses[30], &estimate[30]);
         assert!(drift < 0.02, "the standing body drifted {drift:.3} m");
@@ -107,9 +184,18 @@ mod tests {
         for (f, q) in estimate.iter_mut().enumerate().skip(10) {
             q[1] += (f - 10) as f64 / 30.0;
         }
-        let gliding = resimulate(&mut simulator, &mut controller, &estimate, &times_s).unwrap();
+        let gliding = resimulate(&mut simulator, &mut controller, &config, &estimate, &times_s).unwrap();
         let frames = &gliding.reanchored_frames;
         assert!(frames.len() >= 2 && frames[0] > 12, "{frames:?}");
         assert!(frames.iter().all(|&f| gliding.poses[f] == estimate[f]));
+        assert!(gliding.kinetics.frames.iter().all(|f| f.loads.residual_force_n == Vector3::zeros()), "a residual force without one configured");
+        // With a residual force the glide is followed with fewer re-anchorings, the force within
+        // its bound and reported.
+        let helped = resimulate(&mut simulator, &mut controller, &ResimulationConfig::default(), &estimate, &times_s).unwrap();
+        assert!(helped.reanchored_frames.len() < frames.len(), "{:?} against {frames:?}", helped.reanchored_frames);
+        let bound_n = 0.5 * figure.mass_kg() * physics::GRAVITY_M_S2;
+        let peak_n = helped.kinetics.frames.iter().map(|f| f.loads.residual_force_n.norm()).fold(0.0, f64::max);
+        assert!(peak_n > 0.1 * bound_n && peak_n <= bound_n * (1.0 + 1e-9), "residual peak {peak_n:.1} N, bound {bound_n:.1} N");
+        assert!(helped.kinetics.summary().residual_force_over_weight_mean > 0.0);
     }
 }

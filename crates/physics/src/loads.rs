@@ -51,6 +51,9 @@ pub struct Loads {
     /// The balance servos' torques about the pelvis's own x, y and z axes (an external torque on
     /// the pelvis, footnote 2 of the paper; zero with balance off), N·m.
     pub balance_torques_nm: [f64; 3],
+    /// The residual force on the pelvis ([`crate::ServoTarget::root_force_n`]), world axes, N:
+    /// zero unless a re-simulation held the body near an estimate.
+    pub residual_force_n: Vector3<f64>,
 }
 
 impl Loads {
@@ -99,6 +102,8 @@ pub(crate) struct LoadSum {
     rest: ContactSum,
     /// Σ actuator force · h, joint servos then balance servos, N·m·s.
     actuation: [f64; JOINT_DOF_COUNT + 3],
+    /// Σ residual force · h, N·s.
+    residual: Vector3<f64>,
     duration_s: f64,
 }
 
@@ -129,6 +134,8 @@ impl LoadSum {
         for (sum, force) in self.actuation.iter_mut().zip(data.actuator_force()) {
             *sum += force * h_s;
         }
+        let applied = data.qfrc_applied();
+        self.residual += Vector3::new(applied[0], applied[1], applied[2]) * h_s;
     }
 
     /// The mean loads over the time steps added (at least one).
@@ -139,6 +146,7 @@ impl LoadSum {
             rest: self.rest.mean(d),
             joint_torques_nm: std::array::from_fn(|k| self.actuation[k] / d),
             balance_torques_nm: std::array::from_fn(|k| self.actuation[JOINT_DOF_COUNT + k] / d),
+            residual_force_n: self.residual / d,
         }
     }
 }

@@ -41,8 +41,18 @@ impl State {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ServoTarget {
     /// Desired coordinate velocities q̇_d (eq. 9): entries 6.. for the joint DOFs, 3..6 the
-    /// root Euler rates for the balance servo; the root translation (0..3) is never actuated.
+    /// root Euler rates for the balance servo; the root translation (0..3) has no servo.
     pub qdot: Q,
+    /// A residual force on the pelvis, world axes, at the pelvis's origin, N: an external help
+    /// that no body has, zero for every prior; only a re-simulation that holds a simulated body
+    /// near an estimate sets it (see `control::resimulate`), and its loads report it.
+    pub root_force_n: Vector3<f64>,
+}
+
+impl Default for ServoTarget {
+    fn default() -> Self {
+        ServoTarget { qdot: [0.0; DOF_COUNT], root_force_n: Vector3::zeros() }
+    }
 }
 
 /// Chooses the servo targets before every time step.
@@ -231,6 +241,7 @@ impl<'m> Simulator<'m> {
         qvel[ROOT_DOF_COUNT..].copy_from_slice(&state.qdot[ROOT_DOF_COUNT..]);
         self.data.qacc_warmstart_mut().fill(0.0);
         self.data.ctrl_mut().fill(0.0);
+        self.data.qfrc_applied_mut().fill(0.0);
         self.data.set_time(0.0);
         // SAFETY: plain counters of this data buffer, which this simulator owns exclusively.
         unsafe {
@@ -293,16 +304,20 @@ impl<'m> Simulator<'m> {
         let time_steps = ((duration_s / max_h) - 1e-9).ceil().max(1.0) as usize;
         self.data.model_opt_mut().timestep = duration_s / time_steps as f64;
         let mut report = StepReport { time_steps, ..StepReport::default() };
-        let mut target = ServoTarget { qdot: [0.0; DOF_COUNT] };
+        let mut target = ServoTarget::default();
         for _ in 0..time_steps {
             // Actuation is set before MuJoCo computes anything of the step, so that the whole
             // step sees the same actuators (a first active step after a passive one included).
             let state = self.state();
             let active = controller.control(&state, &mut target);
             self.set_actuation(active);
-            if active {
+            let root_force = if active {
                 self.set_servo_targets(&state, &target);
-            }
+                target.root_force_n
+            } else {
+                Vector3::zeros()
+            };
+            self.data.qfrc_applied_mut()[..3].copy_from_slice(root_force.as_slice());
             self.data.step1();
             self.scan_scene_contacts(&mut report);
             self.data.step2();

@@ -174,7 +174,7 @@ fn velocity_servo_in_the_air_reaches_its_target() {
     let mut q = model.figure().neutral_pose();
     q[2] += 20.0;
     sim.set_state(&State::at_rest(q));
-    let mut target = ServoTarget { qdot: [0.0; DOF_COUNT] };
+    let mut target = ServoTarget::default();
     target.qdot[dof("lelb_y")] = -1.0;
     target.qdot[dof("rknee_y")] = 1.5;
     let mut controller = ConstantVelocity(target);
@@ -257,7 +257,7 @@ fn a_diverging_setup_is_an_error_not_a_panic() {
     let model = PhysicsModel::new(&Figure::default(), &Scene::flat(), &config).unwrap();
     let mut sim = Simulator::new(&model).unwrap();
     sim.set_state(&State::at_rest(model.figure().neutral_pose()));
-    let mut target = ServoTarget { qdot: [0.0; DOF_COUNT] };
+    let mut target = ServoTarget::default();
     for (i, v) in target.qdot.iter_mut().enumerate().skip(3) {
         *v = if i % 2 == 0 { 5.0 } else { -5.0 };
     }

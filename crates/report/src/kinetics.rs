@@ -6,8 +6,10 @@
 //!   `L` (left foot), `R` (right foot) and `other` (every other part of the figure touching the
 //!   scene), `{P}_ground_force_vx vy vz` (the scene's force on it, N), `{P}_ground_force_px py pz`
 //!   (its centre of pressure, m; 0 without contact) and `{P}_ground_torque_x y z` (the moment
-//!   about the centre of pressure, N·m), then `L_contact` and `R_contact` (1 when the foot is in
-//!   contact, else 0). An `ExternalForce` takes `force_identifier` `L_ground_force_v`,
+//!   about the centre of pressure, N·m), then `residual_force_vx vy vz` (the residual force on
+//!   the pelvis that held the re-simulated body near the estimate, N: an external help no human
+//!   has, see `control::ResimulationConfig`), then `L_contact` and `R_contact` (1 when the foot
+//!   is in contact, else 0). An `ExternalForce` takes `force_identifier` `L_ground_force_v`,
 //!   `point_identifier` `L_ground_force_p` and `torque_identifier` `L_ground_torque_`, all
 //!   expressed in ground. Axes and positions are OpenSim's y-up ones, as in `track.trc`: X
 //!   forward, Y up, Z to the figure's right (a figure vector `(x, y, z)` is written `(x, z, −y)`).
@@ -38,6 +40,7 @@ pub fn forces_mot(kinetics: &Kinetics, name: &str) -> String {
             columns.extend(["x", "y", "z"].map(|axis| format!("{part}_{quantity}{axis}")));
         }
     }
+    columns.extend(["x", "y", "z"].map(|axis| format!("residual_force_v{axis}")));
     columns.extend(["L_contact".to_string(), "R_contact".to_string()]);
     let opensim = |v: &Vector3<f64>| UpAxis::Y.from_z_up(*v);
     let rows: Vec<Vec<f64>> = kinetics
@@ -53,6 +56,7 @@ pub fn forces_mot(kinetics: &Kinetics, name: &str) -> String {
                     row.extend(opensim(v).iter());
                 }
             }
+            row.extend(opensim(&loads.residual_force_n).iter());
             row.extend(frame.contact.map(f64::from));
             row
         })
@@ -89,10 +93,12 @@ mod tests {
         loads.feet[0].force_n = Vector3::new(50.0, 0.0, 700.0);
         loads.feet[0].centre_of_pressure_m = Some(Vector3::new(0.2, 0.1, 0.0));
         loads.joint_torques_nm[3] = -12.5;
+        // A residual force pulling the pelvis to its left (figure +y, OpenSim −z).
+        loads.residual_force_n = Vector3::new(0.0, 30.0, 0.0);
         kinetics.push(0.0, 0.1, loads);
         kinetics.push(0.1, 0.2, Loads::default());
         let forces = forces_mot(&kinetics, "f");
-        assert!(forces.starts_with("f\nversion=1\nnRows=2\nnColumns=30\ninDegrees=no\nendheader\n"), "{forces}");
+        assert!(forces.starts_with("f\nversion=1\nnRows=2\nnColumns=33\ninDegrees=no\nendheader\n"), "{forces}");
         assert_eq!(column(&forces, "time"), [0.05, 0.15]);
         assert_eq!(column(&forces, "L_ground_force_vx"), [50.0, 0.0]);
         assert_eq!(column(&forces, "L_ground_force_vy"), [700.0, 0.0]);
@@ -100,6 +106,8 @@ mod tests {
         assert_eq!(column(&forces, "L_contact"), [1.0, 0.0]);
         assert_eq!(column(&forces, "R_contact"), [0.0, 0.0]);
         assert_eq!(column(&forces, "other_ground_torque_z"), [0.0, 0.0]);
+        assert_eq!(column(&forces, "residual_force_vz"), [-30.0, 0.0]);
+        assert_eq!(column(&forces, "residual_force_vy"), [0.0, 0.0]);
         let torques = torques_mot(&kinetics, "t");
         assert_eq!(column(&torques, &format!("{}_moment", body::DOF_NAMES[body::ROOT_DOF_COUNT + 3])), [-12.5, 0.0]);
         assert_eq!(column(&torques, "balance_z_moment"), [0.0, 0.0]);

@@ -3,7 +3,7 @@
 //! loadable from TOML and checked against their ranges. Lengths in m, angles in rad, times in s.
 
 use crate::Prior;
-use control::{ControllerConfig, RegressionConfig, SwitchingConfig};
+use control::{ControllerConfig, RegressionConfig, ResimulationConfig, SwitchingConfig};
 use physics::PhysicsConfig;
 use vision::LikelihoodConfig;
 
@@ -39,7 +39,7 @@ impl Filter {
 }
 
 /// Every setting of a tracking run, with the paper's defaults; loadable from TOML (every field
-/// optional, sections `likelihood`, `switching`, `controller`, `regression`, `physics`): a run's
+/// optional, sections `likelihood`, `switching`, `controller`, `regression`, `physics`, `resimulation`): a run's
 /// settings are [`TrackConfig::resolve`]d from a file, the view count and command-line values.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -74,6 +74,8 @@ pub struct TrackConfig {
     pub regression: RegressionConfig,
     /// The physics.
     pub physics: PhysicsConfig,
+    /// The re-simulation of the estimate (`--estimate simulated`, and the kinetics).
+    pub resimulation: ResimulationConfig,
 }
 
 impl Default for TrackConfig {
@@ -100,6 +102,7 @@ impl TrackConfig {
             limits_margin_rad: LEARNED_LIMITS_MARGIN_RAD,
             regression: RegressionConfig::default(),
             physics: PhysicsConfig::default(),
+            resimulation: ResimulationConfig::default(),
         }
     }
 
@@ -127,6 +130,9 @@ impl TrackConfig {
         within("physics.joint_armature", self.physics.joint_armature, 0.0, 1e6)?;
         within("limits_margin_rad", self.limits_margin_rad, 0.0, std::f64::consts::PI)?;
         self.regression.validate("regression")?;
+        within("resimulation.residual_hz", self.resimulation.residual_hz, 0.0, 100.0)?;
+        within("resimulation.residual_limit_weights", self.resimulation.residual_limit_weights, 0.0, 10.0)?;
+        positive("resimulation.reanchor_distance_m", self.resimulation.reanchor_distance_m, 10.0)?;
         Ok(())
     }
 }
