@@ -234,7 +234,7 @@ impl ExemplarDatabase {
         }
         let (mut pose_rows, mut velocity_rows, mut outputs, mut remaining) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for motion in motions {
-            let motion = motion.resampled(1.0 / frame_s).map_err(|e| ControlError::Training(e.to_string()))?;
+            let motion = motion.resampled(1.0 / frame_s)?;
             let scale_m = motion.figure().dimensions().standing_root_height_m();
             let mirrored = if config.mirror { Some(motion.mirrored()) } else { None };
             for version in std::iter::once(&motion).chain(mirrored.as_ref()) {

@@ -28,4 +28,7 @@ pub enum ControlError {
     /// The simulation failed.
     #[error(transparent)]
     Physics(#[from] physics::PhysicsError),
+    /// A training motion cannot be resampled to the prior's rate.
+    #[error(transparent)]
+    Mocap(#[from] mocap::MocapError),
 }

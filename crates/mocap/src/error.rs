@@ -25,6 +25,28 @@ pub enum MocapError {
     /// The data cannot be used as asked (no frames, unknown marker, ...).
     #[error("{0}")]
     Invalid(String),
+    /// The figure fitted or read is not a valid figure.
+    #[error(transparent)]
+    Figure(#[from] body::BodyError),
+    /// A motion file's companion (an AMC's ASF skeleton, a DeepMimic motion's character file) was
+    /// not given and is not where it is looked for.
+    #[error("{}: no {what} given, and none at {}", motion.display(), expected.display())]
+    NoCompanion {
+        /// The motion file.
+        motion: std::path::PathBuf,
+        /// What it needs: `skeleton` or `character`.
+        what: &'static str,
+        /// Where it was looked for.
+        expected: std::path::PathBuf,
+    },
+    /// The length unit of a file cannot be told from its skeleton's height.
+    #[error("{}: cannot tell the length unit from a skeleton {height_file_units:.3} units tall; give it (m, cm, mm, in or cmu)", path.display())]
+    UnknownUnit {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The rest pose's height in the file's units.
+        height_file_units: f64,
+    },
 }
 
 impl MocapError {

@@ -42,7 +42,7 @@ fn default_asf(amc: &Path) -> Result<PathBuf, MocapError> {
     if candidate.exists() {
         Ok(candidate)
     } else {
-        Err(MocapError::Invalid(format!("{}: no skeleton; pass --skeleton SKELETON.asf ({} does not exist)", amc.display(), candidate.display())))
+        Err(MocapError::NoCompanion { motion: amc.to_path_buf(), what: "skeleton", expected: candidate })
     }
 }
 
@@ -52,7 +52,7 @@ fn default_character(motion: &Path) -> Result<PathBuf, MocapError> {
     if candidate.exists() {
         Ok(candidate)
     } else {
-        Err(MocapError::Invalid(format!("{}: no character; pass --skeleton CHARACTER.txt ({} does not exist)", motion.display(), candidate.display())))
+        Err(MocapError::NoCompanion { motion: motion.to_path_buf(), what: "character", expected: candidate })
     }
 }
 
@@ -136,7 +136,7 @@ fn on_the_floor(imported: Imported) -> Result<Imported, MocapError> {
 fn fit_source(source: SourceMotion, options: &ImportOptions, progress: &mut dyn FnMut(usize, usize)) -> Result<Imported, MocapError> {
     let mapping = Mapping::resolve(&source, options.mapping.as_deref())?;
     let dimensions = dimensions_from_rest(&source, &mapping)?;
-    let figure = Figure::new(dimensions).map_err(|e| MocapError::Invalid(e.to_string()))?;
+    let figure = Figure::new(dimensions)?;
     let points: Vec<_> = mapping.pairs.iter().map(|(t, _)| t.figure_point(&figure)).collect();
     let observations: Vec<Vec<Option<Vector3<f64>>>> =
         source.frames.iter().map(|frame| mapping.pairs.iter().map(|(_, i)| Some(frame[*i])).collect()).collect();

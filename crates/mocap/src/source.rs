@@ -132,11 +132,9 @@ pub fn choose_unit(asked: Option<LengthUnit>, rest_height_file_units: f64, sourc
     if let Some(unit) = asked {
         return Ok(unit);
     }
-    let unit = LengthUnit::detect(rest_height_file_units).ok_or_else(|| {
-        MocapError::format(source, format!("cannot tell the length unit from a skeleton {rest_height_file_units:.3} units tall; pass --units m|cm|mm|in|cmu"))
-    })?;
+    let unit = LengthUnit::detect(rest_height_file_units).ok_or_else(|| MocapError::UnknownUnit { path: source.to_path_buf(), height_file_units: rest_height_file_units })?;
     warnings.push(format!(
-        "length unit detected as `{}` (skeleton {:.2} m tall); pass --units to override",
+        "length unit detected as `{}` (skeleton {:.2} m tall); give the unit to override",
         unit.name(),
         rest_height_file_units * unit.metres()
     ));

@@ -299,7 +299,7 @@ pub fn fit_tracks(tracks: &Tracks, progress: &mut dyn FnMut(usize, usize)) -> Re
         }
     };
     let points = |figure: &Figure| -> Vec<_> { tracks.markers.iter().map(|&m| (figure.markers()[m].segment, figure.markers()[m].offset)).collect() };
-    let figure = Figure::new(initial.clone()).map_err(|e| MocapError::Invalid(e.to_string()))?;
+    let figure = Figure::new(initial.clone())?;
     let problem = IkProblem::new(&figure, points(&figure));
     let poses: Vec<Q> = observed_sample
         .iter()
@@ -311,7 +311,7 @@ pub fn fit_tracks(tracks: &Tracks, progress: &mut dyn FnMut(usize, usize)) -> Re
         })
         .collect();
     let dimensions = adjust(initial, poses, &observed_sample, tracks, &anthropometric_bounds(&reference))?;
-    let figure = Figure::new(dimensions).map_err(|e| MocapError::Invalid(e.to_string()))?;
+    let figure = Figure::new(dimensions)?;
     let problem = IkProblem::new(&figure, points(&figure));
     let total = tracks.frames.len();
     let start = start_for(&figure, &tracks.frames[0]);
@@ -343,7 +343,7 @@ fn soles_on_the_floor(mut figure: Figure, poses: &[Q], reference: &Dimensions) -
     for _ in 0..FLOOR_ROUNDS {
         let mut dimensions = figure.dimensions().clone();
         dimensions.ankle_height_m = (dimensions.ankle_height_m + floor_height_m(&figure, poses)).clamp(low, high);
-        figure = Figure::new(dimensions).map_err(|e| MocapError::Invalid(e.to_string()))?;
+        figure = Figure::new(dimensions)?;
     }
     Ok(figure)
 }
@@ -370,7 +370,7 @@ fn adjust(mut dimensions: Dimensions, mut poses: Vec<Q>, observed: &[Vec<Option<
     let mut lambda = 1e-3;
     let mut cost = adjustment_cost(&dimensions, &poses, observed, tracks);
     for _ in 0..ADJUST_ITERATIONS {
-        let figure = Figure::new(dimensions.clone()).map_err(|e| MocapError::Invalid(e.to_string()))?;
+        let figure = Figure::new(dimensions.clone())?;
         let shifted: Vec<Figure> = PARAMETERS
             .iter()
             .map(|(get, set, _)| {

@@ -37,12 +37,12 @@ pub struct KeypointStart {
 /// keypoints; an error when they cannot be fitted. With several views the figure's dimensions
 /// are fitted too; with one the figure keeps its default dimensions ([`KeypointStart::views`]).
 pub fn start_from_keypoints(sequence: &Sequence) -> Result<Option<KeypointStart>, TrackError> {
-    let failed = |reason: String| TrackError::Keypoints { sequence: sequence.dir.clone(), reason };
-    let Some(tracks) = sequence.keypoints().map_err(|e| failed(e.to_string()))? else { return Ok(None) };
+    let failed = |cause: Box<dyn std::error::Error + Send + Sync>| TrackError::Keypoints { sequence: sequence.dir.clone(), cause };
+    let Some(tracks) = sequence.keypoints().map_err(|e| failed(e.into()))? else { return Ok(None) };
     let frames = sequence.len().min(INIT_FRAMES);
     let (motion, fit_mean_mm) = if sequence.cameras.len() == 1 {
-        let poses = monocular_poses(&Figure::default(), &sequence.cameras[0], &tracks[0][..frames]).map_err(failed)?;
-        (Motion::new(Figure::default(), 1.0 / sequence.nominal_frame_s(), poses).map_err(|e| failed(e.to_string()))?, None)
+        let poses = monocular_poses(&Figure::default(), &sequence.cameras[0], &tracks[0][..frames]).map_err(|e| failed(e.into()))?;
+        (Motion::new(Figure::default(), 1.0 / sequence.nominal_frame_s(), poses).map_err(|e| failed(e.into()))?, None)
     } else {
         let markers: Vec<usize> = MARKER_KEYPOINTS.iter().map(|(name, _)| marker_index(name).expect("a figure marker")).collect();
         let positions = (0..frames)
@@ -52,12 +52,12 @@ pub fn start_from_keypoints(sequence: &Sequence) -> Result<Option<KeypointStart>
             })
             .collect();
         let tracks = Tracks { markers, times_s: sequence.times_s[..frames].to_vec(), frames: positions };
-        let fitted = fit_tracks(&tracks, &mut |_, _| {}).map_err(|e| failed(format!("fitting the figure to the triangulated keypoints: {e}")))?;
+        let fitted = fit_tracks(&tracks, &mut |_, _| {}).map_err(|e| failed(e.into()))?;
         (fitted.motion, Some(fitted.fit_error.mean))
     };
     let figure = motion.figure().clone();
     // Over the frames fitted only: the reprojection pairs each view's keypoints with the poses given.
-    let reprojection = vision::track_reprojection(sequence, &figure, motion.frames()).map_err(|e| failed(e.to_string()))?;
+    let reprojection = vision::track_reprojection(sequence, &figure, motion.frames()).map_err(|e| failed(e.into()))?;
     let reprojection_mean_px = reprojection.map_or(0.0, |r| r.mean);
     Ok(Some(KeypointStart { figure, state: State { q: motion.frames()[0], qdot: motion.velocity(0) }, fit_mean_mm, reprojection_mean_px, views: sequence.cameras.len() }))
 }

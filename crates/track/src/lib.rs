@@ -62,12 +62,13 @@ pub enum TrackError {
         sequence: std::path::PathBuf,
     },
     /// No start state from the sequence's keypoints.
-    #[error("{}: no start from the keypoints: {reason}", sequence.display())]
+    #[error("{}: no start from the keypoints", sequence.display())]
     Keypoints {
         /// The sequence folder.
         sequence: std::path::PathBuf,
-        /// Why.
-        reason: String,
+        /// Why: the keypoint files' error, the fit's, or what the one-view fit found wanting.
+        #[source]
+        cause: Box<dyn std::error::Error + Send + Sync>,
     },
 }
 

@@ -59,10 +59,6 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let results = bench(&sequences, &training, &methods, args.seeds, args.particles, |done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
-    })
-    .map_err(|e| match e {
-        experiments::ExperimentError::Eval(e) => super::with_flags(e),
-        e => e.into(),
     })?;
     bar.finish_and_clear();
     let report = serde_json::json!({ "methods": results });

@@ -145,7 +145,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
             // The fall is tracked with the test walk's figure: the tracker does not know the
             // faller's size, as it does not know the walker's jittered shape.
             let request = TrackRequest { config, training: training.clone(), figure: Some(test.figure().clone()), start: None };
-            let outcome = track_and_score(&sequence, &request, |_| {}).map_err(super::with_flags)?;
+            let outcome = track_and_score(&sequence, &request, |_| {})?;
             let track_dir = dir.join(slug);
             std::fs::create_dir(&track_dir).with_context(|| format!("cannot create {}", track_dir.display()))?;
             let kinetics = resimulated(&outcome, &request.config)?.kinetics;
@@ -206,7 +206,7 @@ fn track_video(video: &std::path::Path, dir: &std::path::Path, training: &[Motio
         let overrides = track::Overrides { prior: Some(prior), filter: Some(filter), particles, seed: None };
         let config = TrackConfig::resolve(None, sequence.cameras.len(), sequence.largest_side_px(), overrides)?;
         let request = TrackRequest { config, training: training.to_vec(), figure: None, start: None };
-        let outcome = track_and_score(&sequence, &request, |_| {}).map_err(super::with_flags)?;
+        let outcome = track_and_score(&sequence, &request, |_| {})?;
         let track_dir = dir.join(slug);
         std::fs::create_dir(&track_dir).with_context(|| format!("cannot create {}", track_dir.display()))?;
         let kinetics = resimulated(&outcome, &request.config)?.kinetics;

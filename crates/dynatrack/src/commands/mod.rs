@@ -51,17 +51,6 @@ pub fn write_track(
     Ok(overlap)
 }
 
-/// A tracking error with the command-line option that supplies what it misses.
-pub fn with_flags(error: eval::EvalError) -> anyhow::Error {
-    use ::track::TrackError;
-    let flag = match &error {
-        eval::EvalError::Track(TrackError::NeedsTraining { .. }) => "--train FILES",
-        eval::EvalError::Track(TrackError::NoStart { .. } | TrackError::Keypoints { .. }) => "--init MOTION[:FRAME]",
-        _ => return error.into(),
-    };
-    anyhow::anyhow!("{error}: pass {flag}")
-}
-
 /// The motion and frame of a `MOTION.motion.json[:FRAME]` argument (frame 0 by default), with
 /// the state (pose and velocity) at that frame.
 pub fn motion_frame(spec: &str) -> anyhow::Result<(mocap::Motion, physics::State)> {

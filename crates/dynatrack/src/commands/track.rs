@@ -63,8 +63,9 @@ pub struct TrackArgs {
     seed: Option<u64>,
     /// The output track: mean (the particles' weighted mean pose at every frame) or simulated
     /// (the mean re-simulated, the controller following it through the physics from the first
-    /// frame, re-anchored to it where the body drifts more than 0.1 m: a simulation between
-    /// re-anchorings).
+    /// frame, held near it by a residual force on the pelvis and re-anchored to it where the body
+    /// still drifts more than 0.1 m: a simulation between re-anchorings; `[resimulation]` in
+    /// --config sets both).
     #[arg(long, value_enum, default_value = "mean")]
     estimate: Estimate,
     /// Write an overlay image of every view for every k-th frame (0: none).
@@ -169,7 +170,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         start: args.init.as_deref().map(|spec| super::motion_frame(spec).map(|(_, state)| state)).transpose()?,
     };
     let bar = progress(sequence.len() as u64, "tracking", args.json);
-    let outcome = track_and_score(&sequence, &request, |f| bar.set_position(f as u64)).map_err(super::with_flags)?;
+    let outcome = track_and_score(&sequence, &request, |f| bar.set_position(f as u64))?;
     bar.finish_and_clear();
     // The kinetics are always those of the mean re-simulated, whichever estimate is written.
     let simulation = resimulated(&outcome, &config)?;
@@ -208,12 +209,13 @@ pub fn run(args: TrackArgs) -> Result<()> {
         }
         let k = &summary.kinetics;
         println!(
-            "kinetics (the mean re-simulated, {} re-anchorings): vertical ground reaction {:.3} of the body weight on average, peak {:.2}; stance left {:.0} %, right {:.0} %",
+            "kinetics (the mean re-simulated, {} re-anchorings): vertical ground reaction {:.3} of the body weight on average, peak {:.2}; stance left {:.0} %, right {:.0} %; residual force on the pelvis {:.2} of the body weight on average",
             k.reanchors,
             k.summary.vertical_grf_over_weight_mean,
             k.summary.vertical_grf_over_weight_peak,
             100.0 * k.summary.stance_fraction.left,
-            100.0 * k.summary.stance_fraction.right
+            100.0 * k.summary.stance_fraction.right,
+            k.summary.residual_force_over_weight_mean
         );
         let medians: Vec<String> = summary.quality.median_iou.iter().map(|(view, m)| format!("{view} {m:.2}")).collect();
         println!("median silhouette overlap (IoU): {}", medians.join(", "));
