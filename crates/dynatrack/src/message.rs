@@ -5,6 +5,7 @@
 
 use mocap::MocapError;
 use track::TrackError;
+use vision::VisionError;
 
 /// Longest error message printed, characters.
 pub const MAX_MESSAGE_CHARS: usize = 300;
@@ -44,7 +45,13 @@ pub fn option_hint(error: &anyhow::Error) -> Option<&'static str> {
             (Some(TrackError::NoStart { .. } | TrackError::Keypoints { .. }), _) => Some("--init MOTION[:FRAME]"),
             (_, Some(MocapError::NoCompanion { .. })) => Some("--skeleton FILE"),
             (_, Some(MocapError::UnknownUnit { .. })) => Some("--units m|cm|mm|in|cmu"),
-            _ => None,
+            (_, Some(MocapError::NoSourceJoint { .. })) => Some("--map FILE"),
+            _ => match cause.downcast_ref::<VisionError>()? {
+                VisionError::NoFrameRate { .. } => Some("--fps FPS"),
+                VisionError::NoOffset { .. } => Some("--offsets A,B,…"),
+                VisionError::FeetNotSeen => Some("--floor calibration"),
+                _ => None,
+            },
         }
     })
 }
@@ -83,6 +90,7 @@ mod tests {
         assert_eq!(one_line(&wrapped), "benchmarking: the mocap and physics priors need training motions: pass --train FILES");
         let start = TrackError::Keypoints { sequence: "seq".into(), cause: "too few keypoints".into() };
         assert_eq!(one_line(&eval::EvalError::Track(start).into()), "seq: no start from the keypoints: too few keypoints: pass --init MOTION[:FRAME]");
+        assert_eq!(one_line(&VisionError::NoFrameRate { recording: "frames".into() }.into()), "frames: a folder of frames has no frame rate: pass --fps FPS");
         assert_eq!(option_hint(&anyhow::anyhow!("other")), None);
     }
 }

@@ -39,6 +39,14 @@ pub enum MocapError {
         /// Where it was looked for.
         expected: std::path::PathBuf,
     },
+    /// A joint the figure needs has no joint of the file's skeleton under any of its usual names.
+    #[error("no source joint for `{target}` (tried {tried}); name it in a mapping file")]
+    NoSourceJoint {
+        /// The figure's joint.
+        target: String,
+        /// The names tried, comma-separated.
+        tried: String,
+    },
     /// The length unit of a file cannot be told from its skeleton's height.
     #[error("{}: cannot tell the length unit from a skeleton {height_file_units:.3} units tall; give it (m, cm, mm, in or cmu)", path.display())]
     UnknownUnit {

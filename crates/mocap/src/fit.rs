@@ -188,11 +188,7 @@ impl Mapping {
             match candidates.iter().find_map(|name| source.index(name)) {
                 Some(index) => pairs.push((target, index)),
                 None if target.required() => {
-                    return Err(MocapError::Invalid(format!(
-                        "no source joint for `{}` (tried {}); name it in a mapping file (--map)",
-                        target.name(),
-                        candidates.join(", ")
-                    )))
+                    return Err(MocapError::NoSourceJoint { target: target.name(), tried: candidates.join(", ") })
                 }
                 None => {}
             }

@@ -22,6 +22,21 @@ pub enum VisionError {
     /// Inputs that do not fit together.
     #[error("{0}")]
     Invalid(String),
+    /// A folder of frames, which has no frame rate of its own, was given none.
+    #[error("{}: a folder of frames has no frame rate", recording.display())]
+    NoFrameRate {
+        /// The folder.
+        recording: std::path::PathBuf,
+    },
+    /// A recording's offset against the first cannot be estimated and was not given.
+    #[error("{}: its keypoints overlap the first recording's too little to estimate its offset", recording.display())]
+    NoOffset {
+        /// The recording.
+        recording: std::path::PathBuf,
+    },
+    /// The floor was to be found from the feet, which no two views see together.
+    #[error("the floor from the feet: the heels and toes are never seen in two views")]
+    FeetNotSeen,
 }
 
 impl VisionError {
@@ -35,6 +50,7 @@ impl VisionError {
         match self {
             VisionError::Io { message, .. } | VisionError::Format { message, .. } => message.clone(),
             VisionError::Invalid(message) => message.clone(),
+            other => other.to_string(),
         }
     }
 

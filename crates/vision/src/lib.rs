@@ -2,9 +2,11 @@
 //! YAML, Qualisys `.qca.txt`, Pose2Sim `Calib.toml`), binary [`Mask`]s (silhouettes) and background subtraction, the figure's silhouette
 //! rasterized into a view ([`render_silhouette`]), a person's 2D keypoints and mask by BlazePose
 //! ([`PoseTracker`]) and keypoints triangulated across views ([`triangulate`]), the bidirectional silhouette likelihood and
-//! its two-frame coupled form ([`SilhouetteLikelihood`]), and sequence folders ([`Sequence`]).
+//! its two-frame coupled form ([`SilhouetteLikelihood`]), and sequence folders ([`Sequence`]), made from
+//! calibrated recordings by [`assemble_sequence`].
 //! Knows nothing of physics.
 
+mod assembly;
 mod background;
 mod blazepose;
 mod calibration;
@@ -26,6 +28,7 @@ mod sync;
 mod triangulate;
 mod video;
 
+pub use assembly::{assemble_sequence, AssembledView, Assembly, FloorFrom, Recordings, CODEC_CROP_PX};
 pub use blazepose::{default_models_dir, onnxruntime_library, Keypoint, PoseModels, PoseObservation, PoseTracker, Region, KEYPOINT_NAMES, MARKER_KEYPOINTS};
 pub use background::{clean_up, dilate, erode, subtract_background, BackgroundModel, SubtractionConfig};
 pub use calibration::{load_calibration, parse_image_size};
