@@ -45,8 +45,8 @@ impl Default for ControllerConfig {
     }
 }
 
-/// Which controller follows the desired pose.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+/// Which controller follows the desired pose (named `hybrid` and `joint`: [`clap::ValueEnum`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum ControllerKind {
     /// Joint angles and toe markers (the paper's).

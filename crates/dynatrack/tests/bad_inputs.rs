@@ -303,6 +303,7 @@ fn import_cases(cases: &mut Vec<Case>) {
     cases.push(case("import {F}/m.bvh --units furlongs --out {W}/o.motion.json", "--units `furlongs`"));
     cases.push(case("import {F}/m.bvh --map {W}/map.json --out {W}/o.motion.json", "a mapping is a JSON object").file("map.json", "[1, 2]"));
     cases.push(case("import {F}/m.bvh --up w --out {W}/o.motion.json", "--up").usage());
+    cases.push(case("synth --motion {F}/m.motion.json --rig mono --noise loud --out {W}/out", "'loud' for '--noise").usage());
 }
 
 /// The cases of `--out` against inputs, existing files and special files, for every command.
@@ -566,7 +567,7 @@ fn data_cases(cases: &mut Vec<Case>) {
             }),
     );
     cases.push(case("sequence --videos {F}/frames --calib {F}/cams.json --fps 30 --out {W}/seq", "4 cameras for 1 recordings: name each recording after its camera"));
-    cases.push(case("sequence --videos {F}/frames --calib {W}/c.json --out {W}/seq", "a folder of frames has no frame rate: give --fps").file("c.json", one_camera));
+    cases.push(case("sequence --videos {F}/frames --calib {W}/c.json --out {W}/seq", "a folder of frames has no frame rate: pass --fps").file("c.json", one_camera));
 
     // Scene files and names, through `simulate` and `figure --mjcf`.
     let simulate = "simulate --seconds 0.1 --scene {W}/s.json --out {W}/o.motion.json";
@@ -697,7 +698,6 @@ fn option_cases(cases: &mut Vec<Case>) {
         ("synth --motion {F}/m.motion.json --rig mono --fps 0 --out {W}/out", "--fps = 0"),
         ("synth --motion {F}/m.motion.json --rig mono --shape-jitter 5 --out {W}/out", "--shape-jitter = 5"),
         ("synth --motion {F}/m.motion.json --rig ring9 --out {W}/out", "--rig `ring9`"),
-        ("synth --motion {F}/m.motion.json --rig mono --noise loud --out {W}/out", "--noise `loud`"),
         ("synth --motion {F}/m.motion.json --rig mono --scene stairs:0.5 --out {W}/out", "whole number"),
         ("predict --train {F}/m.motion.json --test {F}/m.motion.json --horizons 0.1:0.2:1e-12 --out {W}/out", "past the bound of 1000"),
         ("predict --train {F}/m.motion.json --test {F}/m.motion.json --horizons 0:0.2:0.1 --out {W}/out", "--horizons FIRST = 0"),

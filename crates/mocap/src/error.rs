@@ -25,6 +25,15 @@ pub enum MocapError {
     /// The data cannot be used as asked (no frames, unknown marker, ...).
     #[error("{0}")]
     Invalid(String),
+    /// An error about the file `path` (its message says what).
+    #[error("{path}")]
+    InFile {
+        /// The file.
+        path: String,
+        /// What is wrong with it.
+        #[source]
+        source: Box<MocapError>,
+    },
     /// The figure fitted or read is not a valid figure.
     #[error(transparent)]
     Figure(#[from] body::BodyError),

@@ -62,6 +62,7 @@ pub fn import(path: &Path, options: &ImportOptions, progress: impl FnMut(usize, 
     import_file(path, options, progress).map_err(|e| match e {
         MocapError::Invalid(message) if !message.starts_with(&path.display().to_string()) => MocapError::format(path, message),
         MocapError::Bounds(bound) => MocapError::format(path, bound.to_string()),
+        e @ (MocapError::NoSourceJoint { .. } | MocapError::Figure(_)) => MocapError::InFile { path: path.display().to_string(), source: Box::new(e) },
         other => other,
     })
 }

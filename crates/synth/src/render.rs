@@ -20,8 +20,9 @@ use rand::{Rng, SeedableRng};
 use std::path::{Path, PathBuf};
 use vision::{dilate, erode, render_silhouette, Camera, GroundTruth, Mask, RasterScratch, Sequence, SequenceView};
 
-/// How much background-subtraction damage to add.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// How much background-subtraction damage to add (named `none`, `low` and `high`:
+/// [`clap::ValueEnum`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Noise {
     /// Clean silhouettes.
     None,
@@ -29,18 +30,6 @@ pub enum Noise {
     Low,
     /// Heavy damage and dropped frames.
     High,
-}
-
-impl Noise {
-    /// The level by name (`none`, `low`, `high`).
-    pub fn parse(name: &str) -> Option<Noise> {
-        match name {
-            "none" => Some(Noise::None),
-            "low" => Some(Noise::Low),
-            "high" => Some(Noise::High),
-            _ => None,
-        }
-    }
 }
 
 /// Mixed into the seed of the keypoints' generator.

@@ -16,8 +16,9 @@ use std::path::{Path, PathBuf};
 /// principal point is unchanged by such a crop).
 pub const CODEC_CROP_PX: u32 = 16;
 
-/// Where the ground plane z = 0 of a sequence is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Where the ground plane z = 0 of a sequence is (named `calibration` and `feet`:
+/// [`clap::ValueEnum`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum FloorFrom {
     /// The calibration's world frame (z up).
     Calibration,

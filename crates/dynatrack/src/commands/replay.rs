@@ -26,8 +26,8 @@ pub struct ReplayArgs {
     #[arg(long)]
     seconds: Option<f64>,
     /// The controller: hybrid (joints and toes) or joint (joints only).
-    #[arg(long, default_value = "hybrid", value_parser = ["hybrid", "joint"])]
-    controller: String,
+    #[arg(long, value_enum, default_value = "hybrid")]
+    controller: ControllerKind,
     /// Probability that a frame's desired pose is the followed exemplar's instead of the kernel
     /// blend of the paper's eq. 3 (0: always the blend; 1: always followed) [default: the
     /// tracker's, 0.3]. The mixture is drawn from a fixed random stream.
@@ -83,8 +83,7 @@ pub fn run(args: ReplayArgs) -> Result<()> {
     let scene = Scene::resolve(&args.scene)?;
     let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default())?;
     let mut simulator = Simulator::new(&model)?;
-    let kind = if args.controller == "joint" { ControllerKind::Joint } else { ControllerKind::Hybrid };
-    let mut controller = PoseController::new(&figure, &scene, ControllerConfig::default(), kind);
+    let mut controller = PoseController::new(&figure, &scene, ControllerConfig::default(), args.controller);
     let start = State { q: motion.frames()[0], qdot: motion.velocity(0) };
     let bar = progress(frames as u64, "replaying", args.json);
     let started = std::time::Instant::now();

@@ -44,8 +44,8 @@ pub struct SequenceArgs {
     max_offset: usize,
     /// Where the ground plane z = 0 is: `calibration` (the calibration's world frame, z up) or
     /// `feet` (lowered or raised to the lowest triangulated heels and toes of the sequence).
-    #[arg(long, default_value = "calibration", value_parser = ["calibration", "feet"])]
-    floor: String,
+    #[arg(long, value_enum, default_value = "calibration")]
+    floor: FloorFrom,
     /// The BlazePose models' folder.
     #[arg(long, default_value_os_t = default_models_dir())]
     models: PathBuf,
@@ -58,7 +58,7 @@ impl SequenceArgs {
     /// The options of a sequence of `videos` with `calib` written to `out`, every other option
     /// at its default (the demo's).
     pub fn of_videos(videos: Vec<PathBuf>, calib: PathBuf, out: PathBuf) -> SequenceArgs {
-        SequenceArgs { videos, calib: vec![calib], out, fps: None, frames: None, offsets: None, max_offset: 30, floor: "calibration".into(), models: default_models_dir(), json: false }
+        SequenceArgs { videos, calib: vec![calib], out, fps: None, frames: None, offsets: None, max_offset: 30, floor: FloorFrom::Calibration, models: default_models_dir(), json: false }
     }
 }
 
@@ -92,7 +92,7 @@ pub fn run(args: SequenceArgs) -> Result<()> {
         fps: args.fps,
         offsets,
         max_offset: args.max_offset,
-        floor: if args.floor == "feet" { FloorFrom::Feet } else { FloorFrom::Calibration },
+        floor: args.floor,
     };
     let mut bar: Option<(usize, indicatif::ProgressBar)> = None;
     let assembly = assemble_sequence(&recordings, &staged, |view, observed, total| {

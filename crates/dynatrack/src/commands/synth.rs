@@ -42,8 +42,8 @@ pub struct SynthArgs {
     #[arg(long, default_value_t = 0.0)]
     shape_jitter: f64,
     /// Background-subtraction damage: none, low or high (high also drops frames).
-    #[arg(long, default_value = "none")]
-    noise: String,
+    #[arg(long, value_enum, default_value = "none")]
+    noise: Noise,
     /// Also render the 2D keypoints a detector would give (`keypoints/CAM.json`, BlazePose's
     /// layout), each coordinate with this standard deviation of error, px.
     #[arg(long, value_name = "PX")]
@@ -81,13 +81,12 @@ pub fn run(args: SynthArgs) -> Result<()> {
         },
         (None, None) => bail!("give --cameras FILE or --rig ring4|mono"),
     };
-    let Some(noise) = Noise::parse(&args.noise) else { bail!("--noise `{}` is not none, low or high", args.noise) };
     if let Some(px) = args.keypoints_px {
         body::bounds::within("--keypoints-px", px, 0.0, MAX_KEYPOINT_PX)?;
         body::bounds::within("--keypoint-swaps", args.keypoint_swaps, 0.0, 1.0)?;
     }
     let keypoints = args.keypoints_px.map(|sigma_px| synth::KeypointNoise { sigma_px, swap_probability: args.keypoint_swaps });
-    let options = SynthOptions { fps: args.fps, shape_jitter: args.shape_jitter, noise, seed: args.seed, scene: args.scene.clone(), keypoints };
+    let options = SynthOptions { fps: args.fps, shape_jitter: args.shape_jitter, noise: args.noise, seed: args.seed, scene: args.scene.clone(), keypoints };
     let bar = progress(0, "rendering", args.json);
     let summary = synthesize(&motion, &cameras, &options, &out, |done, total| {
         bar.set_length(total as u64);
