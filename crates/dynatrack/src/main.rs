@@ -1,10 +1,7 @@
 //! `dynatrack`: the command line. Every command is a thin call into the library crates; errors
 //! come out as one line naming the file, frame or field, with a non-zero exit.
 
-mod commands;
-mod message;
-mod output;
-mod progress;
+use dynatrack::{commands, message, output};
 
 use clap::{Parser, Subcommand};
 

@@ -64,7 +64,7 @@ pub const FREE_FALL_WINDOW_S: f64 = 0.05;
 const SOLE_POINTS: [usize; 4] = [SOLES[0][0], SOLES[0][1], SOLES[1][0], SOLES[1][1]];
 
 /// The plausibility metrics of a motion.
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Plausibility {
     /// Mean deepest penetration, mm.
     pub penetration_mm: f64,

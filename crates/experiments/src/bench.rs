@@ -56,54 +56,88 @@ pub struct MethodResult {
 }
 
 /// A sequence's name in the results: its folder's.
-fn sequence_name(sequence: &Sequence) -> String {
+pub fn sequence_name(sequence: &Sequence) -> String {
     sequence.dir.file_name().map_or_else(|| sequence.dir.display().to_string(), |n| n.to_string_lossy().into_owned())
 }
 
-/// Runs every method on every sequence for `seeds` seeds with `particles` particles (None: the
-/// paper's default for the view count); `progress(done, total)` after every run.
-pub fn bench(
-    sequences: &[Sequence],
-    training: &[Motion],
-    methods: &[(String, Method)],
-    seeds: usize,
-    particles: Option<usize>,
-    mut progress: impl FnMut(usize, usize),
-) -> Result<std::collections::BTreeMap<String, MethodResult>, ExperimentError> {
-    let total = sequences.len() * methods.len() * seeds;
-    let mut done = 0;
+/// One run of the benchmark: a method on a sequence with one seed, as [`aggregate`] takes it
+/// (and the Python package's batch runs pass it between processes, as JSON).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BenchRun {
+    /// The method's name.
+    pub method: String,
+    /// The sequence's name (its folder's, [`sequence_name`]).
+    pub sequence: String,
+    /// The seed.
+    pub seed: u64,
+    /// Mean absolute error of the run, mm (None without ground truth).
+    pub abs_mm: Option<f64>,
+    /// Mean pelvis-relative error of the run, mm (None without ground truth).
+    pub rel_mm: Option<f64>,
+    /// Speed of the run, frames per second of wall time.
+    pub frames_per_s: f64,
+    /// Plausibility of the track.
+    pub plausibility: Plausibility,
+    /// Plausibility of the ground truth at the track's frame times (None without one).
+    pub truth_plausibility: Option<Plausibility>,
+}
+
+/// Runs `method` (named `name`) on `sequence` with `seed` and `particles` particles (None: the
+/// paper's default for the view count), trained on `training`.
+pub fn bench_run(sequence: &Sequence, training: &[Motion], name: &str, method: Method, seed: u64, particles: Option<usize>) -> Result<BenchRun, ExperimentError> {
+    let mut config = TrackConfig::new(method.prior, method.filter, sequence.cameras.len());
+    config.seed = seed;
+    if let Some(n) = particles {
+        config.particles = n;
+    }
+    let request = TrackRequest { config, training: training.to_vec(), figure: None, start: None };
+    let outcome = track_and_score(sequence, &request, |_| {})?;
+    Ok(BenchRun {
+        method: name.to_string(),
+        sequence: sequence_name(sequence),
+        seed,
+        abs_mm: outcome.abs_mm().map(|a| a.0),
+        rel_mm: outcome.rel_mm().map(|r| r.0),
+        frames_per_s: outcome.run.frames_per_s(),
+        plausibility: outcome.plausibility,
+        truth_plausibility: outcome.truth_plausibility,
+    })
+}
+
+/// Every method's aggregate of `runs`, which come in the benchmark's order (method by method;
+/// within a method, sequence by sequence, each sequence's seeds in turn): the means and
+/// standard deviations are summed in that order, so the same runs give the same numbers
+/// bit for bit wherever they ran.
+pub fn aggregate(runs: &[BenchRun]) -> std::collections::BTreeMap<String, MethodResult> {
     let mut results = std::collections::BTreeMap::new();
-    for (name, method) in methods {
-        let (mut abs, mut rel, mut speed) = (Vec::new(), Vec::new(), Vec::new());
-        let (mut plausibility, mut truth_plausibility) = (Vec::new(), Vec::new());
+    let mut methods: Vec<&str> = Vec::new();
+    for run in runs {
+        if !methods.contains(&run.method.as_str()) {
+            methods.push(&run.method);
+        }
+    }
+    for name in methods {
+        let runs: Vec<&BenchRun> = runs.iter().filter(|r| r.method == name).collect();
+        let (mut abs, mut rel) = (Vec::new(), Vec::new());
         let mut per_sequence = std::collections::BTreeMap::new();
-        for sequence in sequences {
-            let mut sequence_abs = Vec::new();
-            for seed in 1..=seeds as u64 {
-                let mut config = TrackConfig::new(method.prior, method.filter, sequence.cameras.len());
-                config.seed = seed;
-                if let Some(n) = particles {
-                    config.particles = n;
+        // Consecutive runs of one sequence are its seeds.
+        for group in runs.chunk_by(|a, b| a.sequence == b.sequence) {
+            let sequence_abs: Vec<f64> = group.iter().filter_map(|r| r.abs_mm.zip(r.rel_mm).map(|(a, _)| a)).collect();
+            for run in group {
+                if let (Some(a), Some(r)) = (run.abs_mm, run.rel_mm) {
+                    abs.push(a);
+                    rel.push(r);
                 }
-                let request = TrackRequest { config, training: training.to_vec(), figure: None, start: None };
-                let outcome = track_and_score(sequence, &request, |_| {})?;
-                if let (Some(a), Some(r)) = (outcome.abs_mm(), outcome.rel_mm()) {
-                    abs.push(a.0);
-                    rel.push(r.0);
-                    sequence_abs.push(a.0);
-                }
-                speed.push(outcome.run.frames_per_s());
-                plausibility.push(outcome.plausibility);
-                truth_plausibility.extend(outcome.truth_plausibility);
-                done += 1;
-                progress(done, total);
             }
             if !sequence_abs.is_empty() {
-                per_sequence.insert(sequence_name(sequence), mean_std(&sequence_abs).into());
+                per_sequence.insert(group[0].sequence.clone(), mean_std(&sequence_abs).into());
             }
         }
+        let speed: Vec<f64> = runs.iter().map(|r| r.frames_per_s).collect();
+        let plausibility: Vec<Plausibility> = runs.iter().map(|r| r.plausibility).collect();
+        let truth_plausibility: Vec<Plausibility> = runs.iter().filter_map(|r| r.truth_plausibility).collect();
         results.insert(
-            name.clone(),
+            name.to_string(),
             MethodResult {
                 abs_mm: mean_std(&abs).into(),
                 rel_mm: mean_std(&rel).into(),
@@ -115,7 +149,31 @@ pub fn bench(
             },
         );
     }
-    Ok(results)
+    results
+}
+
+/// Runs every method on every sequence for `seeds` seeds with `particles` particles (None: the
+/// paper's default for the view count), one [`bench_run`] after the other in the benchmark's
+/// order, and [`aggregate`]s them; `progress(done, total)` after every run.
+pub fn bench(
+    sequences: &[Sequence],
+    training: &[Motion],
+    methods: &[(String, Method)],
+    seeds: usize,
+    particles: Option<usize>,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<std::collections::BTreeMap<String, MethodResult>, ExperimentError> {
+    let total = sequences.len() * methods.len() * seeds;
+    let mut runs = Vec::with_capacity(total);
+    for (name, method) in methods {
+        for sequence in sequences {
+            for seed in 1..=seeds as u64 {
+                runs.push(bench_run(sequence, training, name, *method, seed, particles)?);
+                progress(runs.len(), total);
+            }
+        }
+    }
+    Ok(aggregate(&runs))
 }
 
 /// The plausibility columns of a results row: penetration, floating, flight, foot skate, jitter.

@@ -37,20 +37,7 @@ pub struct BenchArgs {
 
 /// Runs the command.
 pub fn run(args: BenchArgs) -> Result<()> {
-    let mut methods = Vec::new();
-    for name in args.methods.split(',').map(str::trim).filter(|n| !n.is_empty()) {
-        let Some(method) = Method::parse(name) else { bail!("--methods: `{name}` is not physics, pf-<prior> or apf<layers>-<prior>") };
-        methods.push((name.to_string(), method));
-    }
-    bounds::count("--seeds", args.seeds, 1, bounds::MAX_SEEDS)?;
-    if let Some(n) = args.particles {
-        bounds::count("--particles", n, 1, bounds::MAX_PARTICLES)?;
-    }
-    for (name, method) in &methods {
-        if let track::Filter::Apf { layers } = method.filter {
-            bounds::count(&format!("--methods {name}: layers"), layers, 1, bounds::MAX_LAYERS)?;
-        }
-    }
+    let methods = checked_methods(&args.methods, args.seeds, args.particles)?;
     let mut outputs = Outputs::new(args.sequences.iter().chain(&args.train));
     let out = outputs.folder(&args.out)?;
     let sequences: Vec<Sequence> = args.sequences.iter().map(|dir| Sequence::load(dir)).collect::<Result<_, _>>()?;
@@ -60,10 +47,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     })
-    .map_err(|e| match e {
-        experiments::ExperimentError::Eval(e) => super::with_flags(e),
-        e => e.into(),
-    })?;
+    .map_err(with_flags)?;
     bar.finish_and_clear();
     let report = serde_json::json!({ "methods": results });
     write(&out.join("results.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
@@ -78,6 +62,34 @@ pub fn run(args: BenchArgs) -> Result<()> {
         println!("wrote {}", args.out.display());
     }
     Ok(())
+}
+
+/// A benchmark's error, with the command-line option that supplies what a run misses.
+pub fn with_flags(error: experiments::ExperimentError) -> anyhow::Error {
+    match error {
+        experiments::ExperimentError::Eval(e) => super::with_flags(e),
+        e => e.into(),
+    }
+}
+
+/// The methods of `--methods` (comma-separated names), each parsed and its layers within their
+/// bound, after `--seeds` and `--particles` are checked against theirs.
+pub fn checked_methods(names: &str, seeds: usize, particles: Option<usize>) -> Result<Vec<(String, Method)>> {
+    let mut methods = Vec::new();
+    for name in names.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+        let Some(method) = Method::parse(name) else { bail!("--methods: `{name}` is not physics, pf-<prior> or apf<layers>-<prior>") };
+        methods.push((name.to_string(), method));
+    }
+    bounds::count("--seeds", seeds, 1, bounds::MAX_SEEDS)?;
+    if let Some(n) = particles {
+        bounds::count("--particles", n, 1, bounds::MAX_PARTICLES)?;
+    }
+    for (name, method) in &methods {
+        if let track::Filter::Apf { layers } = method.filter {
+            bounds::count(&format!("--methods {name}: layers"), layers, 1, bounds::MAX_LAYERS)?;
+        }
+    }
+    Ok(methods)
 }
 
 /// `results.html`: every method's means over all runs on one page (`report::comparison_page`),

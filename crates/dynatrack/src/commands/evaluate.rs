@@ -35,40 +35,60 @@ pub struct EvalArgs {
     json: bool,
 }
 
+/// What `dynatrack eval --json` prints.
 #[derive(serde::Serialize)]
-struct EvalSummary {
-    frames: usize,
+pub struct EvalSummary {
+    /// Frames of the track.
+    pub frames: usize,
+    /// Absolute 15-marker error against the truth, mm.
     #[serde(skip_serializing_if = "Option::is_none")]
-    abs_mm: Option<MeanStd>,
+    pub abs_mm: Option<MeanStd>,
+    /// Pelvis-relative error against the truth, mm.
     #[serde(skip_serializing_if = "Option::is_none")]
-    rel_mm: Option<MeanStd>,
+    pub rel_mm: Option<MeanStd>,
     /// The track against the keypoints of `--keypoints`, px.
     #[serde(skip_serializing_if = "Option::is_none")]
-    reprojection_px: Option<vision::Reprojection>,
+    pub reprojection_px: Option<vision::Reprojection>,
     /// Where the scene came from: `--scene`, the track's `provenance.json`, the truth's sequence, or the default flat ground.
-    scene_from: String,
-    plausibility: Plausibility,
+    pub scene_from: String,
+    /// The track's plausibility.
+    pub plausibility: Plausibility,
     /// The truth's own, at the track's frame times (a motion truth only).
     #[serde(skip_serializing_if = "Option::is_none")]
-    truth_plausibility: Option<Plausibility>,
+    pub truth_plausibility: Option<Plausibility>,
 }
 
 /// Runs the command.
 pub fn run(args: EvalArgs) -> Result<()> {
-    let (motion, times_s) = if args.track.is_dir() {
-        let motion = Motion::load(&args.track.join("track.motion.json"))?;
-        let csv = args.track.join("track.joints.csv");
+    let summary = evaluate(&args.track, args.truth.as_deref(), args.keypoints.as_deref(), args.scene.as_deref())?;
+    if args.json {
+        println!("{}", serde_json::to_string(&summary)?);
+    } else {
+        let errors = summary.abs_mm.as_ref().zip(summary.rel_mm.as_ref());
+        println!("{}", super::quality_lines(&format!("{} frames", summary.frames), errors, summary.reprojection_px.as_ref(), &summary.plausibility, summary.truth_plausibility.as_ref()));
+        println!("scene: {}", summary.scene_from);
+    }
+    Ok(())
+}
+
+/// The summary of `dynatrack eval TRACK [--truth TRUTH] [--keypoints SEQUENCE] [--scene SCENE]`:
+/// `track` a track folder or a `*.motion.json`, as the command's options say.
+pub fn evaluate(track: &std::path::Path, truth: Option<&std::path::Path>, keypoints: Option<&std::path::Path>, scene_name: Option<&str>) -> Result<EvalSummary> {
+    let (motion, times_s) = if track.is_dir() {
+        let motion = Motion::load(&track.join("track.motion.json"))?;
+        let csv = track.join("track.joints.csv");
         let times = if csv.is_file() { read_tracks(&csv, UpAxis::Z, None)?.times_s } else { (0..motion.len()).map(|f| f as f64 / motion.fps()).collect() };
         (motion, times)
     } else {
-        let motion = Motion::load(&args.track)?;
+        let motion = Motion::load(track)?;
         let times = (0..motion.len()).map(|f| f as f64 / motion.fps()).collect();
         (motion, times)
     };
     if times_s.len() != motion.len() {
-        bail!("{}: {} frame times for {} poses", args.track.display(), times_s.len(), motion.len());
+        bail!("{}: {} frame times for {} poses", track.display(), times_s.len(), motion.len());
     }
-    let truth = args.truth.as_deref().map(load_truth).transpose()?;
+    let truth_file = truth;
+    let truth = truth.map(load_truth).transpose()?;
     let errors = match &truth {
         Some(truth) => {
             let markers: Vec<_> = motion.frames().iter().map(|q| motion.figure().marker_positions(q).into_iter().take(EVAL_MARKER_COUNT).collect()).collect();
@@ -76,7 +96,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
         }
         None => None,
     };
-    let reprojection_px = match &args.keypoints {
+    let reprojection_px = match keypoints {
         Some(dir) => {
             let sequence = vision::Sequence::load(dir)?;
             let (first, last) = (times_s[0], times_s[times_s.len() - 1]);
@@ -89,7 +109,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
         }
         None => None,
     };
-    let (scene, scene_from) = scene(&args)?;
+    let (scene, scene_from) = scene(track, truth_file, keypoints, scene_name)?;
     let (plausibility, truth_plausibility) = match &truth {
         Some(Truth::Motion(truth)) => {
             let truth_poses: Vec<_> = times_s.iter().map(|&t| truth.pose_at(t)).collect();
@@ -98,7 +118,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
         }
         _ => (plausibility_of(motion.figure(), motion.frames(), &times_s, &scene), None),
     };
-    let summary = EvalSummary {
+    Ok(EvalSummary {
         frames: motion.len(),
         abs_mm: errors.as_ref().map(|e| MeanStd::from(e.absolute())),
         rel_mm: errors.as_ref().map(|e| MeanStd::from(e.relative())),
@@ -106,15 +126,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
         scene_from,
         plausibility,
         truth_plausibility,
-    };
-    if args.json {
-        println!("{}", serde_json::to_string(&summary)?);
-    } else {
-        let errors = summary.abs_mm.as_ref().zip(summary.rel_mm.as_ref());
-        println!("{}", super::quality_lines(&format!("{} frames", summary.frames), errors, summary.reprojection_px.as_ref(), &summary.plausibility, summary.truth_plausibility.as_ref()));
-        println!("scene: {}", summary.scene_from);
-    }
-    Ok(())
+    })
 }
 
 /// Ground truth by its file's extension: a joint-track CSV, a C3D of the markers, else a motion.
@@ -131,18 +143,18 @@ fn load_truth(path: &std::path::Path) -> Result<Truth> {
 
 /// The scene of the plausibility metrics and where it came from: `--scene`, else the track
 /// folder's `provenance.json`, else the sequence whose folder holds the truth, else flat ground.
-fn scene(args: &EvalArgs) -> Result<(Scene, String)> {
-    if let Some(name) = &args.scene {
+fn scene(track: &std::path::Path, truth: Option<&std::path::Path>, keypoints: Option<&std::path::Path>, name: Option<&str>) -> Result<(Scene, String)> {
+    if let Some(name) = name {
         return Ok((Scene::resolve(name)?, format!("--scene {name}")));
     }
-    let provenance = args.track.join("provenance.json");
+    let provenance = track.join("provenance.json");
     if provenance.is_file() {
         let text = body::bounds::read_text(&provenance).with_context(|| format!("cannot read {}", provenance.display()))?;
         let value: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("{}: not JSON", provenance.display()))?;
         let source = format!("{}: field `scene`", provenance.display());
         return Ok((Scene::from_value(value["scene"].clone(), &source)?, format!("recorded in {}", provenance.display())));
     }
-    let beside = args.truth.as_deref().and_then(|truth| truth.parent()).or(args.keypoints.as_deref());
+    let beside = truth.and_then(|truth| truth.parent()).or(keypoints);
     if let Some(folder) = beside.filter(|f| f.join("sequence.json").is_file()) {
         let sequence = vision::Sequence::load(folder)?;
         return Ok((track::sequence_scene(&sequence)?, format!("the sequence {}", folder.display())));

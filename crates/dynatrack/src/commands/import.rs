@@ -57,20 +57,31 @@ struct ImportSummary {
     frames_per_s: f64,
 }
 
-/// Runs the command.
-pub fn run(args: ImportArgs) -> Result<()> {
-    let unit = match &args.units {
+/// The import options of `--skeleton`, `--fps`, `--up` (`y` or `z`), `--units` and `--map`,
+/// each checked.
+pub fn import_options(skeleton: Option<PathBuf>, fps: Option<f64>, up: Option<&str>, units: Option<&str>, map: Option<PathBuf>) -> Result<ImportOptions> {
+    let unit = match units {
         None => None,
         Some(name) => match LengthUnit::parse(name) {
             Some(unit) => Some(unit),
-            None => bail!("--units `{name}` is not one of m, cm, mm, in, cmu"),
+            None => bail!("--units `{}` is not one of m, cm, mm, in, cmu", body::quote::excerpt(name)),
         },
     };
-    if let Some(fps) = args.fps {
+    if let Some(fps) = fps {
         body::bounds::positive("--fps", fps, body::bounds::MAX_FPS)?;
     }
-    let up = args.up.as_deref().map(|u| if u == "z" { UpAxis::Z } else { UpAxis::Y });
-    let options = ImportOptions { skeleton: args.skeleton.clone(), fps: args.fps, up, unit, mapping: args.map.clone() };
+    let up = match up {
+        None => None,
+        Some("y") => Some(UpAxis::Y),
+        Some("z") => Some(UpAxis::Z),
+        Some(other) => bail!("--up `{}` is not y or z", body::quote::excerpt(other)),
+    };
+    Ok(ImportOptions { skeleton, fps, up, unit, mapping: map })
+}
+
+/// Runs the command.
+pub fn run(args: ImportArgs) -> Result<()> {
+    let options = import_options(args.skeleton.clone(), args.fps, args.up.as_deref(), args.units.as_deref(), args.map.clone())?;
     let mut outputs = Outputs::new([Some(&args.input), args.skeleton.as_ref(), args.map.as_ref()].into_iter().flatten());
     let out = outputs.file(&args.out)?;
     let bar = progress(0, "fitting", args.json);

@@ -156,10 +156,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         (None, false) => "--set".into(),
         (None, true) => "settings".into(),
     };
-    let config = TrackConfig::resolve(text.as_deref(), sequence.cameras.len(), sequence.largest_side_px(), overrides).map_err(|e| match e {
-        ConfigError::Toml(e) => anyhow::anyhow!("{settings}: {}", toml_error(text.as_deref().unwrap_or_default(), &e)),
-        ConfigError::Bounds(e) => anyhow::anyhow!("{settings}: {e}"),
-    })?;
+    let config = resolve_config(text.as_deref(), &settings, &sequence, overrides)?;
     let training = if args.train.is_empty() { Vec::new() } else { load_motions(&args.train, &ImportOptions { skeleton: args.skeleton.clone(), ..ImportOptions::default() })? };
     let invocation = super::invocation(&args.sequence, &args.train, training.len());
     let request = TrackRequest {
@@ -223,6 +220,15 @@ pub fn run(args: TrackArgs) -> Result<()> {
         println!("wrote {}", args.out.display());
     }
     Ok(())
+}
+
+/// The tracker's settings for `sequence`: `text` (TOML, named `settings` in errors) over the
+/// defaults, under `overrides` (`TrackConfig::resolve`), with a TOML error on one line.
+pub fn resolve_config(text: Option<&str>, settings: &str, sequence: &Sequence, overrides: Overrides) -> Result<TrackConfig> {
+    TrackConfig::resolve(text, sequence.cameras.len(), sequence.largest_side_px(), overrides).map_err(|e| match e {
+        ConfigError::Toml(e) => anyhow::anyhow!("{settings}: {}", toml_error(text.unwrap_or_default(), &e)),
+        ConfigError::Bounds(e) => anyhow::anyhow!("{settings}: {e}"),
+    })
 }
 
 /// The config file's text with each `--set KEY=VALUE` applied (the value as TOML, else as a
