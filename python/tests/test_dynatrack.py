@@ -109,6 +109,7 @@ def test_bench_on_a_local_cluster_gives_the_command_lines_numbers(data, tmp_path
     sequential_s = time.perf_counter() - started
     assert without_speed(json.loads(dynatrack._native.bench_aggregate(json.dumps(runs)))["methods"]) == without_speed(expected)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster, distributed.Client(cluster) as client:
+        client.run(__import__, "dynatrack")  # each worker loads the extension (and MuJoCo) first
         started = time.perf_counter()
         result = dynatrack.bench(sequences, train, METHODS, seeds=2, particles=PARTICLES, client=client)
         cluster_s = time.perf_counter() - started
