@@ -9,6 +9,20 @@ data="${1:-../shared/data}"
 out="${2:-out/results}"
 bin="${DYNATRACK:-target/release/dynatrack}"
 cmu="$data/mocap/cmu-asfamc"
+# The benchmarks (most of the work) run as `dynatrack bench`, or, with DYNATRACK_SCHEDULER set,
+# as one Dask task per run through the Python package (README: Python), writing the same
+# folders: `local` for a LocalCluster of one single-threaded worker per core, else the address
+# of a running scheduler (e.g. one that dask-jobqueue's SLURMCluster started). DYNATRACK_PYTHON
+# names the Python that has the package (default: python3).
+run_bench() {
+    if [ -z "${DYNATRACK_SCHEDULER:-}" ]; then
+        "$bin" bench "$@"
+    elif [ "$DYNATRACK_SCHEDULER" = local ]; then
+        "${DYNATRACK_PYTHON:-python3}" -m dynatrack bench "$@"
+    else
+        "${DYNATRACK_PYTHON:-python3}" -m dynatrack bench "$@" --scheduler "$DYNATRACK_SCHEDULER"
+    fi
+}
 mkdir -p "$out"
 "$bin" predict --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --test "$cmu/02/02_01.amc" --out "$out/predict"
 "$bin" import "$cmu/02/02_01.amc" --out "$out/walk.motion.json" >/dev/null
@@ -35,16 +49,16 @@ printf '| ground truth | | 0 | 0 | | %s |\n' "$("$bin" eval "$out/track-physics-
 "$bin" import "$cmu/02/02_03.amc" --out "$out/jog.motion.json" >/dev/null
 "$bin" synth --motion "$out/jog.motion.json" --rig ring4 --fps 30 --noise high --shape-jitter 0.1 --seed 6 --out "$out/jog4" >/dev/null
 "$bin" synth --motion "$out/walk.motion.json" --rig mono --fps 30 --noise high --shape-jitter 0.1 --seed 5 --out "$out/walk1" >/dev/null
-"$bin" bench "$out/walk4" "$out/jog4" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 3 --particles 250 --methods physics,apf3-physics,pf-smooth,pf-mocap,apf5-smooth,apf5-mocap --out "$out/bench4"
-"$bin" bench "$out/walk1" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 3 --methods physics,apf3-physics,pf-smooth,apf5-smooth,pf-mocap,apf5-mocap --out "$out/bench1"
+run_bench "$out/walk4" "$out/jog4" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 3 --particles 250 --methods physics,apf3-physics,pf-smooth,pf-mocap,apf5-smooth,apf5-mocap --out "$out/bench4"
+run_bench "$out/walk1" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 3 --methods physics,apf3-physics,pf-smooth,apf5-smooth,pf-mocap,apf5-mocap --out "$out/bench1"
 # Stairs (the paper's §4.7): the same walk carried onto three 0.12 m steps (scripts/stairs-02_01.json,
 # along the walk's direction, the treads placed under its footfalls); the priors trained on level walks.
 for rig in ring4:stairs4 mono:stairs1; do
     "$bin" synth --motion "$out/walk.motion.json" --rig "${rig%%:*}" --scene scripts/stairs-02_01.json --onto-scene --fps 30 --noise high --shape-jitter 0.1 --seed 5 --out "$out/${rig##*:}" >/dev/null
 done
 "$bin" replay "$out/stairs4/truth.motion.json" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --scene scripts/stairs-02_01.json
-"$bin" bench "$out/stairs4" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 3 --particles 250 --methods physics,apf3-physics,pf-smooth,apf5-smooth,apf5-mocap --out "$out/bench-stairs4"
-"$bin" bench "$out/stairs1" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 3 --methods physics,apf3-physics,pf-smooth,apf5-smooth,apf5-mocap --out "$out/bench-stairs1"
+run_bench "$out/stairs4" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 3 --particles 250 --methods physics,apf3-physics,pf-smooth,apf5-smooth,apf5-mocap --out "$out/bench-stairs4"
+run_bench "$out/stairs1" --train "$cmu/02/02_02.amc" "$cmu/03/03_01.amc" --seeds 3 --methods physics,apf3-physics,pf-smooth,apf5-smooth,apf5-mocap --out "$out/bench-stairs1"
 # The physics prior with one setting varied (a TOML line with {} for the value), 3 seeds on the
 # 4-view walk and jog: one markdown row per value, mean ± standard deviation of the absolute error.
 physics_sweep() {

@@ -75,6 +75,7 @@ def bench(
     client: Any = None,
     threads_per_task: int | None = 1,
     progress: bool = True,
+    out: PathLike | None = None,
 ) -> dict[str, Any]:
     """Every method on every sequence folder over seeds 1..``seeds``, as ``dynatrack bench --json``.
 
@@ -86,15 +87,28 @@ def bench(
     ``methods``: names (``physics``, ``pf-<prior>``, ``apf<layers>-<prior>``) as a list or
     comma-separated. ``client``: a ``dask.distributed.Client``; one task per (sequence, method,
     seed), each on ``threads_per_task`` threads (None: one per core). Without a client the runs go
-    one after the other in this process (all cores), and the first error is raised.
+    one after the other in this process (all cores), and the first error is raised. ``out``: write
+    the results folder as ``bench --out`` does (checked before the runs).
     """
     names = methods if isinstance(methods, str) else ",".join(methods)
     checked = _native.bench_methods(names, seeds, particles)
     sequences = [os.path.abspath(os.fspath(s)) for s in sequences]
     train = [os.path.abspath(os.fspath(t)) for t in train]
+    if out is not None:
+        out = os.fspath(out)
+        _native.bench_check_out(out, sequences + train)
     if client is None:
         report = json.loads(_native.bench_all(sequences, train, ",".join(checked), seeds, particles, None))
-        return {"methods": report["methods"], "failures": []}
+        result = {"methods": report["methods"], "failures": []}
+    else:
+        result = _bench_on(client, sequences, train, checked, seeds, particles, threads_per_task, progress)
+    if out is not None:
+        _native.bench_write(out, sequences, train, ",".join(checked), seeds, json.dumps({"methods": result["methods"]}))
+    return result
+
+
+def _bench_on(client: Any, sequences: list[str], train: list[str], checked: list[str], seeds: int, particles: int | None, threads_per_task: int | None, progress: bool) -> dict[str, Any]:
+    """The benchmark's runs as one task each on ``client``, aggregated."""
     # The benchmark's order (method, sequence, seed), which the aggregate sums in.
     tasks = [dict(sequence=s, train=train, method=m, seed=seed, particles=particles, threads=threads_per_task) for m in checked for s in sequences for seed in range(1, seeds + 1)]
     results, failures = _gather(client, lambda t: client.submit(_bench_task, **t, pure=False), tasks, progress, "bench")

@@ -140,3 +140,14 @@ def test_a_failing_task_is_reported_and_the_others_kept(data, tmp_path):
         results, failures = dynatrack._batch._gather(client, lambda t: client.submit(t["call"], t["arg"], pure=False), [{"call": abs, "arg": -1}, {"call": os._exit, "arg": 1}], False, "test")
         assert results == {0: 1} and len(failures) == 1 and "KilledWorker" in failures[0].error
 
+
+
+def test_python_m_dynatrack_bench_writes_the_command_lines_folder(data, tmp_path):
+    pytest.importorskip("distributed")
+    args = [str(data["a"]), "--train", str(data["train"]), "--methods", "pf-smooth", "--seeds", "1", "--particles", str(PARTICLES)]
+    cli_json("bench", *args, "--out", str(tmp_path / "cli"))
+    done = subprocess.run([sys.executable, "-m", "dynatrack", "bench", *args, "--out", str(tmp_path / "dask"), "--local", "2", "--json"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    read = lambda folder: json.loads((tmp_path / folder / "results.json").read_text())["methods"]  # noqa: E731
+    assert without_speed(read("dask")) == without_speed(read("cli")) == without_speed(json.loads(done.stdout)["methods"])
+    assert sorted(p.name for p in (tmp_path / "dask").iterdir()) == sorted(p.name for p in (tmp_path / "cli").iterdir())

@@ -20,7 +20,7 @@ pub fn marker_errors_mm(estimate_figure: &Figure, estimate: &Q, truth_figure: &F
 }
 
 /// A mean and a standard deviation, as reported.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MeanStd {
     /// Mean.
     pub mean: f64,

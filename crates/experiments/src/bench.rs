@@ -37,7 +37,7 @@ impl Method {
 }
 
 /// One method's aggregate.
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct MethodResult {
     /// Absolute error over runs (each run's mean), mm.
     pub abs_mm: MeanStd,

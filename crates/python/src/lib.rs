@@ -228,6 +228,28 @@ fn bench_aggregate(py: Python<'_>, runs: String) -> PyResult<String> {
     })
 }
 
+/// Checks that `out` can take a benchmark's results folder (as `bench --out` does before the
+/// runs: a new folder or one dynatrack wrote, not an input among `inputs`).
+#[pyfunction]
+fn bench_check_out(py: Python<'_>, out: PathBuf, inputs: Vec<PathBuf>) -> PyResult<()> {
+    run(py, None, || dynatrack::output::Outputs::new(&inputs).folder(&out).map(|_| ()))
+}
+
+/// Writes a benchmark's results folder `out` as `bench --out` does (`results.json`, `.md`,
+/// `errors.svg`, `results.html`) from `report` (`{"methods": …}` as JSON) of `methods` on
+/// `sequences` over `seeds` seeds, trained on `train`.
+#[pyfunction]
+fn bench_write(py: Python<'_>, out: PathBuf, sequences: Vec<PathBuf>, train: Vec<PathBuf>, methods: String, seeds: usize, report: String) -> PyResult<()> {
+    run(py, None, || {
+        let methods = commands::bench::checked_methods(&methods, seeds, None)?;
+        let mut report: serde_json::Value = serde_json::from_str(&report)?;
+        let results = serde_json::from_value(report["methods"].take())?;
+        let mut outputs = dynatrack::output::Outputs::new(sequences.iter().chain(&train));
+        let dir = outputs.folder(&out)?;
+        commands::bench::write_results(outputs, &dir, &results, &methods, &sequences, seeds)
+    })
+}
+
 /// The `dynatrack._native` module. MuJoCo's fatal errors end the process as they end the
 /// command line (one line on stderr, staging files removed).
 #[pymodule]
@@ -243,6 +265,8 @@ fn _native(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(bench_all, module)?)?;
     module.add_function(wrap_pyfunction!(bench_one, module)?)?;
     module.add_function(wrap_pyfunction!(bench_aggregate, module)?)?;
+    module.add_function(wrap_pyfunction!(bench_check_out, module)?)?;
+    module.add_function(wrap_pyfunction!(bench_write, module)?)?;
     Ok(())
 }
 

@@ -4,9 +4,10 @@ use crate::output::{write, Outputs};
 use crate::progress::progress;
 use anyhow::{bail, Result};
 use body::bounds;
-use experiments::bench::{bench, bench_markdown, bench_svg, Method};
+use experiments::bench::{bench, bench_markdown, bench_svg, Method, MethodResult};
 use mocap::{load_motions, ImportOptions};
-use std::path::PathBuf;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 use vision::Sequence;
 
 /// Options of `dynatrack bench`.
@@ -49,19 +50,26 @@ pub fn run(args: BenchArgs) -> Result<()> {
     })
     .map_err(with_flags)?;
     bar.finish_and_clear();
-    let report = serde_json::json!({ "methods": results });
-    write(&out.join("results.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
-    write(&out.join("results.md"), bench_markdown(&results, &methods).as_bytes())?;
-    write(&out.join("errors.svg"), bench_svg(&results, &methods).as_bytes())?;
-    write(&out.join("results.html"), bench_page(&results, &methods, &args).as_bytes())?;
-    outputs.publish()?;
+    write_results(outputs, &out, &results, &methods, &args.sequences, args.seeds)?;
     if args.json {
-        println!("{report}");
+        println!("{}", serde_json::json!({ "methods": results }));
     } else {
         print!("{}", bench_markdown(&results, &methods));
         println!("wrote {}", args.out.display());
     }
     Ok(())
+}
+
+/// Writes the results into the staging folder `out` of `outputs` and publishes them:
+/// `results.json` (`{"methods": …}`), `results.md`, `errors.svg` and `results.html`, for
+/// `sequences` (folders) over `seeds` seeds.
+pub fn write_results(outputs: Outputs, out: &Path, results: &BTreeMap<String, MethodResult>, methods: &[(String, Method)], sequences: &[PathBuf], seeds: usize) -> Result<()> {
+    let report = serde_json::json!({ "methods": results });
+    write(&out.join("results.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
+    write(&out.join("results.md"), bench_markdown(results, methods).as_bytes())?;
+    write(&out.join("errors.svg"), bench_svg(results, methods).as_bytes())?;
+    write(&out.join("results.html"), bench_page(results, methods, sequences, seeds).as_bytes())?;
+    outputs.publish()
 }
 
 /// A benchmark's error, with the command-line option that supplies what a run misses.
@@ -94,9 +102,9 @@ pub fn checked_methods(names: &str, seeds: usize, particles: Option<usize>) -> R
 
 /// `results.html`: every method's means over all runs on one page (`report::comparison_page`),
 /// under the bar chart of the absolute errors.
-fn bench_page(results: &std::collections::BTreeMap<String, experiments::bench::MethodResult>, methods: &[(String, Method)], args: &BenchArgs) -> String {
-    let sequences: Vec<String> = args.sequences.iter().map(|s| s.display().to_string()).collect();
-    let group = format!("{} sequences × {} seeds", sequences.len(), args.seeds);
+fn bench_page(results: &BTreeMap<String, MethodResult>, methods: &[(String, Method)], sequences: &[PathBuf], seeds: usize) -> String {
+    let sequences: Vec<String> = sequences.iter().map(|s| s.display().to_string()).collect();
+    let group = format!("{} sequences × {seeds} seeds", sequences.len());
     let rows: Vec<report::ComparisonRow> = methods
         .iter()
         .filter_map(|(name, _)| {
