@@ -79,6 +79,10 @@ def test_errors_are_the_command_lines_one_line_messages(tmp_path):
     assert done.stderr.strip() == f"error: {raised.value}"
     with pytest.raises(dynatrack.DynatrackError, match="--units `parsec` is not one of m, cm, mm, in, cmu"):
         dynatrack.import_motion(FIXTURES / "02_03.amc", units="parsec")
+    with pytest.raises(dynatrack.DynatrackError, match="filter `kalman` is not pf, apf or apf<layers>"):
+        dynatrack.track(tmp_path, filter="kalman")
+    with pytest.raises(dynatrack.DynatrackError, match="filter: layers"):
+        dynatrack.track(tmp_path, filter="apf0")
     with pytest.raises(dynatrack.DynatrackError, match="--methods: `pf-kalman` is not physics"):
         dynatrack.bench([tmp_path], [missing], ["pf-kalman"], seeds=1)
 

@@ -127,6 +127,11 @@ fn track_sequence<'py>(
     threads: Option<usize>,
 ) -> PyResult<Frames<'py>> {
     let (outcome, config) = run(py, threads, || {
+        if let Some(n) = particles {
+            body::bounds::count("particles", n, 1, body::bounds::MAX_PARTICLES)?;
+        }
+        let prior = prior.as_deref().map(|p| p.parse::<track::Prior>().map_err(|_| anyhow::anyhow!("prior `{}` is not physics, passive, smooth, constvel or mocap", body::quote::excerpt(p)))).transpose()?;
+        let filter = filter.as_deref().map(parse_filter).transpose()?;
         let inputs = [&sequence].into_iter().chain(&config).chain(&train);
         let mut outputs = dynatrack::output::Outputs::new(inputs);
         let dir = out.as_deref().map(|out| outputs.folder(out)).transpose()?;
@@ -140,11 +145,6 @@ fn track_sequence<'py>(
             }
             (None, None) => (None, "settings".to_string()),
         };
-        if let Some(n) = particles {
-            body::bounds::count("particles", n, 1, body::bounds::MAX_PARTICLES)?;
-        }
-        let prior = prior.as_deref().map(|p| p.parse::<track::Prior>().map_err(|_| anyhow::anyhow!("prior `{}` is not physics, passive, smooth, constvel or mocap", body::quote::excerpt(p)))).transpose()?;
-        let filter = filter.as_deref().map(parse_filter).transpose()?;
         let overrides = track::Overrides { prior, filter, particles, seed };
         let config = commands::track::resolve_config(text.as_deref(), &label, &loaded, overrides)?;
         let training = if train.is_empty() { Vec::new() } else { load_motions(&train, &ImportOptions::default())? };
@@ -270,16 +270,3 @@ fn _native(module: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn filters_are_named_as_the_command_line_names_them() {
-        assert_eq!(parse_filter("pf").unwrap(), track::Filter::Pf);
-        assert_eq!(parse_filter("apf").unwrap(), track::Filter::Apf { layers: 5 });
-        assert_eq!(parse_filter("apf3").unwrap(), track::Filter::Apf { layers: 3 });
-        assert_eq!(parse_filter("kalman").unwrap_err().to_string(), "filter `kalman` is not pf, apf or apf<layers>");
-        assert!(parse_filter("apf0").unwrap_err().to_string().starts_with("filter: layers"));
-    }
-}
