@@ -98,7 +98,7 @@ def bench(
         out = os.fspath(out)
         _native.bench_check_out(out, sequences + train)
     if client is None:
-        report = json.loads(_native.bench_all(sequences, train, ",".join(checked), seeds, particles, None))
+        report = json.loads(_native.bench_all(sequences, train, ",".join(checked), seeds, particles))
         result = {"methods": report["methods"], "failures": []}
     else:
         result = _bench_on(client, sequences, train, checked, seeds, particles, threads_per_task, progress)

@@ -140,6 +140,9 @@ def test_a_failing_task_is_reported_and_the_others_kept(data, tmp_path):
         assert str(broken / "sequence.json") in failure["error"]
         tracks = dynatrack.track_many([broken, data["a"]], client=client, prior="smooth", particles=PARTICLES, progress=False)
         assert isinstance(tracks[0], dynatrack.TaskFailure) and isinstance(tracks[1], dynatrack.Track)
+        assert str(broken / "sequence.json") in tracks[0].error
+        # The same track in a worker on one thread as here on every core.
+        np.testing.assert_array_equal(tracks[1].frames, dynatrack.track(data["a"], prior="smooth", particles=PARTICLES).frames)
         # A worker that dies: its task is reported (KilledWorker), the other task's result kept.
         results, failures = dynatrack._batch._gather(client, lambda t: client.submit(t["call"], t["arg"], pure=False), [{"call": abs, "arg": -1}, {"call": os._exit, "arg": 1}], False, "test")
         assert results == {0: 1} and len(failures) == 1 and "KilledWorker" in failures[0].error

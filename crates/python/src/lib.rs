@@ -191,11 +191,11 @@ fn bench_methods(py: Python<'_>, methods: String, seeds: usize, particles: Optio
 }
 
 /// `dynatrack bench SEQUENCES --train TRAIN --methods METHODS --seeds SEEDS [--particles] --json`
-/// in this process, run after run: `{"methods": …}` as JSON.
+/// in this process, run after run (on every core): `{"methods": …}` as JSON.
 #[pyfunction]
-#[pyo3(signature = (sequences, train, methods, seeds, particles=None, threads=None))]
-fn bench_all(py: Python<'_>, sequences: Vec<PathBuf>, train: Vec<PathBuf>, methods: String, seeds: usize, particles: Option<usize>, threads: Option<usize>) -> PyResult<String> {
-    run(py, threads, || {
+#[pyo3(signature = (sequences, train, methods, seeds, particles=None))]
+fn bench_all(py: Python<'_>, sequences: Vec<PathBuf>, train: Vec<PathBuf>, methods: String, seeds: usize, particles: Option<usize>) -> PyResult<String> {
+    run(py, None, || {
         let methods = commands::bench::checked_methods(&methods, seeds, particles)?;
         let sequences: Vec<Sequence> = sequences.iter().map(|dir| Sequence::load(dir)).collect::<Result<_, _>>()?;
         let training = load_motions(&train, &ImportOptions::default())?;
