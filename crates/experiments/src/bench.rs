@@ -242,6 +242,25 @@ mod tests {
         MethodResult { abs_mm: overall, rel_mm: overall, plausibility: Plausibility::default(), truth_plausibility: Plausibility::default(), frames_per_s: 1.0, runs: 2, sequences }
     }
 
+    fn run(method: &str, sequence: &str, seed: u64, abs_mm: Option<f64>) -> BenchRun {
+        let plausibility = Plausibility { penetration_mm: seed as f64, ..Plausibility::default() };
+        BenchRun { method: method.into(), sequence: sequence.into(), seed, abs_mm, rel_mm: abs_mm.map(|a| a / 2.0), frames_per_s: 10.0 * seed as f64, plausibility, truth_plausibility: Some(Plausibility::default()) }
+    }
+
+    #[test]
+    fn the_aggregate_is_per_method_and_per_sequence_over_the_runs_with_errors() {
+        let runs = [run("physics", "walk4", 1, Some(40.0)), run("physics", "walk4", 2, Some(50.0)), run("physics", "jog4", 1, None), run("pf-smooth", "walk4", 1, Some(90.0))];
+        let results = aggregate(&runs);
+        let physics = &results["physics"];
+        assert_eq!((physics.runs, physics.abs_mm.mean, physics.rel_mm.mean), (3, 45.0, 22.5));
+        assert_eq!(physics.sequences.keys().collect::<Vec<_>>(), ["walk4"], "a sequence without ground truth has no error");
+        assert_eq!(physics.sequences["walk4"].mean, 45.0);
+        assert!((physics.frames_per_s - 40.0 / 3.0).abs() < 1e-12 && (physics.plausibility.penetration_mm - 4.0 / 3.0).abs() < 1e-12);
+        assert_eq!((results["pf-smooth"].runs, results["pf-smooth"].abs_mm.mean), (1, 90.0));
+        let text = serde_json::to_string(&runs[0]).unwrap();
+        assert_eq!(serde_json::from_str::<BenchRun>(&text).unwrap(), runs[0], "a run crosses processes as JSON unchanged");
+    }
+
     #[test]
     fn the_markdown_compares_every_method_with_the_physics_prior_per_sequence() {
         let methods: Vec<(String, Method)> = ["physics", "pf-smooth"].iter().map(|n| (n.to_string(), Method::parse(n).unwrap())).collect();
