@@ -4,9 +4,10 @@ use crate::output::{write, Outputs};
 use crate::progress::progress;
 use anyhow::{bail, Result};
 use body::bounds;
-use experiments::bench::{bench, bench_markdown, bench_svg, Method};
+use experiments::bench::{bench, bench_markdown, bench_svg, Method, MethodResult};
 use mocap::{load_motions, ImportOptions};
-use std::path::PathBuf;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 use vision::Sequence;
 
 /// Options of `dynatrack bench`.
@@ -37,20 +38,7 @@ pub struct BenchArgs {
 
 /// Runs the command.
 pub fn run(args: BenchArgs) -> Result<()> {
-    let mut methods = Vec::new();
-    for name in args.methods.split(',').map(str::trim).filter(|n| !n.is_empty()) {
-        let Some(method) = Method::parse(name) else { bail!("--methods: `{name}` is not physics, pf-<prior> or apf<layers>-<prior>") };
-        methods.push((name.to_string(), method));
-    }
-    bounds::count("--seeds", args.seeds, 1, bounds::MAX_SEEDS)?;
-    if let Some(n) = args.particles {
-        bounds::count("--particles", n, 1, bounds::MAX_PARTICLES)?;
-    }
-    for (name, method) in &methods {
-        if let track::Filter::Apf { layers } = method.filter {
-            bounds::count(&format!("--methods {name}: layers"), layers, 1, bounds::MAX_LAYERS)?;
-        }
-    }
+    let methods = checked_methods(&args.methods, args.seeds, args.particles)?;
     let mut outputs = Outputs::new(args.sequences.iter().chain(&args.train));
     let out = outputs.folder(&args.out)?;
     let sequences: Vec<Sequence> = args.sequences.iter().map(|dir| Sequence::load(dir)).collect::<Result<_, _>>()?;
@@ -61,14 +49,9 @@ pub fn run(args: BenchArgs) -> Result<()> {
         bar.set_position(done as u64);
     })?;
     bar.finish_and_clear();
-    let report = serde_json::json!({ "methods": results });
-    write(&out.join("results.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
-    write(&out.join("results.md"), bench_markdown(&results, &methods).as_bytes())?;
-    write(&out.join("errors.svg"), bench_svg(&results, &methods).as_bytes())?;
-    write(&out.join("results.html"), bench_page(&results, &methods, &args).as_bytes())?;
-    outputs.publish()?;
+    write_results(outputs, &out, &results, &methods, &args.sequences, args.seeds)?;
     if args.json {
-        println!("{report}");
+        println!("{}", serde_json::json!({ "methods": results }));
     } else {
         print!("{}", bench_markdown(&results, &methods));
         println!("wrote {}", args.out.display());
@@ -76,11 +59,43 @@ pub fn run(args: BenchArgs) -> Result<()> {
     Ok(())
 }
 
+/// Writes the results into the staging folder `out` of `outputs` and publishes them:
+/// `results.json` (`{"methods": …}`), `results.md`, `errors.svg` and `results.html`, for
+/// `sequences` (folders) over `seeds` seeds.
+pub fn write_results(outputs: Outputs, out: &Path, results: &BTreeMap<String, MethodResult>, methods: &[(String, Method)], sequences: &[PathBuf], seeds: usize) -> Result<()> {
+    let report = serde_json::json!({ "methods": results });
+    write(&out.join("results.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
+    write(&out.join("results.md"), bench_markdown(results, methods).as_bytes())?;
+    write(&out.join("errors.svg"), bench_svg(results, methods).as_bytes())?;
+    write(&out.join("results.html"), bench_page(results, methods, sequences, seeds).as_bytes())?;
+    outputs.publish()
+}
+
+/// The methods of `--methods` (comma-separated names), each parsed and its layers within their
+/// bound, after `--seeds` and `--particles` are checked against theirs.
+pub fn checked_methods(names: &str, seeds: usize, particles: Option<usize>) -> Result<Vec<(String, Method)>> {
+    let mut methods = Vec::new();
+    for name in names.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+        let Some(method) = Method::parse(name) else { bail!("--methods: `{name}` is not physics, pf-<prior> or apf<layers>-<prior>") };
+        methods.push((name.to_string(), method));
+    }
+    bounds::count("--seeds", seeds, 1, bounds::MAX_SEEDS)?;
+    if let Some(n) = particles {
+        bounds::count("--particles", n, 1, bounds::MAX_PARTICLES)?;
+    }
+    for (name, method) in &methods {
+        if let track::Filter::Apf { layers } = method.filter {
+            bounds::count(&format!("--methods {name}: layers"), layers, 1, bounds::MAX_LAYERS)?;
+        }
+    }
+    Ok(methods)
+}
+
 /// `results.html`: every method's means over all runs on one page (`report::comparison_page`),
 /// under the bar chart of the absolute errors.
-fn bench_page(results: &std::collections::BTreeMap<String, experiments::bench::MethodResult>, methods: &[(String, Method)], args: &BenchArgs) -> String {
-    let sequences: Vec<String> = args.sequences.iter().map(|s| s.display().to_string()).collect();
-    let group = format!("{} sequences × {} seeds", sequences.len(), args.seeds);
+fn bench_page(results: &BTreeMap<String, MethodResult>, methods: &[(String, Method)], sequences: &[PathBuf], seeds: usize) -> String {
+    let sequences: Vec<String> = sequences.iter().map(|s| s.display().to_string()).collect();
+    let group = format!("{} sequences × {seeds} seeds", sequences.len());
     let rows: Vec<report::ComparisonRow> = methods
         .iter()
         .filter_map(|(name, _)| {
