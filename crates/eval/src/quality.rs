@@ -7,7 +7,7 @@
 //! consecutive frames: the estimate has left the person it tracked in that view.
 
 use body::{Figure, Q};
-use vision::{Mask, RasterScratch, Sequence, VisionError};
+use vision::{Mask, Sequence, VisionError};
 
 /// Overlap below which a frame counts towards a collapse, whatever the view's median.
 pub const COLLAPSE_IOU: f64 = 0.3;
@@ -70,12 +70,11 @@ pub fn iou(a: &Mask, b: &Mask) -> f64 {
 pub fn silhouette_overlap(sequence: &Sequence, figure: &Figure, poses: &[Q]) -> Result<SilhouetteOverlap, VisionError> {
     let views: Vec<String> = sequence.cameras.iter().map(|c| c.name.clone()).collect();
     let mut overlap = vec![Vec::with_capacity(poses.len()); views.len()];
-    let mut raster = RasterScratch::default();
     for (f, q) in poses.iter().enumerate() {
         let frames = figure.forward(q);
         for ((mask, camera), per_view) in sequence.masks(f)?.iter().zip(&sequence.cameras).zip(&mut overlap) {
             let mut model = Mask::new(camera.width, camera.height);
-            vision::render_silhouette(figure, &frames, camera, &mut model, &mut raster);
+            vision::render_silhouette(figure, &frames, camera, &mut model);
             per_view.push(iou(mask, &model));
         }
     }

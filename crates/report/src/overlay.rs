@@ -116,7 +116,7 @@ mod tests {
         let camera = &vision::rig("ring4").unwrap()[0];
         let markers = figure.marker_positions(&figure.neutral_pose());
         let mut model = Mask::new(camera.width, camera.height);
-        vision::render_silhouette(&figure, &figure.forward(&figure.neutral_pose()), camera, &mut model, &mut vision::RasterScratch::default());
+        vision::render_silhouette(&figure, &figure.forward(&figure.neutral_pose()), camera, &mut model);
         let grey = RgbImage::from_pixel(camera.width, camera.height, Rgb([100, 100, 100]));
         let head = camera.project(&markers[marker_index("head").unwrap()]).unwrap();
         let keypoints = vec![Keypoint { x: 20.0, y: 20.0, visibility: 0.9 }, Keypoint { x: 60.0, y: 20.0, visibility: 0.1 }];

@@ -18,7 +18,7 @@ use mocap::{write_tracks, Motion};
 use physics::Scene;
 use rand::{Rng, SeedableRng};
 use std::path::{Path, PathBuf};
-use vision::{dilate, erode, render_silhouette, Camera, GroundTruth, Mask, RasterScratch, Sequence, SequenceView};
+use vision::{dilate, erode, render_silhouette, Camera, GroundTruth, Mask, Sequence, SequenceView};
 
 /// How much background-subtraction damage to add.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -216,7 +216,6 @@ pub fn synthesize(motion: &Motion, cameras: &[Camera], options: &SynthOptions, d
     for camera in cameras {
         std::fs::create_dir_all(dir.join(&camera.name)).map_err(|e| vision::VisionError::io(dir, e))?;
     }
-    let mut raster = RasterScratch::default();
     let mut scratch = Mask::new(1, 1);
     // The keypoints draw from their own generator, so adding them leaves the masks as they were.
     let mut keypoint_rng = rand_chacha::ChaCha8Rng::seed_from_u64(options.seed ^ KEYPOINT_SEED_MIX);
@@ -232,7 +231,7 @@ pub fn synthesize(motion: &Motion, cameras: &[Camera], options: &SynthOptions, d
             if (scratch.width(), scratch.height()) != (camera.width, camera.height) {
                 scratch = Mask::new(camera.width, camera.height);
             }
-            render_silhouette(&person, &frames, camera, &mut mask, &mut raster);
+            render_silhouette(&person, &frames, camera, &mut mask);
             damage(&mut mask, options.noise, camera, ground, &mut rng, &mut scratch);
             let relative = PathBuf::from(format!("{}/{f:06}.png", camera.name));
             mask.save_png(&dir.join(&relative))?;

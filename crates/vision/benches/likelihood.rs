@@ -3,7 +3,7 @@
 #![allow(missing_docs)] // criterion_group! defines an undocumented public function.
 use body::Figure;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use vision::{rig, LikelihoodConfig, Mask, Observation, RasterScratch, SilhouetteLikelihood};
+use vision::{rig, LikelihoodConfig, Mask, Observation, SilhouetteLikelihood};
 
 fn likelihood(c: &mut Criterion) {
     let figure = Figure::default();
@@ -13,12 +13,11 @@ fn likelihood(c: &mut Criterion) {
         *v += 0.15 * ((dof as f64) * 0.9).sin();
     }
     let frames = figure.forward(&q);
-    let mut raster = RasterScratch::default();
     let masks: Vec<Mask> = cameras
         .iter()
         .map(|camera| {
             let mut m = Mask::new(camera.width, camera.height);
-            vision::render_silhouette(&figure, &frames, camera, &mut m, &mut raster);
+            vision::render_silhouette(&figure, &frames, camera, &mut m);
             m
         })
         .collect();

@@ -20,7 +20,7 @@ use crate::keypoint_likelihood::{keypoint_cost, DetectedMarkers};
 use crate::{Keypoint, MARKER_KEYPOINTS};
 use nalgebra::Vector3;
 use crate::mask::Mask;
-use crate::raster::{render_silhouette, RasterScratch};
+use crate::raster::render_silhouette;
 use body::{Figure, Q};
 use rayon::prelude::*;
 
@@ -127,7 +127,6 @@ pub struct SilhouetteLikelihood {
 /// Per-thread buffers of [`SilhouetteLikelihood`].
 pub struct LikelihoodScratch {
     model: Vec<Mask>,
-    raster: RasterScratch,
     costs: Vec<f64>,
     /// The figure's markers (all of them), then those of [`MARKER_KEYPOINTS`], m.
     markers: Vec<Vector3<f64>>,
@@ -154,7 +153,6 @@ impl SilhouetteLikelihood {
     pub fn scratch(&self) -> LikelihoodScratch {
         LikelihoodScratch {
             model: self.cameras.iter().map(|c| Mask::new(c.width, c.height)).collect(),
-            raster: RasterScratch::default(),
             costs: vec![0.0; self.cameras.len()],
             markers: vec![Vector3::zeros(); body::markers::MARKER_COUNT],
             keypoint_markers: Vec::with_capacity(MARKER_KEYPOINTS.len()),
@@ -173,7 +171,7 @@ impl SilhouetteLikelihood {
         }
         for (v, camera) in self.cameras.iter().enumerate() {
             let model = &mut scratch.model[v];
-            render_silhouette(figure, &frames, camera, model, &mut scratch.raster);
+            render_silhouette(figure, &frames, camera, model);
             let levels: [&Mask; COVERAGE_LEVELS.len()] = std::array::from_fn(|l| &observation.levels[v][l]);
             let (model_count, overlaps) = model.count_and_overlaps(levels);
             let mut cost = 0.0;

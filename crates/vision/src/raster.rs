@@ -50,39 +50,34 @@ const fn unit_circle<const N: usize>() -> [(f64, f64); N] {
 const UNIT_CIRCLE_CAP: [(f64, f64); CAP_POINTS] = unit_circle::<CAP_POINTS>();
 const UNIT_CIRCLE_RIM: [(f64, f64); RIM_POINTS] = unit_circle::<RIM_POINTS>();
 
-/// Reusable buffers for rasterizing (no allocation per call once warmed up).
-#[derive(Default)]
-pub struct RasterScratch {
-    points: Vec<Vector2<f64>>,
-    sorted: Vec<Vector2<f64>>,
-    hull: Vec<Vector2<f64>>,
-}
+/// Outline points of a tapered cylinder: both end caps.
+const CYLINDER_POINTS: usize = 2 * CAP_POINTS;
 
-/// Fills `mask` (the camera's size) with the silhouette of the figure at `frames`.
+/// Fills `mask` (the camera's size) with the silhouette of the figure at `frames`. Nothing is
+/// allocated: each outline lives on the stack.
 ///
 /// The outlines are built in camera coordinates (the camera centre at the origin): each shape's
 /// centre and axes are moved into the camera once, and every outline point is then the centre
 /// plus a combination of two axes, without trigonometry.
-pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask: &mut Mask, scratch: &mut RasterScratch) {
+pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask: &mut Mask) {
     mask.clear();
     let to_camera = &camera.rotation;
     let distorted = camera.dist.iter().any(|&k| k != 0.0);
+    // Writes the pixels of `center + cos θ · a + sin θ · b` (camera coordinates) for the
+    // unit-circle samples into `out`; false when one lies behind the camera.
+    let outline = |center: Vector3<f64>, a: Vector3<f64>, b: Vector3<f64>, circle: &[(f64, f64)], out: &mut [Vector2<f64>]| -> bool {
+        for (&(cos, sin), pixel) in circle.iter().zip(out) {
+            let p = center + a * cos + b * sin;
+            if p.z <= 1e-6 {
+                return false;
+            }
+            *pixel = if distorted { camera.project_camera_point(&p) } else { camera.project_undistorted(&p) };
+        }
+        true
+    };
     for attached in figure.visual_shapes() {
         let rotation = frames.rotation[attached.segment.index()];
         let origin = frames.origin[attached.segment.index()];
-        scratch.points.clear();
-        // Appends the pixels of `center + cos θ · a + sin θ · b` (camera coordinates) for the
-        // unit-circle samples; false when one lies behind the camera.
-        let mut outline = |center: Vector3<f64>, a: Vector3<f64>, b: Vector3<f64>, circle: &[(f64, f64)]| -> bool {
-            for &(cos, sin) in circle {
-                let p = center + a * cos + b * sin;
-                if p.z <= 1e-6 {
-                    return false;
-                }
-                scratch.points.push(if distorted { camera.project_camera_point(&p) } else { camera.project_undistorted(&p) });
-            }
-            true
-        };
         // A shape reaching behind the camera is left out.
         match &attached.shape {
             VisualShape::TaperedCylinder { start, end, start_radii, end_radii, major_direction } => {
@@ -92,7 +87,8 @@ pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask
                 let major = (major - axis * axis.dot(&major)).normalize();
                 let minor = axis.cross(&major);
                 let (major, minor) = (to_camera * major, to_camera * minor);
-                let in_front = [(s, start_radii), (e, end_radii)].into_iter().all(|(center, radii)| {
+                let mut caps = [[Vector2::zeros(); CAP_POINTS]; 2];
+                let in_front = [(s, start_radii), (e, end_radii)].into_iter().zip(&mut caps).all(|((center, radii), cap)| {
                     let center = camera.to_camera(&center);
                     // The side's normal (b cos φ, a sin φ) is square to the view (the centre, in
                     // camera coordinates) at φ0 and φ0 + π: (cos φ0, sin φ0) ∝ (a v·minor, −b v·major).
@@ -103,20 +99,17 @@ pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask
                     // The cap's points from the grazing direction: rotate the axes by φ0.
                     let a = major * cos_phase + minor * sin_phase;
                     let b = minor * cos_phase - major * sin_phase;
-                    outline(center, a, b, &UNIT_CIRCLE_CAP)
+                    outline(center, a, b, &UNIT_CIRCLE_CAP, cap)
                 });
                 if in_front {
                     // The image of each cap is a convex polygon in order: sorting each by x is a
                     // merge of its two chains, and the two caps merge in turn.
-                    let (near, far) = scratch.points.split_at(CAP_POINTS);
-                    scratch.sorted.clear();
-                    push_x_sorted_convex(near, &mut scratch.sorted);
-                    push_x_sorted_convex(far, &mut scratch.sorted);
-                    let (near, far) = scratch.sorted.split_at(CAP_POINTS);
-                    scratch.points.clear();
-                    merge_x_sorted(near.len(), |k| near[k], far.len(), |k| far[k], &mut scratch.points);
-                    convex_hull(&mut scratch.points, &mut scratch.hull);
-                    fill_convex(&scratch.hull, mask);
+                    let (near, far) = (x_sorted_convex(&caps[0]), x_sorted_convex(&caps[1]));
+                    let mut points = [Vector2::zeros(); CYLINDER_POINTS];
+                    merge_x_sorted(&near, &far, &mut points);
+                    let mut hull = [Vector2::zeros(); 2 * CYLINDER_POINTS];
+                    let corners = convex_hull(&mut points, &mut hull);
+                    fill_convex(&hull[..corners], mask);
                 }
             }
             VisualShape::Ellipsoid { center, semi_axes } => {
@@ -136,8 +129,9 @@ pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask
                     let v = axis.cross(&u);
                     let unit_to_camera = |w: Vector3<f64>| rotation_to_camera * w.component_mul(semi_axes);
                     // The rim's image is a convex polygon in order already.
-                    if outline(c + unit_to_camera(rim_center), unit_to_camera(u * rim_radius), unit_to_camera(v * rim_radius), &UNIT_CIRCLE_RIM) {
-                        fill_convex(&scratch.points, mask);
+                    let mut rim = [Vector2::zeros(); RIM_POINTS];
+                    if outline(c + unit_to_camera(rim_center), unit_to_camera(u * rim_radius), unit_to_camera(v * rim_radius), &UNIT_CIRCLE_RIM, &mut rim) {
+                        fill_convex(&rim, mask);
                     }
                 }
             }
@@ -159,46 +153,55 @@ fn extreme_vertices(polygon: &[Vector2<f64>], coordinate: impl Fn(&Vector2<f64>)
     (low, high)
 }
 
-/// Appends the vertices of a convex polygon (in cyclic order, either orientation) sorted by x:
-/// the two chains from its leftmost to its rightmost vertex are each monotone in x, and merge.
-fn push_x_sorted_convex(polygon: &[Vector2<f64>], out: &mut Vec<Vector2<f64>>) {
-    let n = polygon.len();
+/// The vertices of a convex polygon (in cyclic order, either orientation) sorted by x: the two
+/// chains from its leftmost to its rightmost vertex are each monotone in x, and merge.
+fn x_sorted_convex<const N: usize>(polygon: &[Vector2<f64>; N]) -> [Vector2<f64>; N] {
     let (left, right) = extreme_vertices(polygon, |p| p.x);
-    let wrap = |i: usize| if i >= n { i - n } else { i };
-    let forward = wrap(right + n - left);
-    merge_x_sorted(forward + 1, |k| polygon[wrap(left + k)], n - forward - 1, |k| polygon[wrap(left + n - 1 - k)], out);
+    // The chain forwards from the leftmost vertex to the rightmost, and the one backwards (the
+    // polygon rotated to start at the leftmost vertex, then read from its end).
+    let mut rotated = [Vector2::zeros(); N];
+    for (k, p) in rotated.iter_mut().enumerate() {
+        *p = polygon[(left + k) % N];
+    }
+    let forward = (right + N - left) % N;
+    let (ahead, behind) = rotated.split_at(forward + 1);
+    let mut behind_reversed = [Vector2::zeros(); N];
+    for (k, p) in behind.iter().rev().enumerate() {
+        behind_reversed[k] = *p;
+    }
+    let mut out = [Vector2::zeros(); N];
+    merge_x_sorted(ahead, &behind_reversed[..behind.len()], &mut out);
+    out
 }
 
-/// Merges two runs sorted by x, of `a_len` points `a(0), a(1), …` and `b_len` points `b(…)`,
-/// into `out` (of equal x, `a`'s first).
-fn merge_x_sorted(a_len: usize, a: impl Fn(usize) -> Vector2<f64>, b_len: usize, b: impl Fn(usize) -> Vector2<f64>, out: &mut Vec<Vector2<f64>>) {
+/// Merges two runs sorted by x into `out` (their combined length; of equal x, `a`'s first).
+fn merge_x_sorted(a: &[Vector2<f64>], b: &[Vector2<f64>], out: &mut [Vector2<f64>]) {
     let (mut i, mut j) = (0, 0);
-    while i < a_len && j < b_len {
-        let (p, q) = (a(i), b(j));
-        if p.x > q.x {
-            out.push(q);
+    for slot in out.iter_mut() {
+        let take_b = i == a.len() || (j < b.len() && a[i].x > b[j].x);
+        *slot = if take_b {
             j += 1;
+            b[j - 1]
         } else {
-            out.push(p);
             i += 1;
-        }
+            a[i - 1]
+        };
     }
-    out.extend((i..a_len).map(&a));
-    out.extend((j..b_len).map(&b));
 }
 
 fn cross(o: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
     (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x)
 }
 
-/// Andrew's monotone chain: the hull of `points` (sorted in place) into `hull`, counter-clockwise.
-/// The sort is an insertion sort, linear on points sorted by x already (as the caps' are; it
-/// then only orders exact ties in x by y).
-fn convex_hull(points: &mut [Vector2<f64>], hull: &mut Vec<Vector2<f64>>) {
-    hull.clear();
+/// Andrew's monotone chain: the hull of `points` (sorted in place) into the start of `hull`
+/// (twice as long as `points`: the upper chain is stacked on the lower one before it is
+/// pruned), counter-clockwise; returns its number of vertices. The sort is
+/// an insertion sort, linear on points sorted by x already (as the caps' are; it then only
+/// orders exact ties in x by y).
+fn convex_hull(points: &mut [Vector2<f64>], hull: &mut [Vector2<f64>]) -> usize {
     if points.len() < 3 {
-        hull.extend_from_slice(points);
-        return;
+        hull[..points.len()].copy_from_slice(points);
+        return points.len();
     }
     for i in 1..points.len() {
         let mut j = i;
@@ -207,20 +210,23 @@ fn convex_hull(points: &mut [Vector2<f64>], hull: &mut Vec<Vector2<f64>>) {
             j -= 1;
         }
     }
+    let mut len = 0;
     for p in points.iter() {
-        while hull.len() >= 2 && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0 {
-            hull.pop();
+        while len >= 2 && cross(&hull[len - 2], &hull[len - 1], p) <= 0.0 {
+            len -= 1;
         }
-        hull.push(*p);
+        hull[len] = *p;
+        len += 1;
     }
-    let lower = hull.len() + 1;
+    let lower = len + 1;
     for p in points.iter().rev().skip(1) {
-        while hull.len() >= lower && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0 {
-            hull.pop();
+        while len >= lower && cross(&hull[len - 2], &hull[len - 1], p) <= 0.0 {
+            len -= 1;
         }
-        hull.push(*p);
+        hull[len] = *p;
+        len += 1;
     }
-    hull.pop();
+    len - 1
 }
 
 /// Sets every pixel whose centre lies inside the convex polygon (vertices in order): the two

@@ -72,14 +72,13 @@ fn rasterizer_agrees_with_the_brute_force_reference() {
     let figure = Figure::default();
     let cameras = rig("ring4").unwrap();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
-    let mut scratch = RasterScratch::default();
     for _ in 0..5 {
         let q = walking_pose(&figure, &mut rng);
         let frames = figure.forward(&q);
         for camera in &cameras {
             let camera = camera.downscaled(LikelihoodConfig::default().downscale);
             let mut fast = Mask::new(camera.width, camera.height);
-            render_silhouette(&figure, &frames, &camera, &mut fast, &mut scratch);
+            render_silhouette(&figure, &frames, &camera, &mut fast);
             let reference = reference_silhouette(&figure, &frames, &camera, 0.002);
             let both = fast.overlap(&reference);
             let union = fast.count() + reference.count() - both;
@@ -93,12 +92,11 @@ fn rasterizer_agrees_with_the_brute_force_reference() {
 
 fn render_observation(figure: &Figure, q: &Q, cameras: &[Camera], downscale: u32) -> Observation {
     let frames = figure.forward(q);
-    let mut scratch = RasterScratch::default();
     let masks: Vec<Mask> = cameras
         .iter()
         .map(|c| {
             let mut full = Mask::new(c.width, c.height);
-            render_silhouette(figure, &frames, c, &mut full, &mut scratch);
+            render_silhouette(figure, &frames, c, &mut full);
             full
         })
         .collect();
@@ -150,7 +148,6 @@ fn view_costs_equal_the_pixel_by_pixel_costs() {
     let config = LikelihoodConfig::default();
     let likelihood = SilhouetteLikelihood::new(&cameras, config);
     let mut scratch = likelihood.scratch();
-    let mut raster = RasterScratch::default();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(23);
     for _ in 0..10 {
         let observed_pose = walking_pose(&figure, &mut rng);
@@ -159,7 +156,7 @@ fn view_costs_equal_the_pixel_by_pixel_costs() {
             .iter()
             .map(|c| {
                 let mut m = Mask::new(c.width, c.height);
-                render_silhouette(&figure, &frames, c, &mut m, &mut raster);
+                render_silhouette(&figure, &frames, c, &mut m);
                 m
             })
             .collect();
@@ -170,7 +167,7 @@ fn view_costs_equal_the_pixel_by_pixel_costs() {
         let frames = figure.forward(&q);
         for (v, camera) in likelihood.cameras().iter().enumerate() {
             let mut model = Mask::new(camera.width, camera.height);
-            render_silhouette(&figure, &frames, camera, &mut model, &mut raster);
+            render_silhouette(&figure, &frames, camera, &mut model);
             let pixels: Vec<(u32, u32)> = (0..camera.height).flat_map(|y| (0..camera.width).map(move |x| (x, y))).collect();
             let model_count = pixels.iter().filter(|&&(x, y)| model.get(x, y)).count() as f64;
             let levels = full[v].coverage_levels(config.downscale, &COVERAGE_LEVELS);
