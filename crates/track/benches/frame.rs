@@ -1,5 +1,5 @@
-//! One tracker frame with 250 particles and 4 views: the physics prior with the particle filter,
-//! and the smooth prior with the annealed filter (5 layers, 250 particles a layer). The sequence
+//! One tracker frame with 4 views: the physics prior with the particle filter (250 particles),
+//! and the smooth prior with the annealed filter (5 layers of 250 and of 1000 particles). The sequence
 //! is a normative-gait walk rendered in the `ring4` rig; the time per frame is the run over its
 //! frames divided by their count. The split between prediction, likelihood and resampling is
 //! printed once.
@@ -26,11 +26,12 @@ fn frames(c: &mut Criterion) {
     let database = ExemplarDatabase::build(&training, 1.0 / 30.0, RegressionConfig::default(), &figure).unwrap();
     let start = State { q: test.frames()[0], qdot: test.velocity(0) };
     let transitions = (sequence.len() - 1) as u32;
-    let mut group = c.benchmark_group("tracker_frame_250_particles_4_views");
+    let mut group = c.benchmark_group("tracker_frame_4_views");
     group.sample_size(10);
-    for (name, prior, filter) in [("physics_pf", Prior::Physics, Filter::Pf), ("smooth_apf5", Prior::Smooth, Filter::Apf { layers: 5 })] {
+    let apf5 = Filter::Apf { layers: 5 };
+    for (name, prior, filter, particles) in [("physics_pf_250", Prior::Physics, Filter::Pf, 250), ("smooth_apf5_250", Prior::Smooth, apf5, 250), ("smooth_apf5_1000", Prior::Smooth, apf5, 1000)] {
         let mut config = TrackConfig::new(prior, filter, 4);
-        config.particles = 250;
+        config.particles = particles;
         let sigma = sigma_from_training(&MotionModel::new(&config, &figure, &scene, Some(&database)).unwrap(), &training, 1.0 / 30.0);
         let tracker = Tracker::new(&sequence, &figure, &scene, config, Some(&database), sigma).unwrap();
         let timing = tracker.run(start, |_| {}).unwrap().timing;

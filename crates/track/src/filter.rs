@@ -61,13 +61,24 @@ pub struct Tracker<'a> {
     motion: MotionModel<'a>,
     sigma: Q,
     likelihood: SilhouetteLikelihood,
+    /// The likelihood of the first `likelihood.coarse_layers` layers, at twice the downscale.
+    coarse: Option<SilhouetteLikelihood>,
     physics: PhysicsModel,
 }
 
-/// The tools of one chunk of particles: prediction and likelihood buffers.
+/// The tools of one chunk of particles: prediction and likelihood buffers (the coarse
+/// likelihood's too, when there is one).
 struct Worker<'m> {
     motion: MotionTools<'m>,
     likelihood: vision::LikelihoodScratch,
+    coarse: Option<vision::LikelihoodScratch>,
+}
+
+/// The observed silhouettes of a frame at the working resolution, and at the coarse one when the
+/// tracker has a coarse likelihood.
+struct FrameObservation {
+    fine: Observation,
+    coarse: Option<Observation>,
 }
 
 impl<'a> Tracker<'a> {
@@ -77,16 +88,17 @@ impl<'a> Tracker<'a> {
         let motion = MotionModel::new(&config, figure, scene, database)?;
         config.validate()?;
         let likelihood = SilhouetteLikelihood::new(&sequence.cameras, config.likelihood);
+        let coarse = (config.likelihood.coarse_layers > 0).then(|| likelihood.coarse(&sequence.cameras));
         // The physics model simulates the physics prior and checks every prior's poses.
         let physics = PhysicsModel::new(figure, scene, &config.physics)?;
         // Every worker simulates (or checks poses) with a simulator of this model: one that
         // cannot be built fails the tracker here, not its run.
         drop(Simulator::new(&physics)?);
-        Ok(Tracker { sequence, figure, config, motion, sigma, likelihood, physics })
+        Ok(Tracker { sequence, figure, config, motion, sigma, likelihood, coarse, physics })
     }
 
     fn worker(&self) -> Result<Worker<'_>, TrackError> {
-        Ok(Worker { motion: self.motion.tools(&self.physics)?, likelihood: self.likelihood.scratch() })
+        Ok(Worker { motion: self.motion.tools(&self.physics)?, likelihood: self.likelihood.scratch(), coarse: self.coarse.as_ref().map(SilhouetteLikelihood::scratch) })
     }
 
     /// Noise of one DOF for a frame gap, scaled from the nominal rate by √(gap / nominal).
@@ -125,14 +137,16 @@ impl<'a> Tracker<'a> {
         Particle { motion: next, valid }
     }
 
-    fn log_weight(&self, particle: &Particle, current: &Observation, next: Option<(&Observation, f64)>, scratch: &mut vision::LikelihoodScratch) -> f64 {
+    /// The particle's coupled log-likelihood by `likelihood` (the working or the coarse one, with
+    /// the observations and buffers at its resolution).
+    fn log_weight(&self, likelihood: &SilhouetteLikelihood, particle: &Particle, current: &Observation, next: Option<(&Observation, f64)>, scratch: &mut vision::LikelihoodScratch) -> f64 {
         if !particle.valid {
             return f64::NEG_INFINITY;
         }
         let (q, qdot) = (&particle.motion.state.q, &particle.motion.state.qdot);
         match next {
-            Some((next, dt)) => self.likelihood.coupled_log_likelihood(self.figure, q, qdot, dt, current, next, scratch),
-            None => self.likelihood.log_likelihood(self.figure, q, current, scratch),
+            Some((next, dt)) => likelihood.coupled_log_likelihood(self.figure, q, qdot, dt, current, next, scratch),
+            None => likelihood.log_likelihood(self.figure, q, current, scratch),
         }
     }
 
@@ -150,7 +164,7 @@ impl<'a> Tracker<'a> {
         // The keypoint files, read once for the run.
         let keypoints = self.sequence.keypoints()?;
         // The likelihood couples each frame with the next (eq. 10): that one is read ahead.
-        let mut ahead: Option<Observation> = None;
+        let mut ahead: Option<FrameObservation> = None;
         for f in 1..times.len() {
             let current = match ahead.take() {
                 Some(observation) => observation,
@@ -165,17 +179,21 @@ impl<'a> Tracker<'a> {
         Ok(Track { times_s: times.clone(), poses, timing })
     }
 
-    /// The downscaled silhouettes of frame `f`, with its detected `keypoints` if any.
-    fn observation(&self, f: usize, keypoints: Option<&[vision::KeypointTrack]>, timing: &mut Timing) -> Result<Observation, TrackError> {
+    /// The downscaled silhouettes of frame `f` (at the coarse resolution too when there is a
+    /// coarse likelihood), with its detected `keypoints` if any.
+    fn observation(&self, f: usize, keypoints: Option<&[vision::KeypointTrack]>, timing: &mut Timing) -> Result<FrameObservation, TrackError> {
         let clock = Instant::now();
-        let observation = self.sequence.observation(f, self.config.likelihood.downscale, keypoints)?;
+        let mut downscales = vec![self.likelihood.config().downscale];
+        downscales.extend(self.coarse.as_ref().map(|coarse| coarse.config().downscale));
+        let mut observations = self.sequence.observations(f, &downscales, keypoints)?.into_iter();
+        let fine = observations.next().expect("one observation per downscale");
         timing.observation_s += clock.elapsed().as_secs_f64();
-        Ok(observation)
+        Ok(FrameObservation { fine, coarse: observations.next() })
     }
 
     /// Frame `f` of the filter: resampling, then per layer the prediction (the prior in the
     /// first, diffusion after), the weights and, between layers, resampling.
-    fn frame(&self, f: usize, particles: &mut ParticleSet, workers: &[Mutex<Worker>], current: &Observation, next: Option<(&Observation, f64)>, timing: &mut Timing) {
+    fn frame(&self, f: usize, particles: &mut ParticleSet, workers: &[Mutex<Worker>], current: &FrameObservation, next: Option<(&FrameObservation, f64)>, timing: &mut Timing) {
         let seed = self.config.seed;
         let clock = Instant::now();
         particles.resample(&mut Stream::FrameResampling.rng(seed, f));
@@ -191,12 +209,20 @@ impl<'a> Tracker<'a> {
             let moved = self.move_particles(f, layer, particles.particles(), dt, workers);
             timing.prediction_s += clock.elapsed().as_secs_f64();
             let clock = Instant::now();
+            let coarse = self.coarse.as_ref().filter(|_| layer < self.config.likelihood.coarse_layers);
             let log_weights: Vec<f64> = moved
                 .par_chunks(PARTICLES_PER_WORKER)
                 .enumerate()
                 .flat_map_iter(|(c, slice)| {
                     let mut worker = workers[c].lock().unwrap_or_else(|e| e.into_inner());
-                    slice.iter().map(|p| self.log_weight(p, current, next, &mut worker.likelihood)).collect::<Vec<_>>()
+                    let worker = &mut *worker;
+                    let (likelihood, current, next, scratch) = match (coarse, &current.coarse, &mut worker.coarse) {
+                        (Some(coarse), Some(observation), Some(scratch)) => {
+                            (coarse, observation, next.map(|(n, dt)| (n.coarse.as_ref().expect("a coarse observation"), dt)), scratch)
+                        }
+                        _ => (&self.likelihood, &current.fine, next.map(|(n, dt)| (&n.fine, dt)), &mut worker.likelihood),
+                    };
+                    slice.iter().map(|p| self.log_weight(likelihood, p, current, next, scratch)).collect::<Vec<_>>()
                 })
                 .collect();
             timing.likelihood_s += clock.elapsed().as_secs_f64();

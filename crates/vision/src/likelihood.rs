@@ -48,11 +48,16 @@ pub struct LikelihoodConfig {
     /// an outlier. 10 px is about BlazePose's accuracy on the demo's 1920-px-tall views (1-2 %
     /// of a body 700-900 px tall).
     pub keypoint_scale_px: f64,
+    /// The first this many layers of each frame (the annealed filter's; the particle filter has
+    /// one) are weighed at twice `downscale`: a quarter of the pixels, so fewer rows to fill and
+    /// compare, for the same outlines. 0: every layer at `downscale`.
+    pub coarse_layers: usize,
 }
 
 impl LikelihoodConfig {
     /// Checks the settings: α in [0, 1], a temperature above 0 (at most 1000), a downscale of 1
-    /// to [`body::bounds::MAX_DOWNSCALE`]; errors name the field under `section`.
+    /// to [`body::bounds::MAX_DOWNSCALE`], at most [`body::bounds::MAX_LAYERS`] coarse layers;
+    /// errors name the field under `section`.
     pub fn validate(&self, section: &str) -> Result<(), body::OutOfBounds> {
         use body::bounds;
         bounds::within(&format!("{section}.alpha"), self.alpha, 0.0, 1.0)?;
@@ -60,6 +65,7 @@ impl LikelihoodConfig {
         bounds::count(&format!("{section}.downscale"), self.downscale as usize, 1, bounds::MAX_DOWNSCALE as usize)?;
         bounds::within(&format!("{section}.keypoint_weight"), self.keypoint_weight, 0.0, 1000.0)?;
         bounds::positive(&format!("{section}.keypoint_scale_px"), self.keypoint_scale_px, 10_000.0)?;
+        bounds::count(&format!("{section}.coarse_layers"), self.coarse_layers, 0, bounds::MAX_LAYERS)?;
         Ok(())
     }
 }
@@ -78,7 +84,7 @@ pub fn downscale_for(largest_side_px: u32) -> u32 {
 
 impl Default for LikelihoodConfig {
     fn default() -> Self {
-        LikelihoodConfig { alpha: 0.5, temperature: 0.05, downscale: 2, keypoint_weight: 0.5, keypoint_scale_px: 10.0 }
+        LikelihoodConfig { alpha: 0.5, temperature: 0.05, downscale: 2, keypoint_weight: 0.5, keypoint_scale_px: 10.0, coarse_layers: 0 }
     }
 }
 
@@ -137,6 +143,12 @@ impl SilhouetteLikelihood {
     /// The likelihood for full-resolution `cameras`.
     pub fn new(cameras: &[Camera], config: LikelihoodConfig) -> Self {
         SilhouetteLikelihood { cameras: cameras.iter().map(|c| c.downscaled(config.downscale)).collect(), config }
+    }
+
+    /// The likelihood for full-resolution `cameras` at twice this one's downscale: that of the
+    /// first [`LikelihoodConfig::coarse_layers`] annealing layers.
+    pub fn coarse(&self, cameras: &[Camera]) -> Self {
+        SilhouetteLikelihood::new(cameras, LikelihoodConfig { downscale: 2 * self.config.downscale, ..self.config })
     }
 
     /// The working-resolution cameras.

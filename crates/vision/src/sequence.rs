@@ -281,14 +281,23 @@ impl Sequence {
     /// `keypoints` (the sequence's [`Sequence::keypoints`], read once by the caller for the whole
     /// run) when it has them.
     pub fn observation(&self, f: usize, downscale: u32, keypoints: Option<&[KeypointTrack]>) -> Result<Observation, VisionError> {
-        let observation = Observation::from_full_resolution(&self.masks(f)?, downscale);
-        Ok(match keypoints {
-            Some(tracks) => {
-                let frame: Vec<Option<&Vec<crate::Keypoint>>> = tracks.iter().map(|track| track[f].as_ref()).collect();
-                observation.with_keypoints(&frame, downscale)
-            }
-            None => observation,
-        })
+        Ok(self.observations(f, &[downscale], keypoints)?.remove(0))
+    }
+
+    /// [`Sequence::observation`] at each of `downscales`, the masks read once.
+    pub fn observations(&self, f: usize, downscales: &[u32], keypoints: Option<&[KeypointTrack]>) -> Result<Vec<Observation>, VisionError> {
+        let masks = self.masks(f)?;
+        let frame: Option<Vec<Option<&Vec<crate::Keypoint>>>> = keypoints.map(|tracks| tracks.iter().map(|track| track[f].as_ref()).collect());
+        Ok(downscales
+            .iter()
+            .map(|&downscale| {
+                let observation = Observation::from_full_resolution(&masks, downscale);
+                match &frame {
+                    Some(frame) => observation.with_keypoints(frame, downscale),
+                    None => observation,
+                }
+            })
+            .collect())
     }
 
     /// The larger side of the largest of its cameras' images, px.

@@ -103,15 +103,15 @@ fn render_observation(figure: &Figure, q: &Q, cameras: &[Camera], downscale: u32
     Observation::from_full_resolution(&masks, downscale)
 }
 
-#[test]
-fn the_true_pose_beats_perturbed_poses_in_every_view() {
+/// For the poses 5 cm (root position) or 5° (angles) off the truth, one DOF at a time: the share
+/// at which the truth scores at least as well in each view, and the share at which it scores
+/// strictly better over all views, by `likelihood` (built for the ring4 rig).
+fn perturbation_shares(likelihood: &SilhouetteLikelihood) -> (Vec<f64>, f64) {
     let figure = Figure::default();
     let cameras = rig("ring4").unwrap();
-    let config = LikelihoodConfig::default();
-    let likelihood = SilhouetteLikelihood::new(&cameras, config);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
     let q = walking_pose(&figure, &mut rng);
-    let observation = render_observation(&figure, &q, &cameras, config.downscale);
+    let observation = render_observation(&figure, &q, &cameras, likelihood.config().downscale);
     let mut scratch = likelihood.scratch();
     let mut truth = vec![0.0; cameras.len()];
     likelihood.view_costs(&figure, &q, &observation, &mut scratch, &mut truth);
@@ -126,16 +126,31 @@ fn the_true_pose_beats_perturbed_poses_in_every_view() {
             perturbed.push(costs);
         }
     }
+    let share = |better: &dyn Fn(&Vec<f64>) -> bool| perturbed.iter().filter(|c| better(c)).count() as f64 / perturbed.len() as f64;
+    let per_view = (0..cameras.len()).map(|v| share(&|c| c[v] >= truth[v])).collect();
+    (per_view, share(&|c| c.iter().sum::<f64>() > truth_sum))
+}
+
+#[test]
+fn the_true_pose_beats_perturbed_poses_in_every_view() {
+    let cameras = rig("ring4").unwrap();
+    let likelihood = SilhouetteLikelihood::new(&cameras, LikelihoodConfig::default());
+    let (per_view, beaten) = perturbation_shares(&likelihood);
     // In one view a perturbation can be invisible (an arm behind the torso, a twist about the
     // line of sight): there the truth must score at least as well; over the 4 views it must
     // score strictly better.
-    let share = |better: &dyn Fn(&Vec<f64>) -> bool| perturbed.iter().filter(|c| better(c)).count() as f64 / perturbed.len() as f64;
-    for v in 0..cameras.len() {
-        let at_least_as_good = share(&|c| c[v] >= truth[v]);
-        assert!(at_least_as_good >= 0.95, "view {v}: the truth is at least as good as only {:.0} %", 100.0 * at_least_as_good);
+    for (v, at_least_as_good) in per_view.iter().enumerate() {
+        assert!(*at_least_as_good >= 0.95, "view {v}: the truth is at least as good as only {:.0} %", 100.0 * at_least_as_good);
     }
-    let beaten = share(&|c| c.iter().sum::<f64>() > truth_sum);
     assert!(beaten >= 0.95, "4 views: the truth beats only {:.0} %", 100.0 * beaten);
+    // The coarse likelihood of the first annealing layers (twice the downscale, limbs 2-3
+    // pixels wide) misses a few in single views (89-100 % at least as good), but over the 4
+    // views still beats 98 %.
+    let (per_view, beaten) = perturbation_shares(&likelihood.coarse(&cameras));
+    for (v, at_least_as_good) in per_view.iter().enumerate() {
+        assert!(*at_least_as_good >= 0.85, "coarse, view {v}: the truth is at least as good as only {:.0} %", 100.0 * at_least_as_good);
+    }
+    assert!(beaten >= 0.95, "coarse, 4 views: the truth beats only {:.0} %", 100.0 * beaten);
 }
 
 #[test]
