@@ -1,5 +1,6 @@
 //! µs per silhouette likelihood evaluation of one pose over the 4 views of the `ring4` rig at
-//! the working resolution, and per coupled (two-frame) evaluation.
+//! the working resolution, and per coupled (two-frame) evaluation, at the working and at the
+//! coarse resolution.
 #![allow(missing_docs)] // criterion_group! defines an undocumented public function.
 use body::Figure;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
@@ -31,6 +32,13 @@ fn likelihood(c: &mut Criterion) {
     let qdot = [0.1; body::DOF_COUNT];
     c.bench_function("coupled_likelihood_4_views", |b| {
         b.iter(|| likelihood.coupled_log_likelihood(&figure, black_box(&p), &qdot, 1.0 / 30.0, &observation, &observation, &mut scratch))
+    });
+    // The coarse likelihood of the first annealing layers (`coarse_layers`): twice the downscale.
+    let coarse = likelihood.coarse(&cameras);
+    let coarse_observation = Observation::from_full_resolution(&masks, coarse.config().downscale);
+    let mut coarse_scratch = coarse.scratch();
+    c.bench_function("coupled_likelihood_4_views_coarse", |b| {
+        b.iter(|| coarse.coupled_log_likelihood(&figure, black_box(&p), &qdot, 1.0 / 30.0, &coarse_observation, &coarse_observation, &mut coarse_scratch))
     });
 }
 
