@@ -626,6 +626,7 @@ fn option_cases(cases: &mut Vec<Case>) {
         ("[likelihood]\ntemperature = -1\n".into(), "likelihood.temperature = -1"),
         ("[likelihood]\nkeypoint_weight = -1\n".into(), "likelihood.keypoint_weight = -1"),
         ("[likelihood]\nkeypoint_scale_px = 0\n".into(), "likelihood.keypoint_scale_px = 0"),
+        ("[likelihood]\ncoarse_layers = 1000\n".into(), "likelihood.coarse_layers = 1000"),
         ("[likelihood]\ntemperature = 0\n".into(), "likelihood.temperature = 0"),
         ("[likelihood]\ntemperature = nan\n".into(), "likelihood.temperature = NaN"),
         ("[likelihood]\nalpha = 2\n".into(), "likelihood.alpha = 2"),
