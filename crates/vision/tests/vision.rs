@@ -72,14 +72,13 @@ fn rasterizer_agrees_with_the_brute_force_reference() {
     let figure = Figure::default();
     let cameras = rig("ring4").unwrap();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
-    let mut scratch = RasterScratch::default();
     for _ in 0..5 {
         let q = walking_pose(&figure, &mut rng);
         let frames = figure.forward(&q);
         for camera in &cameras {
             let camera = camera.downscaled(LikelihoodConfig::default().downscale);
             let mut fast = Mask::new(camera.width, camera.height);
-            render_silhouette(&figure, &frames, &camera, &mut fast, &mut scratch);
+            render_silhouette(&figure, &frames, &camera, &mut fast);
             let reference = reference_silhouette(&figure, &frames, &camera, 0.002);
             let both = fast.overlap(&reference);
             let union = fast.count() + reference.count() - both;
@@ -93,27 +92,26 @@ fn rasterizer_agrees_with_the_brute_force_reference() {
 
 fn render_observation(figure: &Figure, q: &Q, cameras: &[Camera], downscale: u32) -> Observation {
     let frames = figure.forward(q);
-    let mut scratch = RasterScratch::default();
     let masks: Vec<Mask> = cameras
         .iter()
         .map(|c| {
             let mut full = Mask::new(c.width, c.height);
-            render_silhouette(figure, &frames, c, &mut full, &mut scratch);
+            render_silhouette(figure, &frames, c, &mut full);
             full
         })
         .collect();
     Observation::from_full_resolution(&masks, downscale)
 }
 
-#[test]
-fn the_true_pose_beats_perturbed_poses_in_every_view() {
+/// For the poses 5 cm (root position) or 5° (angles) off the truth, one DOF at a time: the share
+/// at which the truth scores at least as well in each view, and the share at which it scores
+/// strictly better over all views, by `likelihood` (built for the ring4 rig).
+fn perturbation_shares(likelihood: &SilhouetteLikelihood) -> (Vec<f64>, f64) {
     let figure = Figure::default();
     let cameras = rig("ring4").unwrap();
-    let config = LikelihoodConfig::default();
-    let likelihood = SilhouetteLikelihood::new(&cameras, config);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
     let q = walking_pose(&figure, &mut rng);
-    let observation = render_observation(&figure, &q, &cameras, config.downscale);
+    let observation = render_observation(&figure, &q, &cameras, likelihood.config().downscale);
     let mut scratch = likelihood.scratch();
     let mut truth = vec![0.0; cameras.len()];
     likelihood.view_costs(&figure, &q, &observation, &mut scratch, &mut truth);
@@ -128,16 +126,31 @@ fn the_true_pose_beats_perturbed_poses_in_every_view() {
             perturbed.push(costs);
         }
     }
+    let share = |better: &dyn Fn(&Vec<f64>) -> bool| perturbed.iter().filter(|c| better(c)).count() as f64 / perturbed.len() as f64;
+    let per_view = (0..cameras.len()).map(|v| share(&|c| c[v] >= truth[v])).collect();
+    (per_view, share(&|c| c.iter().sum::<f64>() > truth_sum))
+}
+
+#[test]
+fn the_true_pose_beats_perturbed_poses_in_every_view() {
+    let cameras = rig("ring4").unwrap();
+    let likelihood = SilhouetteLikelihood::new(&cameras, LikelihoodConfig::default());
+    let (per_view, beaten) = perturbation_shares(&likelihood);
     // In one view a perturbation can be invisible (an arm behind the torso, a twist about the
     // line of sight): there the truth must score at least as well; over the 4 views it must
     // score strictly better.
-    let share = |better: &dyn Fn(&Vec<f64>) -> bool| perturbed.iter().filter(|c| better(c)).count() as f64 / perturbed.len() as f64;
-    for v in 0..cameras.len() {
-        let at_least_as_good = share(&|c| c[v] >= truth[v]);
-        assert!(at_least_as_good >= 0.95, "view {v}: the truth is at least as good as only {:.0} %", 100.0 * at_least_as_good);
+    for (v, at_least_as_good) in per_view.iter().enumerate() {
+        assert!(*at_least_as_good >= 0.95, "view {v}: the truth is at least as good as only {:.0} %", 100.0 * at_least_as_good);
     }
-    let beaten = share(&|c| c.iter().sum::<f64>() > truth_sum);
     assert!(beaten >= 0.95, "4 views: the truth beats only {:.0} %", 100.0 * beaten);
+    // The coarse likelihood of the first annealing layers (twice the downscale, limbs 2-3
+    // pixels wide) misses a few in single views (89-100 % at least as good), but over the 4
+    // views still beats 98 %.
+    let (per_view, beaten) = perturbation_shares(&likelihood.coarse(&cameras));
+    for (v, at_least_as_good) in per_view.iter().enumerate() {
+        assert!(*at_least_as_good >= 0.85, "coarse, view {v}: the truth is at least as good as only {:.0} %", 100.0 * at_least_as_good);
+    }
+    assert!(beaten >= 0.95, "coarse, 4 views: the truth beats only {:.0} %", 100.0 * beaten);
 }
 
 #[test]
@@ -150,7 +163,6 @@ fn view_costs_equal_the_pixel_by_pixel_costs() {
     let config = LikelihoodConfig::default();
     let likelihood = SilhouetteLikelihood::new(&cameras, config);
     let mut scratch = likelihood.scratch();
-    let mut raster = RasterScratch::default();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(23);
     for _ in 0..10 {
         let observed_pose = walking_pose(&figure, &mut rng);
@@ -159,7 +171,7 @@ fn view_costs_equal_the_pixel_by_pixel_costs() {
             .iter()
             .map(|c| {
                 let mut m = Mask::new(c.width, c.height);
-                render_silhouette(&figure, &frames, c, &mut m, &mut raster);
+                render_silhouette(&figure, &frames, c, &mut m);
                 m
             })
             .collect();
@@ -170,7 +182,7 @@ fn view_costs_equal_the_pixel_by_pixel_costs() {
         let frames = figure.forward(&q);
         for (v, camera) in likelihood.cameras().iter().enumerate() {
             let mut model = Mask::new(camera.width, camera.height);
-            render_silhouette(&figure, &frames, camera, &mut model, &mut raster);
+            render_silhouette(&figure, &frames, camera, &mut model);
             let pixels: Vec<(u32, u32)> = (0..camera.height).flat_map(|y| (0..camera.width).map(move |x| (x, y))).collect();
             let model_count = pixels.iter().filter(|&&(x, y)| model.get(x, y)).count() as f64;
             let levels = full[v].coverage_levels(config.downscale, &COVERAGE_LEVELS);
