@@ -164,7 +164,7 @@ fn track_follows_a_captured_walk() {
     let forces = std::fs::read_to_string(out.join("track.forces.mot")).unwrap();
     let header: Vec<&str> = forces.lines().skip_while(|l| *l != "endheader").nth(1).unwrap().split('\t').collect();
     assert_eq!(header[..4], ["time", "L_ground_force_vx", "L_ground_force_vy", "L_ground_force_vz"]);
-    assert!(forces.contains("nRows=30\n") && forces.contains("inDegrees=no\n") && header.len() == 30, "{header:?}");
+    assert!(forces.contains("nRows=30\n") && forces.contains("inDegrees=no\n") && header.len() == 33, "{header:?}");
     assert_eq!(summary["quality"]["collapses"], serde_json::json!([]), "{summary}");
     assert!(summary["quality"]["median_iou"]["C1"].as_f64().unwrap() > 0.5, "{summary}");
     let report = std::fs::read_to_string(out.join("report.html")).unwrap();
