@@ -40,7 +40,7 @@ fn high_noise_sequence_drops_frames_and_scores_the_truth_best() {
     // (measured: by 0.85-4.7 in log-likelihood). Frame times labelled a frame late put the
     // truth 4 cm off its silhouettes, and one of these shifts beats it (a 10 cm shift did not).
     for f in [2, 5, 10, sequence.len() - 1] {
-        let observation = sequence.observation(f, likelihood.config().downscale, None).unwrap();
+        let observation = likelihood.observe(&sequence.masks(f).unwrap(), None);
         let q = truth.pose_at(sequence.times_s[f]);
         let at_truth = likelihood.log_likelihood(truth.figure(), &q, &observation, &mut scratch);
         for (dof, shift) in [(0, 0.02), (0, -0.02), (1, 0.02), (1, -0.02)] {

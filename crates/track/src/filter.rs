@@ -183,12 +183,12 @@ impl<'a> Tracker<'a> {
     /// coarse likelihood), with its detected `keypoints` if any.
     fn observation(&self, f: usize, keypoints: Option<&[vision::KeypointTrack]>, timing: &mut Timing) -> Result<FrameObservation, TrackError> {
         let clock = Instant::now();
-        let mut downscales = vec![self.likelihood.config().downscale];
-        downscales.extend(self.coarse.as_ref().map(|coarse| coarse.config().downscale));
-        let mut observations = self.sequence.observations(f, &downscales, keypoints)?.into_iter();
-        let fine = observations.next().expect("one observation per downscale");
+        let masks = self.sequence.masks(f)?;
+        let keypoints = keypoints.map(|tracks| vision::Sequence::keypoints_at(tracks, f));
+        let fine = self.likelihood.observe(&masks, keypoints.as_deref());
+        let coarse = self.coarse.as_ref().map(|coarse| coarse.observe(&masks, keypoints.as_deref()));
         timing.observation_s += clock.elapsed().as_secs_f64();
-        Ok(FrameObservation { fine, coarse: observations.next() })
+        Ok(FrameObservation { fine, coarse })
     }
 
     /// Frame `f` of the filter: resampling, then per layer the prediction (the prior in the

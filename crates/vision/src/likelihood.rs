@@ -145,6 +145,17 @@ impl SilhouetteLikelihood {
         SilhouetteLikelihood { cameras: cameras.iter().map(|c| c.downscaled(config.downscale)).collect(), config }
     }
 
+    /// The observation of full-resolution `masks` (one per view) at this likelihood's working
+    /// resolution, with each view's detected keypoints (full-resolution pixels) when given: the
+    /// one place the observation's downscale is chosen, so that it is the cameras'.
+    pub fn observe(&self, masks: &[Mask], keypoints: Option<&[Option<&Vec<Keypoint>>]>) -> Observation {
+        let observation = Observation::from_full_resolution(masks, self.config.downscale);
+        match keypoints {
+            Some(keypoints) => observation.with_keypoints(keypoints, self.config.downscale),
+            None => observation,
+        }
+    }
+
     /// The likelihood for full-resolution `cameras` at twice this one's downscale: that of the
     /// first [`LikelihoodConfig::coarse_layers`] annealing layers.
     pub fn coarse(&self, cameras: &[Camera]) -> Self {

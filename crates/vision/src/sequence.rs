@@ -23,7 +23,6 @@
 
 use crate::camera::{cameras_from_json_value, cameras_to_json, Camera};
 use crate::keypoint_track::{load_keypoint_track, KeypointTrack};
-use crate::likelihood::Observation;
 use crate::mask::Mask;
 use crate::VisionError;
 use rayon::prelude::*;
@@ -277,27 +276,10 @@ impl Sequence {
             .collect::<Result<Option<Vec<_>>, _>>()
     }
 
-    /// The observation of frame `f` at `1/downscale` of the resolution, with its keypoints from
-    /// `keypoints` (the sequence's [`Sequence::keypoints`], read once by the caller for the whole
-    /// run) when it has them.
-    pub fn observation(&self, f: usize, downscale: u32, keypoints: Option<&[KeypointTrack]>) -> Result<Observation, VisionError> {
-        Ok(self.observations(f, &[downscale], keypoints)?.remove(0))
-    }
-
-    /// [`Sequence::observation`] at each of `downscales`, the masks read once.
-    pub fn observations(&self, f: usize, downscales: &[u32], keypoints: Option<&[KeypointTrack]>) -> Result<Vec<Observation>, VisionError> {
-        let masks = self.masks(f)?;
-        let frame: Option<Vec<Option<&Vec<crate::Keypoint>>>> = keypoints.map(|tracks| tracks.iter().map(|track| track[f].as_ref()).collect());
-        Ok(downscales
-            .iter()
-            .map(|&downscale| {
-                let observation = Observation::from_full_resolution(&masks, downscale);
-                match &frame {
-                    Some(frame) => observation.with_keypoints(frame, downscale),
-                    None => observation,
-                }
-            })
-            .collect())
+    /// Each view's keypoints at frame `f` from `keypoints` (the sequence's
+    /// [`Sequence::keypoints`], read once by the caller for the whole run).
+    pub fn keypoints_at<'k>(keypoints: &'k [KeypointTrack], f: usize) -> Vec<Option<&'k Vec<crate::Keypoint>>> {
+        keypoints.iter().map(|track| track[f].as_ref()).collect()
     }
 
     /// The larger side of the largest of its cameras' images, px.
