@@ -278,7 +278,7 @@ impl Sequence {
 
     /// Each view's keypoints at frame `f` from `keypoints` (the sequence's
     /// [`Sequence::keypoints`], read once by the caller for the whole run).
-    pub fn keypoints_at<'k>(keypoints: &'k [KeypointTrack], f: usize) -> Vec<Option<&'k Vec<crate::Keypoint>>> {
+    pub fn keypoints_at(keypoints: &[KeypointTrack], f: usize) -> Vec<Option<&Vec<crate::Keypoint>>> {
         keypoints.iter().map(|track| track[f].as_ref()).collect()
     }
 
