@@ -1,4 +1,22 @@
-//! The crate's error type.
+//! The crate's error type, and the one error about a file that every crate reading files uses.
+
+/// A file that cannot be read or written, or whose content is wrong: the file, and what is wrong
+/// (with the line, field or frame where known).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{path}: {message}")]
+pub struct FileError {
+    /// The file.
+    pub path: String,
+    /// What is wrong, where.
+    pub message: String,
+}
+
+impl FileError {
+    /// About `path`.
+    pub fn new(path: &std::path::Path, message: impl Into<String>) -> Self {
+        FileError { path: path.display().to_string(), message: message.into() }
+    }
+}
 
 /// What can go wrong building or reading a figure.
 #[derive(Debug, thiserror::Error)]
@@ -11,14 +29,9 @@ pub enum BodyError {
         /// What is wrong with it.
         message: String,
     },
-    /// The figure file is not valid JSON for a figure.
-    #[error("{path}: {message}")]
-    File {
-        /// The file.
-        path: String,
-        /// What is wrong, with the field, line and column where known.
-        message: String,
-    },
+    /// The figure file cannot be read or is not valid JSON for a figure.
+    #[error(transparent)]
+    File(FileError),
 }
 
 impl BodyError {

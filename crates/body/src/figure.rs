@@ -8,7 +8,7 @@ use crate::markers::{markers, Marker};
 use crate::mass::{mass_properties, MassProperties};
 use crate::shapes::{collision_shapes, visual_shapes, Attached, CollisionShape, VisualShape};
 use crate::skeleton::{Segment, DOF_COUNT, SEGMENT_COUNT};
-use crate::BodyError;
+use crate::{BodyError, FileError};
 use nalgebra::Vector3;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -154,8 +154,8 @@ impl Figure {
     /// Reads a figure file; the error names the file and the field.
     pub fn load(path: &Path) -> Result<Self, BodyError> {
         let text = crate::bounds::read_text(path)
-            .map_err(|e| BodyError::File { path: path.display().to_string(), message: e.to_string() })?;
-        Figure::from_json(&text).map_err(|e| BodyError::File { path: path.display().to_string(), message: e.to_string() })
+            .map_err(|e| BodyError::File(FileError::new(path, e.to_string())))?;
+        Figure::from_json(&text).map_err(|e| BodyError::File(FileError::new(path, e.to_string())))
     }
 }
 

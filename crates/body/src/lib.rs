@@ -27,7 +27,7 @@ pub mod skeleton;
 
 pub use bounds::OutOfBounds;
 pub use dimensions::{Dimensions, Widths, DEFAULT_HEIGHT_M, DEFAULT_MASS_KG};
-pub use error::BodyError;
+pub use error::{BodyError, FileError};
 pub use figure::{collision_exempt, Figure, FigureFile};
 pub use kinematics::{Frames, PointJacobian, SegmentVelocity, Q};
 pub use limits::{JointLimits, LimitViolation};

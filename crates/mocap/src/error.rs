@@ -4,21 +4,11 @@
 #[derive(Debug, thiserror::Error)]
 pub enum MocapError {
     /// A file could not be read or written.
-    #[error("{path}: {message}")]
-    Io {
-        /// The file.
-        path: String,
-        /// What the system said.
-        message: String,
-    },
+    #[error(transparent)]
+    Io(body::FileError),
     /// A file's content is wrong; the message names the line or field.
-    #[error("{path}: {message}")]
-    Format {
-        /// The file.
-        path: String,
-        /// What is wrong, where.
-        message: String,
-    },
+    #[error(transparent)]
+    Format(body::FileError),
     /// A count, rate or size past its bound.
     #[error(transparent)]
     Bounds(#[from] body::OutOfBounds),
@@ -69,11 +59,11 @@ pub enum MocapError {
 impl MocapError {
     /// A format error in a file.
     pub fn format(path: &std::path::Path, message: impl Into<String>) -> Self {
-        MocapError::Format { path: path.display().to_string(), message: message.into() }
+        MocapError::Format(body::FileError::new(path, message))
     }
 
     /// An I/O error on a file.
     pub fn io(path: &std::path::Path, error: std::io::Error) -> Self {
-        MocapError::Io { path: path.display().to_string(), message: error.to_string() }
+        MocapError::Io(body::FileError::new(path, error.to_string()))
     }
 }

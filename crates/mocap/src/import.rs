@@ -179,7 +179,7 @@ pub fn load_motions(paths: &[PathBuf], options: &ImportOptions) -> Result<Vec<Mo
         } else if path.exists() {
             files.push(path.clone());
         } else {
-            return Err(MocapError::Io { path: path.display().to_string(), message: "no such file or folder".into() });
+            return Err(MocapError::Io(body::FileError::new(path, "no such file or folder")));
         }
     }
     if files.is_empty() {

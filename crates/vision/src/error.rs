@@ -4,21 +4,11 @@
 #[derive(Debug, thiserror::Error)]
 pub enum VisionError {
     /// A file could not be read or written.
-    #[error("{path}: {message}")]
-    Io {
-        /// The file.
-        path: String,
-        /// What the system said.
-        message: String,
-    },
+    #[error(transparent)]
+    Io(body::FileError),
     /// A file's content is wrong; the message names the line or field.
-    #[error("{path}: {message}")]
-    Format {
-        /// The file.
-        path: String,
-        /// What is wrong, where.
-        message: String,
-    },
+    #[error(transparent)]
+    Format(body::FileError),
     /// Inputs that do not fit together.
     #[error("{0}")]
     Invalid(String),
@@ -42,13 +32,13 @@ pub enum VisionError {
 impl VisionError {
     /// A format error in a file.
     pub fn format(path: &std::path::Path, message: impl Into<String>) -> Self {
-        VisionError::Format { path: path.display().to_string(), message: message.into() }
+        VisionError::Format(body::FileError::new(path, message))
     }
 
     /// What is wrong, without the file (which the message's context names).
     pub fn message(&self) -> String {
         match self {
-            VisionError::Io { message, .. } | VisionError::Format { message, .. } => message.clone(),
+            VisionError::Io(file) | VisionError::Format(file) => file.message.clone(),
             VisionError::Invalid(message) => message.clone(),
             other => other.to_string(),
         }
@@ -56,6 +46,6 @@ impl VisionError {
 
     /// An I/O error on a file.
     pub fn io(path: &std::path::Path, error: impl std::fmt::Display) -> Self {
-        VisionError::Io { path: path.display().to_string(), message: error.to_string() }
+        VisionError::Io(body::FileError::new(path, error.to_string()))
     }
 }
