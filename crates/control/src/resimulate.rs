@@ -140,12 +140,16 @@ pub fn resimulate(simulator: &mut Simulator<'_>, controller: &mut PoseController
     simulator.set_state(&State { q: *first, qdot: start_velocity });
     let mut poses = vec![*first];
     let mut reanchored_frames = Vec::new();
+    // The pelvis's target position of the previous frame (the smoothed estimate's), m.
+    let start = smoothed(estimate, 0);
+    let mut before_m = Vector3::new(start[0], start[1], start[2]);
     for f in 1..estimate.len() {
         let dt_s = times_s[f] - times_s[f - 1];
-        let (desired, before) = (smoothed(estimate, f), smoothed(estimate, f - 1));
+        let desired = smoothed(estimate, f);
         held.controller.set_target(&desired);
         held.position_m = Vector3::new(desired[0], desired[1], desired[2]);
-        held.velocity_m_per_s = (held.position_m - Vector3::new(before[0], before[1], before[2])) / dt_s;
+        held.velocity_m_per_s = (held.position_m - before_m) / dt_s;
+        before_m = held.position_m;
         let (_, loads) = simulator.step_with_loads(dt_s, &mut held)?;
         kinetics.push(times_s[f - 1], times_s[f], loads);
         let mut pose = simulator.state().q;

@@ -36,11 +36,12 @@ pub fn one_line(error: &anyhow::Error) -> String {
 /// The command-line option that supplies what `error` (or a cause of it) says is missing.
 pub fn option_hint(error: &anyhow::Error) -> Option<&'static str> {
     error.chain().find_map(|cause| {
-        let mocap = match (cause.downcast_ref::<MocapError>(), tracking_error(cause)) {
+        let tracking = tracking_error(cause);
+        let mocap = match (cause.downcast_ref::<MocapError>(), tracking) {
             (Some(e), _) | (None, Some(TrackError::Mocap(e))) => Some(e),
             _ => None,
         };
-        match (tracking_error(cause), mocap) {
+        match (tracking, mocap) {
             (Some(TrackError::NeedsTraining { .. }), _) => Some("--train FILES"),
             (Some(TrackError::NoStart { .. } | TrackError::Keypoints { .. }), _) => Some("--init MOTION[:FRAME]"),
             (_, Some(MocapError::NoCompanion { .. })) => Some("--skeleton FILE"),

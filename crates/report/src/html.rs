@@ -229,11 +229,12 @@ fn overlay_section(input: &ReportInput) -> String {
 /// The command line, version, sequence, training motions, figure, initial pose, scene and every
 /// setting.
 fn provenance_section(p: &Provenance) -> Result<String, serde_json::Error> {
-    let training = if p.training.is_empty() { "none".to_string() } else { format!("{} from {}", p.training_motions, p.training.join(", ")) };
+    let invocation = &p.invocation;
+    let training = if invocation.training.is_empty() { "none".to_string() } else { format!("{} from {}", invocation.training_motions, invocation.training.join(", ")) };
     let rows = [
-        ("command line", p.command_line.join(" ")),
-        ("version", p.version.clone()),
-        ("sequence", p.sequence.clone()),
+        ("command line", invocation.command_line.join(" ")),
+        ("version", invocation.version.clone()),
+        ("sequence", invocation.sequence.clone()),
         ("training motions", training),
         ("figure", p.figure_source.clone()),
         ("initial pose", p.initial_pose.clone()),

@@ -7,7 +7,7 @@ use physics::Scene;
 use track::{FigureSource, StartSource, TrackConfig};
 
 /// What the command that tracked knows and the outcome does not.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize)]
 pub struct Invocation {
     /// The command line, program first.
     pub command_line: Vec<String>,
@@ -24,16 +24,10 @@ pub struct Invocation {
 /// A track's provenance, as `provenance.json` holds it.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Provenance {
-    /// The command line, program first.
-    pub command_line: Vec<String>,
-    /// The program's version.
-    pub version: String,
-    /// The sequence folder.
-    pub sequence: String,
-    /// The training motions' files or folders, as given.
-    pub training: Vec<String>,
-    /// The number of training motions they held.
-    pub training_motions: usize,
+    /// The command line, the version, the sequence and the training (its fields stand at the
+    /// top level of `provenance.json`).
+    #[serde(flatten)]
+    pub invocation: Invocation,
     /// Where the tracker's figure came from.
     pub figure_source: String,
     /// The tracker's figure's dimensions, m.
@@ -62,11 +56,7 @@ impl Provenance {
             StartSource::Keypoints => "fitted to the keypoints triangulated in the sequence's first frames",
         };
         Provenance {
-            command_line: invocation.command_line.clone(),
-            version: invocation.version.clone(),
-            sequence: invocation.sequence.clone(),
-            training: invocation.training.clone(),
-            training_motions: invocation.training_motions,
+            invocation: invocation.clone(),
             figure_source: figure_source.into(),
             figure: figure.dimensions().clone(),
             initial_pose: initial_pose.into(),
