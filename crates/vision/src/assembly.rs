@@ -176,7 +176,9 @@ pub fn assemble_sequence(recordings: &Recordings, dir: &Path, mut progress: impl
         let at = usize::try_from(t as i64 + offsets[v]).ok()?.checked_sub(first)?;
         (at < views[v].keypoints.len()).then_some(at)
     };
-    let kept: Vec<usize> = (from..to).step_by(step).filter(|&t| (0..views.len()).all(|v| index(v, t).is_some())).collect();
+    // Each frame kept: its frame in the first recording, and its position among each view's
+    // observed frames.
+    let kept: Vec<(usize, Vec<usize>)> = (from..to).step_by(step).filter_map(|t| Some((t, (0..views.len()).map(|v| index(v, t)).collect::<Option<Vec<_>>>()?))).collect();
     if kept.is_empty() {
         let frames = range.map_or("the recordings".into(), |(a, b)| format!("frames {a}:{b}"));
         return Err(invalid(format!("no frame of {frames} is in every recording once the offsets ({offsets:?}) are applied")));
@@ -184,7 +186,7 @@ pub fn assemble_sequence(recordings: &Recordings, dir: &Path, mut progress: impl
 
     // The floor.
     let cameras: Vec<Camera> = fitted.iter().map(|(c, _)| c.clone()).collect();
-    let frame_keypoints: Vec<Vec<Option<&Vec<Keypoint>>>> = kept.iter().map(|&t| (0..views.len()).map(|v| views[v].keypoints[index(v, t).unwrap()].as_ref()).collect()).collect();
+    let frame_keypoints: Vec<Vec<Option<&Vec<Keypoint>>>> = kept.iter().map(|(_, at)| at.iter().zip(&views).map(|(&at, view)| view.keypoints[at].as_ref()).collect()).collect();
     let lowest = lowest_foot_height(&cameras, &frame_keypoints);
     let (cameras, floor) = match (floor, lowest) {
         (FloorFrom::Feet, Some(height)) => (lower_world(&cameras, height), Floor { source: "feet".into(), lowest_foot_m: Some(0.0) }),
@@ -200,8 +202,8 @@ pub fn assemble_sequence(recordings: &Recordings, dir: &Path, mut progress: impl
         create(&dir.join("images").join(&camera.name))?;
         create(&dir.join("keypoints"))?;
         let (mut masks, mut images, mut track) = (Vec::new(), Vec::new(), Vec::new());
-        for (i, &t) in kept.iter().enumerate() {
-            let at = index(v, t).unwrap();
+        for (i, (_, at)) in kept.iter().enumerate() {
+            let at = at[v];
             let mask = PathBuf::from(format!("masks/{}/{i:06}.png", camera.name));
             views[v].masks[at].save_png(&dir.join(&mask))?;
             masks.push(mask);
@@ -217,7 +219,7 @@ pub fn assemble_sequence(recordings: &Recordings, dir: &Path, mut progress: impl
     }
     let observed = dir.join("observed");
     std::fs::remove_dir_all(&observed).map_err(|e| VisionError::io(&observed, e))?;
-    let times_s: Vec<f64> = kept.iter().map(|&t| (t - kept[0]) as f64 / source_rate).collect();
+    let times_s: Vec<f64> = kept.iter().map(|(t, _)| (t - kept[0].0) as f64 / source_rate).collect();
     let sequence = Sequence { dir: dir.to_path_buf(), cameras: cameras.clone(), views: sequence_views, times_s, scene: Some(serde_json::json!("flat")), floor: Some(floor.clone()), ground_truth: None };
     sequence.save()?;
 
