@@ -28,10 +28,8 @@ impl Method {
         }
         let (filter, prior) = name.split_once('-')?;
         let prior: Prior = prior.parse().ok()?;
-        let filter = match filter {
-            "pf" => Filter::Pf,
-            apf => Filter::Apf { layers: apf.strip_prefix("apf")?.parse().ok().filter(|&l: &usize| l > 0)? },
-        };
+        // An annealed filter of no layers is no method.
+        let filter = Filter::from_name(filter).filter(|f| *f != Filter::Apf { layers: 0 })?;
         Some(Method { prior, filter })
     }
 }

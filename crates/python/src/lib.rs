@@ -92,16 +92,14 @@ fn load_motion<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Frames<'py>> {
 
 /// The filter of a name: `pf`, `apf` (5 layers, as `track --filter apf`) or `apf<layers>`.
 fn parse_filter(name: &str) -> anyhow::Result<track::Filter> {
-    let layers = match name {
-        "pf" => return Ok(track::Filter::Pf),
-        "apf" => 5,
-        other => match other.strip_prefix("apf").and_then(|l| l.parse().ok()) {
-            Some(layers) => layers,
-            None => anyhow::bail!("filter `{}` is not pf, apf or apf<layers>", body::quote::excerpt(other)),
-        },
+    let filter = match name {
+        "apf" => track::Filter::Apf { layers: 5 },
+        other => track::Filter::from_name(other).ok_or_else(|| anyhow::anyhow!("filter `{}` is not pf, apf or apf<layers>", body::quote::excerpt(other)))?,
     };
-    body::bounds::count("filter: layers", layers, 1, body::bounds::MAX_LAYERS)?;
-    Ok(track::Filter::Apf { layers })
+    if let track::Filter::Apf { layers } = filter {
+        body::bounds::count("filter: layers", layers, 1, body::bounds::MAX_LAYERS)?;
+    }
+    Ok(filter)
 }
 
 /// Tracks a sequence folder as `dynatrack track` does (the mean estimate), with the settings of

@@ -36,6 +36,15 @@ impl Filter {
             _ => Filter::Pf,
         }
     }
+
+    /// The filter of a short name: `pf`, or `apf<layers>` (`apf3`; the layer count is the
+    /// caller's to bound).
+    pub fn from_name(name: &str) -> Option<Filter> {
+        match name {
+            "pf" => Some(Filter::Pf),
+            apf => Some(Filter::Apf { layers: apf.strip_prefix("apf")?.parse().ok()? }),
+        }
+    }
 }
 
 /// Every setting of a tracking run, with the paper's defaults; loadable from TOML (every field
