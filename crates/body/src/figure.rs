@@ -1,6 +1,7 @@
-//! The figure: a person's dimensions and joint limits, and everything derived from them (joint
-//! offsets, markers, shapes, mass properties). Figure files are JSON holding
-//! `{"dimensions": {...}, "limits": {"spine_y": [lo, hi], ...}}`; the rest is rebuilt on load.
+//! The figure: a person's dimensions, joint limits and soles, and everything derived from them
+//! (joint offsets, markers, shapes, mass properties). Figure files are JSON holding
+//! `{"dimensions": {...}, "limits": {"spine_y": [lo, hi], ...}}` and, when it is not the foot
+//! box's flat bottom, `"sole": {"rise": [...]}`; the rest is rebuilt on load.
 
 use crate::dimensions::Dimensions;
 use crate::limits::JointLimits;
@@ -8,6 +9,7 @@ use crate::markers::{markers, Marker};
 use crate::mass::{mass_properties, MassProperties};
 use crate::shapes::{collision_shapes, visual_shapes, Attached, CollisionShape, VisualShape};
 use crate::skeleton::{Segment, DOF_COUNT, SEGMENT_COUNT};
+use crate::sole::Sole;
 use crate::{BodyError, FileError};
 use nalgebra::Vector3;
 use std::collections::BTreeMap;
@@ -18,6 +20,7 @@ use std::path::Path;
 pub struct Figure {
     dimensions: Dimensions,
     limits: JointLimits,
+    sole: Sole,
     joint_offsets: [Vector3<f64>; SEGMENT_COUNT],
     markers: Vec<Marker>,
     collision: Vec<Attached<CollisionShape>>,
@@ -33,11 +36,14 @@ pub struct FigureFile {
     pub dimensions: Dimensions,
     /// Joint DOF name → `[lower, upper]`, rad.
     pub limits: BTreeMap<String, [f64; 2]>,
+    /// The soles; the foot box's flat bottom when absent.
+    #[serde(default, skip_serializing_if = "Sole::is_flat")]
+    pub sole: Sole,
 }
 
 impl Default for Figure {
     fn default() -> Self {
-        Figure::from_parts(Dimensions::default(), JointLimits::default())
+        Figure::from_parts(Dimensions::default(), JointLimits::default(), Sole::default())
     }
 }
 
@@ -45,18 +51,19 @@ impl Figure {
     /// A figure of these dimensions with the default joint limits.
     pub fn new(dimensions: Dimensions) -> Result<Self, BodyError> {
         dimensions.validate()?;
-        Ok(Figure::from_parts(dimensions, JointLimits::default()))
+        Ok(Figure::from_parts(dimensions, JointLimits::default(), Sole::default()))
     }
 
-    fn from_parts(dimensions: Dimensions, limits: JointLimits) -> Self {
+    fn from_parts(dimensions: Dimensions, limits: JointLimits, sole: Sole) -> Self {
         Figure {
             joint_offsets: joint_offsets(&dimensions),
-            markers: markers(&dimensions),
-            collision: collision_shapes(&dimensions),
+            markers: markers(&dimensions, &sole),
+            collision: collision_shapes(&dimensions, &sole),
             visual: visual_shapes(&dimensions),
             mass: mass_properties(&dimensions),
             dimensions,
             limits,
+            sole,
         }
     }
 
@@ -64,6 +71,16 @@ impl Figure {
     pub fn with_limits(mut self, limits: JointLimits) -> Self {
         self.limits = limits;
         self
+    }
+
+    /// This figure on other soles (for example, learned from training data: [`Sole::learned`]).
+    pub fn with_sole(self, sole: Sole) -> Self {
+        Figure::from_parts(self.dimensions, self.limits, sole)
+    }
+
+    /// The soles of the feet.
+    pub fn sole(&self) -> &Sole {
+        &self.sole
     }
 
     /// The person's dimensions.
@@ -120,14 +137,15 @@ impl Figure {
 
     /// The stored form.
     pub fn to_file(&self) -> FigureFile {
-        FigureFile { dimensions: self.dimensions.clone(), limits: self.limits.to_map() }
+        FigureFile { dimensions: self.dimensions.clone(), limits: self.limits.to_map(), sole: self.sole.clone() }
     }
 
     /// A figure from its stored form, validated.
     pub fn from_file(file: FigureFile) -> Result<Self, BodyError> {
         file.dimensions.validate().map_err(|e| prefix_field("dimensions", e))?;
         let limits = JointLimits::from_map(&file.limits)?;
-        Ok(Figure::from_parts(file.dimensions, limits))
+        file.sole.validate(&file.dimensions)?;
+        Ok(Figure::from_parts(file.dimensions, limits, file.sole))
     }
 
     /// Parses a figure from JSON text; errors name the field and the line.

@@ -24,6 +24,7 @@ pub mod quote;
 pub mod random;
 mod shapes;
 pub mod skeleton;
+mod sole;
 
 pub use bounds::OutOfBounds;
 pub use dimensions::{Dimensions, Widths, DEFAULT_HEIGHT_M, DEFAULT_MASS_KG};
@@ -34,4 +35,5 @@ pub use limits::{JointLimits, LimitViolation};
 pub use markers::Marker;
 pub use mass::MassProperties;
 pub use shapes::{Attached, CollisionShape, VisualShape};
+pub use sole::{Sole, SOLE_SAMPLES};
 pub use skeleton::{Axis, Segment, DOF_COUNT, DOF_NAMES, JOINT_DOF_COUNT, ROOT_DOF_COUNT, SEGMENT_COUNT};

@@ -4,6 +4,7 @@
 
 use crate::dimensions::Dimensions;
 use crate::skeleton::Segment;
+use crate::sole::{Sole, SOLE_SAMPLES};
 use nalgebra::Vector3;
 
 /// Names of the 15 evaluation markers, in the order of [`Figure::markers`](crate::Figure::markers).
@@ -76,12 +77,11 @@ pub fn marker_index(name: &str) -> Option<usize> {
 /// The markers of a figure with these dimensions: `pelvis` midway between the hip centres,
 /// `thorax` on the spine level with the shoulders, `head` at the centre of the head ellipsoid,
 /// the limb markers at joint centres, toes at the tip of the sole and heels at its back.
-pub fn markers(d: &Dimensions) -> Vec<Marker> {
+pub fn markers(d: &Dimensions, sole: &Sole) -> Vec<Marker> {
     use Segment::*;
     let z = |v: f64| Vector3::new(0.0, 0.0, v);
-    let sole_z = -d.shank_length_m - d.ankle_height_m;
-    let toe = Vector3::new(d.foot_length_m - d.heel_length_m, 0.0, sole_z);
-    let heel = Vector3::new(-d.heel_length_m, 0.0, sole_z);
+    let toe = sole.point(d, SOLE_SAMPLES - 1);
+    let heel = sole.point(d, 0);
     let m = |name, segment, offset| Marker { name, segment, offset };
     vec![
         m("pelvis", Pelvis, Vector3::zeros()),

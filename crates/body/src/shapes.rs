@@ -1,8 +1,9 @@
 //! The figure's two geometries, each shape fixed in a segment frame (metres): collision shapes
-//! (capsules, and a box for each foot on the shank) for the physics, and visual shapes (tapered
-//! elliptical cylinders and an ellipsoid head) for silhouettes.
+//! (capsules, and each foot on its shank as the convex solid over its [`Sole`]) for the physics,
+//! and visual shapes (tapered elliptical cylinders and an ellipsoid head) for silhouettes.
 
 use crate::dimensions::Dimensions;
+use crate::sole::Sole;
 use crate::skeleton::Segment;
 use nalgebra::Vector3;
 
@@ -18,12 +19,10 @@ pub enum CollisionShape {
         /// Radius, m.
         radius: f64,
     },
-    /// An axis-aligned box.
-    Box {
-        /// Centre, m.
-        center: Vector3<f64>,
-        /// Half extents along the segment axes, m.
-        half_extents: Vector3<f64>,
+    /// The convex hull of these points, m.
+    ConvexHull {
+        /// The points (corners of the solid and points on its surface), m.
+        points: Vec<Vector3<f64>>,
     },
 }
 
@@ -93,8 +92,8 @@ pub fn head_center(d: &Dimensions) -> Vector3<f64> {
     z(d.head_length_m - d.widths.head_half_height_m)
 }
 
-/// The collision shapes of a figure with these dimensions.
-pub fn collision_shapes(d: &Dimensions) -> Vec<Attached<CollisionShape>> {
+/// The collision shapes of a figure with these dimensions and soles.
+pub fn collision_shapes(d: &Dimensions, sole: &Sole) -> Vec<Attached<CollisionShape>> {
     use Segment::*;
     let w = &d.widths;
     let k = COLLISION_RADIUS_FRACTION;
@@ -137,17 +136,7 @@ pub fn collision_shapes(d: &Dimensions) -> Vec<Attached<CollisionShape>> {
     for (thigh, shank) in [(LThigh, LShank), (RThigh, RShank)] {
         shapes.push(capsule(thigh, z(0.0), z(-d.thigh_length_m), thigh_radius));
         shapes.push(capsule(shank, z(0.0), z(-d.shank_length_m), shank_radius));
-        shapes.push(Attached {
-            segment: shank,
-            shape: CollisionShape::Box {
-                center: Vector3::new(
-                    0.5 * d.foot_length_m - d.heel_length_m,
-                    0.0,
-                    -d.shank_length_m - 0.5 * d.ankle_height_m,
-                ),
-                half_extents: Vector3::new(0.5 * d.foot_length_m, 0.5 * d.foot_width_m, 0.5 * d.ankle_height_m),
-            },
-        });
+        shapes.push(Attached { segment: shank, shape: CollisionShape::ConvexHull { points: sole.hull_points(d) } });
     }
     shapes
 }

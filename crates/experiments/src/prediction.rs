@@ -190,8 +190,10 @@ pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &Pr
     let predictors: Vec<Predictor> = motions
         .iter()
         .map(|motion| {
-            let database = ExemplarDatabase::build(training, PREDICTION_STEP_S, RegressionConfig::default(), motion.figure())?;
-            Ok(Predictor { database, model: PhysicsModel::new(motion.figure(), &Scene::flat(), &PhysicsConfig::default())?, scene: Scene::flat() })
+            // On the sole learned from the training motions, as the tracker's figure is.
+            let figure = mocap::with_learned_sole(motion.figure().clone(), training);
+            let database = ExemplarDatabase::build(training, PREDICTION_STEP_S, RegressionConfig::default(), &figure)?;
+            Ok(Predictor { database, model: PhysicsModel::new(&figure, &Scene::flat(), &PhysicsConfig::default())?, scene: Scene::flat() })
         })
         .collect::<Result<_, ExperimentError>>()?;
     let phases: Vec<Vec<Option<f64>>> = motions.iter().map(gait_phases).collect();

@@ -24,7 +24,7 @@ pub use error::MocapError;
 pub use fit::{floor_height_m, FitError, Imported};
 pub use import::{import, load_motions, ImportOptions, CMU_AMC_FPS};
 pub use mot::{write_mot, write_mot_table};
-pub use motion::{interpolate_pose, Motion};
+pub use motion::{interpolate_pose, with_learned_sole, Motion};
 pub use source::{LengthUnit, SourceMotion, UpAxis};
 pub use tracks::{fit_tracks, read_tracks, write_tracks, write_tracks_at, Tracks};
 pub use trc::write_trc;

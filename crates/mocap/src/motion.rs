@@ -7,7 +7,7 @@ use body::bounds;
 use crate::MocapError;
 use body::euler::{euler_rotation, tait_bryan_from_rotation};
 use body::skeleton::{JointKind, Segment};
-use body::{Figure, FigureFile, DOF_COUNT, DOF_NAMES, Q};
+use body::{Figure, FigureFile, Sole, DOF_COUNT, DOF_NAMES, Q};
 use nalgebra::{Rotation3, UnitQuaternion};
 use std::path::Path;
 
@@ -204,6 +204,20 @@ impl Motion {
         let text = body::bounds::read_text(path).map_err(|e| MocapError::io(path, e))?;
         Motion::from_json(&text, path)
     }
+}
+
+/// `figure` on the sole its feet rest on when it moves as `motions` do, each carried onto it
+/// ([`Motion::scaled_to`]): the mean over the motions of each one's [`Sole::learned`] (each
+/// capture's floor is placed by its own import, so their envelopes are found apart and then
+/// averaged: one capture's feet through its floor would otherwise shape every sole). `figure`
+/// unchanged without a frame standing on a foot.
+pub fn with_learned_sole(figure: Figure, motions: &[Motion]) -> Figure {
+    let soles: Vec<Sole> = motions.iter().filter_map(|m| Sole::learned(&figure, m.scaled_to(&figure).frames())).collect();
+    if soles.is_empty() {
+        return figure;
+    }
+    let n = soles.len() as f64;
+    figure.with_sole(Sole { rise: std::array::from_fn(|i| soles.iter().map(|s| s.rise[i]).sum::<f64>() / n) })
 }
 
 /// Interpolates two poses at `alpha` ∈ [0, 1]: translations, hinges and saddles linearly; the

@@ -126,15 +126,15 @@ fn geom_name(segment: Segment, n: usize) -> String {
     format!("{}_{n}", segment.name())
 }
 
-/// The segments that carry the feet, left then right: each shank's box is its foot.
+/// The segments that carry the feet, left then right: each shank's convex solid is its foot.
 pub const FOOT_SEGMENTS: [Segment; 2] = [Segment::LShank, Segment::RShank];
 
-/// Names of the MuJoCo geoms of the feet, left then right: the box among each shank's collision
-/// shapes, or `None` for a figure without one.
+/// Names of the MuJoCo geoms of the feet, left then right: the convex solid among each shank's
+/// collision shapes, or `None` for a figure without one.
 pub(crate) fn foot_geom_names(figure: &Figure) -> Option<[String; 2]> {
     let foot = |shank: Segment| {
         let mut shapes = figure.collision_shapes().iter().filter(|s| s.segment == shank);
-        shapes.position(|s| matches!(s.shape, CollisionShape::Box { .. })).map(|n| geom_name(shank, n))
+        shapes.position(|s| matches!(s.shape, CollisionShape::ConvexHull { .. })).map(|n| geom_name(shank, n))
     };
     Some([foot(FOOT_SEGMENTS[0])?, foot(FOOT_SEGMENTS[1])?])
 }
@@ -181,8 +181,8 @@ fn write_geom(xml: &mut String, indent: &str, shape: &CollisionShape, name: &str
                 );
             }
         }
-        CollisionShape::Box { center, half_extents } => {
-            let _ = writeln!(xml, r#"{indent}<geom name="{name}" type="box" pos="{}" size="{}"/>"#, vec3(center), vec3(half_extents));
+        CollisionShape::ConvexHull { .. } => {
+            let _ = writeln!(xml, r#"{indent}<geom name="{name}" type="mesh" mesh="{name}"/>"#);
         }
     }
 }
@@ -262,6 +262,18 @@ pub fn mjcf(figure: &Figure, scene: &Scene, config: &PhysicsConfig) -> String {
         r#"  <default><geom condim="3" friction="{} 0.005 0.0001" solref="{stiff} 1" solimp="0.99 0.999 0.001" rgba="0.8 0.6 0.5 1"/><joint solreflimit="{stiff} 1" solimplimit="0.99 0.999 0.001" margin="{LIMIT_MARGIN_RAD}"/></default>"#,
         scene.ground.friction
     );
+    // The convex solids' points, one mesh each, named as their geoms (MuJoCo collides the
+    // convex hull of a mesh's vertices).
+    let _ = writeln!(xml, "  <asset>");
+    for segment in Segment::ALL {
+        for (n, shape) in figure.collision_shapes().iter().filter(|s| s.segment == segment).enumerate() {
+            if let CollisionShape::ConvexHull { points } = &shape.shape {
+                let vertices: Vec<String> = points.iter().map(vec3).collect();
+                let _ = writeln!(xml, r#"    <mesh name="{}" vertex="{}"/>"#, geom_name(segment, n), vertices.join("  "));
+            }
+        }
+    }
+    let _ = writeln!(xml, "  </asset>");
     let _ = writeln!(xml, "  <worldbody>");
     let _ = writeln!(xml, r#"    <light pos="0 0 4" dir="0 0 -1" directional="true"/>"#);
     let _ = writeln!(

@@ -77,6 +77,10 @@ pub struct TrackConfig {
     /// within the anatomical defaults, for every prior but the passive one; otherwise the
     /// defaults alone.
     pub learn_limits: bool,
+    /// Whether the feet's soles are learned from the training motions ([`mocap::learned_sole`]:
+    /// the surface that meets the floor where those motions' feet do), for every prior but the
+    /// passive one; otherwise the foot box's flat bottom.
+    pub learn_sole: bool,
     /// Margin by which learned joint limits are widened, rad.
     pub limits_margin_rad: f64,
     /// The exemplar regression (mocap and physics priors).
@@ -108,6 +112,7 @@ impl TrackConfig {
             switching: SwitchingConfig::default(),
             controller: ControllerConfig::default(),
             learn_limits: true,
+            learn_sole: true,
             limits_margin_rad: LEARNED_LIMITS_MARGIN_RAD,
             regression: RegressionConfig::default(),
             physics: PhysicsConfig::default(),
