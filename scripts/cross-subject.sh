@@ -7,7 +7,8 @@
 # DATA_DIR defaults to ../shared/data, OUT_DIR to out/cross-subject. Needs `make build` first (or
 # the binary named by $DYNATRACK).
 # About 30 minutes on 2 cores. Extra tracker settings (TOML lines, e.g. "noise_scale = 0.7") come
-# from $TRACK_CONFIG.
+# from $TRACK_CONFIG. LEARNED_SOLE=1 stands every figure on the sole learned from its training
+# motions (replay and predict `--learned-sole`, the tracker `learn_sole = true`).
 #
 # Settings chosen on the development walks 02_01 and 16_11 only (the follow share, the annealed
 # physics filter's 3 layers); every other test motion is held out from every choice.
@@ -16,6 +17,8 @@ data="${1:-../shared/data}"
 out="${2:-out/cross-subject}"
 bin="${DYNATRACK:-target/release/dynatrack}"
 mkdir -p "$out"
+sole_flag=()
+if [ "${LEARNED_SOLE:-0}" = 1 ]; then sole_flag=(--learned-sole); fi
 snu=mocap/more-cmu/16-snu-30fps
 # subject:trial:kind:file. Subject 16 has two skeletons (the original 16_11 and the SNU course's
 # retargeting, trials s16_*); DeepMimic's humanoid counts as a subject of its own.
@@ -60,7 +63,7 @@ for test in 2:02_01:walk 2:02_02:walk 16:16_11:walk 16:s16_15:walk 16:s16_17:wal
         [ "${#train[@]}" -gt 0 ] || continue
         label=$([ "$split" = other ] && echo "other subjects" || echo "same subject")
         for share in 0 0.3 1; do
-            "$bin" replay "$out/$trial.motion.json" --train "${train[@]}" --seconds 4 --follow-share "$share" --json |
+            "$bin" replay "$out/$trial.motion.json" --train "${train[@]}" --seconds 4 --follow-share "$share" "${sole_flag[@]}" --json |
                 python3 -c "import json,sys; d=json.load(sys.stdin); print('| $trial | $kind | $label | $share | %s | %.2f | %.2f | %.1f |' % ('yes' if d['fell'] else 'no', d['distance_m'], d['motion_distance_m'], d['rel_error_mm']))"
         done
     done
@@ -73,7 +76,7 @@ printf '\n| test | kind | none | constant velocity | mocap (kinematic) | physics
 for test in 2:02_01:walk 2:02_02:walk 16:16_11:walk 16:s16_15:walk 16:s16_17:walk 16:s16_19:walk 2:02_03:jog 16:s16_36:jog; do
     IFS=: read -r subject trial kind <<<"$test"
     mapfile -t train < <(training "$subject" "$trial" "$kind" other)
-    "$bin" predict --train "${train[@]}" --test "$out/$trial.motion.json" --out "$out/predict-$trial" --json |
+    "$bin" predict --train "${train[@]}" --test "$out/$trial.motion.json" --out "$out/predict-$trial" "${sole_flag[@]}" --json |
         python3 -c "import json,sys; p=json.load(sys.stdin)['priors']; print('| $trial | $kind | ' + ' | '.join('%.1f / %.1f' % (p[k]['rel_mean_mm'], p[k]['abs_mean_mm']) for k in ['none', 'constvel', 'mocap', 'active', 'passive']) + ' |')"
 done
 
@@ -85,6 +88,7 @@ done
 # filters), and the annealed physics filter's output also re-simulated (`--estimate
 # simulated`). Every run's summary is kept in $out/runs.
 printf '%b\n' "${TRACK_CONFIG:-}" > "$out/track.toml"
+if [ "${LEARNED_SOLE:-0}" = 1 ]; then echo "learn_sole = true" >> "$out/track.toml"; fi
 mkdir -p "$out/runs"
 methods=("physics pf 1 mean" "physics apf 3 mean" "physics apf 3 simulated" "mocap pf 1 mean" "mocap apf 5 mean" "smooth apf 5 mean")
 tests=(2:02_01:walk:5 16:16_11:walk:7 16:s16_15:walk:8 16:s16_17:walk:9 2:02_03:jog:6 16:s16_36:jog:10)

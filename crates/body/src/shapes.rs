@@ -1,5 +1,5 @@
 //! The figure's two geometries, each shape fixed in a segment frame (metres): collision shapes
-//! (capsules, and each foot on its shank as the convex solid over its [`Sole`]) for the physics,
+//! (capsules, and each foot on its shank: a box, or the convex solid over a learned [`Sole`]) for the physics,
 //! and visual shapes (tapered elliptical cylinders and an ellipsoid head) for silhouettes.
 
 use crate::dimensions::Dimensions;
@@ -18,6 +18,13 @@ pub enum CollisionShape {
         end: Vector3<f64>,
         /// Radius, m.
         radius: f64,
+    },
+    /// An axis-aligned box.
+    Box {
+        /// Centre, m.
+        center: Vector3<f64>,
+        /// Half extents along the segment axes, m.
+        half_extents: Vector3<f64>,
     },
     /// The convex hull of these points, m.
     ConvexHull {
@@ -136,7 +143,15 @@ pub fn collision_shapes(d: &Dimensions, sole: &Sole) -> Vec<Attached<CollisionSh
     for (thigh, shank) in [(LThigh, LShank), (RThigh, RShank)] {
         shapes.push(capsule(thigh, z(0.0), z(-d.thigh_length_m), thigh_radius));
         shapes.push(capsule(shank, z(0.0), z(-d.shank_length_m), shank_radius));
-        shapes.push(Attached { segment: shank, shape: CollisionShape::ConvexHull { points: sole.hull_points(d) } });
+        // The flat sole is the foot box itself (MuJoCo's box-plane contact, and the paper's foot).
+        let foot = match sole.is_flat() {
+            true => CollisionShape::Box {
+                center: Vector3::new(0.5 * d.foot_length_m - d.heel_length_m, 0.0, -d.shank_length_m - 0.5 * d.ankle_height_m),
+                half_extents: Vector3::new(0.5 * d.foot_length_m, 0.5 * d.foot_width_m, 0.5 * d.ankle_height_m),
+            },
+            false => CollisionShape::ConvexHull { points: sole.hull_points(d) },
+        };
+        shapes.push(Attached { segment: shank, shape: foot });
     }
     shapes
 }

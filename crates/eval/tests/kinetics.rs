@@ -12,23 +12,27 @@ use physics::{PhysicsConfig, PhysicsModel, Scene, Simulator};
 fn a_resimulated_walk_carries_its_weight_on_the_feet_it_plants() {
     let options = ImportOptions { fps: Some(30.0), ..ImportOptions::default() };
     let walk = import(&testdata::fixture("mocap/cmu-asfamc/02/02_01.amc"), &options, |_, _| {}).unwrap().motion;
-    let (figure, scene) = (walk.figure(), Scene::flat());
-    let model = PhysicsModel::new(figure, &scene, &PhysicsConfig::default()).unwrap();
-    let mut simulator = Simulator::new(&model).unwrap();
-    let mut controller = PoseController::new(figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid);
-    let times_s = walk.times_s();
-    let simulated = resimulate(&mut simulator, &mut controller, &control::ResimulationConfig::default(), walk.frames(), &times_s).unwrap();
-    let summary = simulated.kinetics.summary();
-    let agreement = stance_agreement(&simulated.kinetics, figure, &simulated.poses, &times_s, &scene);
-    let with_capture = stance_agreement(&simulated.kinetics, figure, walk.frames(), &times_s, &scene);
-    eprintln!(
-        "02_01 re-simulated, {} frames, re-anchored at {:?}: {summary:?}; stance agreement with the simulated poses' contacts {agreement:?}, with the capture's {with_capture:?}",
-        times_s.len(),
-        simulated.reanchored_frames
-    );
-    assert!((summary.vertical_grf_over_weight_mean - 1.0).abs() < 0.05, "{summary:?}");
-    assert!(agreement.left > 0.7 && agreement.right > 0.7, "{agreement:?}");
-    // A walk: each foot in stance for a good part of the time, and nothing but the feet touching.
-    let stance = summary.stance_fraction;
-    assert!(stance.left > 0.25 && stance.right > 0.25 && summary.other_contact_fraction == 0.0, "{summary:?}");
+    let scene = Scene::flat();
+    // On the foot box's flat bottom and on the sole learned from the walk itself (the tracker's).
+    for (name, figure) in [("flat", walk.figure().clone()), ("learned sole", mocap::with_learned_sole(walk.figure().clone(), std::slice::from_ref(&walk)))] {
+        let figure = &figure;
+        let model = PhysicsModel::new(figure, &scene, &PhysicsConfig::default()).unwrap();
+        let mut simulator = Simulator::new(&model).unwrap();
+        let mut controller = PoseController::new(figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid);
+        let times_s = walk.times_s();
+        let simulated = resimulate(&mut simulator, &mut controller, &control::ResimulationConfig::default(), walk.frames(), &times_s).unwrap();
+        let summary = simulated.kinetics.summary();
+        let agreement = stance_agreement(&simulated.kinetics, figure, &simulated.poses, &times_s, &scene);
+        let with_capture = stance_agreement(&simulated.kinetics, figure, walk.frames(), &times_s, &scene);
+        eprintln!(
+            "02_01 re-simulated ({name}), {} frames, re-anchored at {:?}: {summary:?}; stance agreement with the simulated poses' contacts {agreement:?}, with the capture's {with_capture:?}",
+            times_s.len(),
+            simulated.reanchored_frames
+        );
+        assert!((summary.vertical_grf_over_weight_mean - 1.0).abs() < 0.05, "{name}: {summary:?}");
+        assert!(agreement.left > 0.7 && agreement.right > 0.7, "{name}: {agreement:?}");
+        // A walk: each foot in stance for a good part of the time, and nothing but the feet touching.
+        let stance = summary.stance_fraction;
+        assert!(stance.left > 0.25 && stance.right > 0.25 && summary.other_contact_fraction == 0.0, "{name}: {summary:?}");
+    }
 }

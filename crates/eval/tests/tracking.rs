@@ -137,6 +137,21 @@ fn physics_beats_the_plain_filter_on_a_captured_walk() {
 }
 
 #[test]
+fn the_learned_sole_is_the_trackers_and_it_still_tracks() {
+    let (sequence, training) = captured_walk("sole");
+    let mut request = physics_request(24, &training);
+    request.config.learn_sole = true;
+    let scored = eval::score::track_and_score(&sequence, &request, |_| {}).unwrap();
+    // The training walks' heels land below the foot box's bottom (see crates/mocap/tests/sole.rs),
+    // so the tracker's figure stands on a sole other than the box, and tracks as well: with 24
+    // particles 52.9 mm (the box 53-84 mm over seeds, above).
+    let sole = scored.run.figure.sole();
+    assert!(!sole.is_flat() && sole.rise[0] < 0.0, "{sole:?}");
+    let error = scored.abs_mm().unwrap().0;
+    assert!(error < 110.0, "mean error {error:.1} mm");
+}
+
+#[test]
 fn the_passive_prior_needs_no_training_and_follows_a_fall() {
     // A figure stepping off a 0.5 m ledge at 1 m/s and falling passively: 1.2 s, the landing
     // included (§4.8 of the paper).

@@ -119,6 +119,9 @@ pub struct PredictionOptions {
     pub noise_horizon_s: f64,
     /// Take every n-th frame (at the step rate) of the test motions as a start.
     pub start_stride: usize,
+    /// Whether the figure stands on the sole learned from the training motions
+    /// ([`mocap::with_learned_sole`]) instead of its foot boxes' flat bottoms.
+    pub learn_sole: bool,
 }
 
 impl Default for PredictionOptions {
@@ -128,6 +131,7 @@ impl Default for PredictionOptions {
             noise_levels: vec![0.0, 0.01, 0.02, 0.04, 0.08],
             noise_horizon_s: 0.25,
             start_stride: 10,
+            learn_sole: false,
         }
     }
 }
@@ -190,8 +194,10 @@ pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &Pr
     let predictors: Vec<Predictor> = motions
         .iter()
         .map(|motion| {
-            // On the sole learned from the training motions, as the tracker's figure is.
-            let figure = mocap::with_learned_sole(motion.figure().clone(), training);
+            let figure = match options.learn_sole {
+                true => mocap::with_learned_sole(motion.figure().clone(), training),
+                false => motion.figure().clone(),
+            };
             let database = ExemplarDatabase::build(training, PREDICTION_STEP_S, RegressionConfig::default(), &figure)?;
             Ok(Predictor { database, model: PhysicsModel::new(&figure, &Scene::flat(), &PhysicsConfig::default())?, scene: Scene::flat() })
         })

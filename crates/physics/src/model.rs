@@ -126,15 +126,15 @@ fn geom_name(segment: Segment, n: usize) -> String {
     format!("{}_{n}", segment.name())
 }
 
-/// The segments that carry the feet, left then right: each shank's convex solid is its foot.
+/// The segments that carry the feet, left then right: each shank's box or convex solid is its foot.
 pub const FOOT_SEGMENTS: [Segment; 2] = [Segment::LShank, Segment::RShank];
 
-/// Names of the MuJoCo geoms of the feet, left then right: the convex solid among each shank's
-/// collision shapes, or `None` for a figure without one.
+/// Names of the MuJoCo geoms of the feet, left then right: the box or convex solid among each
+/// shank's collision shapes, or `None` for a figure without one.
 pub(crate) fn foot_geom_names(figure: &Figure) -> Option<[String; 2]> {
     let foot = |shank: Segment| {
         let mut shapes = figure.collision_shapes().iter().filter(|s| s.segment == shank);
-        shapes.position(|s| matches!(s.shape, CollisionShape::ConvexHull { .. })).map(|n| geom_name(shank, n))
+        shapes.position(|s| matches!(s.shape, CollisionShape::Box { .. } | CollisionShape::ConvexHull { .. })).map(|n| geom_name(shank, n))
     };
     Some([foot(FOOT_SEGMENTS[0])?, foot(FOOT_SEGMENTS[1])?])
 }
@@ -180,6 +180,9 @@ fn write_geom(xml: &mut String, indent: &str, shape: &CollisionShape, name: &str
                     vec3(end)
                 );
             }
+        }
+        CollisionShape::Box { center, half_extents } => {
+            let _ = writeln!(xml, r#"{indent}<geom name="{name}" type="box" pos="{}" size="{}"/>"#, vec3(center), vec3(half_extents));
         }
         CollisionShape::ConvexHull { .. } => {
             let _ = writeln!(xml, r#"{indent}<geom name="{name}" type="mesh" mesh="{name}"/>"#);

@@ -52,9 +52,7 @@ fn passive_drop_lands_with_an_impact_and_comes_to_rest() {
     let (mut impacts, mut max_penetration) = (0, 0.0f64);
     let mut worst_limit_excess = 0.0f64;
     let frame = 1.0 / 60.0;
-    // Lying on its back after the fall, the body rocks on its feet's corners for a while: at rest
-    // by 5 s (the foot as a convex mesh; as a box by 4 s).
-    for _ in 0..(6.0 / frame) as usize {
+    for _ in 0..(4.0 / frame) as usize {
         let report = sim.step(frame, &mut Passive).unwrap();
         impacts += report.impact as usize;
         max_penetration = max_penetration.max(report.max_penetration_m);

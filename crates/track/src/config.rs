@@ -77,9 +77,10 @@ pub struct TrackConfig {
     /// within the anatomical defaults, for every prior but the passive one; otherwise the
     /// defaults alone.
     pub learn_limits: bool,
-    /// Whether the feet's soles are learned from the training motions ([`mocap::learned_sole`]:
-    /// the surface that meets the floor where those motions' feet do), for every prior but the
-    /// passive one; otherwise the foot box's flat bottom.
+    /// Whether the feet's soles are learned from the training motions
+    /// ([`mocap::with_learned_sole`]: the surface that meets the floor where those motions' feet
+    /// do), for every prior but the passive one; otherwise the foot boxes' flat bottoms (the
+    /// default: across people the learned sole tracked no better, see the README's figure).
     pub learn_sole: bool,
     /// Margin by which learned joint limits are widened, rad.
     pub limits_margin_rad: f64,
@@ -112,7 +113,7 @@ impl TrackConfig {
             switching: SwitchingConfig::default(),
             controller: ControllerConfig::default(),
             learn_limits: true,
-            learn_sole: true,
+            learn_sole: false,
             limits_margin_rad: LEARNED_LIMITS_MARGIN_RAD,
             regression: RegressionConfig::default(),
             physics: PhysicsConfig::default(),

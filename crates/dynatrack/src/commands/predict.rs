@@ -27,6 +27,10 @@ pub struct PredictArgs {
     /// Use every n-th frame (at 60 Hz) of the test motions as a start.
     #[arg(long, default_value_t = 10)]
     stride: usize,
+    /// Stand on the sole learned from the training motions instead of the foot boxes' flat
+    /// bottoms (as the tracker's `learn_sole = true`).
+    #[arg(long)]
+    learned_sole: bool,
     /// Output folder (results.json, results.md, plots).
     #[arg(long)]
     out: PathBuf,
@@ -68,7 +72,7 @@ pub fn run(args: PredictArgs) -> Result<()> {
     let training = load_motions(&args.train, &options)?;
     let tests = load_motions(&args.test, &options)?;
     let bar = progress(0, "predicting", args.json);
-    let report = prediction_experiment(&training, &tests, &PredictionOptions { horizons_s, noise_levels, start_stride: args.stride, ..PredictionOptions::default() }, |done, total| {
+    let report = prediction_experiment(&training, &tests, &PredictionOptions { horizons_s, noise_levels, start_stride: args.stride, learn_sole: args.learned_sole, ..PredictionOptions::default() }, |done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     })?;

@@ -36,10 +36,10 @@ pub struct ReplayArgs {
     /// Mirror every training motion left to right too.
     #[arg(long)]
     mirror: bool,
-    /// Stand on the foot boxes' flat bottoms instead of the soles learned from the training
-    /// motions (as the tracker's `learn_sole = false`).
+    /// Stand on the sole learned from the training motions instead of the foot boxes' flat
+    /// bottoms (as the tracker's `learn_sole = true`).
     #[arg(long)]
-    flat_sole: bool,
+    learned_sole: bool,
     /// Frame rate of the prior, frames per second.
     #[arg(long, default_value_t = 30.0)]
     fps: f64,
@@ -80,9 +80,9 @@ pub fn run(args: ReplayArgs) -> Result<()> {
     let seconds = args.seconds.unwrap_or(motion.duration_s().max(1.0 / args.fps));
     let frames = bounds::frames_of("--seconds", seconds, "--fps", args.fps)?;
     let frame_s = 1.0 / args.fps;
-    let figure = match args.flat_sole {
-        true => motion.figure().clone(),
-        false => mocap::with_learned_sole(motion.figure().clone(), &training),
+    let figure = match args.learned_sole {
+        true => mocap::with_learned_sole(motion.figure().clone(), &training),
+        false => motion.figure().clone(),
     };
     let defaults = RegressionConfig::default();
     let follow_share = bounds::within("--follow-share", args.follow_share.unwrap_or(defaults.follow_share), 0.0, 1.0)?;
