@@ -2,7 +2,7 @@
 //! poses as its desired poses, frame by frame from the first, through the same [`Simulator`] as
 //! the physics prior, so that contacts, penetration, foot skate and kinetics are those of one
 //! simulated body (the desired pose is the estimate smoothed over a few frames,
-//! [`TARGET_SMOOTHING_FRAMES`]).
+//! [`ResimulationConfig::smoothing_frames`]).
 //!
 //! The body walks by its own contacts and drifts from the estimate. Two things hold it near:
 //! - a **residual force** on the pelvis ([`ResimulationConfig::residual_hz`]), horizontal, a
@@ -37,7 +37,7 @@ pub struct ResimulationConfig {
     /// Bound of the residual force, in body weights.
     ///
     /// The defaults, 3 Hz and 0.5, were chosen on the development walks CMU 02_01 and 16_11
-    /// (4 views, the physics APF 3 estimate, seed 1) among 1, 2 and 3 Hz and 0.2, 0.5 and 1 body
+    /// (4 views, the physics APF 3 estimate, seed 1, the desired pose smoothed over 2 frames) among 1, 2 and 3 Hz and 0.2, 0.5 and 1 body
     /// weights: without the force the re-simulation was 68.2 and 75.3 mm from the truth (the
     /// mean 45.5 and 60.3) with 6 and 9 re-anchorings, at 3 Hz and 0.5 62.5 and 70.7 mm with 0
     /// and 1 (at 1 body weight 3 % better on average, for twice the help). On the held-out walks
@@ -47,11 +47,17 @@ pub struct ResimulationConfig {
     /// A simulated body this far from the estimate is re-anchored to it: mean distance of the 15
     /// evaluation markers, m.
     pub reanchor_distance_m: f64,
+    /// Frames on either side of a frame whose estimates are averaged into its desired pose.
+    /// Following the raw mean, whose frames scatter by centimetres, shakes the body. Chosen on the
+    /// development walks CMU 02_01 and 16_11 (4 views, the physics APF 3 estimate, seeds 1-3,
+    /// with the residual force): 0 frames 60.0 and 69.6 mm from the truth, 1 frame 58.6 and 61.8,
+    /// 2 frames 62.5 and 63.6.
+    pub smoothing_frames: usize,
 }
 
 impl Default for ResimulationConfig {
     fn default() -> Self {
-        ResimulationConfig { residual_hz: 3.0, residual_limit_weights: 0.5, reanchor_distance_m: 0.1 }
+        ResimulationConfig { residual_hz: 3.0, residual_limit_weights: 0.5, reanchor_distance_m: 0.1, smoothing_frames: 1 }
     }
 }
 
@@ -81,9 +87,6 @@ impl Controller for HeldNear<'_, '_> {
     }
 }
 
-/// Frames on either side of a frame whose estimates make its desired pose ([`smoothed`]).
-pub const TARGET_SMOOTHING_FRAMES: usize = 2;
-
 /// The re-simulated estimate.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Resimulation {
@@ -96,12 +99,10 @@ pub struct Resimulation {
     pub kinetics: Kinetics,
 }
 
-/// The desired pose of frame `f`: the mean of the estimate over [`TARGET_SMOOTHING_FRAMES`] on
-/// either side (fewer at the ends). Following the raw mean, whose frames scatter by centimetres,
-/// shook the body: on the development sequence (CMU 02_02 in 4 views, trained on other people)
-/// jitter 3,860 instead of 2,860 m/s³, 15 instead of 13 re-anchorings, 98.5 instead of 94.0 mm.
-fn smoothed(estimate: &[Q], f: usize) -> Q {
-    let (first, last) = (f.saturating_sub(TARGET_SMOOTHING_FRAMES), (f + TARGET_SMOOTHING_FRAMES).min(estimate.len() - 1));
+/// The desired pose of frame `f`: the mean of the estimate over `frames` on either side (fewer
+/// at the ends).
+fn smoothed(estimate: &[Q], f: usize, frames: usize) -> Q {
+    let (first, last) = (f.saturating_sub(frames), (f + frames).min(estimate.len() - 1));
     let count = (last - first + 1) as f64;
     std::array::from_fn(|d| estimate[first..=last].iter().map(|q| q[d]).sum::<f64>() / count)
 }
@@ -141,11 +142,11 @@ pub fn resimulate(simulator: &mut Simulator<'_>, controller: &mut PoseController
     let mut poses = vec![*first];
     let mut reanchored_frames = Vec::new();
     // The pelvis's target position of the previous frame (the smoothed estimate's), m.
-    let start = smoothed(estimate, 0);
+    let start = smoothed(estimate, 0, config.smoothing_frames);
     let mut before_m = Vector3::new(start[0], start[1], start[2]);
     for f in 1..estimate.len() {
         let dt_s = times_s[f] - times_s[f - 1];
-        let desired = smoothed(estimate, f);
+        let desired = smoothed(estimate, f, config.smoothing_frames);
         held.controller.set_target(&desired);
         held.position_m = Vector3::new(desired[0], desired[1], desired[2]);
         held.velocity_m_per_s = (held.position_m - before_m) / dt_s;
