@@ -104,14 +104,17 @@ def load_motion(path: PathLike) -> Motion:
 
 @dataclass
 class Track:
-    """A tracked sequence: the particles' weighted mean pose at every frame.
+    """A tracked sequence: the particles' weighted mean pose at every frame, or that mean
+    re-simulated (``track(..., estimate="simulated")``).
 
     ``frames``: float64 (N, 31); ``times``: (N,) s; ``metrics``: ``abs_mm`` and ``rel_mm``
     (``mean``, ``std`` of the 15-marker errors, mm; None without ground truth);
     ``plausibility`` and ``truth_plausibility`` (the truth's at the same times; None without one):
     ``penetration_mm``, ``float_mm``, ``flight_s``, ``skate_m_per_s``, ``jitter_m_per_s3``;
     ``timing``: seconds per part of the filter; ``seconds``, ``frames_per_s``: wall time;
-    ``figure``: the tracker's figure; ``config``: the settings it ran with; ``out``: the folder
+    ``figure``: the tracker's figure; ``config``: the settings it ran with; ``kinetics``: the
+    mean re-simulated's loads summarized, as ``track --json``'s; ``reanchors``: with the simulated
+    estimate, how often it was put back onto the mean (None for the mean); ``out``: the folder
     written (None when none was asked for).
     """
 
@@ -125,6 +128,8 @@ class Track:
     frames_per_s: float
     figure: dict[str, Any]
     config: dict[str, Any]
+    kinetics: dict[str, Any]
+    reanchors: int | None = None
     out: str | None = None
     _markers: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
 
@@ -143,6 +148,10 @@ def track(
     config: PathLike | Mapping[str, Any] | None = None,
     out: PathLike | None = None,
     threads: int | None = None,
+    estimate: str = "mean",
+    figure: PathLike | None = None,
+    views: Iterable[str] = (),
+    init: str | None = None,
 ) -> Track:
     """Tracks a sequence folder (with ``sequence.json``), as ``dynatrack track`` does.
 
@@ -152,7 +161,11 @@ def track(
     and physics priors; ``config``: a TOML settings file or a dict of the same keys (nested
     dicts for sections), under ``prior``, ``filter``, ``particles`` and ``seed`` (None: the
     config's); ``out``: write the track's folder (motion, joint CSV, report, overlays) as
-    ``track --out``; ``threads``: threads of the filter (None: one per core). Releases the GIL.
+    ``track --out``; ``threads``: threads of the filter (None: one per core); ``estimate``:
+    ``mean`` or ``simulated`` (the mean re-simulated, ``track --estimate``); ``figure``: the
+    tracker's figure file (default: the first training motion's); ``views``: track with these
+    camera names only; ``init``: the start pose, ``MOTION.motion.json[:FRAME]`` (default: the
+    sequence's ground truth, else its keypoints). Releases the GIL.
     """
     config_path = settings = None
     if isinstance(config, Mapping):
@@ -160,7 +173,20 @@ def track(
     elif config is not None:
         config_path = os.fspath(config)
     result = _native.track_sequence(
-        os.fspath(sequence), prior, filter, particles, [os.fspath(t) for t in train], seed, config_path, settings, None if out is None else os.fspath(out), threads
+        os.fspath(sequence),
+        prior,
+        filter,
+        particles,
+        [os.fspath(t) for t in train],
+        seed,
+        config_path,
+        settings,
+        None if out is None else os.fspath(out),
+        threads,
+        estimate,
+        None if figure is None else os.fspath(figure),
+        list(views),
+        init,
     )
     frames, markers, times, rest = result
     rest = json.loads(rest)
@@ -175,6 +201,8 @@ def track(
         frames_per_s=rest["frames_per_s"],
         figure=rest["figure"],
         config=rest["config"],
+        kinetics=rest["kinetics"],
+        reanchors=rest["reanchors"],
         out=None if out is None else os.fspath(out),
         _markers=markers,
     )

@@ -23,6 +23,10 @@ def track_sequence(
     settings: str | None = None,
     out: str | None = None,
     threads: int | None = None,
+    estimate: str | None = None,
+    figure: str | None = None,
+    views: list[str] = ...,
+    init: str | None = None,
 ) -> Frames: ...
 def evaluate(track: str, truth: str | None = None, keypoints: str | None = None, scene: str | None = None) -> str: ...
 def bench_methods(methods: str, seeds: int, particles: int | None = None) -> list[str]: ...

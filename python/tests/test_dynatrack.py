@@ -102,6 +102,24 @@ def test_track_gives_the_command_lines_track(data, tmp_path):
     assert evaluated["frames"] == n
 
 
+def test_track_options_match_the_command_line(data, tmp_path):
+    """The simulated estimate, a figure file, a subset of the views and a start pose, as `track
+    --estimate simulated --figure --views --init` give them."""
+    figure = tmp_path / "figure.json"
+    figure.write_text(json.dumps(json.loads(data["test"].read_text())["figure"]))
+    options = dict(estimate="simulated", figure=figure, views=["C1", "C3"], init=f"{data['test']}:2")
+    track = dynatrack.track(data["a"], prior="physics", particles=PARTICLES, train=[data["train"]], **options)
+    summary = cli_json(
+        "track", str(data["a"]), "--prior", "physics", "--filter", "pf", "--particles", str(PARTICLES), "--train", str(data["train"]), "--seed", "1",
+        "--estimate", "simulated", "--figure", str(figure), "--views", "C1,C3", "--init", options["init"], "--out", str(tmp_path / "cli"),
+    )
+    assert track.metrics["abs_mm"] == summary["abs_mm"] and track.plausibility == summary["plausibility"]
+    assert track.reanchors == summary["reanchors"] and track.kinetics == summary["kinetics"]
+    assert track.figure == json.loads(figure.read_text()) | {"limits": track.figure["limits"]}
+    with pytest.raises(dynatrack.DynatrackError, match="estimate `best` is not mean or simulated"):
+        dynatrack.track(data["a"], estimate="best")
+
+
 def test_bench_on_a_local_cluster_gives_the_command_lines_numbers(data, tmp_path):
     distributed = pytest.importorskip("distributed")
     sequences, train = [data["a"], data["b"]], [data["train"]]

@@ -10,6 +10,7 @@
 use body::markers::EVAL_MARKER_COUNT;
 use body::{Figure, Q, DOF_COUNT, DOF_NAMES};
 use dynatrack::commands;
+use dynatrack::commands::track::Estimate;
 use experiments::bench::{aggregate, bench, bench_run, BenchRun};
 use mocap::{load_motions, ImportOptions};
 use numpy::{PyArray1, PyArrayMethods};
@@ -109,7 +110,7 @@ fn parse_filter(name: &str) -> anyhow::Result<track::Filter> {
 /// JSON object with `metrics` (`abs_mm`, `rel_mm`), `plausibility`, `truth_plausibility`,
 /// `timing`, `seconds`, `frames_per_s`, `figure` and `config`.
 #[pyfunction]
-#[pyo3(signature = (sequence, prior=None, filter=None, particles=None, train=Vec::new(), seed=None, config=None, settings=None, out=None, threads=None))]
+#[pyo3(signature = (sequence, prior=None, filter=None, particles=None, train=Vec::new(), seed=None, config=None, settings=None, out=None, threads=None, estimate=None, figure=None, views=Vec::new(), init=None))]
 #[allow(clippy::too_many_arguments)] // the Python function's keyword arguments
 fn track_sequence<'py>(
     py: Python<'py>,
@@ -123,17 +124,28 @@ fn track_sequence<'py>(
     settings: Option<String>,
     out: Option<PathBuf>,
     threads: Option<usize>,
+    estimate: Option<String>,
+    figure: Option<PathBuf>,
+    views: Vec<String>,
+    init: Option<String>,
 ) -> PyResult<Frames<'py>> {
-    let (outcome, config) = run(py, threads, || {
+    let (output, config) = run(py, threads, || {
         if let Some(n) = particles {
             body::bounds::count("particles", n, 1, body::bounds::MAX_PARTICLES)?;
         }
         let prior = prior.as_deref().map(|p| p.parse::<track::Prior>().map_err(|_| anyhow::anyhow!("prior `{}` is not physics, passive, smooth, constvel or mocap", body::quote::excerpt(p)))).transpose()?;
         let filter = filter.as_deref().map(parse_filter).transpose()?;
-        let inputs = [&sequence].into_iter().chain(&config).chain(&train);
+        let estimate = match estimate.as_deref() {
+            None | Some("mean") => Estimate::Mean,
+            Some("simulated") => Estimate::Simulated,
+            Some(other) => anyhow::bail!("estimate `{}` is not mean or simulated", body::quote::excerpt(other)),
+        };
+        let init_file = init.as_deref().map(|spec| PathBuf::from(commands::motion_path(spec)));
+        let inputs = [&sequence].into_iter().chain(&config).chain(&train).chain(&figure).chain(&init_file);
         let mut outputs = dynatrack::output::Outputs::new(inputs);
         let dir = out.as_deref().map(|out| outputs.folder(out)).transpose()?;
         let loaded = Sequence::load(&sequence)?;
+        let loaded = if views.is_empty() { loaded } else { loaded.with_views(&views)? };
         let (text, label) = match (&config, &settings) {
             (Some(path), _) => (Some(body::bounds::read_text(path).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?), path.display().to_string()),
             (None, Some(json)) => {
@@ -147,15 +159,21 @@ fn track_sequence<'py>(
         let config = commands::track::resolve_config(text.as_deref(), &label, &loaded, overrides)?;
         let training = if train.is_empty() { Vec::new() } else { load_motions(&train, &ImportOptions::default())? };
         let invocation = commands::invocation(&sequence, &train, training.len());
-        let request = track::TrackRequest { config: config.clone(), training, figure: None, start: None };
-        let outcome = eval::score::track_and_score(&loaded, &request, |_| {})?;
+        let request = track::TrackRequest {
+            config: config.clone(),
+            training,
+            figure: figure.as_deref().map(Figure::load).transpose()?,
+            start: init.as_deref().map(|spec| commands::motion_frame(spec).map(|(_, state)| state)).transpose()?,
+        };
+        let mean = eval::score::track_and_score(&loaded, &request, |_| {})?;
+        let output = commands::track::chosen_estimate(mean, &config, estimate)?;
         if let Some(dir) = dir {
-            let simulation = eval::resimulation::resimulated(&outcome, &config)?;
-            commands::write_track(&dir, &sequence.display().to_string(), &loaded, &outcome, &simulation.kinetics, &config, &invocation, 10)?;
+            commands::write_track(&dir, &sequence.display().to_string(), &loaded, &output.outcome, &output.kinetics, &config, &invocation, 10)?;
             outputs.publish()?;
         }
-        Ok((outcome, config))
+        Ok((output, config))
     })?;
+    let (outcome, reanchors, kinetics) = (&output.outcome, output.reanchors, &output.report);
     let run_ = &outcome.run;
     let rest = serde_json::json!({
         "metrics": {
@@ -169,6 +187,8 @@ fn track_sequence<'py>(
         "frames_per_s": run_.frames_per_s(),
         "figure": run_.figure.to_file(),
         "config": config,
+        "reanchors": reanchors,
+        "kinetics": kinetics,
     });
     Ok((pose_array(py, &run_.track.poses)?, marker_array(py, &run_.figure, &run_.track.poses)?, run_.track.times_s.clone(), rest.to_string()))
 }

@@ -6,8 +6,9 @@ use anyhow::{bail, Context, Result};
 use body::{bounds, Figure};
 use eval::metrics::MeanStd;
 use eval::kinetics::KineticsReport;
+use control::Kinetics;
 use eval::resimulation::resimulated;
-use eval::score::track_and_score;
+use eval::score::{track_and_score, ScoredTrack};
 use mocap::{load_motions, ImportOptions};
 use std::path::PathBuf;
 use track::{ConfigError, Filter, Overrides, Prior, TrackConfig, TrackRequest};
@@ -91,11 +92,36 @@ enum FilterKind {
 /// What a track outputs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
-enum Estimate {
+pub enum Estimate {
     /// The particles' weighted mean pose at every frame.
     Mean,
     /// The mean re-simulated: one physically valid motion between re-anchorings.
     Simulated,
+}
+
+/// A track's output: the estimate written, and the kinetics of the mean re-simulated (written
+/// whichever estimate is).
+pub struct TrackOutput {
+    /// The estimate: the mean, or the mean re-simulated.
+    pub outcome: ScoredTrack,
+    /// The re-simulation's loads frame by frame.
+    pub kinetics: Kinetics,
+    /// Their summary.
+    pub report: KineticsReport,
+    /// With the simulated estimate, how often it was re-anchored to the mean.
+    pub reanchors: Option<usize>,
+}
+
+/// A tracked mean (`outcome`) made the output `estimate`, with the kinetics of its re-simulation.
+pub fn chosen_estimate(outcome: ScoredTrack, config: &TrackConfig, estimate: Estimate) -> Result<TrackOutput> {
+    let simulation = resimulated(&outcome, config)?;
+    let report = KineticsReport::of(&simulation);
+    let reanchors = (estimate == Estimate::Simulated).then_some(simulation.reanchored_frames.len());
+    let outcome = match estimate {
+        Estimate::Simulated => simulation.scored,
+        Estimate::Mean => outcome,
+    };
+    Ok(TrackOutput { outcome, kinetics: simulation.kinetics, report, reanchors })
 }
 
 #[derive(serde::Serialize)]
@@ -170,13 +196,8 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let outcome = track_and_score(&sequence, &request, |f| bar.set_position(f as u64))?;
     bar.finish_and_clear();
     // The kinetics are always those of the mean re-simulated, whichever estimate is written.
-    let simulation = resimulated(&outcome, &config)?;
-    let kinetics = KineticsReport::of(&simulation);
-    let (outcome, reanchors) = match args.estimate {
-        Estimate::Simulated => (simulation.scored, Some(simulation.reanchored_frames.len())),
-        Estimate::Mean => (outcome, None),
-    };
-    let overlap = super::write_track(&out, &args.sequence.display().to_string(), &sequence, &outcome, &simulation.kinetics, &config, &invocation, args.overlay_every)?;
+    let TrackOutput { outcome, kinetics: loads, report: kinetics, reanchors } = chosen_estimate(outcome, &config, args.estimate)?;
+    let overlap = super::write_track(&out, &args.sequence.display().to_string(), &sequence, &outcome, &loads, &config, &invocation, args.overlay_every)?;
     outputs.publish()?;
     let track = &outcome.run.track;
 
