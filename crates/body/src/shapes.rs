@@ -1,6 +1,7 @@
 //! The figure's two geometries, each shape fixed in a segment frame (metres): collision shapes
-//! (capsules, and each foot on its shank: a box, or the convex solid over a learned [`Sole`]) for the physics,
-//! and visual shapes (tapered elliptical cylinders and an ellipsoid head) for silhouettes.
+//! (capsules, and each foot on its shank: a box, or the convex solid over a learned [`Sole`]) for
+//! the physics, and visual shapes (tapered elliptical cylinders and an ellipsoid head) for
+//! silhouettes.
 
 use crate::dimensions::Dimensions;
 use crate::sole::Sole;

@@ -2,13 +2,13 @@
 //!
 //! The figure has no ankle (the paper's 13 segments), so each foot is rigid with its shank and
 //! turns with it through stance. A person's foot and ankle together roll over a curved surface
-//! fixed to the shank, their roll-over shape (Hansen, Childress & Knox 2004, "Roll-over shapes of
-//! human locomotor systems", Gait & Posture 20: the centre of pressure in shank coordinates
-//! traces a rocker of radius about 20 % of stature). A flat box under a rigid foot meets the floor
-//! on its edges instead, and a simulated walk then pivots on them, hops and skates. [`Sole`] is
-//! that surface as heights above the foot box's flat bottom along the foot; [`Sole::learned`]
-//! finds it from motions as the envelope of the floor in shank coordinates, the surface that
-//! touches the floor wherever those motions' feet are lowest.
+//! fixed to the shank, their roll-over shape (the centre of pressure in shank coordinates traces
+//! a rocker; Hansen and Meier, Clinical Biomechanics 2010: a radius of about 22 % of stature, in
+//! children as in adults). A flat box under a rigid foot meets the floor on its edges instead.
+//! [`Sole`] is that surface as heights above the foot box's flat bottom along the foot (flat by
+//! default: the box); [`Sole::learned`] finds it from motions as the envelope of the floor in
+//! shank coordinates, the surface that touches the floor wherever those motions' feet are lowest.
+//! What it changes in tracking and re-simulation is measured in the README (The figure).
 
 use crate::dimensions::Dimensions;
 use crate::BodyError;
