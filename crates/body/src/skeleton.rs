@@ -15,7 +15,8 @@
 //! (`root_rz` heading, `root_rx` roll, `root_ry` pitch). This order puts the heading first, so
 //! removing global heading is dropping one angle, and puts the gimbal lock at a roll of ±90°
 //! (lying on a side), away from the upright poses that are tracked and from lying face up or down
-//! (pitch ±90°, which is regular). See [`crate::root`] for the conversions the physics needs.
+//! (pitch ±90°, which is regular). See [`crate::euler::root_quaternion`] and
+//! [`crate::euler::root_euler_from_quaternion`] for the conversions the physics needs.
 
 /// One axis of a joint, in the parent's frame at the joint's preceding rotations.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]

@@ -66,7 +66,7 @@ fn bottom_z(d: &Dimensions) -> f64 {
 
 impl Sole {
     /// Checks that every height is finite and within the bounds [`Sole::learned`] keeps to: at
-    /// most [`MAX_DROP_FOOT_LENGTHS`] below the foot box's bottom and 5 mm below the ankle.
+    /// most 0.3 foot lengths below the foot box's bottom and 5 mm below the ankle.
     pub fn validate(&self, d: &Dimensions) -> Result<(), BodyError> {
         let highest = (d.ankle_height_m - TOP_CLEARANCE_M) / d.foot_length_m;
         match self.rise.iter().position(|r| !(-MAX_DROP_FOOT_LENGTHS..=highest).contains(r)) {

@@ -1,7 +1,7 @@
 //! One-line error messages: an error and its causes joined on one line, with the command-line
 //! option that supplies what it misses ([`option_hint`]; the library's messages name no
 //! options), at most [`MAX_MESSAGE_CHARS`] characters (input quoted in them is already cut short
-//! by [`body::bounds::excerpt`]; this is the last guard).
+//! by [`body::quote::excerpt`]; this is the last guard).
 
 use mocap::MocapError;
 use track::TrackError;

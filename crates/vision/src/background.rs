@@ -12,7 +12,7 @@ use std::path::PathBuf;
 pub enum BackgroundModel {
     /// An image of the empty scene.
     Image(PathBuf),
-    /// The per-pixel median of (up to [`MEDIAN_FRAMES`] of) the frames themselves.
+    /// The per-pixel median of (up to 25 of) the frames themselves.
     Median,
 }
 

@@ -10,7 +10,7 @@
 //! (the tracker's is 1/300 s), walking off a 0.5 m ledge without motor forces (§4.8 of the paper:
 //! an impact the walking exemplars know nothing of), tracked with the physics, passive and
 //! annealed kinematic priors. When the shared data is there, the Pose2Sim demo's 4 real videos
-//! too: a sequence built from them and tracked from its keypoints ([`track_video`]). Every
+//! too: a sequence built from them and tracked from its keypoints (`track_video`). Every
 //! track has its outputs and `report.html`
 //! (`<sequence>/<method>/`); `index.html` compares them all and `results.md` is the table.
 
