@@ -64,15 +64,22 @@ fn bottom_z(d: &Dimensions) -> f64 {
     -d.shank_length_m - d.ankle_height_m
 }
 
+/// The heights a sole may have, in foot lengths: at most [`MAX_DROP_FOOT_LENGTHS`] below the foot
+/// box's bottom and [`TOP_CLEARANCE_M`] below the ankle.
+fn rise_range(d: &Dimensions) -> std::ops::RangeInclusive<f64> {
+    -MAX_DROP_FOOT_LENGTHS..=(d.ankle_height_m - TOP_CLEARANCE_M) / d.foot_length_m
+}
+
 impl Sole {
     /// Checks that every height is finite and within the bounds [`Sole::learned`] keeps to: at
-    /// most 0.3 foot lengths below the foot box's bottom and 5 mm below the ankle.
+    /// most 0.3 foot lengths below the foot box's bottom and 5 mm below the ankle (a NaN is in no
+    /// range).
     pub fn validate(&self, d: &Dimensions) -> Result<(), BodyError> {
-        let highest = (d.ankle_height_m - TOP_CLEARANCE_M) / d.foot_length_m;
-        match self.rise.iter().position(|r| !(-MAX_DROP_FOOT_LENGTHS..=highest).contains(r)) {
+        let range = rise_range(d);
+        match self.rise.iter().position(|r| !range.contains(r)) {
             Some(i) => Err(BodyError::field(
                 format!("sole.rise[{i}]"),
-                format!("is {}; a sole height is between {MAX_DROP_FOOT_LENGTHS} foot lengths below the foot box's bottom and {highest:.3} above it", self.rise[i]),
+                format!("is {}; a sole height is between {MAX_DROP_FOOT_LENGTHS} foot lengths below the foot box's bottom and {:.3} above it", self.rise[i], range.end()),
             )),
             None => Ok(()),
         }
@@ -112,11 +119,10 @@ impl Sole {
             return None;
         }
         let k = ((n as f64 * ENVELOPE_QUANTILE).ceil() as usize).max(3).min(n);
-        let highest = (d.ankle_height_m - TOP_CLEARANCE_M) / d.foot_length_m;
+        let range = rise_range(d);
         let rise = std::array::from_fn(|i| {
-            let samples = &mut heights[i];
-            samples.sort_by(|a, b| b.total_cmp(a));
-            (samples[k - 1] / d.foot_length_m).clamp(-MAX_DROP_FOOT_LENGTHS, highest)
+            let (_, kth_highest, _) = heights[i].select_nth_unstable_by(k - 1, |a, b| b.total_cmp(a));
+            (*kth_highest / d.foot_length_m).clamp(*range.start(), *range.end())
         });
         Some(Sole { rise })
     }
@@ -132,14 +138,11 @@ impl Sole {
     /// toes; the solid is their convex hull, m.
     pub fn hull_points(&self, d: &Dimensions) -> Vec<Vector3<f64>> {
         let half_width = 0.5 * d.foot_width_m;
-        let top = -d.shank_length_m;
+        let (xs, top) = (sample_x(d), -d.shank_length_m);
         let mut points = Vec::with_capacity(2 * SOLE_SAMPLES + 4);
         for side in [-half_width, half_width] {
-            for i in 0..SOLE_SAMPLES {
-                points.push(self.point(d, i) + Vector3::new(0.0, side, 0.0));
-            }
-            let ends = [self.point(d, 0).x, self.point(d, SOLE_SAMPLES - 1).x];
-            points.extend(ends.map(|x| Vector3::new(x, side, top)));
+            points.extend((0..SOLE_SAMPLES).map(|i| self.point(d, i) + Vector3::new(0.0, side, 0.0)));
+            points.extend([xs[0], xs[SOLE_SAMPLES - 1]].map(|x| Vector3::new(x, side, top)));
         }
         points
     }

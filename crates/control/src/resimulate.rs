@@ -38,11 +38,12 @@ pub struct ResimulationConfig {
     ///
     /// The defaults, 3 Hz and 0.5, were chosen on the development walks CMU 02_01 and 16_11
     /// (4 views, the physics APF 3 estimate, seed 1, the desired pose smoothed over 2 frames)
-    /// among 1, 2 and 3 Hz and 0.2, 0.5 and 1 body weights: without the force the re-simulation was 68.2 and 75.3 mm from the truth (the
-    /// mean 45.5 and 60.3) with 6 and 9 re-anchorings, at 3 Hz and 0.5 62.5 and 70.7 mm with 0
-    /// and 1 (at 1 body weight 3 % better on average, for twice the help). On the held-out walks
-    /// s16_15 and s16_17: 75.0 → 63.4 and 90.7 → 73.9 mm (the mean 58.9 and 71.7), re-anchorings
-    /// 7 → 0 and 10 → 1, the force 0.33-0.34 body weights on average.
+    /// among 1, 2 and 3 Hz and 0.2, 0.5 and 1 body weights: without the force the re-simulation
+    /// was 68.2 and 75.3 mm from the truth (the mean 45.5 and 60.3) with 6 and 9 re-anchorings,
+    /// at 3 Hz and 0.5 62.5 and 70.7 mm with 0 and 1 (at 1 body weight 3 % better on average,
+    /// for twice the help). On the held-out walks s16_15 and s16_17: 75.0 → 63.4 and 90.7 → 73.9
+    /// mm (the mean 58.9 and 71.7), re-anchorings 7 → 0 and 10 → 1, the force 0.33-0.34 body
+    /// weights on average.
     pub residual_limit_weights: f64,
     /// A simulated body this far from the estimate is re-anchored to it: mean distance of the 15
     /// evaluation markers, m.

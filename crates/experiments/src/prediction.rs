@@ -194,10 +194,7 @@ pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &Pr
     let predictors: Vec<Predictor> = motions
         .iter()
         .map(|motion| {
-            let figure = match options.learn_sole {
-                true => mocap::with_learned_sole(motion.figure().clone(), training),
-                false => motion.figure().clone(),
-            };
+            let figure = if options.learn_sole { mocap::with_learned_sole(motion.figure().clone(), training) } else { motion.figure().clone() };
             let database = ExemplarDatabase::build(training, PREDICTION_STEP_S, RegressionConfig::default(), &figure)?;
             Ok(Predictor { database, model: PhysicsModel::new(&figure, &Scene::flat(), &PhysicsConfig::default())?, scene: Scene::flat() })
         })

@@ -8,7 +8,7 @@
 //! maxima of [`JointStrength`]); with balance on, three more servo the root's body-frame angular
 //! velocity (footnote 2 of the paper).
 
-use body::{collision_exempt, Attached, CollisionShape, Figure, Segment, DOF_NAMES, ROOT_DOF_COUNT};
+use body::{collision_exempt, CollisionShape, Figure, Segment, DOF_NAMES, ROOT_DOF_COUNT};
 use std::fmt::Write;
 
 use crate::scene::Scene;
@@ -120,10 +120,11 @@ pub fn scene_box_name(index: usize) -> String {
     format!("scene_box{index}")
 }
 
-/// Name of the MuJoCo geom of the `n`-th collision shape of `segment` (in the order of
-/// [`Figure::collision_shapes`]).
-fn geom_name(segment: Segment, n: usize) -> String {
-    format!("{}_{n}", segment.name())
+/// The collision shapes of `segment` (in the order of [`Figure::collision_shapes`]), each with
+/// the name of its MuJoCo geom (and of its mesh, for a convex hull).
+fn named_shapes(figure: &Figure, segment: Segment) -> impl Iterator<Item = (String, &CollisionShape)> {
+    let shapes = figure.collision_shapes().iter().filter(move |s| s.segment == segment);
+    shapes.enumerate().map(move |(n, s)| (format!("{}_{n}", segment.name()), &s.shape))
 }
 
 /// The segments that carry the feet, left then right: each shank's box or convex solid is its foot.
@@ -133,8 +134,7 @@ pub const FOOT_SEGMENTS: [Segment; 2] = [Segment::LShank, Segment::RShank];
 /// shank's collision shapes, or `None` for a figure without one.
 pub(crate) fn foot_geom_names(figure: &Figure) -> Option<[String; 2]> {
     let foot = |shank: Segment| {
-        let mut shapes = figure.collision_shapes().iter().filter(|s| s.segment == shank);
-        shapes.position(|s| matches!(s.shape, CollisionShape::Box { .. } | CollisionShape::ConvexHull { .. })).map(|n| geom_name(shank, n))
+        named_shapes(figure, shank).find(|(_, s)| matches!(s, CollisionShape::Box { .. } | CollisionShape::ConvexHull { .. })).map(|(name, _)| name)
     };
     Some([foot(FOOT_SEGMENTS[0])?, foot(FOOT_SEGMENTS[1])?])
 }
@@ -233,9 +233,8 @@ fn write_body(xml: &mut String, figure: &Figure, config: &PhysicsConfig, segment
         i[(0, 2)],
         i[(1, 2)]
     );
-    let shapes: Vec<&Attached<CollisionShape>> = figure.collision_shapes().iter().filter(|s| s.segment == segment).collect();
-    for (n, shape) in shapes.iter().enumerate() {
-        write_geom(xml, &inner, &shape.shape, &geom_name(segment, n));
+    for (name, shape) in named_shapes(figure, segment) {
+        write_geom(xml, &inner, shape, &name);
     }
     for child in Segment::ALL.iter().filter(|s| s.parent() == Some(segment)) {
         write_body(xml, figure, config, *child, depth + 1);
@@ -268,12 +267,10 @@ pub fn mjcf(figure: &Figure, scene: &Scene, config: &PhysicsConfig) -> String {
     // The convex solids' points, one mesh each, named as their geoms (MuJoCo collides the
     // convex hull of a mesh's vertices).
     let _ = writeln!(xml, "  <asset>");
-    for segment in Segment::ALL {
-        for (n, shape) in figure.collision_shapes().iter().filter(|s| s.segment == segment).enumerate() {
-            if let CollisionShape::ConvexHull { points } = &shape.shape {
-                let vertices: Vec<String> = points.iter().map(vec3).collect();
-                let _ = writeln!(xml, r#"    <mesh name="{}" vertex="{}"/>"#, geom_name(segment, n), vertices.join("  "));
-            }
+    for (name, shape) in Segment::ALL.into_iter().flat_map(|segment| named_shapes(figure, segment)) {
+        if let CollisionShape::ConvexHull { points } = shape {
+            let vertices: Vec<String> = points.iter().map(vec3).collect();
+            let _ = writeln!(xml, r#"    <mesh name="{name}" vertex="{}"/>"#, vertices.join("  "));
         }
     }
     let _ = writeln!(xml, "  </asset>");

@@ -126,10 +126,7 @@ pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: imp
     } else {
         figure
     };
-    let figure = match request.config.learn_sole && request.config.prior != Prior::Passive {
-        true => mocap::with_learned_sole(figure, &request.training),
-        false => figure,
-    };
+    let figure = if request.config.learn_sole && request.config.prior != Prior::Passive { mocap::with_learned_sole(figure, &request.training) } else { figure };
     let frame_s = sequence.nominal_frame_s();
     let database = if request.training.is_empty() {
         None

@@ -80,10 +80,7 @@ pub fn run(args: ReplayArgs) -> Result<()> {
     let seconds = args.seconds.unwrap_or(motion.duration_s().max(1.0 / args.fps));
     let frames = bounds::frames_of("--seconds", seconds, "--fps", args.fps)?;
     let frame_s = 1.0 / args.fps;
-    let figure = match args.learned_sole {
-        true => mocap::with_learned_sole(motion.figure().clone(), &training),
-        false => motion.figure().clone(),
-    };
+    let figure = if args.learned_sole { mocap::with_learned_sole(motion.figure().clone(), &training) } else { motion.figure().clone() };
     let defaults = RegressionConfig::default();
     let follow_share = bounds::within("--follow-share", args.follow_share.unwrap_or(defaults.follow_share), 0.0, 1.0)?;
     let database = ExemplarDatabase::build(&training, frame_s, RegressionConfig { follow_share, mirror: args.mirror, ..defaults }, &figure)?;
