@@ -103,12 +103,14 @@ fn parse_filter(name: &str) -> anyhow::Result<track::Filter> {
     Ok(filter)
 }
 
-/// Tracks a sequence folder as `dynatrack track` does (the mean estimate), with the settings of
+/// Tracks a sequence folder as `dynatrack track` does (the mean estimate, or with `estimate`
+/// `simulated` its re-simulation; `figure`, `views` and `init` as `track`'s), with the settings of
 /// `config` (a TOML file) or `settings` (a JSON object of the same keys) under `prior`,
 /// `filter`, `particles` and `seed`; writes the track's folder to `out` when given (as `track
 /// --out`, overlays every 10th frame). Returns the poses, the markers, the frame times and a
 /// JSON object with `metrics` (`abs_mm`, `rel_mm`), `plausibility`, `truth_plausibility`,
-/// `timing`, `seconds`, `frames_per_s`, `figure` and `config`.
+/// `timing`, `seconds`, `frames_per_s`, `figure`, `config`, `reanchors` (the simulated
+/// estimate's) and `kinetics` (the mean re-simulated's, as `track --json`'s).
 #[pyfunction]
 #[pyo3(signature = (sequence, prior=None, filter=None, particles=None, train=Vec::new(), seed=None, config=None, settings=None, out=None, threads=None, estimate=None, figure=None, views=Vec::new(), init=None))]
 #[allow(clippy::too_many_arguments)] // the Python function's keyword arguments
@@ -136,9 +138,8 @@ fn track_sequence<'py>(
         let prior = prior.as_deref().map(|p| p.parse::<track::Prior>().map_err(|_| anyhow::anyhow!("prior `{}` is not physics, passive, smooth, constvel or mocap", body::quote::excerpt(p)))).transpose()?;
         let filter = filter.as_deref().map(parse_filter).transpose()?;
         let estimate = match estimate.as_deref() {
-            None | Some("mean") => Estimate::Mean,
-            Some("simulated") => Estimate::Simulated,
-            Some(other) => anyhow::bail!("estimate `{}` is not mean or simulated", body::quote::excerpt(other)),
+            None => Estimate::Mean,
+            Some(name) => <Estimate as clap::ValueEnum>::from_str(name, false).map_err(|_| anyhow::anyhow!("estimate `{}` is not mean or simulated", body::quote::excerpt(name)))?,
         };
         let init_file = init.as_deref().map(|spec| PathBuf::from(commands::motion_path(spec)));
         let inputs = [&sequence].into_iter().chain(&config).chain(&train).chain(&figure).chain(&init_file);
@@ -159,12 +160,7 @@ fn track_sequence<'py>(
         let config = commands::track::resolve_config(text.as_deref(), &label, &loaded, overrides)?;
         let training = if train.is_empty() { Vec::new() } else { load_motions(&train, &ImportOptions::default())? };
         let invocation = commands::invocation(&sequence, &train, training.len());
-        let request = track::TrackRequest {
-            config: config.clone(),
-            training,
-            figure: figure.as_deref().map(Figure::load).transpose()?,
-            start: init.as_deref().map(|spec| commands::motion_frame(spec).map(|(_, state)| state)).transpose()?,
-        };
+        let request = commands::track::track_request(config.clone(), training, figure.as_deref(), init.as_deref())?;
         let mean = eval::score::track_and_score(&loaded, &request, |_| {})?;
         let output = commands::track::chosen_estimate(mean, &config, estimate)?;
         if let Some(dir) = dir {

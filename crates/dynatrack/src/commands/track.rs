@@ -99,6 +99,17 @@ pub enum Estimate {
     Simulated,
 }
 
+/// The request to track with `config` and `training`, the figure of the file `figure` and the
+/// start `init` (`MOTION.motion.json[:FRAME]`) when given.
+pub fn track_request(config: TrackConfig, training: Vec<mocap::Motion>, figure: Option<&std::path::Path>, init: Option<&str>) -> Result<TrackRequest> {
+    Ok(TrackRequest {
+        config,
+        training,
+        figure: figure.map(Figure::load).transpose()?,
+        start: init.map(|spec| super::motion_frame(spec).map(|(_, state)| state)).transpose()?,
+    })
+}
+
 /// A track's output: the estimate written, and the kinetics of the mean re-simulated (written
 /// whichever estimate is).
 pub struct TrackOutput {
@@ -186,12 +197,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let config = resolve_config(text.as_deref(), &settings, &sequence, overrides)?;
     let training = if args.train.is_empty() { Vec::new() } else { load_motions(&args.train, &ImportOptions { skeleton: args.skeleton.clone(), ..ImportOptions::default() })? };
     let invocation = super::invocation(&args.sequence, &args.train, training.len());
-    let request = TrackRequest {
-        config: config.clone(),
-        training,
-        figure: args.figure.as_deref().map(Figure::load).transpose()?,
-        start: args.init.as_deref().map(|spec| super::motion_frame(spec).map(|(_, state)| state)).transpose()?,
-    };
+    let request = track_request(config.clone(), training, args.figure.as_deref(), args.init.as_deref())?;
     let bar = progress(sequence.len() as u64, "tracking", args.json);
     let outcome = track_and_score(&sequence, &request, |f| bar.set_position(f as u64))?;
     bar.finish_and_clear();
