@@ -216,10 +216,11 @@ impl<'a> Tracker<'a> {
                 .flat_map_iter(|(c, slice)| {
                     let mut worker = workers[c].lock().unwrap_or_else(|e| e.into_inner());
                     let worker = &mut *worker;
-                    let (likelihood, current, next, scratch) = match (coarse, &current.coarse, &mut worker.coarse) {
-                        (Some(coarse), Some(observation), Some(scratch)) => {
-                            (coarse, observation, next.map(|(n, dt)| (n.coarse.as_ref().expect("a coarse observation"), dt)), scratch)
-                        }
+                    // The coarse likelihood where this layer has one and both frames were observed
+                    // at its resolution (they always are when it exists), else the working one.
+                    let next_coarse = next.map(|(n, dt)| n.coarse.as_ref().map(|observation| (observation, dt)));
+                    let (likelihood, current, next, scratch) = match (coarse, &current.coarse, &mut worker.coarse, next_coarse) {
+                        (Some(coarse), Some(observation), Some(scratch), None | Some(Some(_))) => (coarse, observation, next_coarse.flatten(), scratch),
                         _ => (&self.likelihood, &current.fine, next.map(|(n, dt)| (&n.fine, dt)), &mut worker.likelihood),
                     };
                     slice.iter().map(|p| self.log_weight(likelihood, p, current, next, scratch)).collect::<Vec<_>>()
