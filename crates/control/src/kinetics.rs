@@ -142,7 +142,7 @@ mod tests {
         let mut controller = PoseController::new(&figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid);
         let times_s: Vec<f64> = (0..61).map(|f| f as f64 / 30.0).collect();
         let estimate = vec![figure.neutral_pose(); times_s.len()];
-        let standing = resimulate(&mut simulator, &mut controller, &crate::ResimulationConfig::default(), &estimate, &times_s).unwrap();
+        let standing = resimulate(&mut simulator, &mut controller, &crate::ResimulationConfig::default(), &estimate, &times_s, 1).unwrap();
         assert!(standing.reanchored_frames.is_empty());
         let kinetics = &standing.kinetics;
         let summary = kinetics.summary();

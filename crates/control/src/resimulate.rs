@@ -4,7 +4,7 @@
 //! simulated body (the desired pose is the estimate smoothed over a few frames,
 //! [`ResimulationConfig::smoothing_frames`]).
 //!
-//! The body walks by its own contacts and drifts from the estimate. Two things hold it near:
+//! The body walks by its own contacts and drifts from the estimate. Three things hold it near:
 //! - a **residual force** on the pelvis ([`ResimulationConfig::residual_hz`]), horizontal, a
 //!   critically damped spring towards the estimate's pelvis (smoothed as the desired pose) with
 //!   the body's mass, bounded by [`ResimulationConfig::residual_limit_weights`] body weights: the
@@ -15,17 +15,29 @@
 //! - **re-anchoring**: where at the end of a frame its 15 evaluation markers are on average more
 //!   than [`ResimulationConfig::reanchor_distance_m`] from the estimate's, it is put back onto the
 //!   estimate (the estimated pose, at the velocity of the estimate's last frame), and the
-//!   re-anchorings are counted.
+//!   re-anchorings are counted;
+//! - a **search over sampled controls** ([`ResimulationConfig::samples`],
+//!   [`ResimulationConfig::beam`]): each frame, every kept state is simulated with the smoothed
+//!   estimate as its desired pose and with perturbations of it (a random walk on the joint angles
+//!   and the root's orientation, [`ResimulationConfig::sample_spread_rad`],
+//!   [`ResimulationConfig::sample_persistence`]); of all these, the `beam` states whose lineages
+//!   have the least summed marker distance to the smoothed estimate are kept, and the output is
+//!   the best lineage at the end: a beam search after SAMCON (Liu, Yin, van de Panne, Shao and Xu,
+//!   *Sampling-based Contact-rich Motion Control*, SIGGRAPH 2010), which reconstructs a physically
+//!   valid motion from a kinematic one by sampling the controller's targets. Every kept state is
+//!   one simulated body's; the output is still one simulation.
 //!
 //! Its kinetics (contact forces per foot, centres of pressure, servo torques, the residual force:
-//! [`crate::kinetics`]) are recorded frame by frame.
+//! [`crate::kinetics`]) are recorded frame by frame, those of the output lineage.
 
-use crate::kinetics::Kinetics;
+use crate::kinetics::{Kinetics, CONTACT_WEIGHT_SHARE};
 use crate::{ControlError, PoseController};
-use body::markers::EVAL_MARKER_COUNT;
+use body::markers::{EVAL_MARKER_COUNT, SOLES};
 use body::{Figure, DOF_COUNT, Q};
 use nalgebra::Vector3;
-use physics::{Controller, ServoTarget, Simulator, State};
+use physics::{Controller, Loads, ServoTarget, Simulator, State};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 
 /// Settings of the re-simulation.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -54,11 +66,53 @@ pub struct ResimulationConfig {
     /// with the residual force): 0 frames 60.0 and 69.6 mm from the truth, 1 frame 58.6 and 61.8,
     /// 2 frames 62.5 and 63.6.
     pub smoothing_frames: usize,
+    /// Candidate desired poses each kept state tries per frame: the smoothed estimate and
+    /// `samples − 1` perturbations of it (1: the smoothed estimate alone, no search).
+    ///
+    /// The search's settings were chosen on the development walks CMU 02_01 and 16_11 (4 views,
+    /// the physics APF 3 estimate, seeds 1-3; mm from the truth, the mean estimate 45.9 and
+    /// 55.2): no search 58.6 and 61.8; the nearest of 8 each frame (beam 1) 58.7 and 61.7; 8
+    /// samples, beam 4, spread 0.05 rad drawn afresh 54.4 and 59.8, 0.02 rad 53.2 and 60.0; 16
+    /// and 8 (four times the cost) 52.2 and 58.8. A persistent random walk (0.8, 0.01 rad) is as
+    /// near (53.3, 60.2) and jitters less (912 and 840 m/s³ against 1124 and 1038); the hop cost
+    /// of 5 mm then cuts the frames on no foot from 29 to 20 % and from 16 to 11 % (at 20 mm 14
+    /// % on 02_01, but 62.0 mm on 16_11) for 54.5 and 60.2 mm: the defaults.
+    pub samples: usize,
+    /// States kept per frame: those of the candidates whose lineages are nearest the smoothed
+    /// estimate, summed over the frames so far (1: the nearest at each frame).
+    pub beam: usize,
+    /// Standard deviation of a perturbed candidate's step of the random walk on each joint angle
+    /// and the root's orientation, rad.
+    pub sample_spread_rad: f64,
+    /// Share of its state's offset a candidate's desired pose keeps (the perturbations are a
+    /// random walk that decays by this factor per frame; 0: each frame's are drawn afresh).
+    pub sample_persistence: f64,
+    /// Added to a candidate's cost (its mean marker distance to the smoothed estimate, m) when no
+    /// foot bore weight over the frame ([`crate::kinetics::CONTACT_WEIGHT_SHARE`]) while the
+    /// smoothed estimate had a foot down ([`GROUNDED_HEIGHT_M`]): a hop where the estimate walks.
+    pub hop_cost_m: f64,
 }
 
 impl Default for ResimulationConfig {
     fn default() -> Self {
-        ResimulationConfig { residual_hz: 3.0, residual_limit_weights: 0.5, reanchor_distance_m: 0.1, smoothing_frames: 1 }
+        ResimulationConfig { residual_hz: 3.0, residual_limit_weights: 0.5, reanchor_distance_m: 0.1, smoothing_frames: 1, samples: 8, beam: 4, sample_spread_rad: 0.01, sample_persistence: 0.8, hop_cost_m: 0.005 }
+    }
+}
+
+impl ResimulationConfig {
+    /// Checks the settings; errors name the field under `section`.
+    pub fn validate(&self, section: &str) -> Result<(), body::OutOfBounds> {
+        use body::bounds::{count, positive, within, MAX_FRAMES, MAX_PARTICLES};
+        within(&format!("{section}.residual_hz"), self.residual_hz, 0.0, 100.0)?;
+        within(&format!("{section}.residual_limit_weights"), self.residual_limit_weights, 0.0, 10.0)?;
+        positive(&format!("{section}.reanchor_distance_m"), self.reanchor_distance_m, 10.0)?;
+        count(&format!("{section}.smoothing_frames"), self.smoothing_frames, 0, MAX_FRAMES)?;
+        count(&format!("{section}.samples"), self.samples, 1, MAX_PARTICLES)?;
+        count(&format!("{section}.beam"), self.beam, 1, MAX_PARTICLES)?;
+        within(&format!("{section}.sample_spread_rad"), self.sample_spread_rad, 0.0, std::f64::consts::PI)?;
+        within(&format!("{section}.sample_persistence"), self.sample_persistence, 0.0, 1.0)?;
+        within(&format!("{section}.hop_cost_m"), self.hop_cost_m, 0.0, 10.0)?;
+        Ok(())
     }
 }
 
@@ -119,10 +173,33 @@ fn marker_distance_m(figure: &Figure, a: &Q, b: &Q) -> f64 {
     a.iter().zip(&b).take(EVAL_MARKER_COUNT).map(|(p, q)| (p - q).norm()).sum::<f64>() / EVAL_MARKER_COUNT as f64
 }
 
+/// An estimate with a sole point (toe or heel marker) this near the ground has a foot down, m.
+pub const GROUNDED_HEIGHT_M: f64 = 0.03;
+
+/// One simulated frame of a kept lineage: where it came from and what it did.
+#[derive(Clone, Copy)]
+struct Node {
+    /// The kept state of the previous frame it was simulated from (its index there).
+    parent: usize,
+    pose: Q,
+    loads: Loads,
+    reanchored: bool,
+}
+
+/// A kept state at the end of a frame, with its lineage's summed cost (m).
+struct Kept {
+    state: State,
+    cost_m: f64,
+    /// The offset of the desired pose it was simulated with, rad (zero on the root's position).
+    offset_rad: Q,
+}
+
 /// Re-simulates `estimate` (poses of the simulator's figure at `times_s`, increasing, at least
-/// one) from its first pose, at the velocity of its first frame, with `controller` following it.
-pub fn resimulate(simulator: &mut Simulator<'_>, controller: &mut PoseController<'_>, config: &ResimulationConfig, estimate: &[Q], times_s: &[f64]) -> Result<Resimulation, ControlError> {
-    let figure = simulator.model().figure();
+/// one) from its first pose, at the velocity of its first frame, with `controller` following it
+/// (see the module documentation); `seed` draws the sampled candidates.
+pub fn resimulate(simulator: &mut Simulator<'_>, controller: &mut PoseController<'_>, config: &ResimulationConfig, estimate: &[Q], times_s: &[f64], seed: u64) -> Result<Resimulation, ControlError> {
+    let (figure, scene) = (simulator.model().figure(), simulator.model().scene());
+    let weight_n = figure.mass_kg() * physics::GRAVITY_M_S2;
     let omega = 2.0 * std::f64::consts::PI * config.residual_hz;
     let mut held = HeldNear {
         controller,
@@ -139,28 +216,77 @@ pub fn resimulate(simulator: &mut Simulator<'_>, controller: &mut PoseController
         (Some(next), Some(t)) => velocity(first, next, t - times_s[0]),
         _ => [0.0; DOF_COUNT],
     };
-    simulator.set_state(&State { q: *first, qdot: start_velocity });
-    let mut poses = vec![*first];
-    let mut reanchored_frames = Vec::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut kept = vec![Kept { state: State { q: *first, qdot: start_velocity }, cost_m: 0.0, offset_rad: [0.0; DOF_COUNT] }];
+    // Per frame after the first, the kept states' frames, in the order of `kept` at that frame.
+    let mut history: Vec<Vec<Node>> = Vec::with_capacity(estimate.len());
     // The pelvis's target position of the previous frame (the smoothed estimate's), m.
     let start = smoothed(estimate, 0, config.smoothing_frames);
     let mut before_m = Vector3::new(start[0], start[1], start[2]);
     for f in 1..estimate.len() {
         let dt_s = times_s[f] - times_s[f - 1];
         let desired = smoothed(estimate, f, config.smoothing_frames);
-        held.controller.set_target(&desired);
         held.position_m = Vector3::new(desired[0], desired[1], desired[2]);
         held.velocity_m_per_s = (held.position_m - before_m) / dt_s;
         before_m = held.position_m;
-        let (_, loads) = simulator.step_with_loads(dt_s, &mut held)?;
-        kinetics.push(times_s[f - 1], times_s[f], loads);
-        let mut pose = simulator.state().q;
-        if marker_distance_m(figure, &pose, &estimate[f]) > config.reanchor_distance_m {
-            pose = estimate[f];
-            simulator.set_state(&State { q: pose, qdot: velocity(&estimate[f - 1], &estimate[f], dt_s) });
+        // Whether the smoothed estimate has a sole point near the ground.
+        let grounded = {
+            let markers = figure.marker_positions(&desired);
+            SOLES.iter().flatten().any(|&m| markers[m].z - scene.support_height_m(markers[m].x, markers[m].y) < GROUNDED_HEIGHT_M)
+        };
+        // Every kept state tries the smoothed estimate and `samples − 1` perturbations of it.
+        let mut candidates: Vec<(Node, Kept)> = Vec::with_capacity(kept.len() * config.samples);
+        for (parent, from) in kept.iter().enumerate() {
+            for sample in 0..config.samples {
+                let mut offset_rad = from.offset_rad.map(|o| o * config.sample_persistence);
+                if sample > 0 {
+                    for angle in &mut offset_rad[3..] {
+                        *angle += config.sample_spread_rad * body::random::gaussian(&mut rng);
+                    }
+                }
+                let target: Q = std::array::from_fn(|d| desired[d] + offset_rad[d]);
+                held.controller.set_target(&target);
+                simulator.set_state(&from.state);
+                let (_, loads) = simulator.step_with_loads(dt_s, &mut held)?;
+                let state = simulator.state();
+                let airborne = loads.feet.iter().all(|foot| foot.force_n.z <= CONTACT_WEIGHT_SHARE * weight_n);
+                let hop_m = if airborne && grounded { config.hop_cost_m } else { 0.0 };
+                let cost_m = from.cost_m + marker_distance_m(figure, &state.q, &desired) + hop_m;
+                candidates.push((Node { parent, pose: state.q, loads, reanchored: false }, Kept { state, cost_m, offset_rad }));
+            }
+        }
+        candidates.sort_by(|a, b| a.1.cost_m.total_cmp(&b.1.cost_m));
+        candidates.truncate(config.beam);
+        let mut nodes = Vec::with_capacity(candidates.len());
+        kept.clear();
+        for (mut node, mut state) in candidates {
+            if marker_distance_m(figure, &node.pose, &estimate[f]) > config.reanchor_distance_m {
+                node.pose = estimate[f];
+                node.reanchored = true;
+                state.state = State { q: estimate[f], qdot: velocity(&estimate[f - 1], &estimate[f], dt_s) };
+            }
+            nodes.push(node);
+            kept.push(state);
+        }
+        history.push(nodes);
+    }
+    // The lineage of the cheapest state at the end (the first kept: they are sorted), read back.
+    let mut lineage = Vec::with_capacity(history.len());
+    let mut index = 0;
+    for nodes in history.iter().rev() {
+        let node = nodes[index];
+        lineage.push(node);
+        index = node.parent;
+    }
+    lineage.reverse();
+    let mut poses = vec![*first];
+    let mut reanchored_frames = Vec::new();
+    for (f, node) in (1..).zip(&lineage) {
+        kinetics.push(times_s[f - 1], times_s[f], node.loads);
+        if node.reanchored {
             reanchored_frames.push(f);
         }
-        poses.push(pose);
+        poses.push(node.pose);
     }
     Ok(Resimulation { poses, reanchored_frames, kinetics })
 }
@@ -179,9 +305,9 @@ mod tests {
         let mut controller = PoseController::new(&figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid);
         let times_s: Vec<f64> = (0..31).map(|f| f as f64 / 30.0).collect();
         let mut estimate = vec![figure.neutral_pose(); times_s.len()];
-        // A pure simulation: no residual force.
-        let config = ResimulationConfig { residual_hz: 0.0, ..ResimulationConfig::default() };
-        let standing = resimulate(&mut simulator, &mut controller, &config, &estimate, &times_s).unwrap();
+        // A pure simulation: no residual force, no search.
+        let config = ResimulationConfig { residual_hz: 0.0, samples: 1, beam: 1, ..ResimulationConfig::default() };
+        let standing = resimulate(&mut simulator, &mut controller, &config, &estimate, &times_s, 1).unwrap();
         assert!(standing.reanchored_frames.is_empty(), "{:?}", standing.reanchored_frames);
         let drift = marker_distance_m(&figure, &standing.poses[30], &estimate[30]);
         assert!(drift < 0.02, "the standing body drifted {drift:.3} m");
@@ -190,18 +316,25 @@ mod tests {
         for (f, q) in estimate.iter_mut().enumerate().skip(10) {
             q[1] += (f - 10) as f64 / 30.0;
         }
-        let gliding = resimulate(&mut simulator, &mut controller, &config, &estimate, &times_s).unwrap();
+        let gliding = resimulate(&mut simulator, &mut controller, &config, &estimate, &times_s, 1).unwrap();
         let frames = &gliding.reanchored_frames;
         assert!(frames.len() >= 2 && frames[0] > 12, "{frames:?}");
         assert!(frames.iter().all(|&f| gliding.poses[f] == estimate[f]));
         assert!(gliding.kinetics.frames.iter().all(|f| f.loads.residual_force_n == Vector3::zeros()), "a residual force without one configured");
         // With a residual force the glide is followed with fewer re-anchorings, the force within
         // its bound and reported.
-        let helped = resimulate(&mut simulator, &mut controller, &ResimulationConfig::default(), &estimate, &times_s).unwrap();
+        let helped = resimulate(&mut simulator, &mut controller, &ResimulationConfig::default(), &estimate, &times_s, 1).unwrap();
         assert!(helped.reanchored_frames.len() < frames.len(), "{:?} against {frames:?}", helped.reanchored_frames);
         let bound_n = 0.5 * figure.mass_kg() * physics::GRAVITY_M_S2;
         let peak_n = helped.kinetics.frames.iter().map(|f| f.loads.residual_force_n.norm()).fold(0.0, f64::max);
         assert!(peak_n > 0.1 * bound_n && peak_n <= bound_n * (1.0 + 1e-9), "residual peak {peak_n:.1} N, bound {bound_n:.1} N");
         assert!(helped.kinetics.summary().residual_force_over_weight_mean > 0.0);
+        // Searching over sampled desired poses keeps the pure simulation near the glide for
+        // longer (re-anchored less often), and a seed gives one motion.
+        let sampled = ResimulationConfig { samples: 8, beam: 4, ..config };
+        let searched = resimulate(&mut simulator, &mut controller, &sampled, &estimate, &times_s, 1).unwrap();
+        assert!(searched.reanchored_frames.len() < frames.len(), "re-anchored at {:?} against {frames:?}", searched.reanchored_frames);
+        assert_eq!(resimulate(&mut simulator, &mut controller, &sampled, &estimate, &times_s, 1).unwrap(), searched);
+        assert_ne!(resimulate(&mut simulator, &mut controller, &sampled, &estimate, &times_s, 2).unwrap().poses, searched.poses);
     }
 }

@@ -27,7 +27,7 @@ pub fn resimulated(scored: &ScoredTrack, config: &TrackConfig) -> Result<Resimul
     let model = PhysicsModel::new(&run.figure, &run.scene, &config.physics)?;
     let mut simulator = Simulator::new(&model)?;
     let mut controller = PoseController::new(&run.figure, &run.scene, config.controller, ControllerKind::Hybrid);
-    let simulation = resimulate(&mut simulator, &mut controller, &config.resimulation, &run.track.poses, &run.track.times_s)?;
+    let simulation = resimulate(&mut simulator, &mut controller, &config.resimulation, &run.track.poses, &run.track.times_s, config.seed)?;
     let track = Track { poses: simulation.poses, ..run.track.clone() };
     let seconds = run.seconds + started.elapsed().as_secs_f64();
     Ok(Resimulated { scored: score(TrackOutcome { track, seconds, ..run.clone() }), reanchored_frames: simulation.reanchored_frames, kinetics: simulation.kinetics })

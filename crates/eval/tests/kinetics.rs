@@ -20,7 +20,7 @@ fn a_resimulated_walk_carries_its_weight_on_the_feet_it_plants() {
         let mut simulator = Simulator::new(&model).unwrap();
         let mut controller = PoseController::new(figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid);
         let times_s = walk.times_s();
-        let simulated = resimulate(&mut simulator, &mut controller, &control::ResimulationConfig::default(), walk.frames(), &times_s).unwrap();
+        let simulated = resimulate(&mut simulator, &mut controller, &control::ResimulationConfig::default(), walk.frames(), &times_s, 1).unwrap();
         let summary = simulated.kinetics.summary();
         let agreement = stance_agreement(&simulated.kinetics, figure, &simulated.poses, &times_s, &scene);
         let with_capture = stance_agreement(&simulated.kinetics, figure, walk.frames(), &times_s, &scene);

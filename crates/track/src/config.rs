@@ -145,9 +145,7 @@ impl TrackConfig {
         within("physics.joint_armature", self.physics.joint_armature, 0.0, 1e6)?;
         within("limits_margin_rad", self.limits_margin_rad, 0.0, std::f64::consts::PI)?;
         self.regression.validate("regression")?;
-        within("resimulation.residual_hz", self.resimulation.residual_hz, 0.0, 100.0)?;
-        within("resimulation.residual_limit_weights", self.resimulation.residual_limit_weights, 0.0, 10.0)?;
-        positive("resimulation.reanchor_distance_m", self.resimulation.reanchor_distance_m, 10.0)?;
+        self.resimulation.validate("resimulation")?;
         Ok(())
     }
 }
