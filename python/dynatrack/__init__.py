@@ -114,8 +114,8 @@ class Track:
     ``timing``: seconds per part of the filter; ``seconds``, ``frames_per_s``: wall time;
     ``figure``: the tracker's figure; ``config``: the settings it ran with; ``kinetics``: the
     mean re-simulated's loads summarized, as ``track --json``'s; ``reanchors``: with the simulated
-    estimate, how often it was put back onto the mean (None for the mean); ``out``: the folder
-    written (None when none was asked for).
+    estimate, how often it was put back onto the mean (None for the mean); ``resimulation_s``:
+    the re-simulation's time, s; ``out``: the folder written (None when none was asked for).
     """
 
     frames: np.ndarray
@@ -129,6 +129,7 @@ class Track:
     figure: dict[str, Any]
     config: dict[str, Any]
     kinetics: dict[str, Any]
+    resimulation_s: float
     reanchors: int | None = None
     out: str | None = None
     _markers: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
@@ -202,6 +203,7 @@ def track(
         figure=rest["figure"],
         config=rest["config"],
         kinetics=rest["kinetics"],
+        resimulation_s=rest["resimulation_s"],
         reanchors=rest["reanchors"],
         out=None if out is None else os.fspath(out),
         _markers=markers,

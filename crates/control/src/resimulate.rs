@@ -5,9 +5,10 @@
 //! [`ResimulationConfig::smoothing_frames`]).
 //!
 //! The body walks by its own contacts and drifts from the estimate. Three things hold it near:
-//! - a **residual force** on the pelvis ([`ResimulationConfig::residual_hz`]), horizontal, a
-//!   critically damped spring towards the estimate's pelvis (smoothed as the desired pose) with
-//!   the body's mass, bounded by [`ResimulationConfig::residual_limit_weights`] body weights: the
+//! - a **residual force** on the pelvis ([`ResimulationConfig::residual_hz`]), horizontal (also
+//!   vertical with [`ResimulationConfig::residual_vertical`]), a critically damped spring towards
+//!   the estimate's pelvis (smoothed as the desired pose) with the body's mass, bounded by
+//!   [`ResimulationConfig::residual_limit_weights`] body weights: the
 //!   "residual force" of physics-based capture (Yuan and Kitani, *Residual Force Control*, 2020;
 //!   SimPoE, 2021), an external help reported in the kinetics so that a user sees how much the
 //!   motion needed; with `residual_hz = 0` there is none and the motion is a pure simulation
@@ -57,6 +58,14 @@ pub struct ResimulationConfig {
     /// mm (the mean 58.9 and 71.7), re-anchorings 7 → 0 and 10 → 1, the force 0.33-0.34 body
     /// weights on average.
     pub residual_limit_weights: f64,
+    /// Whether the residual force also acts vertically (else horizontal only, and the feet bear
+    /// all of the body's weight). Off by default: on the development walks (the defaults
+    /// otherwise) it made the re-simulation nearer the truth (CMU 02_01 54.5 → 53.5 mm, 16_11
+    /// 60.2 → 58.3) by holding the body up (on 02_01 the ground then carried 0.87 of the body
+    /// weight on average instead of 0.98). On the held-out tests: walks s16_15 63.6 → 62.9 and
+    /// s16_17 96.6 → 95.6 mm, jogs 02_03 64.9 → 65.8 and s16_36 77.2 → 69.9 (the ground
+    /// carrying 0.72 and 0.85 of the weight there).
+    pub residual_vertical: bool,
     /// A simulated body this far from the estimate is re-anchored to it: mean distance of the 15
     /// evaluation markers, m.
     pub reanchor_distance_m: f64,
@@ -95,7 +104,7 @@ pub struct ResimulationConfig {
 
 impl Default for ResimulationConfig {
     fn default() -> Self {
-        ResimulationConfig { residual_hz: 3.0, residual_limit_weights: 0.5, reanchor_distance_m: 0.1, smoothing_frames: 1, samples: 8, beam: 4, sample_spread_rad: 0.01, sample_persistence: 0.8, hop_cost_m: 0.005 }
+        ResimulationConfig { residual_hz: 3.0, residual_limit_weights: 0.5, residual_vertical: false, reanchor_distance_m: 0.1, smoothing_frames: 1, samples: 8, beam: 4, sample_spread_rad: 0.01, sample_persistence: 0.8, hop_cost_m: 0.005 }
     }
 }
 
@@ -128,6 +137,8 @@ struct HeldNear<'c, 'a> {
     damping: f64,
     mass_kg: f64,
     limit_n: f64,
+    /// Whether the force also acts vertically.
+    vertical: bool,
 }
 
 impl Controller for HeldNear<'_, '_> {
@@ -136,7 +147,9 @@ impl Controller for HeldNear<'_, '_> {
         let position = Vector3::new(state.q[0], state.q[1], state.q[2]);
         let velocity = Vector3::new(state.qdot[0], state.qdot[1], state.qdot[2]);
         let mut force = self.mass_kg * (self.stiffness * (self.position_m - position) + self.damping * (self.velocity_m_per_s - velocity));
-        force.z = 0.0;
+        if !self.vertical {
+            force.z = 0.0;
+        }
         target.root_force_n = force.cap_magnitude(self.limit_n);
         active
     }
@@ -209,6 +222,7 @@ pub fn resimulate(simulator: &mut Simulator<'_>, controller: &mut PoseController
         damping: 2.0 * omega,
         mass_kg: figure.mass_kg(),
         limit_n: config.residual_limit_weights * figure.mass_kg() * physics::GRAVITY_M_S2,
+        vertical: config.residual_vertical,
     };
     let mut kinetics = Kinetics::new(figure.mass_kg());
     let Some(first) = estimate.first() else { return Ok(Resimulation { poses: Vec::new(), reanchored_frames: Vec::new(), kinetics }) };

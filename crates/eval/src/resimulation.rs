@@ -18,6 +18,8 @@ pub struct Resimulated {
     pub reanchored_frames: Vec<usize>,
     /// Its loads frame by frame.
     pub kinetics: Kinetics,
+    /// The time the re-simulation took, s.
+    pub resimulation_s: f64,
 }
 
 /// The mean track of `scored` (tracked with `config`) re-simulated and scored.
@@ -29,6 +31,7 @@ pub fn resimulated(scored: &ScoredTrack, config: &TrackConfig) -> Result<Resimul
     let mut controller = PoseController::new(&run.figure, &run.scene, config.controller, ControllerKind::Hybrid);
     let simulation = resimulate(&mut simulator, &mut controller, &config.resimulation, &run.track.poses, &run.track.times_s, config.seed)?;
     let track = Track { poses: simulation.poses, ..run.track.clone() };
-    let seconds = run.seconds + started.elapsed().as_secs_f64();
-    Ok(Resimulated { scored: score(TrackOutcome { track, seconds, ..run.clone() }), reanchored_frames: simulation.reanchored_frames, kinetics: simulation.kinetics })
+    let resimulation_s = started.elapsed().as_secs_f64();
+    let seconds = run.seconds + resimulation_s;
+    Ok(Resimulated { scored: score(TrackOutcome { track, seconds, ..run.clone() }), reanchored_frames: simulation.reanchored_frames, kinetics: simulation.kinetics, resimulation_s })
 }

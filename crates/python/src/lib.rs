@@ -110,7 +110,8 @@ fn parse_filter(name: &str) -> anyhow::Result<track::Filter> {
 /// --out`, overlays every 10th frame). Returns the poses, the markers, the frame times and a
 /// JSON object with `metrics` (`abs_mm`, `rel_mm`), `plausibility`, `truth_plausibility`,
 /// `timing`, `seconds`, `frames_per_s`, `figure`, `config`, `reanchors` (the simulated
-/// estimate's) and `kinetics` (the mean re-simulated's, as `track --json`'s).
+/// estimate's), `kinetics` (the mean re-simulated's, as `track --json`'s) and `resimulation_s`
+/// (the re-simulation's time).
 #[pyfunction]
 #[pyo3(signature = (sequence, prior=None, filter=None, particles=None, train=Vec::new(), seed=None, config=None, settings=None, out=None, threads=None, estimate=None, figure=None, views=Vec::new(), init=None))]
 #[allow(clippy::too_many_arguments)] // the Python function's keyword arguments
@@ -185,6 +186,7 @@ fn track_sequence<'py>(
         "config": config,
         "reanchors": reanchors,
         "kinetics": kinetics,
+        "resimulation_s": output.resimulation_s,
     });
     Ok((pose_array(py, &run_.track.poses)?, marker_array(py, &run_.figure, &run_.track.poses)?, run_.track.times_s.clone(), rest.to_string()))
 }

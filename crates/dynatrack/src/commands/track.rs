@@ -121,6 +121,8 @@ pub struct TrackOutput {
     pub report: KineticsReport,
     /// With the simulated estimate, how often it was re-anchored to the mean.
     pub reanchors: Option<usize>,
+    /// The time the re-simulation took, s.
+    pub resimulation_s: f64,
 }
 
 /// A tracked mean (`outcome`) made the output `estimate`, with the kinetics of its re-simulation.
@@ -132,7 +134,7 @@ pub fn chosen_estimate(outcome: ScoredTrack, config: &TrackConfig, estimate: Est
         Estimate::Simulated => simulation.scored,
         Estimate::Mean => outcome,
     };
-    Ok(TrackOutput { outcome, kinetics: simulation.kinetics, report, reanchors })
+    Ok(TrackOutput { outcome, kinetics: simulation.kinetics, report, reanchors, resimulation_s: simulation.resimulation_s })
 }
 
 #[derive(serde::Serialize)]
@@ -158,6 +160,9 @@ struct TrackSummary {
     reprojection_px: Option<vision::Reprojection>,
     quality: QualitySummary,
     timing: track::Timing,
+    /// The time the mean's re-simulation took (with either estimate; with `simulated` it is part
+    /// of `seconds`), s.
+    resimulation_s: f64,
     config: TrackConfig,
 }
 
@@ -202,7 +207,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let outcome = track_and_score(&sequence, &request, |f| bar.set_position(f as u64))?;
     bar.finish_and_clear();
     // The kinetics are always those of the mean re-simulated, whichever estimate is written.
-    let TrackOutput { outcome, kinetics: loads, report: kinetics, reanchors } = chosen_estimate(outcome, &config, args.estimate)?;
+    let TrackOutput { outcome, kinetics: loads, report: kinetics, reanchors, resimulation_s } = chosen_estimate(outcome, &config, args.estimate)?;
     let overlap = super::write_track(&out, &args.sequence.display().to_string(), &sequence, &outcome, &loads, &config, &invocation, args.overlay_every)?;
     outputs.publish()?;
     let track = &outcome.run.track;
@@ -221,6 +226,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         reprojection_px: vision::track_reprojection(&sequence, &outcome.run.figure, &track.poses)?,
         quality: QualitySummary { median_iou: overlap.views.iter().cloned().zip(overlap.medians()).collect(), collapses: overlap.collapses.clone() },
         timing: track.timing,
+        resimulation_s,
         config,
     };
     if args.json {
