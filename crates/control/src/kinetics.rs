@@ -129,20 +129,19 @@ impl Kinetics {
 
 #[cfg(test)]
 mod tests {
-    use crate::{resimulate, ControllerConfig, ControllerKind, PoseController};
+    use crate::{resimulate, ControllerConfig, ResimulationWorker};
     use body::markers::SOLES;
     use body::Figure;
-    use physics::{PhysicsConfig, PhysicsModel, Scene, Simulator};
+    use physics::{PhysicsConfig, PhysicsModel, Scene};
 
     #[test]
     fn a_standing_body_stands_on_both_feet_with_its_weight_under_them() {
         let (figure, scene) = (Figure::default(), Scene::flat());
         let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default()).unwrap();
-        let mut simulator = Simulator::new(&model).unwrap();
-        let mut controller = PoseController::new(&figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid);
+        let mut workers = ResimulationWorker::pool(&model, ControllerConfig::default(), 1).unwrap();
         let times_s: Vec<f64> = (0..61).map(|f| f as f64 / 30.0).collect();
         let estimate = vec![figure.neutral_pose(); times_s.len()];
-        let standing = resimulate(&mut simulator, &mut controller, &crate::ResimulationConfig::default(), &estimate, &times_s, 1).unwrap();
+        let standing = resimulate(&mut workers, &crate::ResimulationConfig::default(), &estimate, &times_s, 1).unwrap();
         assert!(standing.reanchored_frames.is_empty());
         let kinetics = &standing.kinetics;
         let summary = kinetics.summary();

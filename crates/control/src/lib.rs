@@ -16,7 +16,7 @@ pub use controller::{ControllerConfig, ControllerKind, PoseController};
 pub use kinetics::{FrameKinetics, Kinetics, KineticsSummary, PerFoot};
 pub use exemplars::{ExemplarDatabase, QueryScratch, RegressionConfig, COVARIANCE_SHRINKAGE, FOLLOWED_FRAMES_AFTER_A_JUMP, POSE_FEATURES, VELOCITY_FEATURES};
 pub use policy::{next_policy, Policy, SwitchingConfig};
-pub use resimulate::{resimulate, Resimulation, ResimulationConfig};
+pub use resimulate::{resimulate, Resimulation, ResimulationConfig, ResimulationWorker};
 pub use rollout::active_rollout;
 
 /// What can go wrong building or running the prior.
@@ -31,4 +31,7 @@ pub enum ControlError {
     /// A training motion cannot be resampled to the prior's rate.
     #[error(transparent)]
     Mocap(#[from] mocap::MocapError),
+    /// A re-simulation was given no simulator to run on.
+    #[error("the re-simulation was given no simulator")]
+    NoWorkers,
 }

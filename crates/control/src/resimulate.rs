@@ -32,12 +32,13 @@
 //! [`crate::kinetics`]) are recorded frame by frame, those of the output lineage.
 
 use crate::kinetics::{Kinetics, CONTACT_WEIGHT_SHARE};
-use crate::{ControlError, PoseController};
+use crate::{ControlError, ControllerConfig, ControllerKind, PoseController};
 use body::markers::{EVAL_MARKER_COUNT, SOLES};
 use body::{Figure, DOF_COUNT, Q};
 use nalgebra::Vector3;
-use physics::{Controller, Loads, ServoTarget, Simulator, State};
+use physics::{Controller, Loads, PhysicsModel, ServoTarget, Simulator, State};
 use rand::SeedableRng;
+use rayon::prelude::*;
 use rand_chacha::ChaCha8Rng;
 
 /// Settings of the re-simulation.
@@ -125,10 +126,10 @@ impl ResimulationConfig {
     }
 }
 
-/// The pose controller with the residual force on the pelvis added (see the module
-/// documentation).
-struct HeldNear<'c, 'a> {
-    controller: &'c mut PoseController<'a>,
+/// The residual force on the pelvis (see the module documentation): a spring and damper towards
+/// a target, bounded.
+#[derive(Clone, Copy)]
+struct Residual {
     /// The pelvis's target position, world, m, and velocity, m/s.
     position_m: Vector3<f64>,
     velocity_m_per_s: Vector3<f64>,
@@ -141,17 +142,44 @@ struct HeldNear<'c, 'a> {
     vertical: bool,
 }
 
+/// The pose controller with the residual force on the pelvis added.
+struct HeldNear<'c, 'a> {
+    controller: &'c mut PoseController<'a>,
+    residual: Residual,
+}
+
 impl Controller for HeldNear<'_, '_> {
     fn control(&mut self, state: &State, target: &mut ServoTarget) -> bool {
         let active = self.controller.control(state, target);
+        let r = &self.residual;
         let position = Vector3::new(state.q[0], state.q[1], state.q[2]);
         let velocity = Vector3::new(state.qdot[0], state.qdot[1], state.qdot[2]);
-        let mut force = self.mass_kg * (self.stiffness * (self.position_m - position) + self.damping * (self.velocity_m_per_s - velocity));
-        if !self.vertical {
+        let mut force = r.mass_kg * (r.stiffness * (r.position_m - position) + r.damping * (r.velocity_m_per_s - velocity));
+        if !r.vertical {
             force.z = 0.0;
         }
-        target.root_force_n = force.cap_magnitude(self.limit_n);
+        target.root_force_n = force.cap_magnitude(r.limit_n);
         active
+    }
+}
+
+/// A simulator and a controller of the figure: the search simulates its candidates on as many of
+/// these as it is given, in parallel (the output does not depend on how many: every candidate
+/// starts from a state set exactly, [`Simulator::set_state`]).
+pub struct ResimulationWorker<'m, 'a> {
+    /// The simulator (of the model whose figure the estimate's poses are of).
+    pub simulator: Simulator<'m>,
+    /// The controller following the desired poses.
+    pub controller: PoseController<'a>,
+}
+
+impl<'m> ResimulationWorker<'m, 'm> {
+    /// `count` (at least one) workers on `model`, each with a hybrid controller of its figure
+    /// and scene with `config`.
+    pub fn pool(model: &'m PhysicsModel, config: ControllerConfig, count: usize) -> Result<Vec<Self>, ControlError> {
+        (0..count.max(1))
+            .map(|_| Ok(ResimulationWorker { simulator: Simulator::new(model)?, controller: PoseController::new(model.figure(), model.scene(), config, ControllerKind::Hybrid) }))
+            .collect()
     }
 }
 
@@ -207,21 +235,21 @@ struct Kept {
     offset_rad: Q,
 }
 
-/// Re-simulates `estimate` (poses of the simulator's figure at `times_s`, increasing, at least
-/// one) from its first pose, at the velocity of its first frame, with `controller` following it
-/// (see the module documentation); `seed` draws the sampled candidates.
-pub fn resimulate(simulator: &mut Simulator<'_>, controller: &mut PoseController<'_>, config: &ResimulationConfig, estimate: &[Q], times_s: &[f64], seed: u64) -> Result<Resimulation, ControlError> {
-    let (figure, scene) = (simulator.model().figure(), simulator.model().scene());
+/// Re-simulates `estimate` (poses of the workers' figure at `times_s`, increasing, at least one)
+/// from its first pose, at the velocity of its first frame, with the workers' controllers
+/// following it (see the module documentation); `seed` draws the sampled candidates.
+pub fn resimulate(workers: &mut [ResimulationWorker<'_, '_>], config: &ResimulationConfig, estimate: &[Q], times_s: &[f64], seed: u64) -> Result<Resimulation, ControlError> {
+    let Some(model) = workers.first().map(|w| w.simulator.model()) else { return Err(ControlError::NoWorkers) };
+    let (figure, scene) = (model.figure(), model.scene());
     let weight_n = figure.mass_kg() * physics::GRAVITY_M_S2;
     let omega = 2.0 * std::f64::consts::PI * config.residual_hz;
-    let mut held = HeldNear {
-        controller,
+    let mut residual = Residual {
         position_m: Vector3::zeros(),
         velocity_m_per_s: Vector3::zeros(),
         stiffness: omega * omega,
         damping: 2.0 * omega,
         mass_kg: figure.mass_kg(),
-        limit_n: config.residual_limit_weights * figure.mass_kg() * physics::GRAVITY_M_S2,
+        limit_n: config.residual_limit_weights * weight_n,
         vertical: config.residual_vertical,
     };
     let mut kinetics = Kinetics::new(figure.mass_kg());
@@ -240,16 +268,17 @@ pub fn resimulate(simulator: &mut Simulator<'_>, controller: &mut PoseController
     for f in 1..estimate.len() {
         let dt_s = times_s[f] - times_s[f - 1];
         let desired = smoothed(estimate, f, config.smoothing_frames);
-        held.position_m = Vector3::new(desired[0], desired[1], desired[2]);
-        held.velocity_m_per_s = (held.position_m - before_m) / dt_s;
-        before_m = held.position_m;
+        residual.position_m = Vector3::new(desired[0], desired[1], desired[2]);
+        residual.velocity_m_per_s = (residual.position_m - before_m) / dt_s;
+        before_m = residual.position_m;
         // Whether the smoothed estimate has a sole point near the ground.
         let grounded = {
             let markers = figure.marker_positions(&desired);
             SOLES.iter().flatten().any(|&m| markers[m].z - scene.support_height_m(markers[m].x, markers[m].y) < GROUNDED_HEIGHT_M)
         };
-        // Every kept state tries the smoothed estimate and `samples − 1` perturbations of it.
-        let mut candidates: Vec<(Node, Kept)> = Vec::with_capacity(kept.len() * config.samples);
+        // Every kept state tries the smoothed estimate and `samples − 1` perturbations of it,
+        // drawn here in order so that the draws do not depend on the workers.
+        let mut jobs: Vec<(usize, Q)> = Vec::with_capacity(kept.len() * config.samples);
         for (parent, from) in kept.iter().enumerate() {
             for sample in 0..config.samples {
                 let mut offset_rad = from.offset_rad.map(|o| o * config.sample_persistence);
@@ -258,17 +287,29 @@ pub fn resimulate(simulator: &mut Simulator<'_>, controller: &mut PoseController
                         *angle += config.sample_spread_rad * body::random::gaussian(&mut rng);
                     }
                 }
-                let target: Q = std::array::from_fn(|d| desired[d] + offset_rad[d]);
-                held.controller.set_target(&target);
-                simulator.set_state(&from.state);
-                let (_, loads) = simulator.step_with_loads(dt_s, &mut held)?;
-                let state = simulator.state();
-                let airborne = loads.feet.iter().all(|foot| foot.force_n.z <= CONTACT_WEIGHT_SHARE * weight_n);
-                let hop_m = if airborne && grounded { config.hop_cost_m } else { 0.0 };
-                let cost_m = from.cost_m + marker_distance_m(figure, &state.q, &desired) + hop_m;
-                candidates.push((Node { parent, pose: state.q, loads, reanchored: false }, Kept { state, cost_m, offset_rad }));
+                jobs.push((parent, offset_rad));
             }
         }
+        let chunk = jobs.len().div_ceil(workers.len());
+        let kept_before = &kept;
+        let mut candidates: Vec<(Node, Kept)> = workers
+            .par_iter_mut()
+            .zip(jobs.par_chunks(chunk))
+            .flat_map_iter(|(worker, jobs)| {
+                jobs.iter().map(move |&(parent, offset_rad)| {
+                    let from = &kept_before[parent];
+                    let target: Q = std::array::from_fn(|d| desired[d] + offset_rad[d]);
+                    worker.controller.set_target(&target);
+                    worker.simulator.set_state(&from.state);
+                    let (_, loads) = worker.simulator.step_with_loads(dt_s, &mut HeldNear { controller: &mut worker.controller, residual })?;
+                    let state = worker.simulator.state();
+                    let airborne = loads.feet.iter().all(|foot| foot.force_n.z <= CONTACT_WEIGHT_SHARE * weight_n);
+                    let hop_m = if airborne && grounded { config.hop_cost_m } else { 0.0 };
+                    let cost_m = from.cost_m + marker_distance_m(figure, &state.q, &desired) + hop_m;
+                    Ok((Node { parent, pose: state.q, loads, reanchored: false }, Kept { state, cost_m, offset_rad }))
+                })
+            })
+            .collect::<Result<_, ControlError>>()?;
         candidates.sort_by(|a, b| a.1.cost_m.total_cmp(&b.1.cost_m));
         candidates.truncate(config.beam);
         let mut nodes = Vec::with_capacity(candidates.len());
@@ -308,20 +349,18 @@ pub fn resimulate(simulator: &mut Simulator<'_>, controller: &mut PoseController
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{ControllerConfig, ControllerKind};
-    use physics::{PhysicsConfig, PhysicsModel, Scene};
+    use physics::{PhysicsConfig, Scene};
 
     #[test]
     fn a_standing_estimate_is_simulated_standing_and_a_gliding_one_is_reanchored() {
         let (figure, scene) = (Figure::default(), Scene::flat());
         let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default()).unwrap();
-        let mut simulator = Simulator::new(&model).unwrap();
-        let mut controller = PoseController::new(&figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid);
+        let mut workers = ResimulationWorker::pool(&model, ControllerConfig::default(), 2).unwrap();
         let times_s: Vec<f64> = (0..31).map(|f| f as f64 / 30.0).collect();
         let mut estimate = vec![figure.neutral_pose(); times_s.len()];
         // A pure simulation: no residual force, no search.
         let config = ResimulationConfig { residual_hz: 0.0, samples: 1, beam: 1, ..ResimulationConfig::default() };
-        let standing = resimulate(&mut simulator, &mut controller, &config, &estimate, &times_s, 1).unwrap();
+        let standing = resimulate(&mut workers, &config, &estimate, &times_s, 1).unwrap();
         assert!(standing.reanchored_frames.is_empty(), "{:?}", standing.reanchored_frames);
         let drift = marker_distance_m(&figure, &standing.poses[30], &estimate[30]);
         assert!(drift < 0.02, "the standing body drifted {drift:.3} m");
@@ -330,14 +369,14 @@ mod tests {
         for (f, q) in estimate.iter_mut().enumerate().skip(10) {
             q[1] += (f - 10) as f64 / 30.0;
         }
-        let gliding = resimulate(&mut simulator, &mut controller, &config, &estimate, &times_s, 1).unwrap();
+        let gliding = resimulate(&mut workers, &config, &estimate, &times_s, 1).unwrap();
         let frames = &gliding.reanchored_frames;
         assert!(frames.len() >= 2 && frames[0] > 12, "{frames:?}");
         assert!(frames.iter().all(|&f| gliding.poses[f] == estimate[f]));
         assert!(gliding.kinetics.frames.iter().all(|f| f.loads.residual_force_n == Vector3::zeros()), "a residual force without one configured");
         // With a residual force the glide is followed with fewer re-anchorings, the force within
         // its bound and reported.
-        let helped = resimulate(&mut simulator, &mut controller, &ResimulationConfig::default(), &estimate, &times_s, 1).unwrap();
+        let helped = resimulate(&mut workers, &ResimulationConfig::default(), &estimate, &times_s, 1).unwrap();
         assert!(helped.reanchored_frames.len() < frames.len(), "{:?} against {frames:?}", helped.reanchored_frames);
         let bound_n = 0.5 * figure.mass_kg() * physics::GRAVITY_M_S2;
         let peak_n = helped.kinetics.frames.iter().map(|f| f.loads.residual_force_n.norm()).fold(0.0, f64::max);
@@ -346,9 +385,10 @@ mod tests {
         // Searching over sampled desired poses keeps the pure simulation near the glide for
         // longer (re-anchored less often), and a seed gives one motion.
         let sampled = ResimulationConfig { samples: 8, beam: 4, ..config };
-        let searched = resimulate(&mut simulator, &mut controller, &sampled, &estimate, &times_s, 1).unwrap();
+        let searched = resimulate(&mut workers, &sampled, &estimate, &times_s, 1).unwrap();
         assert!(searched.reanchored_frames.len() < frames.len(), "re-anchored at {:?} against {frames:?}", searched.reanchored_frames);
-        assert_eq!(resimulate(&mut simulator, &mut controller, &sampled, &estimate, &times_s, 1).unwrap(), searched);
-        assert_ne!(resimulate(&mut simulator, &mut controller, &sampled, &estimate, &times_s, 2).unwrap().poses, searched.poses);
+        assert_eq!(resimulate(&mut workers, &sampled, &estimate, &times_s, 1).unwrap(), searched);
+        assert_eq!(resimulate(&mut workers[..1], &sampled, &estimate, &times_s, 1).unwrap(), searched, "one worker and two differ");
+        assert_ne!(resimulate(&mut workers, &sampled, &estimate, &times_s, 2).unwrap().poses, searched.poses);
     }
 }

@@ -5,8 +5,8 @@
 
 use crate::score::{score, ScoredTrack};
 use crate::EvalError;
-use control::{resimulate, ControllerKind, Kinetics, PoseController};
-use physics::{PhysicsModel, Simulator};
+use control::{resimulate, Kinetics, ResimulationWorker};
+use physics::PhysicsModel;
 use track::{Track, TrackConfig, TrackOutcome};
 
 /// A mean track re-simulated.
@@ -27,9 +27,8 @@ pub fn resimulated(scored: &ScoredTrack, config: &TrackConfig) -> Result<Resimul
     let run = &scored.run;
     let started = std::time::Instant::now();
     let model = PhysicsModel::new(&run.figure, &run.scene, &config.physics)?;
-    let mut simulator = Simulator::new(&model)?;
-    let mut controller = PoseController::new(&run.figure, &run.scene, config.controller, ControllerKind::Hybrid);
-    let simulation = resimulate(&mut simulator, &mut controller, &config.resimulation, &run.track.poses, &run.track.times_s, config.seed)?;
+    let mut workers = ResimulationWorker::pool(&model, config.controller, rayon::current_num_threads())?;
+    let simulation = resimulate(&mut workers, &config.resimulation, &run.track.poses, &run.track.times_s, config.seed)?;
     let track = Track { poses: simulation.poses, ..run.track.clone() };
     let resimulation_s = started.elapsed().as_secs_f64();
     let seconds = run.seconds + resimulation_s;

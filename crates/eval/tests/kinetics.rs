@@ -3,10 +3,10 @@
 //! simulation loads are the feet the simulated walk plants (its kinematic contacts, as the
 //! plausibility metrics detect them) most of the time.
 
-use control::{resimulate, ControllerConfig, ControllerKind, PoseController};
+use control::{resimulate, ControllerConfig, ResimulationWorker};
 use eval::kinetics::stance_agreement;
 use mocap::{import, ImportOptions};
-use physics::{PhysicsConfig, PhysicsModel, Scene, Simulator};
+use physics::{PhysicsConfig, PhysicsModel, Scene};
 
 #[test]
 fn a_resimulated_walk_carries_its_weight_on_the_feet_it_plants() {
@@ -17,10 +17,9 @@ fn a_resimulated_walk_carries_its_weight_on_the_feet_it_plants() {
     for (name, figure) in [("flat", walk.figure().clone()), ("learned sole", mocap::with_learned_sole(walk.figure().clone(), std::slice::from_ref(&walk)))] {
         let figure = &figure;
         let model = PhysicsModel::new(figure, &scene, &PhysicsConfig::default()).unwrap();
-        let mut simulator = Simulator::new(&model).unwrap();
-        let mut controller = PoseController::new(figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid);
+        let mut workers = ResimulationWorker::pool(&model, ControllerConfig::default(), 2).unwrap();
         let times_s = walk.times_s();
-        let simulated = resimulate(&mut simulator, &mut controller, &control::ResimulationConfig::default(), walk.frames(), &times_s, 1).unwrap();
+        let simulated = resimulate(&mut workers, &control::ResimulationConfig::default(), walk.frames(), &times_s, 1).unwrap();
         let summary = simulated.kinetics.summary();
         let agreement = stance_agreement(&simulated.kinetics, figure, &simulated.poses, &times_s, &scene);
         let with_capture = stance_agreement(&simulated.kinetics, figure, walk.frames(), &times_s, &scene);
