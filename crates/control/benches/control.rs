@@ -1,6 +1,7 @@
 //! The active policy's costs: an exemplar query (k = 8) on about 3,000 exemplars, one hybrid
 //! controller solve, and one active-policy particle for one 1/60 s frame (regression +
-//! controller + simulation).
+//! controller + simulation); and the re-simulation of 1 s of a standing estimate at 30 Hz with
+//! the default search (8 samples, beam 4: 32 one-frame simulations a frame) on 1 and 2 workers.
 #![allow(missing_docs)] // criterion_group! defines an undocumented public function.
 use body::Figure;
 use control::*;
@@ -46,6 +47,15 @@ fn benches(c: &mut Criterion) {
             simulator.step(1.0 / 60.0, &mut controller).unwrap()
         })
     });
+    let times_s: Vec<f64> = (0..31).map(|f| f as f64 / 30.0).collect();
+    let estimate = vec![figure.neutral_pose(); times_s.len()];
+    let mut group = c.benchmark_group("resimulation_1s_30hz");
+    group.sample_size(10);
+    for workers in [1, 2] {
+        let mut pool = ResimulationWorker::pool(&model, ControllerConfig::default(), workers).unwrap();
+        group.bench_function(format!("{workers}_workers"), |b| b.iter(|| resimulate(&mut pool, &ResimulationConfig::default(), black_box(&estimate), &times_s, 1).unwrap()));
+    }
+    group.finish();
 }
 
 criterion_group!(group, benches);
