@@ -99,7 +99,8 @@ pub struct ResimulationConfig {
     pub sample_persistence: f64,
     /// Added to a candidate's cost (its mean marker distance to the smoothed estimate, m) when no
     /// foot bore weight over the frame ([`crate::kinetics::CONTACT_WEIGHT_SHARE`]) while the
-    /// smoothed estimate had a foot down ([`GROUNDED_HEIGHT_M`]): a hop where the estimate walks.
+    /// smoothed estimate had a foot down (a toe or heel marker within 3 cm of the ground): a hop
+    /// where the estimate walks.
     pub hop_cost_m: f64,
 }
 
@@ -215,7 +216,7 @@ fn marker_distance_m(figure: &Figure, a: &Q, b: &Q) -> f64 {
 }
 
 /// An estimate with a sole point (toe or heel marker) this near the ground has a foot down, m.
-pub const GROUNDED_HEIGHT_M: f64 = 0.03;
+const GROUNDED_HEIGHT_M: f64 = 0.03;
 
 /// One simulated frame of a kept lineage: where it came from and what it did.
 #[derive(Clone, Copy)]
