@@ -14,6 +14,12 @@ use physics::{Loads, GRAVITY_M_S2};
 /// the floor in swing bears less).
 pub const CONTACT_WEIGHT_SHARE: f64 = 0.02;
 
+/// Whether each foot (left, right) is in contact under `loads` for a body of weight `weight_n`
+/// ([`CONTACT_WEIGHT_SHARE`]).
+pub fn feet_in_contact(loads: &Loads, weight_n: f64) -> [bool; 2] {
+    loads.feet.map(|foot| foot.force_n.z > CONTACT_WEIGHT_SHARE * weight_n)
+}
+
 /// Something of each foot.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct PerFoot<T> {
@@ -95,7 +101,7 @@ impl Kinetics {
 
     /// Adds the frame from `start_s` to `end_s` with its mean loads.
     pub fn push(&mut self, start_s: f64, end_s: f64, loads: Loads) {
-        let contact = loads.feet.map(|foot| foot.force_n.z > CONTACT_WEIGHT_SHARE * self.weight_n);
+        let contact = feet_in_contact(&loads, self.weight_n);
         self.frames.push(FrameKinetics { start_s, end_s, loads, contact });
     }
 

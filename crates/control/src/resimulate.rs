@@ -31,7 +31,7 @@
 //! Its kinetics (contact forces per foot, centres of pressure, servo torques, the residual force:
 //! [`crate::kinetics`]) are recorded frame by frame, those of the output lineage.
 
-use crate::kinetics::{Kinetics, CONTACT_WEIGHT_SHARE};
+use crate::kinetics::{feet_in_contact, Kinetics};
 use crate::{ControlError, ControllerConfig, ControllerKind, PoseController};
 use body::markers::{EVAL_MARKER_COUNT, SOLES};
 use body::{Figure, DOF_COUNT, Q};
@@ -211,8 +211,12 @@ fn velocity(a: &Q, b: &Q, dt_s: f64) -> Q {
 
 /// Mean distance of the 15 evaluation markers of two poses of `figure`, m.
 fn marker_distance_m(figure: &Figure, a: &Q, b: &Q) -> f64 {
-    let (a, b) = (figure.marker_positions(a), figure.marker_positions(b));
-    a.iter().zip(&b).take(EVAL_MARKER_COUNT).map(|(p, q)| (p - q).norm()).sum::<f64>() / EVAL_MARKER_COUNT as f64
+    evaluation_distance_m(&figure.marker_positions(a), &figure.marker_positions(b))
+}
+
+/// Mean distance of the 15 evaluation markers between two sets of the figure's markers, m.
+fn evaluation_distance_m(a: &[Vector3<f64>], b: &[Vector3<f64>]) -> f64 {
+    a.iter().zip(b).take(EVAL_MARKER_COUNT).map(|(p, q)| (p - q).norm()).sum::<f64>() / EVAL_MARKER_COUNT as f64
 }
 
 /// An estimate with a sole point (toe or heel marker) this near the ground has a foot down, m.
@@ -273,10 +277,8 @@ pub fn resimulate(workers: &mut [ResimulationWorker<'_, '_>], config: &Resimulat
         residual.velocity_m_per_s = (residual.position_m - before_m) / dt_s;
         before_m = residual.position_m;
         // Whether the smoothed estimate has a sole point near the ground.
-        let grounded = {
-            let markers = figure.marker_positions(&desired);
-            SOLES.iter().flatten().any(|&m| markers[m].z - scene.support_height_m(markers[m].x, markers[m].y) < GROUNDED_HEIGHT_M)
-        };
+        let desired_markers = figure.marker_positions(&desired);
+        let grounded = SOLES.iter().flatten().any(|&m| desired_markers[m].z - scene.support_height_m(desired_markers[m].x, desired_markers[m].y) < GROUNDED_HEIGHT_M);
         // Every kept state tries the smoothed estimate and `samples − 1` perturbations of it,
         // drawn here in order so that the draws do not depend on the workers.
         let mut jobs: Vec<(usize, Q)> = Vec::with_capacity(kept.len() * config.samples);
@@ -292,7 +294,7 @@ pub fn resimulate(workers: &mut [ResimulationWorker<'_, '_>], config: &Resimulat
             }
         }
         let chunk = jobs.len().div_ceil(workers.len());
-        let kept_before = &kept;
+        let (kept_before, desired_markers) = (&kept, &desired_markers);
         let mut candidates: Vec<(Node, Kept)> = workers
             .par_iter_mut()
             .zip(jobs.par_chunks(chunk))
@@ -304,9 +306,9 @@ pub fn resimulate(workers: &mut [ResimulationWorker<'_, '_>], config: &Resimulat
                     worker.simulator.set_state(&from.state);
                     let (_, loads) = worker.simulator.step_with_loads(dt_s, &mut HeldNear { controller: &mut worker.controller, residual })?;
                     let state = worker.simulator.state();
-                    let airborne = loads.feet.iter().all(|foot| foot.force_n.z <= CONTACT_WEIGHT_SHARE * weight_n);
+                    let airborne = !feet_in_contact(&loads, weight_n).contains(&true);
                     let hop_m = if airborne && grounded { config.hop_cost_m } else { 0.0 };
-                    let cost_m = from.cost_m + marker_distance_m(figure, &state.q, &desired) + hop_m;
+                    let cost_m = from.cost_m + evaluation_distance_m(&figure.marker_positions(&state.q), desired_markers) + hop_m;
                     Ok((Node { parent, pose: state.q, loads, reanchored: false }, Kept { state, cost_m, offset_rad }))
                 })
             })
