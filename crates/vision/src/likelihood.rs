@@ -20,7 +20,7 @@ use crate::keypoint_likelihood::{keypoint_cost, DetectedMarkers};
 use crate::{Keypoint, MARKER_KEYPOINTS};
 use nalgebra::Vector3;
 use crate::mask::Mask;
-use crate::raster::render_silhouette;
+use crate::raster::{render_placed, PlacedShapes};
 use body::{Figure, Q};
 use rayon::prelude::*;
 
@@ -133,6 +133,8 @@ pub struct SilhouetteLikelihood {
 /// Per-thread buffers of [`SilhouetteLikelihood`].
 pub struct LikelihoodScratch {
     model: Vec<Mask>,
+    /// The pose's shapes, placed once for all views.
+    shapes: PlacedShapes,
     costs: Vec<f64>,
     /// The figure's markers (all of them), then those of [`MARKER_KEYPOINTS`], m.
     markers: Vec<Vector3<f64>>,
@@ -176,6 +178,7 @@ impl SilhouetteLikelihood {
     pub fn scratch(&self) -> LikelihoodScratch {
         LikelihoodScratch {
             model: self.cameras.iter().map(|c| Mask::new(c.width, c.height)).collect(),
+            shapes: PlacedShapes::default(),
             costs: vec![0.0; self.cameras.len()],
             markers: vec![Vector3::zeros(); body::markers::MARKER_COUNT],
             keypoint_markers: Vec::with_capacity(MARKER_KEYPOINTS.len()),
@@ -192,9 +195,10 @@ impl SilhouetteLikelihood {
             scratch.keypoint_markers.clear();
             scratch.keypoint_markers.extend(MARKER_KEYPOINTS.iter().map(|(name, _)| scratch.markers[body::markers::marker_index(name).expect("a figure marker")]));
         }
+        scratch.shapes.place(figure, &frames);
         for (v, camera) in self.cameras.iter().enumerate() {
             let model = &mut scratch.model[v];
-            render_silhouette(figure, &frames, camera, model);
+            render_placed(&scratch.shapes, camera, model);
             let levels: [&Mask; COVERAGE_LEVELS.len()] = std::array::from_fn(|l| &observation.levels[v][l]);
             let (model_count, overlaps) = model.count_and_overlaps(levels);
             let mut cost = 0.0;

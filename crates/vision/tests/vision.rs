@@ -67,27 +67,41 @@ fn walking_pose(figure: &Figure, rng: &mut impl Rng) -> Q {
     q
 }
 
+/// Both renderers against the ray-marched reference: the image conics of a camera without
+/// distortion (exact but for the tapered sides' grazing lines), and the outline hulls through a
+/// distorted lens (8 points a cap fall short of the caps' ends).
 #[test]
 fn rasterizer_agrees_with_the_brute_force_reference() {
     let figure = Figure::default();
     let cameras = rig("ring4").unwrap();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+    let (mut differing_conics, mut differing_outlines, mut area) = (0, 0, 0);
     for _ in 0..5 {
         let q = walking_pose(&figure, &mut rng);
         let frames = figure.forward(&q);
         for camera in &cameras {
-            let camera = camera.downscaled(LikelihoodConfig::default().downscale);
-            let mut fast = Mask::new(camera.width, camera.height);
-            render_silhouette(&figure, &frames, &camera, &mut fast);
-            let reference = reference_silhouette(&figure, &frames, &camera, 0.002);
-            let both = fast.overlap(&reference);
-            let union = fast.count() + reference.count() - both;
-            let differing = union - both;
-            let pixels = camera.width * camera.height;
-            assert!(differing as f64 <= 0.01 * pixels as f64, "{} of {pixels} pixels differ", differing);
-            assert!(both as f64 >= 0.9 * union as f64, "overlap {both} of union {union}");
+            let pinhole = camera.downscaled(LikelihoodConfig::default().downscale);
+            let mut distorted = pinhole.clone();
+            distorted.dist = [-0.2, 0.05, 0.001, -0.001, 0.0];
+            for (camera, differing_total) in [(&pinhole, &mut differing_conics), (&distorted, &mut differing_outlines)] {
+                let mut fast = Mask::new(camera.width, camera.height);
+                render_silhouette(&figure, &frames, camera, &mut fast);
+                let reference = reference_silhouette(&figure, &frames, camera, 0.002);
+                let both = fast.overlap(&reference);
+                let union = fast.count() + reference.count() - both;
+                let differing = union - both;
+                let pixels = camera.width * camera.height;
+                assert!(differing as f64 <= 0.01 * pixels as f64, "{} of {pixels} pixels differ", differing);
+                assert!(both as f64 >= 0.9 * union as f64, "overlap {both} of union {union}");
+                *differing_total += differing;
+                if camera.dist[0] == 0.0 {
+                    area += reference.count();
+                }
+            }
         }
     }
+    println!("pixels differing from the reference: conics {differing_conics}, outlines {differing_outlines}, of {area} in the silhouettes");
+    assert!(differing_conics as f64 <= 0.005 * area as f64, "the conics differ from the reference at {differing_conics} of {area} pixels");
 }
 
 fn render_observation(figure: &Figure, q: &Q, cameras: &[Camera], downscale: u32) -> Observation {
