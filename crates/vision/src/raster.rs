@@ -10,12 +10,13 @@ use crate::mask::Mask;
 use body::{Figure, Frames, VisualShape};
 use nalgebra::{Matrix3, Vector2, Vector3};
 
-/// Points per end cap of a tapered cylinder (even, so both grazing points are included). The
-/// limb's width comes from the grazing points and is exact; between points the cap's end falls
-/// short by at most 1 − cos(π/8) of its radius, 8 % (a fifth of a working pixel on a forearm
-/// 3 m away). 8 instead of 10 points makes the likelihood a fifth faster.
+/// Points per end cap of a tapered cylinder through a distorted lens (even, so both grazing
+/// points are included). The limb's width comes from the grazing points and is exact; between
+/// points the cap's end falls short by at most 1 − cos(π/8) of its radius, 8 % (a fifth of a
+/// working pixel on a forearm 3 m away). 8 instead of 10 points made the likelihood a fifth
+/// faster.
 pub const CAP_POINTS: usize = 8;
-/// Points on the rim of an ellipsoid.
+/// Points on the rim of an ellipsoid through a distorted lens.
 pub const RIM_POINTS: usize = 16;
 
 /// `(cos, sin)` of `N` equally spaced angles from 0.
@@ -61,9 +62,9 @@ pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask
 /// Fills `mask` (the camera's size) with the silhouette of placed shapes. Nothing is allocated.
 ///
 /// A camera without lens distortion maps each end cap and each ellipsoid to an exact ellipse in
-/// the image, so its shapes are filled from their image conics ([`render_conics`]); through a
+/// the image, so its shapes are filled from their image conics (`render_conics`); through a
 /// distorted lens they are not conics, and the shapes' outlines are projected point by point
-/// ([`render_outlines`]).
+/// (`render_outlines`).
 pub fn render_placed(shapes: &PlacedShapes, camera: &Camera, mask: &mut Mask) {
     mask.clear();
     if camera.dist.iter().any(|&k| k != 0.0) {
