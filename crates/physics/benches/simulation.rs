@@ -1,5 +1,6 @@
 //! µs per particle for one 1/60 s frame of passive motion (the figure standing and settling on
-//! flat ground, state restored before every frame), on one and on two threads.
+//! flat ground, state restored before every frame), on one and on two threads; and µs per pose
+//! validity check (`Simulator::penetrations`, what every tracker prior runs on every particle).
 #![allow(missing_docs)] // criterion_group! defines an undocumented public function.
 use body::Figure;
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -31,6 +32,8 @@ fn frame(c: &mut Criterion) {
             })
         });
     }
+    let mut sim = Simulator::new(&model).unwrap();
+    c.bench_function("penetrations", |b| b.iter(|| sim.penetrations(criterion::black_box(&q), 0.02)));
 }
 
 fn model_dof(name: &str) -> usize {

@@ -423,7 +423,10 @@ impl<'m> Simulator<'m> {
     /// exempt from self-collision, and between a segment and the scene (§3.1).
     pub fn penetrations(&mut self, q: &Q, tolerance_m: f64) -> Vec<Penetration> {
         self.set_state(&State::at_rest(*q));
-        self.data.fwd_position();
+        // Only the geometry is needed: the kinematics and the collision detection, not the rest
+        // of `mj_fwdPosition` (the mass matrix and its factorisation, the constraints).
+        self.data.kinematics();
+        self.data.collision();
         self.data
             .contact()
             .iter()
