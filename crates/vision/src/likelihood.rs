@@ -200,7 +200,7 @@ impl SilhouetteLikelihood {
             let model = &mut scratch.model[v];
             render_placed(&scratch.shapes, camera, model);
             let levels: [&Mask; COVERAGE_LEVELS.len()] = std::array::from_fn(|l| &observation.levels[v][l]);
-            let (model_count, overlaps) = model.count_and_overlaps(levels);
+            let (model_count, overlaps) = model.take_count_and_overlaps(levels);
             let mut cost = 0.0;
             for (&both, &observed) in overlaps.iter().zip(&observation.counts[v]) {
                 let unexplained = if model_count == 0 { 1.0 } else { (model_count - both) as f64 / model_count as f64 };

@@ -131,18 +131,22 @@ impl Mask {
     }
 
     /// Number of set pixels, and of pixels set both here and in each of `others` (the same size;
-    /// panics otherwise): one pass over the rows that may hold set pixels.
-    pub fn count_and_overlaps<const N: usize>(&self, others: [&Mask; N]) -> (u32, [u32; N]) {
+    /// panics otherwise), clearing this mask as it goes: one pass over the rows that may hold set
+    /// pixels, which also spares the next [`Mask::clear`] its pass.
+    pub fn take_count_and_overlaps<const N: usize>(&mut self, others: [&Mask; N]) -> (u32, [u32; N]) {
         assert!(others.iter().all(|other| (other.width, other.height) == (self.width, self.height)), "masks of different sizes");
         let live = self.live_words();
         let others = others.map(|other| &other.bits[live.clone()]);
         let (mut count, mut overlaps) = (0, [0; N]);
-        for (i, &word) in self.bits[live].iter().enumerate() {
+        for (i, word) in self.bits[live].iter_mut().enumerate() {
             count += word.count_ones();
             for (overlap, other) in overlaps.iter_mut().zip(&others) {
-                *overlap += (word & other[i]).count_ones();
+                *overlap += (*word & other[i]).count_ones();
             }
+            *word = 0;
         }
+        self.first_row = self.height as usize;
+        self.end_row = 0;
         (count, overlaps)
     }
 
@@ -310,9 +314,14 @@ mod tests {
         let wedge = others[0].clone();
         others[1].subtract(&wedge);
         others[2].set_span(36, 0, 131);
-        let (count, overlaps) = m.count_and_overlaps([&others[0], &others[1], &others[2]]);
+        let mut taken = m.clone();
+        let (count, overlaps) = taken.take_count_and_overlaps([&others[0], &others[1], &others[2]]);
         assert_eq!(count, m.count());
         assert_eq!(overlaps, [m.overlap(&others[0]), m.overlap(&others[1]), m.overlap(&others[2])]);
+        // Taken, the mask is empty, and as good as a cleared one.
+        assert_eq!(taken, Mask::new(131, 37));
+        taken.set_span(5, 2, 9);
+        assert_eq!(taken.count(), 7);
     }
 
     #[test]
