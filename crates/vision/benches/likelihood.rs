@@ -1,6 +1,6 @@
 //! µs per silhouette likelihood evaluation of one pose over the 4 views of the `ring4` rig at
-//! the working resolution, and per coupled (two-frame) evaluation, at the working and at the
-//! coarse resolution.
+//! the working resolution (also through lenses distorted as the Pose2Sim demo's cameras are), and
+//! per coupled (two-frame) evaluation, at the working and at the coarse resolution.
 #![allow(missing_docs)] // criterion_group! defines an undocumented public function.
 use body::Figure;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
@@ -29,6 +29,11 @@ fn likelihood(c: &mut Criterion) {
     let mut p = q;
     p[0] += 0.02;
     c.bench_function("likelihood_4_views", |b| b.iter(|| likelihood.log_likelihood(&figure, black_box(&p), &observation, &mut scratch)));
+    // The Pose2Sim demo's cameras (Calib.qca.txt): k1 ≈ −0.047, k2 ≈ 0.137, tangential ≈ 0.0006.
+    let distorted_cameras: Vec<_> = cameras.iter().map(|c| vision::Camera { dist: [-0.047, 0.137, 0.0006, 0.0005, 0.0], ..c.clone() }).collect();
+    let distorted = SilhouetteLikelihood::new(&distorted_cameras, config);
+    let mut distorted_scratch = distorted.scratch();
+    c.bench_function("likelihood_4_views_distorted", |b| b.iter(|| distorted.log_likelihood(&figure, black_box(&p), &observation, &mut distorted_scratch)));
     let qdot = [0.1; body::DOF_COUNT];
     c.bench_function("coupled_likelihood_4_views", |b| {
         b.iter(|| likelihood.coupled_log_likelihood(&figure, black_box(&p), &qdot, 1.0 / 30.0, &observation, &observation, &mut scratch))

@@ -39,7 +39,7 @@ pub use likelihood::{downscale_for, LikelihoodConfig, LikelihoodScratch, Observa
 pub use mask::Mask;
 pub use pose2sim_toml::{cameras_to_pose2sim_toml, load_pose2sim_toml};
 pub use qualisys::load_qualisys;
-pub use raster::{reference_silhouette, render_placed, render_silhouette, PlacedShapes, CAP_POINTS, RIM_POINTS};
+pub use raster::{reference_silhouette, render_placed, render_silhouette, PlacedShapes};
 pub use recording::{lower_world, lowest_foot_height, observe_recording, triangulate_keypoint, triangulate_markers, ViewObservations, FOOT_KEYPOINTS};
 pub use reprojection::{mean_p95, reprojection_errors_px, track_reprojection, Reprojection, ViewReprojection};
 pub use rig::{look_at, rig};

@@ -1,54 +1,14 @@
 //! The figure's silhouette in a view: every visual shape of a pose projected into the camera and
 //! filled into a bit-packed mask, row by row at pixel centres, spans written as whole words.
 //!
-//! Each shape is convex (a tapered elliptical cylinder, an ellipsoid), so its image is convex.
-//! Through a camera without distortion it is computed exactly from the image conics of the end
-//! caps and ellipsoids; through a distorted lens, as the convex hull of projected outline points.
+//! Each shape is convex (a tapered elliptical cylinder, an ellipsoid), so its image is convex:
+//! it is computed from the image conics of the end caps and ellipsoids, exactly through a camera
+//! without distortion, and through a distorted lens with the lens linearized about each cap.
 
 use crate::camera::Camera;
 use crate::mask::Mask;
 use body::{Figure, Frames, VisualShape};
 use nalgebra::{Matrix3, Vector2, Vector3};
-
-/// Points per end cap of a tapered cylinder through a distorted lens (even, so both grazing
-/// points are included). The limb's width comes from the grazing points and is exact; between
-/// points the cap's end falls short by at most 1 − cos(π/8) of its radius, 8 % (a fifth of a
-/// working pixel on a forearm 3 m away). 8 instead of 10 points made the likelihood a fifth
-/// faster.
-pub const CAP_POINTS: usize = 8;
-/// Points on the rim of an ellipsoid through a distorted lens.
-pub const RIM_POINTS: usize = 16;
-
-/// `(cos, sin)` of `N` equally spaced angles from 0.
-const fn unit_circle<const N: usize>() -> [(f64, f64); N] {
-    // const fn cannot call sin/cos: a Taylor series to well below f64 precision at |x| ≤ π.
-    let mut out = [(0.0, 0.0); N];
-    let mut k = 0;
-    while k < N {
-        let mut x = 2.0 * std::f64::consts::PI * k as f64 / N as f64;
-        if x > std::f64::consts::PI {
-            x -= 2.0 * std::f64::consts::PI;
-        }
-        let (mut sin, mut cos, mut term_s, mut term_c) = (0.0, 0.0, x, 1.0);
-        let mut i = 1;
-        while i < 40 {
-            sin += term_s;
-            cos += term_c;
-            term_s *= -x * x / ((2 * i) as f64 * (2 * i + 1) as f64);
-            term_c *= -x * x / ((2 * i - 1) as f64 * (2 * i) as f64);
-            i += 1;
-        }
-        out[k] = (cos, sin);
-        k += 1;
-    }
-    out
-}
-
-const UNIT_CIRCLE_CAP: [(f64, f64); CAP_POINTS] = unit_circle::<CAP_POINTS>();
-const UNIT_CIRCLE_RIM: [(f64, f64); RIM_POINTS] = unit_circle::<RIM_POINTS>();
-
-/// Outline points of a tapered cylinder: both end caps.
-const CYLINDER_POINTS: usize = 2 * CAP_POINTS;
 
 /// Fills `mask` (the camera's size) with the silhouette of the figure at `frames`: the shapes
 /// placed ([`PlacedShapes`]) and rendered ([`render_placed`]). To render one pose into several
@@ -59,18 +19,84 @@ pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask
     render_placed(&shapes, camera, mask);
 }
 
-/// Fills `mask` (the camera's size) with the silhouette of placed shapes. Nothing is allocated.
+/// Fills `mask` (the camera's size) with the silhouette of placed shapes, from their image
+/// conics. Nothing is allocated.
 ///
-/// A camera without lens distortion maps each end cap and each ellipsoid to an exact ellipse in
-/// the image, so its shapes are filled from their image conics (`render_conics`); through a
-/// distorted lens they are not conics, and the shapes' outlines are projected point by point
-/// (`render_outlines`).
+/// In homogeneous pixel coordinates (`K p` for a point `p` in camera coordinates) an end cap
+/// `c + cos θ a + sin θ b` is the ellipse whose dual conic is `a aᵀ + b bᵀ − c cᵀ` (each mapped
+/// by K), and an ellipsoid `c + M u` (|u| = 1) the one whose dual conic is `M Mᵀ − c cᵀ`
+/// (Hartley and Zisserman, §8.3). A tapered cylinder's image is the convex hull of its caps'
+/// ellipses: a row's span there runs from the leftmost to the rightmost of the ellipses' spans
+/// and of its crossings of the two lines joining the caps' grazing points, which are the hull's
+/// tangents. Each row costs a square root per ellipse and a multiplication per tangent; no
+/// outline points are projected. Through a distorted lens each cap and ellipsoid is mapped by
+/// the lens linearized about its own centre ([`PixelMap`]), so that it stays an ellipse; the
+/// tangents are straight, as a hull's edges are.
 pub fn render_placed(shapes: &PlacedShapes, camera: &Camera, mask: &mut Mask) {
     mask.clear();
-    if camera.dist.iter().any(|&k| k != 0.0) {
-        render_outlines(shapes, camera, mask);
-    } else {
-        render_conics(shapes, camera, mask);
+    let distorted = camera.dist.iter().any(|&k| k != 0.0);
+    let map_at = |p: &Vector3<f64>| if distorted { PixelMap::linearized(camera, p) } else { Some(PixelMap::Pinhole) };
+    for shape in &shapes.shapes {
+        // A shape reaching behind the camera is left out.
+        match shape {
+            Placed::Cylinder { start, end, major, minor, start_radii, end_radii } => {
+                let [near, far] = cylinder_caps(camera, start, end, major, minor, start_radii, end_radii);
+                let in_pixels = |cap: &Cap| map_at(&cap.center).map(|m| Cap { center: m.apply(camera, &cap.center), a: m.apply(camera, &cap.a), b: m.apply(camera, &cap.b) });
+                let (Some(near), Some(far)) = (in_pixels(&near), in_pixels(&far)) else { continue };
+                if let (Some(near_ellipse), Some(far_ellipse)) = (RowEllipse::new(&[near.a, near.b], &near.center), RowEllipse::new(&[far.a, far.b], &far.center)) {
+                    let pixel = |p: Vector3<f64>| Vector2::new(p.x / p.z, p.y / p.z);
+                    let tangent = |side: f64| RowSegment::new(pixel(near.center + near.a * side), pixel(far.center + far.a * side));
+                    fill_shape(&[near_ellipse, far_ellipse], &[tangent(1.0), tangent(-1.0)], mask);
+                }
+            }
+            Placed::Ellipsoid { center, rotation, semi_axes } => {
+                let c = camera.to_camera(center);
+                let Some(map) = map_at(&c) else { continue };
+                let m = camera.rotation * rotation;
+                let axis = |i: usize| map.apply(camera, &(m.column(i) * semi_axes[i]));
+                if let Some(ellipse) = RowEllipse::new(&[axis(0), axis(1), axis(2)], &map.apply(camera, &c)) {
+                    fill_shape(&[ellipse], &[], mask);
+                }
+            }
+        }
+    }
+}
+
+/// How a point (or direction) in camera coordinates becomes homogeneous pixel coordinates
+/// `(u w, v w, w)`, `w` its depth: a linear map, so that ellipses stay ellipses.
+#[derive(Clone, Copy)]
+enum PixelMap {
+    /// The intrinsics K, exact for a camera without distortion.
+    Pinhole,
+    /// The distorted projection linearized about a point: the rows giving `u w` and `v w`.
+    Linearized([Vector3<f64>; 2]),
+}
+
+impl PixelMap {
+    /// The projection through a distorted lens linearized about `p` (camera coordinates, in
+    /// front): `pixel(m) ≈ pixel(n) + J (m − n)` for normalized coordinates m near n = p/p_z,
+    /// with J by central differences. Its error grows with the square of the distance from `p`:
+    /// each cap and the head are mapped about their own centres. None behind the camera.
+    fn linearized(camera: &Camera, p: &Vector3<f64>) -> Option<Self> {
+        if p.z <= 1e-6 {
+            return None;
+        }
+        const STEP: f64 = 1e-6;
+        let (x, y) = (p.x / p.z, p.y / p.z);
+        let project = |x: f64, y: f64| camera.project_camera_point(&Vector3::new(x, y, 1.0));
+        let at = project(x, y);
+        let along_x = (project(x + STEP, y) - project(x - STEP, y)) / (2.0 * STEP);
+        let along_y = (project(x, y + STEP) - project(x, y - STEP)) / (2.0 * STEP);
+        let row = |i: usize| Vector3::new(along_x[i], along_y[i], at[i] - along_x[i] * x - along_y[i] * y);
+        Some(PixelMap::Linearized([row(0), row(1)]))
+    }
+
+    /// `p` (camera coordinates) in homogeneous pixel coordinates; its depth is unchanged.
+    fn apply(&self, camera: &Camera, p: &Vector3<f64>) -> Vector3<f64> {
+        match self {
+            PixelMap::Pinhole => Vector3::new(camera.fx * (p.x + camera.skew * p.y) + camera.cx * p.z, camera.fy * p.y + camera.cy * p.z, p.z),
+            PixelMap::Linearized([u, v]) => Vector3::new(u.dot(p), v.dot(p), p.z),
+        }
     }
 }
 
@@ -136,46 +162,6 @@ struct Cap {
     center: Vector3<f64>,
     a: Vector3<f64>,
     b: Vector3<f64>,
-}
-
-/// [`render_silhouette`] for a camera without distortion. In homogeneous pixel coordinates
-/// (`K p` for a point `p` in camera coordinates) an end cap `c + cos θ a + sin θ b` is the
-/// ellipse whose dual conic is `a aᵀ + b bᵀ − c cᵀ` (each mapped by K), and an ellipsoid
-/// `c + M u` (|u| = 1) the one whose dual conic is `M Mᵀ − c cᵀ` (Hartley and Zisserman, §8.3).
-/// A tapered cylinder's image is the convex hull of its caps' ellipses: a row's span there runs
-/// from the leftmost to the rightmost of the ellipses' spans and of its crossings of the two
-/// lines joining the caps' grazing points, which are the hull's tangents. Each row costs a
-/// square root per ellipse and a multiplication per tangent; no outline points are projected.
-fn render_conics(shapes: &PlacedShapes, camera: &Camera, mask: &mut Mask) {
-    for shape in &shapes.shapes {
-        // A shape reaching behind the camera is left out.
-        match shape {
-            Placed::Cylinder { start, end, major, minor, start_radii, end_radii } => {
-                let [near, far] = cylinder_caps(camera, start, end, major, minor, start_radii, end_radii);
-                let in_pixels = |cap: &Cap| Cap { center: homogeneous_pixel(camera, &cap.center), a: homogeneous_pixel(camera, &cap.a), b: homogeneous_pixel(camera, &cap.b) };
-                let (near, far) = (in_pixels(&near), in_pixels(&far));
-                if let (Some(near_ellipse), Some(far_ellipse)) = (RowEllipse::new(&[near.a, near.b], &near.center), RowEllipse::new(&[far.a, far.b], &far.center)) {
-                    let pixel = |p: Vector3<f64>| Vector2::new(p.x / p.z, p.y / p.z);
-                    let tangent = |side: f64| RowSegment::new(pixel(near.center + near.a * side), pixel(far.center + far.a * side));
-                    fill_shape(&[near_ellipse, far_ellipse], &[tangent(1.0), tangent(-1.0)], mask);
-                }
-            }
-            Placed::Ellipsoid { center, rotation, semi_axes } => {
-                let c = homogeneous_pixel(camera, &camera.to_camera(center));
-                let m = camera.rotation * rotation;
-                let axis = |i: usize| homogeneous_pixel(camera, &(m.column(i) * semi_axes[i]));
-                if let Some(ellipse) = RowEllipse::new(&[axis(0), axis(1), axis(2)], &c) {
-                    fill_shape(&[ellipse], &[], mask);
-                }
-            }
-        }
-    }
-}
-
-/// `K p`: a point (or direction) in camera coordinates in homogeneous pixel coordinates; its
-/// depth is unchanged.
-fn homogeneous_pixel(camera: &Camera, p: &Vector3<f64>) -> Vector3<f64> {
-    Vector3::new(camera.fx * (p.x + camera.skew * p.y) + camera.cx * p.z, camera.fy * p.y + camera.cy * p.z, p.z)
 }
 
 /// An ellipse in the image, row by row: at row v its span is `centre(v) ± √half²(v)`, both
@@ -305,216 +291,6 @@ fn fill_shape<const ELLIPSES: usize, const TANGENTS: usize>(ellipses: &[RowEllip
         if left > right {
             return (0, 0);
         }
-        (left.ceil() as i64, right.floor() as i64 + 1)
-    });
-}
-
-/// [`render_silhouette`] through a distorted lens: each shape is convex, so its image is taken
-/// as the convex hull of the image of its outline: a tapered cylinder's two end caps (sampled at
-/// [`CAP_POINTS`] points each from the grazing points), an ellipsoid's contour generator as seen
-/// from the camera centre (the circle `u · c' = 1` on the unit sphere of the ellipsoid's own
-/// coordinates, sampled at [`RIM_POINTS`] points). The hull is filled row by row at pixel
-/// centres: one pass per shape, spans written as whole words.
-///
-/// The outlines are built in camera coordinates (the camera centre at the origin): each shape's
-/// centre and axes are moved into the camera once, and every outline point is then the centre
-/// plus a combination of two axes, without trigonometry. Each outline lives on the stack.
-fn render_outlines(shapes: &PlacedShapes, camera: &Camera, mask: &mut Mask) {
-    let to_camera = &camera.rotation;
-    // Writes the pixels of `center + cos θ · a + sin θ · b` (camera coordinates) for the
-    // unit-circle samples into `out`; false when one lies behind the camera.
-    let outline = |center: Vector3<f64>, a: Vector3<f64>, b: Vector3<f64>, circle: &[(f64, f64)], out: &mut [Vector2<f64>]| -> bool {
-        for (&(cos, sin), pixel) in circle.iter().zip(out) {
-            let p = center + a * cos + b * sin;
-            if p.z <= 1e-6 {
-                return false;
-            }
-            *pixel = camera.project_camera_point(&p);
-        }
-        true
-    };
-    for shape in &shapes.shapes {
-        // A shape reaching behind the camera is left out.
-        match shape {
-            Placed::Cylinder { start, end, major, minor, start_radii, end_radii } => {
-                let caps = cylinder_caps(camera, start, end, major, minor, start_radii, end_radii);
-                let mut outlines = [[Vector2::zeros(); CAP_POINTS]; 2];
-                let in_front = caps.iter().zip(&mut outlines).all(|(cap, out)| outline(cap.center, cap.a, cap.b, &UNIT_CIRCLE_CAP, out));
-                if in_front {
-                    // The image of each cap is a convex polygon in order: sorting each by x is a
-                    // merge of its two chains, and the two caps merge in turn.
-                    let (near, far) = (x_sorted_convex(&outlines[0]), x_sorted_convex(&outlines[1]));
-                    let mut points = [Vector2::zeros(); CYLINDER_POINTS];
-                    merge_x_sorted(&near, &far, &mut points);
-                    let mut hull = [Vector2::zeros(); 2 * CYLINDER_POINTS];
-                    let corners = convex_hull(&mut points, &mut hull);
-                    fill_convex(&hull[..corners], mask);
-                }
-            }
-            Placed::Ellipsoid { center, rotation, semi_axes } => {
-                // M maps the ellipsoid's unit sphere into the camera: x_cam = c + M u.
-                let c = camera.to_camera(center);
-                let rotation_to_camera = to_camera * rotation;
-                // The camera centre (the origin) in the unit-sphere coordinates: −M⁻¹ c.
-                let eye_unit = -(rotation_to_camera.transpose() * c).component_div(semi_axes);
-                let distance_squared = eye_unit.norm_squared();
-                // (A camera inside the ellipsoid sees no outline.)
-                if distance_squared > 1.0 {
-                    let axis = eye_unit / distance_squared.sqrt();
-                    let rim_center = eye_unit / distance_squared;
-                    let rim_radius = (1.0 - 1.0 / distance_squared).sqrt();
-                    let helper = if axis.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
-                    let u = axis.cross(&helper).normalize();
-                    let v = axis.cross(&u);
-                    let unit_to_camera = |w: Vector3<f64>| rotation_to_camera * w.component_mul(semi_axes);
-                    // The rim's image is a convex polygon in order already.
-                    let mut rim = [Vector2::zeros(); RIM_POINTS];
-                    if outline(c + unit_to_camera(rim_center), unit_to_camera(u * rim_radius), unit_to_camera(v * rim_radius), &UNIT_CIRCLE_RIM, &mut rim) {
-                        fill_convex(&rim, mask);
-                    }
-                }
-            }
-        }
-    }
-}
-
-/// Indices of the vertices with the smallest and the largest `coordinate` (the first of ties).
-fn extreme_vertices(polygon: &[Vector2<f64>], coordinate: impl Fn(&Vector2<f64>) -> f64) -> (usize, usize) {
-    let (mut low, mut high) = (0, 0);
-    for (i, p) in polygon.iter().enumerate() {
-        if coordinate(p) < coordinate(&polygon[low]) {
-            low = i;
-        }
-        if coordinate(p) > coordinate(&polygon[high]) {
-            high = i;
-        }
-    }
-    (low, high)
-}
-
-/// The vertices of a convex polygon (in cyclic order, either orientation) sorted by x: the two
-/// chains from its leftmost to its rightmost vertex are each monotone in x, and merge.
-fn x_sorted_convex<const N: usize>(polygon: &[Vector2<f64>; N]) -> [Vector2<f64>; N] {
-    let (left, right) = extreme_vertices(polygon, |p| p.x);
-    // The chain forwards from the leftmost vertex to the rightmost, and the one backwards (the
-    // polygon rotated to start at the leftmost vertex, then read from its end).
-    let mut rotated = [Vector2::zeros(); N];
-    for (k, p) in rotated.iter_mut().enumerate() {
-        *p = polygon[(left + k) % N];
-    }
-    let forward = (right + N - left) % N;
-    let (ahead, behind) = rotated.split_at(forward + 1);
-    let mut behind_reversed = [Vector2::zeros(); N];
-    for (k, p) in behind.iter().rev().enumerate() {
-        behind_reversed[k] = *p;
-    }
-    let mut out = [Vector2::zeros(); N];
-    merge_x_sorted(ahead, &behind_reversed[..behind.len()], &mut out);
-    out
-}
-
-/// Merges two runs sorted by x into `out` (their combined length; of equal x, `a`'s first).
-fn merge_x_sorted(a: &[Vector2<f64>], b: &[Vector2<f64>], out: &mut [Vector2<f64>]) {
-    let (mut i, mut j) = (0, 0);
-    for slot in out.iter_mut() {
-        let take_b = i == a.len() || (j < b.len() && a[i].x > b[j].x);
-        *slot = if take_b {
-            j += 1;
-            b[j - 1]
-        } else {
-            i += 1;
-            a[i - 1]
-        };
-    }
-}
-
-fn cross(o: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
-    (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x)
-}
-
-/// Andrew's monotone chain: the hull of `points` (sorted in place) into the start of `hull`
-/// (twice as long as `points`: the upper chain is stacked on the lower one before it is
-/// pruned), counter-clockwise; returns its number of vertices. The sort is
-/// an insertion sort, linear on points sorted by x already (as the caps' are; it then only
-/// orders exact ties in x by y).
-fn convex_hull(points: &mut [Vector2<f64>], hull: &mut [Vector2<f64>]) -> usize {
-    if points.len() < 3 {
-        hull[..points.len()].copy_from_slice(points);
-        return points.len();
-    }
-    for i in 1..points.len() {
-        let mut j = i;
-        while j > 0 && (points[j - 1].x > points[j].x || (points[j - 1].x == points[j].x && points[j - 1].y > points[j].y)) {
-            points.swap(j - 1, j);
-            j -= 1;
-        }
-    }
-    let mut len = 0;
-    for p in points.iter() {
-        while len >= 2 && cross(&hull[len - 2], &hull[len - 1], p) <= 0.0 {
-            len -= 1;
-        }
-        hull[len] = *p;
-        len += 1;
-    }
-    let lower = len + 1;
-    for p in points.iter().rev().skip(1) {
-        while len >= lower && cross(&hull[len - 2], &hull[len - 1], p) <= 0.0 {
-            len -= 1;
-        }
-        hull[len] = *p;
-        len += 1;
-    }
-    len - 1
-}
-
-/// Sets every pixel whose centre lies inside the convex polygon (vertices in order): the two
-/// chains from the top vertex to the bottom one are walked down the rows together.
-fn fill_convex(polygon: &[Vector2<f64>], mask: &mut Mask) {
-    let n = polygon.len();
-    if n < 3 {
-        return;
-    }
-    let (top, bottom) = extreme_vertices(polygon, |p| p.y);
-    let first_row = polygon[top].y.ceil().max(0.0) as i64;
-    let last_row = polygon[bottom].y.floor().min(mask.height() as f64 - 1.0) as i64;
-    if first_row > last_row {
-        return;
-    }
-    // Two chains walk down from the top vertex (forwards and backwards around the polygon);
-    // each keeps its current edge's x at the row and its change per row.
-    struct Chain {
-        next: usize,
-        step: usize,
-        x: f64,
-        dx: f64,
-        edge_end_y: f64,
-    }
-    let mut chains = [Chain { next: top, step: 1, x: 0.0, dx: 0.0, edge_end_y: f64::NEG_INFINITY }, Chain { next: top, step: n - 1, x: 0.0, dx: 0.0, edge_end_y: f64::NEG_INFINITY }];
-    mask.set_spans(first_row as u32..last_row as u32 + 1, |row| {
-        let y = row as f64;
-        let mut xs = [0.0; 2];
-        for (c, chain) in chains.iter_mut().enumerate() {
-            if chain.edge_end_y < y {
-                // Advance to the edge that spans this row, and start it here.
-                let wrap = |i: usize| if i >= n { i - n } else { i };
-                let mut a = chain.next;
-                let mut b = wrap(a + chain.step);
-                while polygon[b].y < y && b != bottom {
-                    a = b;
-                    b = wrap(b + chain.step);
-                }
-                let (pa, pb) = (&polygon[a], &polygon[b]);
-                let dy = pb.y - pa.y;
-                chain.dx = if dy.abs() < 1e-12 { 0.0 } else { (pb.x - pa.x) / dy };
-                chain.x = if dy.abs() < 1e-12 { pa.x } else { pa.x + (y - pa.y) * chain.dx };
-                chain.edge_end_y = pb.y;
-                chain.next = a;
-            }
-            xs[c] = chain.x;
-            chain.x += chain.dx;
-        }
-        let (left, right) = if xs[0] < xs[1] { (xs[0], xs[1]) } else { (xs[1], xs[0]) };
         (left.ceil() as i64, right.floor() as i64 + 1)
     });
 }

@@ -67,15 +67,15 @@ fn walking_pose(figure: &Figure, rng: &mut impl Rng) -> Q {
     q
 }
 
-/// Both renderers against the ray-marched reference: the image conics of a camera without
-/// distortion (exact but for the tapered sides' grazing lines), and the outline hulls through a
-/// distorted lens (8 points a cap fall short of the caps' ends).
+/// The rasterizer against the ray-marched reference: through a camera without distortion (the
+/// image conics exact but for the tapered sides' grazing lines) and through a strongly distorted
+/// lens (each cap's conic through the lens linearized about the cap).
 #[test]
 fn rasterizer_agrees_with_the_brute_force_reference() {
     let figure = Figure::default();
     let cameras = rig("ring4").unwrap();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
-    let (mut differing_conics, mut differing_outlines, mut area) = (0, 0, 0);
+    let (mut differing_pinhole, mut differing_distorted, mut area) = (0, 0, 0);
     for _ in 0..5 {
         let q = walking_pose(&figure, &mut rng);
         let frames = figure.forward(&q);
@@ -83,7 +83,7 @@ fn rasterizer_agrees_with_the_brute_force_reference() {
             let pinhole = camera.downscaled(LikelihoodConfig::default().downscale);
             let mut distorted = pinhole.clone();
             distorted.dist = [-0.2, 0.05, 0.001, -0.001, 0.0];
-            for (camera, differing_total) in [(&pinhole, &mut differing_conics), (&distorted, &mut differing_outlines)] {
+            for (camera, differing_total) in [(&pinhole, &mut differing_pinhole), (&distorted, &mut differing_distorted)] {
                 let mut fast = Mask::new(camera.width, camera.height);
                 render_silhouette(&figure, &frames, camera, &mut fast);
                 let reference = reference_silhouette(&figure, &frames, camera, 0.002);
@@ -100,8 +100,11 @@ fn rasterizer_agrees_with_the_brute_force_reference() {
             }
         }
     }
-    println!("pixels differing from the reference: conics {differing_conics}, outlines {differing_outlines}, of {area} in the silhouettes");
-    assert!(differing_conics as f64 <= 0.005 * area as f64, "the conics differ from the reference at {differing_conics} of {area} pixels");
+    println!("pixels differing from the reference: pinhole {differing_pinhole}, distorted {differing_distorted}, of {area} in the silhouettes");
+    // Measured: 0.19 % and 0.58 % (the outline hulls this renderer replaced: 0.65 % distorted).
+    for (lens, differing, share) in [("pinhole", differing_pinhole, 0.004), ("distorted", differing_distorted, 0.01)] {
+        assert!(differing as f64 <= share * area as f64, "{lens}: {differing} of {area} pixels differ from the reference");
+    }
 }
 
 fn render_observation(figure: &Figure, q: &Q, cameras: &[Camera], downscale: u32) -> Observation {
