@@ -30,7 +30,7 @@ pub fn render_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, mask
 /// and of its crossings of the two lines joining the caps' grazing points, which are the hull's
 /// tangents. Each row costs a square root per ellipse and a multiplication per tangent; no
 /// outline points are projected. Through a distorted lens each cap and ellipsoid is mapped by
-/// the lens linearized about its own centre ([`PixelMap`]), so that it stays an ellipse; the
+/// the lens linearized about its own centre (`PixelMap`), so that it stays an ellipse; the
 /// tangents are straight, as a hull's edges are.
 pub fn render_placed(shapes: &PlacedShapes, camera: &Camera, mask: &mut Mask) {
     mask.clear();
