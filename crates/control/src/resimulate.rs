@@ -304,17 +304,30 @@ pub fn resimulate(workers: &mut [ResimulationWorker<'_, '_>], config: &Resimulat
                     let target: Q = std::array::from_fn(|d| desired[d] + offset_rad[d]);
                     worker.controller.set_target(&target);
                     worker.simulator.set_state(&from.state);
-                    let (_, loads) = worker.simulator.step_with_loads(dt_s, &mut HeldNear { controller: &mut worker.controller, residual })?;
+                    let loads = match worker.simulator.step_with_loads(dt_s, &mut HeldNear { controller: &mut worker.controller, residual }) {
+                        Ok((_, loads)) => loads,
+                        // A diverged candidate is dropped; the others carry the lineage on.
+                        Err(physics::PhysicsError::Diverged { .. }) => return Ok(None),
+                        Err(error) => return Err(ControlError::from(error)),
+                    };
                     let state = worker.simulator.state();
                     let airborne = !feet_in_contact(&loads, weight_n).contains(&true);
                     let hop_m = if airborne && grounded { config.hop_cost_m } else { 0.0 };
                     let cost_m = from.cost_m + evaluation_distance_m(&figure.marker_positions(&state.q), desired_markers) + hop_m;
-                    Ok((Node { parent, pose: state.q, loads, reanchored: false }, Kept { state, cost_m, offset_rad }))
+                    Ok(Some((Node { parent, pose: state.q, loads, reanchored: false }, Kept { state, cost_m, offset_rad })))
                 })
             })
+            .filter_map(Result::transpose)
             .collect::<Result<_, ControlError>>()?;
         candidates.sort_by(|a, b| a.1.cost_m.total_cmp(&b.1.cost_m));
         candidates.truncate(config.beam);
+        if candidates.is_empty() {
+            // Every candidate diverged: the lineage starts again from the estimate, re-anchored,
+            // with no loads for the frame.
+            let state = State { q: estimate[f], qdot: velocity(&estimate[f - 1], &estimate[f], dt_s) };
+            let node = Node { parent: 0, pose: estimate[f], loads: Loads::default(), reanchored: true };
+            candidates.push((node, Kept { state, cost_m: kept[0].cost_m, offset_rad: [0.0; DOF_COUNT] }));
+        }
         let mut nodes = Vec::with_capacity(candidates.len());
         kept.clear();
         for (mut node, mut state) in candidates {
@@ -353,6 +366,26 @@ pub fn resimulate(workers: &mut [ResimulationWorker<'_, '_>], config: &Resimulat
 mod tests {
     use super::*;
     use physics::{PhysicsConfig, Scene};
+
+    #[test]
+    fn candidates_that_diverge_are_dropped_and_a_frame_where_all_do_is_reanchored() {
+        let (figure, scene) = (Figure::default(), Scene::flat());
+        let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default()).unwrap();
+        let mut workers = ResimulationWorker::pool(&model, ControllerConfig::default(), 2).unwrap();
+        let times_s: Vec<f64> = (0..11).map(|f| f as f64 / 30.0).collect();
+        let mut estimate = vec![figure.neutral_pose(); times_s.len()];
+        // The estimate's second frame leaps far outside every joint limit, so that the start
+        // velocity (the leap over 1/30 s) and that pose throw every candidate into divergence
+        // until the estimate is back and still.
+        for angle in &mut estimate[1][6..] {
+            *angle += 1e4;
+        }
+        let simulation = resimulate(&mut workers, &ResimulationConfig::default(), &estimate, &times_s, 1).unwrap();
+        let frames = &simulation.reanchored_frames;
+        assert!(frames.contains(&1) && !frames.contains(&10), "{frames:?}");
+        assert_eq!(simulation.poses.len(), estimate.len());
+        assert!(simulation.poses.iter().flatten().all(|v| v.is_finite()));
+    }
 
     #[test]
     fn a_standing_estimate_is_simulated_standing_and_a_gliding_one_is_reanchored() {
