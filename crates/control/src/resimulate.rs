@@ -367,64 +367,68 @@ mod tests {
     use super::*;
     use physics::{PhysicsConfig, Scene};
 
-    #[test]
-    fn candidates_that_diverge_are_dropped_and_a_frame_where_all_do_is_reanchored() {
+    /// Runs `test` with the default figure on flat ground, two workers, and an estimate that
+    /// stands in the neutral pose for `frames` frames at 30 Hz (with its frame times, s).
+    fn with_standing_estimate(frames: usize, test: impl FnOnce(&Figure, &mut [ResimulationWorker], Vec<Q>, &[f64])) {
         let (figure, scene) = (Figure::default(), Scene::flat());
         let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default()).unwrap();
         let mut workers = ResimulationWorker::pool(&model, ControllerConfig::default(), 2).unwrap();
-        let times_s: Vec<f64> = (0..11).map(|f| f as f64 / 30.0).collect();
-        let mut estimate = vec![figure.neutral_pose(); times_s.len()];
-        // The estimate's second frame leaps far outside every joint limit, so that the start
-        // velocity (the leap over 1/30 s) and that pose throw every candidate into divergence
-        // until the estimate is back and still.
-        for angle in &mut estimate[1][6..] {
-            *angle += 1e4;
-        }
-        let simulation = resimulate(&mut workers, &ResimulationConfig::default(), &estimate, &times_s, 1).unwrap();
-        let frames = &simulation.reanchored_frames;
-        assert!(frames.contains(&1) && !frames.contains(&10), "{frames:?}");
-        assert_eq!(simulation.poses.len(), estimate.len());
-        assert!(simulation.poses.iter().flatten().all(|v| v.is_finite()));
+        let times_s: Vec<f64> = (0..frames).map(|f| f as f64 / 30.0).collect();
+        test(&figure, &mut workers, vec![figure.neutral_pose(); frames], &times_s);
+    }
+
+    #[test]
+    fn candidates_that_diverge_are_dropped_and_a_frame_where_all_do_is_reanchored() {
+        with_standing_estimate(11, |_, workers, mut estimate, times_s| {
+            // The estimate's second frame leaps far outside every joint limit, so that the start
+            // velocity (the leap over 1/30 s) and that pose throw every candidate into
+            // divergence until the estimate is back and still.
+            for angle in &mut estimate[1][6..] {
+                *angle += 1e4;
+            }
+            let simulation = resimulate(workers, &ResimulationConfig::default(), &estimate, times_s, 1).unwrap();
+            let frames = &simulation.reanchored_frames;
+            assert!(frames.contains(&1) && !frames.contains(&10), "{frames:?}");
+            assert_eq!(simulation.poses.len(), estimate.len());
+            assert!(simulation.poses.iter().flatten().all(|v| v.is_finite()));
+        });
     }
 
     #[test]
     fn a_standing_estimate_is_simulated_standing_and_a_gliding_one_is_reanchored() {
-        let (figure, scene) = (Figure::default(), Scene::flat());
-        let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default()).unwrap();
-        let mut workers = ResimulationWorker::pool(&model, ControllerConfig::default(), 2).unwrap();
-        let times_s: Vec<f64> = (0..31).map(|f| f as f64 / 30.0).collect();
-        let mut estimate = vec![figure.neutral_pose(); times_s.len()];
-        // A pure simulation: no residual force, no search.
-        let config = ResimulationConfig { residual_hz: 0.0, samples: 1, beam: 1, ..ResimulationConfig::default() };
-        let standing = resimulate(&mut workers, &config, &estimate, &times_s, 1).unwrap();
-        assert!(standing.reanchored_frames.is_empty(), "{:?}", standing.reanchored_frames);
-        let drift = marker_distance_m(&figure, &standing.poses[30], &estimate[30]);
-        assert!(drift < 0.02, "the standing body drifted {drift:.3} m");
-        // The estimate glides sideways at 1 m/s from frame 10, which a standing body cannot do:
-        // it is re-anchored once it is 0.1 m behind, and again as the estimate moves on.
-        for (f, q) in estimate.iter_mut().enumerate().skip(10) {
-            q[1] += (f - 10) as f64 / 30.0;
-        }
-        let gliding = resimulate(&mut workers, &config, &estimate, &times_s, 1).unwrap();
-        let frames = &gliding.reanchored_frames;
-        assert!(frames.len() >= 2 && frames[0] > 12, "{frames:?}");
-        assert!(frames.iter().all(|&f| gliding.poses[f] == estimate[f]));
-        assert!(gliding.kinetics.frames.iter().all(|f| f.loads.residual_force_n == Vector3::zeros()), "a residual force without one configured");
-        // With a residual force the glide is followed with fewer re-anchorings, the force within
-        // its bound and reported.
-        let helped = resimulate(&mut workers, &ResimulationConfig::default(), &estimate, &times_s, 1).unwrap();
-        assert!(helped.reanchored_frames.len() < frames.len(), "{:?} against {frames:?}", helped.reanchored_frames);
-        let bound_n = 0.5 * figure.mass_kg() * physics::GRAVITY_M_S2;
-        let peak_n = helped.kinetics.frames.iter().map(|f| f.loads.residual_force_n.norm()).fold(0.0, f64::max);
-        assert!(peak_n > 0.1 * bound_n && peak_n <= bound_n * (1.0 + 1e-9), "residual peak {peak_n:.1} N, bound {bound_n:.1} N");
-        assert!(helped.kinetics.summary().residual_force_over_weight_mean > 0.0);
-        // Searching over sampled desired poses keeps the pure simulation near the glide for
-        // longer (re-anchored less often), and a seed gives one motion.
-        let sampled = ResimulationConfig { samples: 8, beam: 4, ..config };
-        let searched = resimulate(&mut workers, &sampled, &estimate, &times_s, 1).unwrap();
-        assert!(searched.reanchored_frames.len() < frames.len(), "re-anchored at {:?} against {frames:?}", searched.reanchored_frames);
-        assert_eq!(resimulate(&mut workers, &sampled, &estimate, &times_s, 1).unwrap(), searched);
-        assert_eq!(resimulate(&mut workers[..1], &sampled, &estimate, &times_s, 1).unwrap(), searched, "one worker and two differ");
-        assert_ne!(resimulate(&mut workers, &sampled, &estimate, &times_s, 2).unwrap().poses, searched.poses);
+        with_standing_estimate(31, |figure, workers, mut estimate, times_s| {
+            // A pure simulation: no residual force, no search.
+            let config = ResimulationConfig { residual_hz: 0.0, samples: 1, beam: 1, ..ResimulationConfig::default() };
+            let standing = resimulate(workers, &config, &estimate, times_s, 1).unwrap();
+            assert!(standing.reanchored_frames.is_empty(), "{:?}", standing.reanchored_frames);
+            let drift = marker_distance_m(figure, &standing.poses[30], &estimate[30]);
+            assert!(drift < 0.02, "the standing body drifted {drift:.3} m");
+            // The estimate glides sideways at 1 m/s from frame 10, which a standing body cannot do:
+            // it is re-anchored once it is 0.1 m behind, and again as the estimate moves on.
+            for (f, q) in estimate.iter_mut().enumerate().skip(10) {
+                q[1] += (f - 10) as f64 / 30.0;
+            }
+            let gliding = resimulate(workers, &config, &estimate, times_s, 1).unwrap();
+            let frames = &gliding.reanchored_frames;
+            assert!(frames.len() >= 2 && frames[0] > 12, "{frames:?}");
+            assert!(frames.iter().all(|&f| gliding.poses[f] == estimate[f]));
+            assert!(gliding.kinetics.frames.iter().all(|f| f.loads.residual_force_n == Vector3::zeros()), "a residual force without one configured");
+            // With a residual force the glide is followed with fewer re-anchorings, the force within
+            // its bound and reported.
+            let helped = resimulate(workers, &ResimulationConfig::default(), &estimate, times_s, 1).unwrap();
+            assert!(helped.reanchored_frames.len() < frames.len(), "{:?} against {frames:?}", helped.reanchored_frames);
+            let bound_n = 0.5 * figure.mass_kg() * physics::GRAVITY_M_S2;
+            let peak_n = helped.kinetics.frames.iter().map(|f| f.loads.residual_force_n.norm()).fold(0.0, f64::max);
+            assert!(peak_n > 0.1 * bound_n && peak_n <= bound_n * (1.0 + 1e-9), "residual peak {peak_n:.1} N, bound {bound_n:.1} N");
+            assert!(helped.kinetics.summary().residual_force_over_weight_mean > 0.0);
+            // Searching over sampled desired poses keeps the pure simulation near the glide for
+            // longer (re-anchored less often), and a seed gives one motion.
+            let sampled = ResimulationConfig { samples: 8, beam: 4, ..config };
+            let searched = resimulate(workers, &sampled, &estimate, times_s, 1).unwrap();
+            assert!(searched.reanchored_frames.len() < frames.len(), "re-anchored at {:?} against {frames:?}", searched.reanchored_frames);
+            assert_eq!(resimulate(workers, &sampled, &estimate, times_s, 1).unwrap(), searched);
+            assert_eq!(resimulate(&mut workers[..1], &sampled, &estimate, times_s, 1).unwrap(), searched, "one worker and two differ");
+            assert_ne!(resimulate(workers, &sampled, &estimate, times_s, 2).unwrap().poses, searched.poses);
+        });
     }
 }
