@@ -70,11 +70,12 @@ pub fn iou(a: &Mask, b: &Mask) -> f64 {
 pub fn silhouette_overlap(sequence: &Sequence, figure: &Figure, poses: &[Q]) -> Result<SilhouetteOverlap, VisionError> {
     let views: Vec<String> = sequence.cameras.iter().map(|c| c.name.clone()).collect();
     let mut overlap = vec![Vec::with_capacity(poses.len()); views.len()];
+    let mut shapes = vision::PlacedShapes::default();
     for (f, q) in poses.iter().enumerate() {
-        let frames = figure.forward(q);
+        shapes.place(figure, &figure.forward(q));
         for ((mask, camera), per_view) in sequence.masks(f)?.iter().zip(&sequence.cameras).zip(&mut overlap) {
             let mut model = Mask::new(camera.width, camera.height);
-            vision::render_silhouette(figure, &frames, camera, &mut model);
+            vision::render_placed(&shapes, camera, &mut model);
             per_view.push(iou(mask, &model));
         }
     }

@@ -121,13 +121,14 @@ fn write_overlays(dir: &Path, sequence: &Sequence, figure: &body::Figure, track:
     let montage_frames: Vec<usize> = (0..shown).map(|i| frames[if shown > 1 { i * (frames.len() - 1) / (shown - 1) } else { 0 }]).collect();
     let mut rows: Vec<Vec<image::RgbImage>> = vec![Vec::new(); sequence.cameras.len()];
     let mut names = Vec::new();
+    let mut shapes = vision::PlacedShapes::default();
     for &f in &frames {
-        let segments = figure.forward(&track.poses[f]);
+        shapes.place(figure, &figure.forward(&track.poses[f]));
         let markers = figure.marker_positions(&track.poses[f]);
         let masks = sequence.masks(f)?;
         for (v, (mask, camera)) in masks.iter().zip(&sequence.cameras).enumerate() {
             let mut model = vision::Mask::new(camera.width, camera.height);
-            vision::render_silhouette(figure, &segments, camera, &mut model);
+            vision::render_placed(&shapes, camera, &mut model);
             let seen = keypoints.as_ref().and_then(|tracks| tracks[v][f].as_deref());
             // Over a recorded photograph a JPEG (a tenth of a PNG's size); over a mask a PNG.
             let (image, name) = match sequence.image(v, f)? {

@@ -13,12 +13,12 @@
 //!   are uneven as with a cheap camera.
 
 use crate::SynthError;
-use body::{Dimensions, Figure, Frames};
+use body::{Dimensions, Figure};
 use mocap::{write_tracks, Motion};
 use physics::Scene;
 use rand::{Rng, SeedableRng};
 use std::path::{Path, PathBuf};
-use vision::{dilate, erode, render_silhouette, Camera, GroundTruth, Mask, Sequence, SequenceView};
+use vision::{dilate, erode, render_placed, Camera, GroundTruth, Mask, PlacedShapes, Sequence, SequenceView};
 
 /// How much background-subtraction damage to add (named `none`, `low` and `high`:
 /// [`clap::ValueEnum`]).
@@ -209,9 +209,10 @@ pub fn synthesize(motion: &Motion, cameras: &[Camera], options: &SynthOptions, d
     // The keypoints draw from their own generator, so adding them leaves the masks as they were.
     let mut keypoint_rng = rand_chacha::ChaCha8Rng::seed_from_u64(options.seed ^ KEYPOINT_SEED_MIX);
     let mut keypoints: Vec<vision::KeypointTrack> = vec![Vec::new(); cameras.len()];
+    let mut shapes = PlacedShapes::default();
     for (n, &f) in kept.iter().enumerate() {
         let q = poses[f];
-        let frames: Frames = person.forward(&q);
+        shapes.place(&person, &person.forward(&q));
         let markers = person.marker_positions(&q);
         let feet = 0.5 * (markers[body::markers::marker_index("lank").unwrap_or(11)] + markers[body::markers::marker_index("rank").unwrap_or(14)]);
         let ground = nalgebra::Vector3::new(feet.x, feet.y, scene.support_height_m(feet.x, feet.y));
@@ -220,7 +221,7 @@ pub fn synthesize(motion: &Motion, cameras: &[Camera], options: &SynthOptions, d
             if (scratch.width(), scratch.height()) != (camera.width, camera.height) {
                 scratch = Mask::new(camera.width, camera.height);
             }
-            render_silhouette(&person, &frames, camera, &mut mask);
+            render_placed(&shapes, camera, &mut mask);
             damage(&mut mask, options.noise, camera, ground, &mut rng, &mut scratch);
             let relative = PathBuf::from(format!("{}/{f:06}.png", camera.name));
             mask.save_png(&dir.join(&relative))?;

@@ -295,39 +295,33 @@ fn fill_shape<const ELLIPSES: usize, const TANGENTS: usize>(ellipses: &[RowEllip
     });
 }
 
-/// Whether a world point lies inside a visual shape placed by `rotation` and `origin`.
-fn inside(shape: &VisualShape, rotation: &nalgebra::Matrix3<f64>, origin: &Vector3<f64>, p: &Vector3<f64>) -> bool {
-    match shape {
-        VisualShape::TaperedCylinder { start, end, start_radii, end_radii, major_direction } => {
-            let (s, e) = (origin + rotation * start, origin + rotation * end);
-            let length = (e - s).norm();
-            let axis = (e - s) / length;
-            let major = rotation * major_direction;
-            let major = (major - axis * axis.dot(&major)).normalize();
-            let minor = axis.cross(&major);
-            let d = p - s;
-            let t = d.dot(&axis) / length;
-            if !(0.0..=1.0).contains(&t) {
-                return false;
+impl Placed {
+    /// Whether a world point lies inside.
+    fn contains(&self, p: &Vector3<f64>) -> bool {
+        match self {
+            Placed::Cylinder { start, end, major, minor, start_radii, end_radii } => {
+                let length = (end - start).norm();
+                let d = p - start;
+                let t = d.dot(&((end - start) / length)) / length;
+                if !(0.0..=1.0).contains(&t) {
+                    return false;
+                }
+                let (a, b) = (start_radii[0] + t * (end_radii[0] - start_radii[0]), start_radii[1] + t * (end_radii[1] - start_radii[1]));
+                (d.dot(major) / a).powi(2) + (d.dot(minor) / b).powi(2) <= 1.0
             }
-            let (a, b) = (start_radii[0] + t * (end_radii[0] - start_radii[0]), start_radii[1] + t * (end_radii[1] - start_radii[1]));
-            (d.dot(&major) / a).powi(2) + (d.dot(&minor) / b).powi(2) <= 1.0
-        }
-        VisualShape::Ellipsoid { center, semi_axes } => {
-            let local = rotation.transpose() * (p - (origin + rotation * center));
-            local.component_div(semi_axes).norm_squared() <= 1.0
+            Placed::Ellipsoid { center, rotation, semi_axes } => (rotation.transpose() * (p - center)).component_div(semi_axes).norm_squared() <= 1.0,
         }
     }
-}
 
-/// A shape's bounding sphere in the world: centre and radius.
-fn bounding_sphere(shape: &VisualShape, rotation: &nalgebra::Matrix3<f64>, origin: &Vector3<f64>) -> (Vector3<f64>, f64) {
-    match shape {
-        VisualShape::TaperedCylinder { start, end, start_radii, end_radii, .. } => {
-            let radius = start_radii.iter().chain(end_radii).fold(0.0f64, |m, r| m.max(*r));
-            (origin + rotation * (0.5 * (start + end)), 0.5 * (end - start).norm() + radius)
+    /// Its bounding sphere: centre and radius, m.
+    fn bounding_sphere(&self) -> (Vector3<f64>, f64) {
+        match self {
+            Placed::Cylinder { start, end, start_radii, end_radii, .. } => {
+                let radius = start_radii.iter().chain(end_radii).fold(0.0f64, |m, r| m.max(*r));
+                (0.5 * (start + end), 0.5 * (end - start).norm() + radius)
+            }
+            Placed::Ellipsoid { center, semi_axes, .. } => (*center, semi_axes.max()),
         }
-        VisualShape::Ellipsoid { center, semi_axes } => (origin + rotation * center, semi_axes.max()),
     }
 }
 
@@ -337,19 +331,13 @@ fn bounding_sphere(shape: &VisualShape, rotation: &nalgebra::Matrix3<f64>, origi
 pub fn reference_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, step_m: f64) -> Mask {
     let mut mask = Mask::new(camera.width, camera.height);
     let eye = camera.center();
-    let placed: Vec<_> = figure
-        .visual_shapes()
-        .iter()
-        .map(|a| {
-            let (r, o) = (frames.rotation[a.segment.index()], frames.origin[a.segment.index()]);
-            let sphere = bounding_sphere(&a.shape, &r, &o);
-            (&a.shape, r, o, sphere)
-        })
-        .collect();
+    let mut shapes = PlacedShapes::default();
+    shapes.place(figure, frames);
+    let placed: Vec<_> = shapes.shapes.iter().map(|shape| (shape, shape.bounding_sphere())).collect();
     for y in 0..camera.height {
         for x in 0..camera.width {
             let ray = camera.ray(&Vector2::new(x as f64, y as f64));
-            let hit = placed.iter().any(|(shape, r, o, (center, radius))| {
+            let hit = placed.iter().any(|(shape, (center, radius))| {
                 let along = (center - eye).dot(&ray);
                 let miss_squared = (center - eye).norm_squared() - along * along;
                 if miss_squared > radius * radius || along <= 0.0 {
@@ -357,7 +345,7 @@ pub fn reference_silhouette(figure: &Figure, frames: &Frames, camera: &Camera, s
                 }
                 let half = (radius * radius - miss_squared).sqrt();
                 let steps = (2.0 * half / step_m).ceil() as usize;
-                (0..=steps).any(|k| inside(shape, r, o, &(eye + ray * (along - half + k as f64 * step_m))))
+                (0..=steps).any(|k| shape.contains(&(eye + ray * (along - half + k as f64 * step_m))))
             });
             if hit {
                 mask.set(x, y);
