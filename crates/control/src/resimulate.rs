@@ -16,7 +16,8 @@
 //! - **re-anchoring**: where at the end of a frame its 15 evaluation markers are on average more
 //!   than [`ResimulationConfig::reanchor_distance_m`] from the estimate's, it is put back onto the
 //!   estimate (the estimated pose, at the velocity of the estimate's last frame), and the
-//!   re-anchorings are counted;
+//!   re-anchorings are counted; so is a frame in which every candidate's simulation diverged (a
+//!   diverged candidate is dropped, the others carry the lineage on);
 //! - a **search over sampled controls** ([`ResimulationConfig::samples`],
 //!   [`ResimulationConfig::beam`]): each frame, every kept state is simulated with the smoothed
 //!   estimate as its desired pose and with perturbations of it (a random walk on the joint angles
@@ -321,12 +322,13 @@ pub fn resimulate(workers: &mut [ResimulationWorker<'_, '_>], config: &Resimulat
             .collect::<Result<_, ControlError>>()?;
         candidates.sort_by(|a, b| a.1.cost_m.total_cmp(&b.1.cost_m));
         candidates.truncate(config.beam);
+        // A re-anchored state: the estimated pose at the velocity of the estimate's last frame.
+        let anchor = State { q: estimate[f], qdot: velocity(&estimate[f - 1], &estimate[f], dt_s) };
         if candidates.is_empty() {
             // Every candidate diverged: the lineage starts again from the estimate, re-anchored,
             // with no loads for the frame.
-            let state = State { q: estimate[f], qdot: velocity(&estimate[f - 1], &estimate[f], dt_s) };
             let node = Node { parent: 0, pose: estimate[f], loads: Loads::default(), reanchored: true };
-            candidates.push((node, Kept { state, cost_m: kept[0].cost_m, offset_rad: [0.0; DOF_COUNT] }));
+            candidates.push((node, Kept { state: anchor, cost_m: kept[0].cost_m, offset_rad: [0.0; DOF_COUNT] }));
         }
         let mut nodes = Vec::with_capacity(candidates.len());
         kept.clear();
@@ -334,7 +336,7 @@ pub fn resimulate(workers: &mut [ResimulationWorker<'_, '_>], config: &Resimulat
             if marker_distance_m(figure, &node.pose, &estimate[f]) > config.reanchor_distance_m {
                 node.pose = estimate[f];
                 node.reanchored = true;
-                state.state = State { q: estimate[f], qdot: velocity(&estimate[f - 1], &estimate[f], dt_s) };
+                state.state = anchor;
             }
             nodes.push(node);
             kept.push(state);
