@@ -1,10 +1,12 @@
 //! The plausibility metrics measure what they claim on real motion capture: captured walks,
 //! fitted to the figure, stand on the ground (penetration under 5 mm) without skating (under
-//! 0.05 m/s), and the same capture gives the same values at any frame rate.
+//! 0.05 m/s), the same capture gives the same values at any frame rate, and a capture carried
+//! onto a person of another shape (the synthetic benchmarks' truth) skates less than the capture.
 
 use eval::plausibility::{plausibility_of, Plausibility};
 use mocap::{import, ImportOptions, Motion};
 use physics::Scene;
+use rand::SeedableRng;
 use std::path::Path;
 
 /// `path` imported at `fps` (None: its own rate).
@@ -50,5 +52,21 @@ fn whole_captured_walks_stand_still() {
     for walk in ["16_13", "16_15", "16_17", "16_19", "16_47", "16_57"] {
         let path = data.join(format!("mocap/more-cmu/16-snu-30fps/{walk}.bvh"));
         assert_grounded(walk, &own(&capture(&path, None)));
+    }
+}
+
+#[test]
+fn a_capture_carried_onto_another_shape_keeps_its_feet_planted() {
+    let scene = Scene::flat();
+    for (name, path) in [("02_01", "mocap/cmu-asfamc/02/02_01.amc"), ("SNU 16_15", "mocap/bvh/16_15_snu.bvh")] {
+        let motion = capture(&testdata::fixture(path), Some(30.0));
+        let reference = own(&motion);
+        for seed in 1..=3 {
+            let person = synth::jittered_figure(motion.figure(), 0.1, &mut rand_chacha::ChaCha8Rng::seed_from_u64(seed)).unwrap_or_else(|e| panic!("{e}"));
+            let carried = synth::carry_onto(motion.figure(), &person, motion.frames(), 1.0 / 30.0, &scene);
+            let p = plausibility_of(&person, &carried, &motion.times_s(), &scene);
+            assert!(p.skate_m_per_s < 0.02 && p.penetration_mm < 5.0, "{name} on person {seed}: {p:?}");
+            assert!(p.skate_m_per_s < reference.skate_m_per_s, "{name} on person {seed}: {p:?}, the capture: {reference:?}");
+        }
     }
 }

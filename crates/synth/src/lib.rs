@@ -1,17 +1,20 @@
 //! Synthetic benchmark sequences (the paper's §4 renders its test motions the same way): a
 //! walking motion from normative gait curves ([`gait`]), a level walk carried onto a scene's
 //! surface for the stairs experiment of §4.7 ([`terrain`]), and a motion rendered as noisy
-//! silhouettes in calibrated views with its ground truth ([`render`]), optionally with the 2D
-//! keypoints a detector would give ([`keypoints`]). Lengths in m, times in s.
+//! silhouettes in calibrated views with its ground truth ([`render`]) on a person of another
+//! shape ([`retarget`]), optionally with the 2D keypoints a detector would give ([`keypoints`]).
+//! Lengths in m, times in s.
 
 pub mod gait;
 pub mod keypoints;
 pub mod render;
+pub mod retarget;
 pub mod terrain;
 
 pub use gait::normative_walk;
 pub use keypoints::{render_keypoints, KeypointNoise};
 pub use render::{jittered_figure, synthesize, Noise, SynthOptions, SynthSummary};
+pub use retarget::carry_onto;
 pub use terrain::onto_scene;
 
 /// What can go wrong making a sequence.

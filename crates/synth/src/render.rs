@@ -2,9 +2,10 @@
 //! body shape and the flaws of real background subtraction that make a benchmark honest.
 //!
 //! - Shape: the rendered person is the motion's figure with every segment length and limb
-//!   breadth scaled by its own factor drawn from `[1 − jitter, 1 + jitter]`, raised or lowered so
-//!   that its floor is the motion's ([`mocap::floor_height_m`]); the ground truth is that
-//!   person's markers (the tracker does not know the shape).
+//!   breadth scaled by its own factor drawn from `[1 − jitter, 1 + jitter]`, carried onto the
+//!   motion ([`crate::retarget`]: raised or lowered so that its floor is the motion's, its root's
+//!   path corrected so that its planted feet do not slide); the ground truth is that person's
+//!   markers (the tracker does not know the shape).
 //! - Noise `low`: per frame, speckle (0.05 % of pixels flipped to foreground), 3 holes (discs of
 //!   2-4 px radius cleared inside the silhouette), the boundary eroded or dilated by 1 px (even
 //!   odds, or left alone), and with probability 1/2 a shadow blob on the ground under the feet.
@@ -185,18 +186,7 @@ pub fn synthesize(motion: &Motion, cameras: &[Camera], options: &SynthOptions, d
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(options.seed);
     let person = jittered_figure(motion.figure(), options.shape_jitter, &mut rng)?;
     let resampled = motion.resampled(options.fps)?;
-    // The person stands where the motion's figure stood: a shorter leg would float over the
-    // ground, a longer one sink into it.
-    let lift_m = mocap::floor_height_m(motion.figure(), resampled.frames()) - mocap::floor_height_m(&person, resampled.frames());
-    let poses: Vec<body::Q> = resampled
-        .frames()
-        .iter()
-        .map(|q| {
-            let mut q = *q;
-            q[2] += lift_m;
-            q
-        })
-        .collect();
+    let poses = crate::retarget::carry_onto(motion.figure(), &person, resampled.frames(), 1.0 / options.fps, &scene);
     let mut kept: Vec<usize> = (0..resampled.len()).collect();
     if options.noise == Noise::High {
         kept.retain(|&f| f < 2 || !rng.gen_bool(0.1));
