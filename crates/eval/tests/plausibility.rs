@@ -68,5 +68,6 @@ fn a_capture_carried_onto_another_shape_keeps_its_feet_planted() {
             assert!(p.skate_m_per_s < 0.02 && p.penetration_mm < 5.0, "{name} on person {seed}: {p:?}");
             assert!(p.skate_m_per_s < reference.skate_m_per_s, "{name} on person {seed}: {p:?}, the capture: {reference:?}");
         }
+        assert_eq!(synth::carry_onto(motion.figure(), motion.figure(), motion.frames(), 1.0 / 30.0, &scene), motion.frames(), "{name} on its own figure");
     }
 }

@@ -37,8 +37,13 @@ fn ramp_down(value: f64, low: f64, high: f64) -> f64 {
 /// The capture's `poses` (of `captured`, one every `step_s` seconds, in `scene`) on `person`:
 /// lifted by the difference of their floors ([`mocap::floor_height_m`]: a shorter leg would float,
 /// a longer one sink), and with the root's horizontal path corrected so that the sole points the
-/// capture plants hold still on the person.
+/// capture plants hold still on the person. On the capture's own figure, the poses unchanged.
 pub fn carry_onto(captured: &Figure, person: &Figure, poses: &[Q], step_s: f64, scene: &Scene) -> Vec<Q> {
+    if person.dimensions() == captured.dimensions() {
+        // The capture's own figure (no shape jitter): the motion as it is, a simulated one still
+        // a simulation.
+        return poses.to_vec();
+    }
     let floor_m = mocap::floor_height_m(captured, poses);
     let lift_m = floor_m - mocap::floor_height_m(person, poses);
     let soles = |figure: &Figure, q: &Q| {
