@@ -21,6 +21,14 @@ pub enum Filter {
 }
 
 impl Filter {
+    /// Layers per frame (the particle filter's one).
+    pub fn layers(&self) -> usize {
+        match self {
+            Filter::Pf => 1,
+            Filter::Apf { layers } => *layers,
+        }
+    }
+
     /// The filter a prior runs with on `views` views unless told otherwise: with several views
     /// the annealed filter with 3 layers for the physics prior (beyond the paper, whose physics
     /// prior runs in a plain particle filter: its simulated particles are diffused and

@@ -11,7 +11,7 @@ use crate::motion::{MotionModel, MotionState, MotionTools, Step};
 use crate::resampling::{Particle, ParticleSet};
 use crate::streams::Stream;
 use body::random::gaussian;
-use crate::{Filter, TrackConfig, TrackError};
+use crate::{TrackConfig, TrackError};
 use body::{Figure, DOF_COUNT, Q};
 use control::ExemplarDatabase;
 use physics::{PhysicsModel, Scene, Simulator, State};
@@ -61,7 +61,8 @@ pub struct Tracker<'a> {
     motion: MotionModel<'a>,
     sigma: Q,
     likelihood: SilhouetteLikelihood,
-    /// The likelihood of the first `likelihood.coarse_layers` layers, at twice the downscale.
+    /// The likelihood of the first `likelihood.coarse_layers` layers (never the last), at twice the
+    /// downscale.
     coarse: Option<SilhouetteLikelihood>,
     physics: PhysicsModel,
 }
@@ -88,7 +89,8 @@ impl<'a> Tracker<'a> {
         let motion = MotionModel::new(&config, figure, scene, database)?;
         config.validate()?;
         let likelihood = SilhouetteLikelihood::new(&sequence.cameras, config.likelihood);
-        let coarse = (config.likelihood.coarse_layers > 0).then(|| likelihood.coarse(&sequence.cameras));
+        // Only a filter with a layer before its last has a coarse one.
+        let coarse = (config.likelihood.coarse_layers > 0 && config.filter.layers() > 1).then(|| likelihood.coarse(&sequence.cameras));
         // The physics model simulates the physics prior and checks every prior's poses.
         let physics = PhysicsModel::new(figure, scene, &config.physics)?;
         // Every worker simulates (or checks poses) with a simulator of this model: one that
@@ -198,10 +200,7 @@ impl<'a> Tracker<'a> {
         let clock = Instant::now();
         particles.resample(&mut Stream::FrameResampling.rng(seed, f));
         timing.resampling_s += clock.elapsed().as_secs_f64();
-        let layers = match self.config.filter {
-            Filter::Pf => 1,
-            Filter::Apf { layers } => layers,
-        };
+        let layers = self.config.filter.layers();
         let times = &self.sequence.times_s;
         let dt = times[f] - times[f - 1];
         for layer in 0..layers {
@@ -209,7 +208,8 @@ impl<'a> Tracker<'a> {
             let moved = self.move_particles(f, layer, particles.particles(), dt, workers);
             timing.prediction_s += clock.elapsed().as_secs_f64();
             let clock = Instant::now();
-            let coarse = self.coarse.as_ref().filter(|_| layer < self.config.likelihood.coarse_layers);
+            // Never the last layer: the estimate is weighed at the full working resolution.
+            let coarse = self.coarse.as_ref().filter(|_| layer < self.config.likelihood.coarse_layers && layer + 1 < layers);
             let log_weights: Vec<f64> = moved
                 .par_chunks(PARTICLES_PER_WORKER)
                 .enumerate()

@@ -48,9 +48,16 @@ pub struct LikelihoodConfig {
     /// an outlier. 10 px is about BlazePose's accuracy on the demo's 1920-px-tall views (1-2 %
     /// of a body 700-900 px tall).
     pub keypoint_scale_px: f64,
-    /// The first this many layers of each frame (the annealed filter's; the particle filter has
-    /// one) are weighed at twice `downscale`: a quarter of the pixels, so fewer rows to fill and
-    /// compare, for the same outlines. 0: every layer at `downscale`.
+    /// The first this many layers of each frame, never its last (so the particle filter, with
+    /// one layer, is never coarse), are weighed at twice `downscale`: a quarter of the pixels, so
+    /// fewer rows to fill and compare, for the same outlines (the coupled likelihood 37 % cheaper,
+    /// see the README's benchmarks). 0: every layer at `downscale`. 1 by default, chosen on the
+    /// development walks CMU 02_01 and 16_11 (cross-subject, 4 views, 250 particles, seeds 1-3;
+    /// mm from the truth, 16_11 / 02_01) among 0, 1 and 2: the physics APF 3 59.4 / 45.9, 52.3 /
+    /// 46.6 and 57.3 / 46.0; the mocap APF 5 92.0 / 44.7, 91.2 / 45.0 and 76.2 ± 17.4 / 45.4; the
+    /// smooth APF 5 94.4 / 94.1, 88.4 / 87.3 and 84.3 / 88.9. One coarse layer is better or level
+    /// for every method; two is better still for the APF 5 methods (the mocap prior's 16_11 by
+    /// one seed of three) but worse for the physics APF 3.
     pub coarse_layers: usize,
 }
 
@@ -84,7 +91,7 @@ pub fn downscale_for(largest_side_px: u32) -> u32 {
 
 impl Default for LikelihoodConfig {
     fn default() -> Self {
-        LikelihoodConfig { alpha: 0.5, temperature: 0.05, downscale: 2, keypoint_weight: 0.5, keypoint_scale_px: 10.0, coarse_layers: 0 }
+        LikelihoodConfig { alpha: 0.5, temperature: 0.05, downscale: 2, keypoint_weight: 0.5, keypoint_scale_px: 10.0, coarse_layers: 1 }
     }
 }
 
