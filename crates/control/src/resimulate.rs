@@ -233,6 +233,57 @@ struct Node {
     reanchored: bool,
 }
 
+/// The kept states' lineages, frame by frame: the frames that every kept lineage shares are
+/// settled (they are the output's, whichever state wins at the end) and kept once, so that a long
+/// estimate holds about one node a frame rather than one per kept state.
+#[derive(Default)]
+struct Lineages {
+    /// The output lineage's frames from the first simulated one, as far as it is settled.
+    settled: Vec<Node>,
+    /// The frames after those, each the kept states' nodes in the order of `kept` at that frame
+    /// (the first's parents are all the last settled node).
+    open: std::collections::VecDeque<Vec<Node>>,
+}
+
+impl Lineages {
+    /// Adds a frame's kept nodes, then settles the frames up to the last one all of them descend
+    /// from a single node of.
+    fn push(&mut self, nodes: Vec<Node>) {
+        self.open.push_back(nodes);
+        let mut alive: Vec<usize> = (0..self.open.back().map_or(0, Vec::len)).collect();
+        for depth in (0..self.open.len()).rev() {
+            if let [single] = alive[..] {
+                // Frame `depth` has one ancestor of every kept state: it and all before it are settled.
+                let mut lineage = Vec::with_capacity(depth + 1);
+                let mut index = single;
+                for nodes in self.open.range(..=depth).rev() {
+                    lineage.push(nodes[index]);
+                    index = nodes[index].parent;
+                }
+                self.settled.extend(lineage.into_iter().rev());
+                self.open.drain(..=depth);
+                return;
+            }
+            let nodes = &self.open[depth];
+            alive = alive.iter().map(|&i| nodes[i].parent).collect();
+            alive.sort_unstable();
+            alive.dedup();
+        }
+    }
+
+    /// The whole lineage of the kept state `best` of the last frame, from the first simulated frame.
+    fn finish(mut self, best: usize) -> Vec<Node> {
+        let mut open = Vec::with_capacity(self.open.len());
+        let mut index = best;
+        for nodes in self.open.iter().rev() {
+            open.push(nodes[index]);
+            index = nodes[index].parent;
+        }
+        self.settled.extend(open.into_iter().rev());
+        self.settled
+    }
+}
+
 /// A kept state at the end of a frame, with its lineage's summed cost (m).
 struct Kept {
     state: State,
@@ -266,8 +317,8 @@ pub fn resimulate(workers: &mut [ResimulationWorker<'_, '_>], config: &Resimulat
     };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut kept = vec![Kept { state: State { q: *first, qdot: start_velocity }, cost_m: 0.0, offset_rad: [0.0; DOF_COUNT] }];
-    // Per frame after the first, the kept states' frames, in the order of `kept` at that frame.
-    let mut history: Vec<Vec<Node>> = Vec::with_capacity(estimate.len());
+    // Per frame after the first, the kept states' frames.
+    let mut history = Lineages::default();
     // The pelvis's target position of the previous frame (the smoothed estimate's), m.
     let start = smoothed(estimate, 0, config.smoothing_frames);
     let mut before_m = Vector3::new(start[0], start[1], start[2]);
@@ -343,15 +394,8 @@ pub fn resimulate(workers: &mut [ResimulationWorker<'_, '_>], config: &Resimulat
         }
         history.push(nodes);
     }
-    // The lineage of the cheapest state at the end (the first kept: they are sorted), read back.
-    let mut lineage = Vec::with_capacity(history.len());
-    let mut index = 0;
-    for nodes in history.iter().rev() {
-        let node = nodes[index];
-        lineage.push(node);
-        index = node.parent;
-    }
-    lineage.reverse();
+    // The lineage of the cheapest state at the end (the first kept: they are sorted).
+    let lineage = history.finish(0);
     let mut poses = vec![*first];
     let mut reanchored_frames = Vec::new();
     for (f, node) in (1..).zip(&lineage) {
@@ -377,6 +421,31 @@ mod tests {
         let mut workers = ResimulationWorker::pool(&model, ControllerConfig::default(), 2).unwrap();
         let times_s: Vec<f64> = (0..frames).map(|f| f as f64 / 30.0).collect();
         test(&figure, &mut workers, vec![figure.neutral_pose(); frames], &times_s);
+    }
+
+    #[test]
+    fn lineages_settle_the_frames_every_kept_state_shares_and_read_back_the_winner() {
+        // Three kept states a frame; frame k's node i descends from node `parents[k][i]` of
+        // frame k − 1, its pose's first angle naming it (10 k + i).
+        let parents: [[usize; 3]; 6] = [[0, 0, 0], [0, 1, 2], [1, 1, 2], [0, 0, 1], [1, 1, 1], [2, 0, 1]];
+        let node = |k: usize, i: usize| {
+            let mut pose = [0.0; DOF_COUNT];
+            pose[0] = (10 * k + i) as f64;
+            Node { parent: parents[k][i], pose, loads: Loads::default(), reanchored: false }
+        };
+        let mut lineages = Lineages::default();
+        let mut settled = Vec::new();
+        for k in 0..parents.len() {
+            lineages.push((0..3).map(|i| node(k, i)).collect());
+            settled.push(lineages.settled.len());
+        }
+        // Frame 3's nodes all descend from frame 1's node 1 (through frame 2's nodes 0 and 1),
+        // frame 4's from frame 3's node 1: frames 0-1, then 0-3 are settled.
+        assert_eq!(settled, vec![0, 0, 0, 2, 4, 4]);
+        assert_eq!(lineages.open.len(), 2);
+        // The read-back of frame 5's node 2, by hand: 5:2 ← 4:1 ← 3:1 ← 2:0 ← 1:1 ← 0:1.
+        let names: Vec<f64> = lineages.finish(2).iter().map(|n| n.pose[0]).collect();
+        assert_eq!(names, vec![1.0, 11.0, 20.0, 31.0, 41.0, 52.0]);
     }
 
     #[test]
