@@ -6,7 +6,7 @@
 #   scripts/cross-subject.sh [DATA_DIR] [OUT_DIR]
 # DATA_DIR defaults to ../shared/data, OUT_DIR to out/cross-subject. Needs `make build` first (or
 # the binary named by $DYNATRACK).
-# About 30 minutes on 2 cores. Extra tracker settings (TOML lines, e.g. "noise_scale = 0.7") come
+# About 15-40 minutes on 2 cores (12 last round, 42 this round beside another job). Extra tracker settings (TOML lines, e.g. "noise_scale = 0.7") come
 # from $TRACK_CONFIG. LEARNED_SOLE=1 stands every figure on the sole learned from its training
 # motions (replay and predict `--learned-sole`, the tracker `learn_sole = true`).
 #
