@@ -254,13 +254,7 @@ impl Lineages {
         for depth in (0..self.open.len()).rev() {
             if let [single] = alive[..] {
                 // Frame `depth` has one ancestor of every kept state: it and all before it are settled.
-                let mut lineage = Vec::with_capacity(depth + 1);
-                let mut index = single;
-                for nodes in self.open.range(..=depth).rev() {
-                    lineage.push(nodes[index]);
-                    index = nodes[index].parent;
-                }
-                self.settled.extend(lineage.into_iter().rev());
+                self.settled.extend(read_back(self.open.range(..=depth), single));
                 self.open.drain(..=depth);
                 return;
             }
@@ -273,15 +267,25 @@ impl Lineages {
 
     /// The whole lineage of the kept state `best` of the last frame, from the first simulated frame.
     fn finish(mut self, best: usize) -> Vec<Node> {
-        let mut open = Vec::with_capacity(self.open.len());
-        let mut index = best;
-        for nodes in self.open.iter().rev() {
-            open.push(nodes[index]);
-            index = nodes[index].parent;
-        }
-        self.settled.extend(open.into_iter().rev());
+        self.settled.extend(read_back(self.open.iter(), best));
         self.settled
     }
+}
+
+/// The lineage through consecutive `frames` (each the kept states' nodes) of node `last` of the
+/// last frame, in frame order.
+fn read_back<'n>(frames: impl DoubleEndedIterator<Item = &'n Vec<Node>>, last: usize) -> Vec<Node> {
+    let mut index = last;
+    let mut lineage: Vec<Node> = frames
+        .rev()
+        .map(|nodes| {
+            let node = nodes[index];
+            index = node.parent;
+            node
+        })
+        .collect();
+    lineage.reverse();
+    lineage
 }
 
 /// A kept state at the end of a frame, with its lineage's summed cost (m).

@@ -107,6 +107,12 @@ impl Default for TrackConfig {
 }
 
 impl TrackConfig {
+    /// Whether annealing layer `layer` (from 0) is weighed at the coarse resolution: one of the
+    /// first `likelihood.coarse_layers`, and never the last (the particle filter's one).
+    pub fn coarse_layer(&self, layer: usize) -> bool {
+        layer < self.likelihood.coarse_layers && layer + 1 < self.filter.layers()
+    }
+
     /// Defaults for a prior, a filter and a number of views.
     pub fn new(prior: Prior, filter: Filter, views: usize) -> Self {
         TrackConfig {

@@ -61,8 +61,7 @@ pub struct Tracker<'a> {
     motion: MotionModel<'a>,
     sigma: Q,
     likelihood: SilhouetteLikelihood,
-    /// The likelihood of the first `likelihood.coarse_layers` layers (never the last), at twice the
-    /// downscale.
+    /// The likelihood of the coarse layers ([`TrackConfig::coarse_layer`]), at twice the downscale.
     coarse: Option<SilhouetteLikelihood>,
     physics: PhysicsModel,
 }
@@ -89,8 +88,7 @@ impl<'a> Tracker<'a> {
         let motion = MotionModel::new(&config, figure, scene, database)?;
         config.validate()?;
         let likelihood = SilhouetteLikelihood::new(&sequence.cameras, config.likelihood);
-        // Only a filter with a layer before its last has a coarse one.
-        let coarse = (config.likelihood.coarse_layers > 0 && config.filter.layers() > 1).then(|| likelihood.coarse(&sequence.cameras));
+        let coarse = config.coarse_layer(0).then(|| likelihood.coarse(&sequence.cameras));
         // The physics model simulates the physics prior and checks every prior's poses.
         let physics = PhysicsModel::new(figure, scene, &config.physics)?;
         // Every worker simulates (or checks poses) with a simulator of this model: one that
@@ -208,8 +206,7 @@ impl<'a> Tracker<'a> {
             let moved = self.move_particles(f, layer, particles.particles(), dt, workers);
             timing.prediction_s += clock.elapsed().as_secs_f64();
             let clock = Instant::now();
-            // Never the last layer: the estimate is weighed at the full working resolution.
-            let coarse = self.coarse.as_ref().filter(|_| layer < self.config.likelihood.coarse_layers && layer + 1 < layers);
+            let coarse = self.coarse.as_ref().filter(|_| self.config.coarse_layer(layer));
             let log_weights: Vec<f64> = moved
                 .par_chunks(PARTICLES_PER_WORKER)
                 .enumerate()
