@@ -114,7 +114,7 @@ for test in "${tests[@]}"; do
 done
 # The plausibility of the same runs (means over seeds), with the ground truth's at the tracks'
 # frame times, held to the same contacts.
-printf '\n| test | output | abs (mm) | penetration (mm) | floating (mm) | flight (s) | foot skate (m/s) | jitter (m/s³) | re-anchorings |\n|---|---|---|---|---|---|---|---|---|\n'
+printf '\n| test | output | abs (mm) | penetration (mm) | floating (mm) | flight (s) | foot skate (m/s) | skate, own contacts (m/s) | standing, own contacts | jitter (m/s³) | re-anchorings |\n|---|---|---|---|---|---|---|---|---|---|---|\n'
 for test in "${tests[@]}"; do
     IFS=: read -r _ trial _ _ <<<"$test"
     for method in "${methods[@]}" "physics pf 1 mean truth"; do
@@ -130,7 +130,7 @@ method = "%s %s" % (prior, "PF" if filtering == "pf1" else "APF " + filtering[3:
 name = "ground truth" if truth else method + (", simulated" if estimate == "simulated" else "")
 abs_mm = "0" if truth else "%.1f" % statistics.mean(r["abs_mm"]["mean"] for r in runs)
 reanchors = "%.1f" % statistics.mean(r["reanchors"] for r in runs) if not truth and "reanchors" in runs[0] else ""
-print("| %s | %s | %s | %.1f | %.1f | %.2f | %.3f | %.0f | %s |" % (trial, name, abs_mm, mean("penetration_mm"), mean("float_mm"), mean("flight_s"), mean("skate_m_per_s"), mean("jitter_m_per_s3"), reanchors))
+print("| %s | %s | %s | %.1f | %.1f | %.2f | %.3f | %.3f | %.0f %% | %.0f | %s |" % (trial, name, abs_mm, mean("penetration_mm"), mean("float_mm"), mean("flight_s"), mean("skate_m_per_s"), mean("own_skate_m_per_s"), 100 * mean("own_stance_share"), mean("jitter_m_per_s3"), reanchors))
 PY
     done
 done

@@ -110,7 +110,9 @@ class Track:
     ``frames``: float64 (N, 31); ``times``: (N,) s; ``metrics``: ``abs_mm`` and ``rel_mm``
     (``mean``, ``std`` of the 15-marker errors, mm; None without ground truth);
     ``plausibility`` and ``truth_plausibility`` (the truth's at the same times; None without one):
-    ``penetration_mm``, ``float_mm``, ``flight_s``, ``skate_m_per_s``, ``jitter_m_per_s3``;
+    ``penetration_mm``, ``float_mm``, ``flight_s``, ``skate_m_per_s`` (held to the truth's
+    contacts where there is a truth), ``own_skate_m_per_s`` and ``own_stance_share`` (over the
+    motion's own contacts), ``jitter_m_per_s3``;
     ``timing``: seconds per part of the filter; ``seconds``, ``frames_per_s``: wall time;
     ``figure``: the tracker's figure; ``config``: the settings it ran with; ``kinetics``: the
     mean re-simulated's loads summarized, as ``track --json``'s; ``reanchors``: with the simulated

@@ -92,7 +92,7 @@ def test_track_gives_the_command_lines_track(data, tmp_path):
     track = dynatrack.track(data["a"], prior="smooth", filter="pf", particles=PARTICLES, seed=3, out=out)
     n = len(track.times)
     assert track.frames.shape == (n, 31) and track.markers().shape == (n, 15, 3)
-    assert set(track.plausibility) == {"penetration_mm", "float_mm", "flight_s", "skate_m_per_s", "jitter_m_per_s3"}
+    assert set(track.plausibility) == {"penetration_mm", "float_mm", "flight_s", "skate_m_per_s", "own_skate_m_per_s", "own_stance_share", "jitter_m_per_s3"}
     assert track.config["seed"] == 3 and track.config["particles"] == PARTICLES
     summary = cli_json("track", str(data["a"]), "--prior", "smooth", "--filter", "pf", "--particles", str(PARTICLES), "--seed", "3", "--out", str(tmp_path / "cli"))
     assert track.metrics["abs_mm"] == summary["abs_mm"] and track.plausibility == summary["plausibility"]

@@ -26,7 +26,11 @@
 //!   point is when the contact starts to where it is when it ends, summed, over the contacts'
 //!   summed duration: how fast a planted foot slides. (A planted foot trembling in place is
 //!   jitter, not skate: measured frame to frame, the tremor of a 60 Hz motion-capture fit alone
-//!   made 0.07 m/s.)
+//!   made 0.07 m/s.) Held to the truth's contacts, a track also "skates" by its own errors: a
+//!   foot planted a frame late, or a planted foot whose estimate wanders by a few centimetres,
+//!   slides by them. So the skate over the motion's own contacts is reported too, with the share
+//!   of the time it stands on one (the literature's sliding of the feet the estimate itself
+//!   plants; a motion that never plants a foot has no own skate, and its stance share says so).
 //! - Jitter (m/s³): the magnitude of the third time derivative of every marker's position (third
 //!   differences of the samples), averaged over markers and samples.
 //!
@@ -72,8 +76,16 @@ pub struct Plausibility {
     pub float_mm: f64,
     /// Time in flight, s.
     pub flight_s: f64,
-    /// Mean horizontal slide of sole points in contact, m/s.
+    /// Mean horizontal slide of sole points in contact, m/s (over the truth's contacts when there
+    /// is a truth, else the motion's own).
     pub skate_m_per_s: f64,
+    /// Mean horizontal slide of sole points over the motion's own contacts, m/s (the same as
+    /// `skate_m_per_s` when there is no truth).
+    #[serde(default)]
+    pub own_skate_m_per_s: f64,
+    /// Share of the time some sole point is in one of the motion's own contacts (0-1).
+    #[serde(default)]
+    pub own_stance_share: f64,
     /// Mean magnitude of the markers' third time derivative, m/s³.
     pub jitter_m_per_s3: f64,
 }
@@ -88,6 +100,8 @@ impl Plausibility {
             float_mm: sum(|p| p.float_mm),
             flight_s: sum(|p| p.flight_s),
             skate_m_per_s: sum(|p| p.skate_m_per_s),
+            own_skate_m_per_s: sum(|p| p.own_skate_m_per_s),
+            own_stance_share: sum(|p| p.own_stance_share),
             jitter_m_per_s3: sum(|p| p.jitter_m_per_s3),
         }
     }
@@ -178,6 +192,37 @@ impl Contacts {
         Contacts { contacts, flight }
     }
 
+    /// The horizontal distance the sole points slide over these contacts, m, and the contacts'
+    /// summed duration, s.
+    fn slide(&self, samples: &MarkerSamples) -> (f64, f64) {
+        let (mut slide_m, mut contact_steps) = (0.0, 0usize);
+        for (&s, runs) in SOLE_POINTS.iter().zip(&self.contacts) {
+            for &(first, last) in runs {
+                slide_m += (samples.markers[last][s] - samples.markers[first][s]).xy().norm();
+                contact_steps += last - first;
+            }
+        }
+        (slide_m, contact_steps as f64 * EVALUATION_STEP_S)
+    }
+
+    /// How fast the sole points slide over these contacts, m/s (0 without contacts).
+    fn skate_m_per_s(&self, samples: &MarkerSamples) -> f64 {
+        match self.slide(samples) {
+            (_, duration_s) if duration_s == 0.0 => 0.0,
+            (slide_m, duration_s) => slide_m / duration_s,
+        }
+    }
+
+    /// The share of the steps from one sample to the next in which some sole point is in contact.
+    fn stance_share(&self) -> f64 {
+        let [left, right] = self.foot_stance();
+        let steps = left.len();
+        if steps == 0 {
+            return 0.0;
+        }
+        left.iter().zip(&right).filter(|(l, r)| **l || **r).count() as f64 / steps as f64
+    }
+
     /// Per foot (left, right), per step from sample k to k + 1, whether its toe or its heel is
     /// in contact.
     pub fn foot_stance(&self) -> [Vec<bool>; 2] {
@@ -186,13 +231,15 @@ impl Contacts {
     }
 }
 
-/// The metrics of a motion's samples in `scene`, with `contacts` (detected on samples of the same
-/// times: the motion's own, or its truth's).
-pub fn plausibility(samples: &MarkerSamples, scene: &Scene, contacts: &Contacts) -> Plausibility {
+/// The metrics of a motion's samples in `scene`, held to the truth's `contacts` and flight when
+/// given (detected on samples of the same times), else to the motion's own.
+pub fn plausibility(samples: &MarkerSamples, scene: &Scene, truth_contacts: Option<&Contacts>) -> Plausibility {
     let markers = &samples.markers;
     if markers.is_empty() {
         return Plausibility::default();
     }
+    let own = Contacts::detect(samples, scene);
+    let contacts = truth_contacts.unwrap_or(&own);
     let height = |p: &Vector3<f64>| p.z - scene.support_height_m(p.x, p.y);
     let mean = |values: &mut dyn Iterator<Item = f64>| {
         let (sum, count) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
@@ -208,35 +255,29 @@ pub fn plausibility(samples: &MarkerSamples, scene: &Scene, contacts: &Contacts)
         (lowest - CONTACT_HEIGHT_M).max(0.0)
     }));
     let flight_steps = contacts.flight.iter().filter(|&&flying| flying).count();
-    let (mut slide_m, mut contact_steps) = (0.0, 0usize);
-    for (&s, runs) in SOLE_POINTS.iter().zip(&contacts.contacts) {
-        for &(first, last) in runs {
-            slide_m += (markers[last][s] - markers[first][s]).xy().norm();
-            contact_steps += last - first;
-        }
-    }
     let jitter = mean(&mut markers.windows(4).flat_map(|w| (0..w[0].len()).map(move |m| (w[3][m] - 3.0 * w[2][m] + 3.0 * w[1][m] - w[0][m]).norm())));
     Plausibility {
         penetration_mm: 1000.0 * penetration,
         float_mm: 1000.0 * float,
         flight_s: flight_steps as f64 * EVALUATION_STEP_S,
-        skate_m_per_s: if contact_steps == 0 { 0.0 } else { slide_m / (contact_steps as f64 * EVALUATION_STEP_S) },
+        skate_m_per_s: contacts.skate_m_per_s(samples),
+        own_skate_m_per_s: own.skate_m_per_s(samples),
+        own_stance_share: own.stance_share(),
         jitter_m_per_s3: jitter / EVALUATION_STEP_S.powi(3),
     }
 }
 
 /// The metrics of poses of `figure` at `times_s` in `scene`, with their own contacts.
 pub fn plausibility_of(figure: &Figure, poses: &[Q], times_s: &[f64], scene: &Scene) -> Plausibility {
-    let samples = MarkerSamples::of_poses(figure, poses, times_s);
-    plausibility(&samples, scene, &Contacts::detect(&samples, scene))
+    plausibility(&MarkerSamples::of_poses(figure, poses, times_s), scene, None)
 }
 
 /// The metrics of a track (poses of `figure`) and of its truth (`truth_poses` of `truth_figure`,
-/// at the same `times_s`), both with the truth's contacts: `(track, truth)`.
+/// at the same `times_s`), both held to the truth's contacts: `(track, truth)`.
 pub fn plausibility_against(figure: &Figure, poses: &[Q], truth_figure: &Figure, truth_poses: &[Q], times_s: &[f64], scene: &Scene) -> (Plausibility, Plausibility) {
     let truth = MarkerSamples::of_poses(truth_figure, truth_poses, times_s);
     let contacts = Contacts::detect(&truth, scene);
-    (plausibility(&MarkerSamples::of_poses(figure, poses, times_s), scene, &contacts), plausibility(&truth, scene, &contacts))
+    (plausibility(&MarkerSamples::of_poses(figure, poses, times_s), scene, Some(&contacts)), plausibility(&truth, scene, Some(&contacts)))
 }
 
 #[cfg(test)]
@@ -268,6 +309,7 @@ mod tests {
         let t = times(30.0, 1.0);
         let p = plausibility_of(&figure, &moved(&figure, &t, |_| [0.0; 3]), &t, &Scene::flat());
         assert!(p.penetration_mm == 0.0 && p.float_mm == 0.0 && p.flight_s == 0.0 && p.skate_m_per_s == 0.0 && p.jitter_m_per_s3 < 1e-6, "{p:?}");
+        assert!(p.own_skate_m_per_s == 0.0 && p.own_stance_share == 1.0, "{p:?}");
     }
 
     #[test]
@@ -280,6 +322,7 @@ mod tests {
         // Hovering 10 cm up: 70 mm beyond the contact height, and no flight (nothing falls).
         let hovering = plausibility_of(&figure, &moved(&figure, &t, |_| [0.0, 0.0, 0.1]), &t, &scene);
         assert!((hovering.float_mm - 70.0).abs() < 1e-6 && hovering.flight_s == 0.0 && hovering.skate_m_per_s == 0.0, "{hovering:?}");
+        assert_eq!(hovering.own_stance_share, 0.0, "{hovering:?}");
         // Dropped from 1 m for 0.4 s: in free fall all the way, not floating (13 samples of 1/30 s).
         let drop = times(60.0, 0.4);
         let falling = plausibility_of(&figure, &moved(&figure, &drop, |t| [0.0, 0.0, 1.0 - 0.5 * GRAVITY_M_S2 * t * t]), &drop, &scene);
@@ -294,6 +337,7 @@ mod tests {
             let t = times(fps, 1.0);
             let skating = plausibility_of(&figure, &moved(&figure, &t, |t| [0.4 * t, 0.0, 0.0]), &t, &scene);
             assert!((skating.skate_m_per_s - 0.4).abs() < 1e-9 && skating.jitter_m_per_s3 < 1e-6, "{fps} Hz: {skating:?}");
+            assert_eq!(skating.own_skate_m_per_s, skating.skate_m_per_s, "{fps} Hz: {skating:?}");
         }
     }
 
@@ -308,6 +352,14 @@ mod tests {
         assert_eq!(plausibility_of(&figure, &restless, &t, &scene).skate_m_per_s, 0.0);
         let (track, truth) = plausibility_against(&figure, &restless, &figure, &planted, &t, &scene);
         assert!((track.skate_m_per_s - 0.3).abs() < 1e-9 && truth.skate_m_per_s == 0.0, "{track:?} {truth:?}");
+        // By its own contacts it stands on none, so it has no own skate.
+        assert!(track.own_skate_m_per_s == 0.0 && track.own_stance_share == 0.0, "{track:?}");
+        // A track that swings its feet for half a second and plants them 0.3 m on, holding them
+        // still, slides against the truth's contacts and not on its own.
+        let late = moved(&figure, &t, |t| if t < 0.5 { [0.6 * t, 0.0, 0.1] } else { [0.3, 0.0, 0.0] });
+        let (late, _) = plausibility_against(&figure, &late, &figure, &planted, &t, &scene);
+        assert!((late.skate_m_per_s - 0.3).abs() < 1e-9 && late.own_skate_m_per_s == 0.0, "{late:?}");
+        assert!((late.own_stance_share - 0.5).abs() < 0.05, "{late:?}");
         assert!(track.jitter_m_per_s3 > 100.0, "{track:?}");
     }
 
@@ -317,7 +369,7 @@ mod tests {
         let t: Vec<f64> = times(30.0, 1.0).into_iter().enumerate().filter(|(f, _)| f % 3 != 1).map(|(_, t)| t).collect();
         let skating = plausibility_of(&figure, &moved(&figure, &t, |t| [0.4 * t, 0.0, 0.0]), &t, &scene);
         assert!((skating.skate_m_per_s - 0.4).abs() < 1e-9, "{skating:?}");
-        let p = Plausibility { penetration_mm: 1.0, float_mm: 2.0, flight_s: 3.0, skate_m_per_s: 4.0, jitter_m_per_s3: 5.0 };
+        let p = Plausibility { penetration_mm: 1.0, float_mm: 2.0, flight_s: 3.0, skate_m_per_s: 4.0, own_skate_m_per_s: 1.0, own_stance_share: 0.5, jitter_m_per_s3: 5.0 };
         assert_eq!(Plausibility::mean(&[p, Plausibility::default()]).skate_m_per_s, 2.0);
     }
 }

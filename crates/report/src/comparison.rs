@@ -32,11 +32,12 @@ pub struct ComparisonRow {
     pub frames_per_s: f64,
 }
 
-/// The plausibility cells of a row: penetration, floating, flight, skate, jitter.
+/// The plausibility cells of a row: penetration, floating, flight, skate (held to the truth's
+/// contacts where there is one, then on the motion's own), jitter.
 fn plausibility_cells(p: &Plausibility) -> String {
     format!(
-        "<td>{:.1}</td><td>{:.1}</td><td>{:.2}</td><td>{:.3}</td><td>{:.0}</td>",
-        p.penetration_mm, p.float_mm, p.flight_s, p.skate_m_per_s, p.jitter_m_per_s3
+        "<td>{:.1}</td><td>{:.1}</td><td>{:.2}</td><td>{:.3}</td><td>{:.3}</td><td>{:.0}</td>",
+        p.penetration_mm, p.float_mm, p.flight_s, p.skate_m_per_s, p.own_skate_m_per_s, p.jitter_m_per_s3
     )
 }
 
@@ -52,7 +53,7 @@ pub fn comparison_page(title: &str, intro: &str, rows: &[ComparisonRow]) -> Stri
             sequences.push(&row.sequence);
         }
     }
-    let header = "<tr><th>method</th><th>abs error (mm)</th><th>rel error (mm)</th><th>reprojection (px)</th><th>penetration (mm)</th><th>floating (mm)</th><th>flight (s)</th><th>foot skate (m/s)</th><th>jitter (m/s³)</th><th>frames/s</th><th>overlay</th></tr>\n";
+    let header = "<tr><th>method</th><th>abs error (mm)</th><th>rel error (mm)</th><th>reprojection (px)</th><th>penetration (mm)</th><th>floating (mm)</th><th>flight (s)</th><th>foot skate (m/s)</th><th>foot skate, own contacts (m/s)</th><th>jitter (m/s³)</th><th>frames/s</th><th>overlay</th></tr>\n";
     let mean_std = |v: Option<(f64, f64)>| v.map_or("–".into(), |(m, s)| format!("{m:.1} ± {s:.1}"));
     for sequence in sequences {
         let of_sequence: Vec<&ComparisonRow> = rows.iter().filter(|r| r.sequence == sequence).collect();
@@ -86,7 +87,7 @@ mod tests {
     use super::*;
 
     fn plausibility(skate: f64) -> Plausibility {
-        Plausibility { penetration_mm: 1.0, float_mm: 2.0, flight_s: 0.0, skate_m_per_s: skate, jitter_m_per_s3: 100.0 }
+        Plausibility { penetration_mm: 1.0, float_mm: 2.0, flight_s: 0.0, skate_m_per_s: skate, own_skate_m_per_s: skate, own_stance_share: 0.9, jitter_m_per_s3: 100.0 }
     }
 
     #[test]
@@ -115,7 +116,7 @@ mod tests {
         let walk = page.find("<h2>walk</h2>").unwrap();
         let (truth, b) = (page[walk..].find("0.040").unwrap(), page[walk..].find("walk/b/report.html").unwrap());
         assert!(truth < b, "the truth's row comes first");
-        assert!(page.contains("<td>50.0 ± 1.0</td><td>48.0 ± 1.0</td><td>–</td><td>1.0</td><td>2.0</td><td>0.00</td><td>0.250</td><td>100</td><td>10.0</td>"));
+        assert!(page.contains("<td>50.0 ± 1.0</td><td>48.0 ± 1.0</td><td>–</td><td>1.0</td><td>2.0</td><td>0.00</td><td>0.250</td><td>0.250</td><td>100</td><td>10.0</td>"));
         // A real video's row: no ground truth, its reprojection against the keypoints.
         assert!(page.contains("<td>–</td><td>–</td><td>38.2</td><td>1.0</td>"), "{page}");
     }

@@ -164,11 +164,13 @@ fn plausibility_section(input: &ReportInput) -> String {
     }
     html.push_str("</tr>\n");
     type Row = (&'static str, fn(&Plausibility) -> String);
-    let rows: [Row; 5] = [
+    let rows: [Row; 7] = [
         ("ground penetration", |p| format!("{:.1} mm", p.penetration_mm)),
         ("floating", |p| format!("{:.1} mm", p.float_mm)),
         ("flight", |p| format!("{:.2} s", p.flight_s)),
         ("foot skate", |p| format!("{:.3} m/s", p.skate_m_per_s)),
+        ("foot skate on its own contacts", |p| format!("{:.3} m/s", p.own_skate_m_per_s)),
+        ("time standing on its own contacts", |p| format!("{:.0} %", 100.0 * p.own_stance_share)),
         ("jitter", |p| format!("{:.0} m/s³", p.jitter_m_per_s3)),
     ];
     for (name, cell) in rows {

@@ -108,7 +108,7 @@ pub fn reprojection_line(r: &vision::Reprojection) -> String {
 /// Plausibility metrics on one line, in their units.
 pub fn plausibility_line(p: &eval::plausibility::Plausibility) -> String {
     format!(
-        "penetration {:.1} mm, floating {:.1} mm, flight {:.2} s, foot skate {:.3} m/s, jitter {:.0} m/s³",
-        p.penetration_mm, p.float_mm, p.flight_s, p.skate_m_per_s, p.jitter_m_per_s3
+        "penetration {:.1} mm, floating {:.1} mm, flight {:.2} s, foot skate {:.3} m/s (on its own contacts {:.3} m/s, standing on them {:.0} % of the time), jitter {:.0} m/s³",
+        p.penetration_mm, p.float_mm, p.flight_s, p.skate_m_per_s, p.own_skate_m_per_s, 100.0 * p.own_stance_share, p.jitter_m_per_s3
     )
 }
