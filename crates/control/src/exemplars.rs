@@ -60,6 +60,19 @@ pub struct RegressionConfig {
     /// Following ([`ExemplarDatabase::follow`]): the followed exemplar's successor is kept while
     /// its distance is at most this multiple of the nearest exemplar's.
     pub switch_ratio: f64,
+    /// A dynamic pose whose nearest exemplar is farther than this (the distance of eq. 4, in
+    /// the whitened features' standard deviations) is unlike every training motion, and the
+    /// regression proposes the pose itself (the smooth prior's expectation: the noise explores)
+    /// instead of a blend of exemplars that do not apply; 0: never (the paper). See
+    /// [`ExemplarDatabase::predict`].
+    ///
+    /// 10 is the smallest of 8, 10 and 12 that leaves the tracks of the development walks (CMU
+    /// 02_01 and 16_11 across people, physics APF 3 and mocap APF 5, seeds 1-3) unchanged: their
+    /// particles' nearest exemplars lie at 2-7 (median about 3); at 8 the physics APF 3 on 16_11
+    /// went from 52.3 to 57.9 mm. On the Pose2Sim demo's balancing movement, which no training
+    /// motion resembles (nearest distances 4-18, median 7), it is what lets the exemplar priors
+    /// track (see the README's real video).
+    pub unfamiliar_distance: f64,
 }
 
 impl RegressionConfig {
@@ -71,13 +84,14 @@ impl RegressionConfig {
         bounds::positive(&format!("{section}.kernel_scale"), self.kernel_scale, 1e3)?;
         bounds::within(&format!("{section}.follow_share"), self.follow_share, 0.0, 1.0)?;
         bounds::within(&format!("{section}.switch_ratio"), self.switch_ratio, 1.0, 1e3)?;
+        bounds::within(&format!("{section}.unfamiliar_distance"), self.unfamiliar_distance, 0.0, 1e6)?;
         Ok(())
     }
 }
 
 impl Default for RegressionConfig {
     fn default() -> Self {
-        RegressionConfig { w: 0.9, k: 8, kernel_scale: 0.5, mirror: false, follow_share: 0.3, switch_ratio: 1.5 }
+        RegressionConfig { w: 0.9, k: 8, kernel_scale: 0.5, mirror: false, follow_share: 0.3, switch_ratio: 1.5, unfamiliar_distance: 10.0 }
     }
 }
 
@@ -351,10 +365,14 @@ impl ExemplarDatabase {
     /// The desired next pose q_d for a dynamic pose (eq. 3), in its global frame, for a figure
     /// whose ground is at height `ground_m` (the training motions' is at z = 0): the root height
     /// is taken above that ground, and q_d put back on it, so that a walk up a step is matched to
-    /// level walking.
+    /// level walking. A dynamic pose unlike every exemplar
+    /// ([`RegressionConfig::unfamiliar_distance`]) gets itself.
     pub fn predict(&self, q: &Q, qdot: &Q, ground_m: f64, scratch: &mut QueryScratch) -> Q {
         let level = lowered(q, ground_m);
         self.search(&level, qdot, 0, scratch);
+        if self.unfamiliar(scratch) {
+            return *q;
+        }
         let neighbours = &scratch.best;
         let sigma = (self.config.kernel_scale * neighbours.last().map_or(1.0, |n| n.0)).max(1e-12);
         let weight = |d: f64| (-(d * d) / (2.0 * sigma * sigma)).exp();
@@ -375,7 +393,8 @@ impl ExemplarDatabase {
     /// the nearest exemplar's, otherwise the nearest of those with at least
     /// [`FOLLOWED_FRAMES_AFTER_A_JUMP`] frames after them is (an exemplar at the end of its
     /// motion would be a dead end, where the body stands still); q_d is its next pose, put in the query's
-    /// frame as [`ExemplarDatabase::predict`] does. `cursor` is None at the start and is updated.
+    /// frame as [`ExemplarDatabase::predict`] does (a dynamic pose unlike every exemplar gets
+    /// itself, and nothing is followed). `cursor` is None at the start and is updated.
     ///
     /// Why: the kernel blend of eq. 3 is memoryless. Once the simulated body is slightly off the
     /// training poses, the blend of several neighbours' next poses is a pose the body is nearly
@@ -389,6 +408,10 @@ impl ExemplarDatabase {
         if scratch.best.is_empty() {
             // Every training motion is shorter than that: any exemplar will do.
             self.search(&level, qdot, 0, scratch);
+        }
+        if self.unfamiliar(scratch) {
+            *cursor = None;
+            return *q;
         }
         let (nearest_distance, nearest) = scratch.best.first().copied().unwrap_or((0.0, 0));
         let successor = cursor.filter(|&c| self.remaining.get(c).is_some_and(|&left| left > 0)).map(|c| c + 1);
@@ -419,6 +442,13 @@ impl ExemplarDatabase {
             *cursor = None;
             self.predict(q, qdot, ground_m, scratch)
         }
+    }
+
+    /// Whether the last search's nearest exemplar is farther than
+    /// [`RegressionConfig::unfamiliar_distance`] (never when that is 0).
+    fn unfamiliar(&self, scratch: &QueryScratch) -> bool {
+        let threshold = self.config.unfamiliar_distance;
+        threshold > 0.0 && scratch.best.first().is_some_and(|&(d, _)| d > threshold)
     }
 
     /// A relative next pose put in the frame of the level query `level` and back on `ground_m`.

@@ -118,6 +118,38 @@ fn the_regression_is_the_same_above_a_raised_ground() {
 }
 
 #[test]
+fn a_pose_unlike_every_exemplar_is_proposed_itself() {
+    let motion = swinging_motion().resampled(30.0).unwrap();
+    let figure = motion.figure().clone();
+    let (q, qdot) = (motion.frames()[20], motion.velocity(20));
+    // Arms raised and a knee bent far outside the swinging motion: tens of standard deviations.
+    let mut strange = q;
+    for dof in ["lsho_x", "rsho_x", "lknee_y"] {
+        strange[body::skeleton::dof_index(dof).unwrap()] += 2.0;
+    }
+    let mut scratch = QueryScratch::default();
+    let paper_config = RegressionConfig { unfamiliar_distance: 0.0, ..RegressionConfig::default() };
+    let paper = ExemplarDatabase::build(std::slice::from_ref(&motion), 1.0 / 30.0, paper_config, &figure).unwrap();
+    let far = paper.neighbours(&strange, &qdot, &mut scratch)[0].0;
+    let near = paper.neighbours(&q, &qdot, &mut scratch)[0].0;
+    assert!(near < 1.0 && far > 10.0, "nearest distances {near} and {far}");
+    let config = RegressionConfig { unfamiliar_distance: 0.5 * far, ..paper_config };
+    for follow_share in [0.0, 1.0] {
+        let guarded = paper.clone().with_config(RegressionConfig { follow_share, ..config });
+        let mut cursor = None;
+        let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
+        // The paper's regression blends exemplars wherever the pose is; the guarded one proposes
+        // the strange pose itself, and a familiar one as the paper does.
+        assert_ne!(paper.predict(&strange, &qdot, 0.0, &mut scratch), strange);
+        assert_eq!(guarded.propose(&strange, &qdot, 0.0, &mut cursor, &mut rng, &mut scratch), strange);
+        assert_eq!(cursor, None);
+        let familiar = guarded.propose(&q, &qdot, 0.0, &mut cursor, &mut rng, &mut scratch);
+        let expected = if follow_share == 1.0 { paper.follow(&q, &qdot, 0.0, &mut None, &mut scratch) } else { paper.predict(&q, &qdot, 0.0, &mut scratch) };
+        assert_eq!(familiar, expected, "follow share {follow_share}");
+    }
+}
+
+#[test]
 fn replay_of_a_captured_walk_keeps_walking_for_5_seconds() {
     // Three real walks (the fixtures: 2 s of CMU subject 2's two walks, 1.5 s of subject 16's),
     // the replayed one among them.
