@@ -6,9 +6,10 @@
 # all 4 views, with 3 (cam04 held out) and with 1 (cam01). Without ground truth the check is the
 # figure's joints projected against the detected keypoints, in the views tracked and, the honest
 # one, in the views held out (`eval --keypoints`). The priors train on walks and a jump (CMU
-# 02_02, 02_04, 16_11): nothing like this movement.
+# 02_02, 02_04, 16_11): nothing like this movement; the exemplar priors run with and without
+# the regression's fallback for poses unlike every exemplar.
 #   scripts/real-video.sh [DATA_DIR] [OUT_DIR]
-# Needs `make build` (or $DYNATRACK). About 8 minutes on 2 cores (the sequence itself 2-3 more).
+# Needs `make build` (or $DYNATRACK). About 4-8 minutes on 2 cores (the sequence itself 2-3 more).
 # Prints a markdown table.
 set -euo pipefail
 data="${1:-../shared/data}"
@@ -39,16 +40,21 @@ PY
 }
 printf '| views tracked | method | reprojection in the views tracked, px (per view) | in the views held out, px | penetration mm | floating mm | skate m/s | frames/s |\n|---|---|---|---|---|---|---|---|\n'
 for views in "" "cam01,cam02,cam03" "cam01"; do
-    for method in smooth-apf5 mocap-apf5 physics; do
-        prior="${method%-apf5}"
+    # The exemplar priors also with the regression's fallback for poses unlike every exemplar
+    # (`-unfamiliar`: regression.unfamiliar_distance = 10, off by default).
+    for method in smooth-apf5 mocap-apf5 physics mocap-apf5-unfamiliar physics-unfamiliar; do
+        base="${method%-unfamiliar}"
+        prior="${base%-apf5}"
         filter=()
-        [ "$method" = physics ] || filter=(--filter apf --layers 5)
+        [ "$prior" = physics ] || filter=(--filter apf --layers 5)
+        unfamiliar=()
+        [ "$base" = "$method" ] || unfamiliar=(--set regression.unfamiliar_distance=10)
         select=()
         [ -z "$views" ] || select=(--views "$views")
         name="${views:-all}-$method"
         name="${name//,/+}"
         rm -rf "$out/$name"
-        "$bin" track "$out/seq" "${select[@]}" --prior "$prior" "${filter[@]}" --train "${train[@]}" --out "$out/$name" --json >"$out/$name.json"
+        "$bin" track "$out/seq" "${select[@]}" --prior "$prior" "${filter[@]}" "${unfamiliar[@]}" --train "${train[@]}" --out "$out/$name" --json >"$out/$name.json"
         "$bin" eval "$out/$name" --keypoints "$out/seq" --json >"$out/$name.eval.json"
         printf '| %s | %s ' "${views:-all 4}" "$method"
         summarize "$out/$name.json" "$out/$name.eval.json" "$views"

@@ -63,15 +63,19 @@ pub struct RegressionConfig {
     /// A dynamic pose whose nearest exemplar is farther than this (the distance of eq. 4, in
     /// the whitened features' standard deviations) is unlike every training motion, and the
     /// regression proposes the pose itself (the smooth prior's expectation: the noise explores)
-    /// instead of a blend of exemplars that do not apply; 0: never (the paper). See
+    /// instead of a blend of exemplars that do not apply; 0: never (the paper, the default). See
     /// [`ExemplarDatabase::predict`].
     ///
-    /// 10 is the smallest of 8, 10 and 12 that leaves the tracks of the development walks (CMU
-    /// 02_01 and 16_11 across people, physics APF 3 and mocap APF 5, seeds 1-3) unchanged: their
-    /// particles' nearest exemplars lie at 2-7 (median about 3); at 8 the physics APF 3 on 16_11
-    /// went from 52.3 to 57.9 mm. On the Pose2Sim demo's balancing movement, which no training
-    /// motion resembles (nearest distances 4-18, median 7), it is what lets the exemplar priors
-    /// track (see the README's real video).
+    /// For motion unlike the training motions: on the Pose2Sim demo's balancing movement (nearest
+    /// distances 4-18, median 7) 10 is what lets the exemplar priors track (see the README's real
+    /// video). 10 is the smallest of 8, 10 and 12 that leaves the tracks of the development walks
+    /// (CMU 02_01 and 16_11 across people, physics APF 3 and mocap APF 5, seeds 1-3) unchanged:
+    /// their particles' nearest exemplars lie at 2-7 (median about 3); at 8 the physics APF 3 on
+    /// 16_11 went from 52.3 to 57.9 mm. Off by default, because the distances grow as the
+    /// training motions thin out: at 10 the held-out jog s16_36 (trained on two other jogs) was
+    /// tracked at 76.2 instead of 56.7 mm (physics APF 3) and 97.2 instead of 66.0 (mocap APF 5),
+    /// and the replays, where nothing else drives the body, fell where a walk strayed beyond it
+    /// (CMU 02_01 and 16_11 trained on their subject's other walk, the jog s16_36).
     pub unfamiliar_distance: f64,
 }
 
@@ -91,7 +95,7 @@ impl RegressionConfig {
 
 impl Default for RegressionConfig {
     fn default() -> Self {
-        RegressionConfig { w: 0.9, k: 8, kernel_scale: 0.5, mirror: false, follow_share: 0.3, switch_ratio: 1.5, unfamiliar_distance: 10.0 }
+        RegressionConfig { w: 0.9, k: 8, kernel_scale: 0.5, mirror: false, follow_share: 0.3, switch_ratio: 1.5, unfamiliar_distance: 0.0 }
     }
 }
 
