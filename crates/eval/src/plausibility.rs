@@ -207,9 +207,11 @@ impl Contacts {
 
     /// How fast the sole points slide over these contacts, m/s (0 without contacts).
     fn skate_m_per_s(&self, samples: &MarkerSamples) -> f64 {
-        match self.slide(samples) {
-            (_, duration_s) if duration_s == 0.0 => 0.0,
-            (slide_m, duration_s) => slide_m / duration_s,
+        let (slide_m, duration_s) = self.slide(samples);
+        if duration_s == 0.0 {
+            0.0
+        } else {
+            slide_m / duration_s
         }
     }
 
