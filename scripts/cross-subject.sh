@@ -6,9 +6,10 @@
 #   scripts/cross-subject.sh [DATA_DIR] [OUT_DIR]
 # DATA_DIR defaults to ../shared/data, OUT_DIR to out/cross-subject. Needs `make build` first (or
 # the binary named by $DYNATRACK).
-# About 15-40 minutes on 2 cores (12 last round, 42 this round beside another job). Extra tracker settings (TOML lines, e.g. "noise_scale = 0.7") come
-# from $TRACK_CONFIG. LEARNED_SOLE=1 stands every figure on the sole learned from its training
-# motions (replay and predict `--learned-sole`, the tracker `learn_sole = true`).
+# About 8-40 minutes on 2 cores (8 on a quiet machine, 42 beside another job). Extra tracker
+# settings (TOML lines, e.g. "noise_scale = 0.7") come from $TRACK_CONFIG. LEARNED_SOLE=1 stands
+# every figure on the sole learned from its training motions (replay and predict
+# `--learned-sole`, the tracker `learn_sole = true`).
 #
 # Settings chosen on the development walks 02_01 and 16_11 only (the follow share, the annealed
 # physics filter's 3 layers); every other test motion is held out from every choice.

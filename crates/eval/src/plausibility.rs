@@ -192,9 +192,10 @@ impl Contacts {
         Contacts { contacts, flight }
     }
 
-    /// The horizontal distance the sole points slide over these contacts, m, and the contacts'
-    /// summed duration, s.
-    fn slide(&self, samples: &MarkerSamples) -> (f64, f64) {
+    /// How fast the sole points slide over these contacts: the horizontal distance from each
+    /// contact's start to its end, summed, over the contacts' summed duration, m/s (0 without
+    /// contacts).
+    fn skate_m_per_s(&self, samples: &MarkerSamples) -> f64 {
         let (mut slide_m, mut contact_steps) = (0.0, 0usize);
         for (&s, runs) in SOLE_POINTS.iter().zip(&self.contacts) {
             for &(first, last) in runs {
@@ -202,16 +203,10 @@ impl Contacts {
                 contact_steps += last - first;
             }
         }
-        (slide_m, contact_steps as f64 * EVALUATION_STEP_S)
-    }
-
-    /// How fast the sole points slide over these contacts, m/s (0 without contacts).
-    fn skate_m_per_s(&self, samples: &MarkerSamples) -> f64 {
-        let (slide_m, duration_s) = self.slide(samples);
-        if duration_s == 0.0 {
+        if contact_steps == 0 {
             0.0
         } else {
-            slide_m / duration_s
+            slide_m / (contact_steps as f64 * EVALUATION_STEP_S)
         }
     }
 
@@ -233,15 +228,14 @@ impl Contacts {
     }
 }
 
-/// The metrics of a motion's samples in `scene`, held to the truth's `contacts` and flight when
-/// given (detected on samples of the same times), else to the motion's own.
-pub fn plausibility(samples: &MarkerSamples, scene: &Scene, truth_contacts: Option<&Contacts>) -> Plausibility {
+/// The metrics of a motion's samples in `scene`, with its `own` contacts and those it is `held`
+/// to (the truth's, detected on samples of the same times, or its own again), whose flight
+/// counts.
+pub fn plausibility(samples: &MarkerSamples, scene: &Scene, own: &Contacts, held: &Contacts) -> Plausibility {
     let markers = &samples.markers;
     if markers.is_empty() {
         return Plausibility::default();
     }
-    let own = Contacts::detect(samples, scene);
-    let contacts = truth_contacts.unwrap_or(&own);
     let height = |p: &Vector3<f64>| p.z - scene.support_height_m(p.x, p.y);
     let mean = |values: &mut dyn Iterator<Item = f64>| {
         let (sum, count) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
@@ -252,17 +246,17 @@ pub fn plausibility(samples: &MarkerSamples, scene: &Scene, truth_contacts: Opti
         }
     };
     let penetration = mean(&mut markers.iter().map(|m| m.iter().map(|p| (-height(p)).max(0.0)).fold(0.0, f64::max)));
-    let float = mean(&mut markers.iter().zip(&contacts.flight).filter(|(_, &flying)| !flying).map(|(m, _)| {
+    let float = mean(&mut markers.iter().zip(&held.flight).filter(|(_, &flying)| !flying).map(|(m, _)| {
         let lowest = SOLE_POINTS.iter().map(|&s| height(&m[s])).fold(f64::INFINITY, f64::min);
         (lowest - CONTACT_HEIGHT_M).max(0.0)
     }));
-    let flight_steps = contacts.flight.iter().filter(|&&flying| flying).count();
+    let flight_steps = held.flight.iter().filter(|&&flying| flying).count();
     let jitter = mean(&mut markers.windows(4).flat_map(|w| (0..w[0].len()).map(move |m| (w[3][m] - 3.0 * w[2][m] + 3.0 * w[1][m] - w[0][m]).norm())));
     Plausibility {
         penetration_mm: 1000.0 * penetration,
         float_mm: 1000.0 * float,
         flight_s: flight_steps as f64 * EVALUATION_STEP_S,
-        skate_m_per_s: contacts.skate_m_per_s(samples),
+        skate_m_per_s: held.skate_m_per_s(samples),
         own_skate_m_per_s: own.skate_m_per_s(samples),
         own_stance_share: own.stance_share(),
         jitter_m_per_s3: jitter / EVALUATION_STEP_S.powi(3),
@@ -271,7 +265,9 @@ pub fn plausibility(samples: &MarkerSamples, scene: &Scene, truth_contacts: Opti
 
 /// The metrics of poses of `figure` at `times_s` in `scene`, with their own contacts.
 pub fn plausibility_of(figure: &Figure, poses: &[Q], times_s: &[f64], scene: &Scene) -> Plausibility {
-    plausibility(&MarkerSamples::of_poses(figure, poses, times_s), scene, None)
+    let samples = MarkerSamples::of_poses(figure, poses, times_s);
+    let own = Contacts::detect(&samples, scene);
+    plausibility(&samples, scene, &own, &own)
 }
 
 /// The metrics of a track (poses of `figure`) and of its truth (`truth_poses` of `truth_figure`,
@@ -279,7 +275,9 @@ pub fn plausibility_of(figure: &Figure, poses: &[Q], times_s: &[f64], scene: &Sc
 pub fn plausibility_against(figure: &Figure, poses: &[Q], truth_figure: &Figure, truth_poses: &[Q], times_s: &[f64], scene: &Scene) -> (Plausibility, Plausibility) {
     let truth = MarkerSamples::of_poses(truth_figure, truth_poses, times_s);
     let contacts = Contacts::detect(&truth, scene);
-    (plausibility(&MarkerSamples::of_poses(figure, poses, times_s), scene, Some(&contacts)), plausibility(&truth, scene, Some(&contacts)))
+    let track = MarkerSamples::of_poses(figure, poses, times_s);
+    let own = Contacts::detect(&track, scene);
+    (plausibility(&track, scene, &own, &contacts), plausibility(&truth, scene, &contacts, &contacts))
 }
 
 #[cfg(test)]
