@@ -6,8 +6,8 @@
 # all 4 views, with 3 (cam04 held out) and with 1 (cam01). Without ground truth the check is the
 # figure's joints projected against the detected keypoints, in the views tracked and, the honest
 # one, in the views held out (`eval --keypoints`). The priors train on walks and a jump (CMU
-# 02_02, 02_04, 16_11): nothing like this movement; the exemplar priors run with and without
-# the regression's fallback for poses unlike every exemplar.
+# 02_02, 02_04, 16_11): nothing like this movement; the exemplar priors run with the tracker's
+# fallback for poses unlike every exemplar (the default) and without it (`-paper`).
 #   scripts/real-video.sh [DATA_DIR] [OUT_DIR]
 # Needs `make build` (or $DYNATRACK). About 4-8 minutes on 2 cores (the sequence itself 2-3 more).
 # Prints a markdown table.
@@ -40,15 +40,15 @@ PY
 }
 printf '| views tracked | method | reprojection in the views tracked, px (per view) | in the views held out, px | penetration mm | floating mm | skate m/s | frames/s |\n|---|---|---|---|---|---|---|---|\n'
 for views in "" "cam01,cam02,cam03" "cam01"; do
-    # The exemplar priors also with the regression's fallback for poses unlike every exemplar
-    # (`-unfamiliar`: regression.unfamiliar_distance = 10, off by default).
-    for method in smooth-apf5 mocap-apf5 physics mocap-apf5-unfamiliar physics-unfamiliar; do
-        base="${method%-unfamiliar}"
+    # The exemplar priors also without the fallback for poses unlike every exemplar (`-paper`:
+    # regression.unfamiliar_distance = 0, the paper's regression).
+    for method in smooth-apf5 mocap-apf5 physics mocap-apf5-paper physics-paper; do
+        base="${method%-paper}"
         prior="${base%-apf5}"
         filter=()
         [ "$prior" = physics ] || filter=(--filter apf --layers 5)
         unfamiliar=()
-        [ "$base" = "$method" ] || unfamiliar=(--set regression.unfamiliar_distance=10)
+        [ "$base" = "$method" ] || unfamiliar=(--set regression.unfamiliar_distance=0)
         select=()
         [ -z "$views" ] || select=(--views "$views")
         name="${views:-all}-$method"

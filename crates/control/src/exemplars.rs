@@ -61,23 +61,36 @@ pub struct RegressionConfig {
     /// its distance is at most this multiple of the nearest exemplar's.
     pub switch_ratio: f64,
     /// A dynamic pose whose nearest exemplar is farther than this (the distance of eq. 4, in
-    /// the whitened features' standard deviations) is unlike every training motion, and the
-    /// regression proposes the pose itself (the smooth prior's expectation: the noise explores)
-    /// instead of a blend of exemplars that do not apply; 0: never (the paper, the default). See
-    /// [`ExemplarDatabase::predict`].
-    ///
-    /// For motion unlike the training motions: on the Pose2Sim demo's balancing movement (nearest
-    /// distances 4-18, median 7) 10 is what lets the exemplar priors track (see the README's real
-    /// video). 10 is the smallest of 8, 10 and 12 that leaves the tracks of the development walks
-    /// (CMU 02_01 and 16_11 across people, physics APF 3 and mocap APF 5, seeds 1-3) unchanged:
-    /// their particles' nearest exemplars lie at 2-7 (median about 3); at 8 the physics APF 3 on
-    /// 16_11 went from 52.3 to 57.9 mm. Off by default, because the distances grow as the
-    /// training motions thin out: at 10 the held-out jog s16_36 (trained on two other jogs) was
-    /// tracked at 76.2 instead of 56.7 mm (physics APF 3) and 97.2 instead of 66.0 (mocap APF 5),
-    /// and the replays, where nothing else drives the body, fell where a walk strayed beyond it
-    /// (CMU 02_01 and 16_11 trained on their subject's other walk, the jog s16_36).
+    /// the whitened features' standard deviations) is unlike every training motion: the active
+    /// policy's proposal ([`ExemplarDatabase::propose`], [`ExemplarDatabase::propose_blend`]) is
+    /// then, with probability [`RegressionConfig::unfamiliar_hold_share`], the pose itself (the
+    /// smooth prior's expectation: the noise explores) instead of exemplars that do not apply.
+    /// 0: never (the paper, and [`RegressionConfig::default`]); the tracker's default is
+    /// [`TRACKER_UNFAMILIAR_DISTANCE`]. [`ExemplarDatabase::predict`] and
+    /// [`ExemplarDatabase::follow`] ignore it.
     pub unfamiliar_distance: f64,
+    /// Probability that an unfamiliar pose ([`RegressionConfig::unfamiliar_distance`]) is
+    /// proposed itself; otherwise the exemplars' proposal stands. The tracker's default is
+    /// [`TRACKER_UNFAMILIAR_HOLD_SHARE`].
+    pub unfamiliar_hold_share: f64,
 }
+
+/// The tracker's [`RegressionConfig::unfamiliar_distance`]. On the Pose2Sim demo's balancing
+/// movement, with priors trained on walks and a jump, the particles' nearest exemplars lie at
+/// 4-18 (median 7); on the development walks (CMU 02_01 and 16_11 across people) at 2-7 (median
+/// about 3). 10 is the smallest of 8, 10 and 12 that leaves the development walks' tracks
+/// unchanged (at 8 the physics APF 3 on 16_11 went from 52.3 to 57.9 mm); at 12 with a hold
+/// share of 0.5 the real video's physics APF 3 was 89.6 px instead of 39.1 (4 views).
+pub const TRACKER_UNFAMILIAR_DISTANCE: f64 = 10.0;
+
+/// The tracker's [`RegressionConfig::unfamiliar_hold_share`]. Holding every unfamiliar pose
+/// (1) tracks the real video best (physics APF 3: 37.1 px in 4 views, 25.7 in the held-out
+/// view, against 102.8 and 109.1 without the fallback) but loses the held-out jog s16_36, whose
+/// sparse training (two other people's jogs) puts 6 % of its particles' queries beyond 10:
+/// 76.2 mm against 56.7 without. Holding half of them keeps the real video (39.1 and 30.6 px)
+/// and most of the jog (61.6 mm); a quarter loses the video again (76.2 and 72.3 px). The other
+/// half of the unfamiliar particles keep the exemplars' proposal, and the images choose.
+pub const TRACKER_UNFAMILIAR_HOLD_SHARE: f64 = 0.5;
 
 impl RegressionConfig {
     /// Checks every setting against its range; the error names it as `section.field`.
@@ -89,13 +102,22 @@ impl RegressionConfig {
         bounds::within(&format!("{section}.follow_share"), self.follow_share, 0.0, 1.0)?;
         bounds::within(&format!("{section}.switch_ratio"), self.switch_ratio, 1.0, 1e3)?;
         bounds::within(&format!("{section}.unfamiliar_distance"), self.unfamiliar_distance, 0.0, 1e6)?;
+        bounds::within(&format!("{section}.unfamiliar_hold_share"), self.unfamiliar_hold_share, 0.0, 1.0)?;
         Ok(())
+    }
+}
+
+impl RegressionConfig {
+    /// The tracker's settings: the paper's, with the fallback for unfamiliar poses
+    /// ([`TRACKER_UNFAMILIAR_DISTANCE`], [`TRACKER_UNFAMILIAR_HOLD_SHARE`]).
+    pub fn tracker() -> Self {
+        RegressionConfig { unfamiliar_distance: TRACKER_UNFAMILIAR_DISTANCE, unfamiliar_hold_share: TRACKER_UNFAMILIAR_HOLD_SHARE, ..RegressionConfig::default() }
     }
 }
 
 impl Default for RegressionConfig {
     fn default() -> Self {
-        RegressionConfig { w: 0.9, k: 8, kernel_scale: 0.5, mirror: false, follow_share: 0.3, switch_ratio: 1.5, unfamiliar_distance: 0.0 }
+        RegressionConfig { w: 0.9, k: 8, kernel_scale: 0.5, mirror: false, follow_share: 0.3, switch_ratio: 1.5, unfamiliar_distance: 0.0, unfamiliar_hold_share: 0.0 }
     }
 }
 
@@ -369,14 +391,15 @@ impl ExemplarDatabase {
     /// The desired next pose q_d for a dynamic pose (eq. 3), in its global frame, for a figure
     /// whose ground is at height `ground_m` (the training motions' is at z = 0): the root height
     /// is taken above that ground, and q_d put back on it, so that a walk up a step is matched to
-    /// level walking. A dynamic pose unlike every exemplar
-    /// ([`RegressionConfig::unfamiliar_distance`]) gets itself.
+    /// level walking.
     pub fn predict(&self, q: &Q, qdot: &Q, ground_m: f64, scratch: &mut QueryScratch) -> Q {
         let level = lowered(q, ground_m);
         self.search(&level, qdot, 0, scratch);
-        if self.unfamiliar(scratch) {
-            return *q;
-        }
+        self.blend(&level, ground_m, scratch)
+    }
+
+    /// The kernel blend (eq. 3) of the last search's neighbours, for the level query `level`.
+    fn blend(&self, level: &Q, ground_m: f64, scratch: &QueryScratch) -> Q {
         let neighbours = &scratch.best;
         let sigma = (self.config.kernel_scale * neighbours.last().map_or(1.0, |n| n.0)).max(1e-12);
         let weight = |d: f64| (-(d * d) / (2.0 * sigma * sigma)).exp();
@@ -388,7 +411,7 @@ impl ExemplarDatabase {
                 *slot += w * value;
             }
         }
-        self.placed(&level, &relative, ground_m)
+        self.placed(level, &relative, ground_m)
     }
 
     /// The desired next pose of a figure that follows one exemplar through time (the active
@@ -397,8 +420,7 @@ impl ExemplarDatabase {
     /// the nearest exemplar's, otherwise the nearest of those with at least
     /// [`FOLLOWED_FRAMES_AFTER_A_JUMP`] frames after them is (an exemplar at the end of its
     /// motion would be a dead end, where the body stands still); q_d is its next pose, put in the query's
-    /// frame as [`ExemplarDatabase::predict`] does (a dynamic pose unlike every exemplar gets
-    /// itself, and nothing is followed). `cursor` is None at the start and is updated.
+    /// frame as [`ExemplarDatabase::predict`] does. `cursor` is None at the start and is updated.
     ///
     /// Why: the kernel blend of eq. 3 is memoryless. Once the simulated body is slightly off the
     /// training poses, the blend of several neighbours' next poses is a pose the body is nearly
@@ -408,15 +430,21 @@ impl ExemplarDatabase {
     /// does when it is the desired pose (which replays every walk tried).
     pub fn follow(&self, q: &Q, qdot: &Q, ground_m: f64, cursor: &mut Option<usize>, scratch: &mut QueryScratch) -> Q {
         let level = lowered(q, ground_m);
-        self.search(&level, qdot, FOLLOWED_FRAMES_AFTER_A_JUMP, scratch);
+        self.search_followable(&level, qdot, scratch);
+        self.followed(&level, ground_m, cursor, scratch)
+    }
+
+    /// The search of [`Self::follow`]: over the exemplars with frames enough after them, or all
+    /// when every training motion is shorter than that.
+    fn search_followable(&self, level: &Q, qdot: &Q, scratch: &mut QueryScratch) {
+        self.search(level, qdot, FOLLOWED_FRAMES_AFTER_A_JUMP, scratch);
         if scratch.best.is_empty() {
-            // Every training motion is shorter than that: any exemplar will do.
-            self.search(&level, qdot, 0, scratch);
+            self.search(level, qdot, 0, scratch);
         }
-        if self.unfamiliar(scratch) {
-            *cursor = None;
-            return *q;
-        }
+    }
+
+    /// The followed exemplar's next pose after [`Self::search_followable`]; updates `cursor`.
+    fn followed(&self, level: &Q, ground_m: f64, cursor: &mut Option<usize>, scratch: &QueryScratch) -> Q {
         let (nearest_distance, nearest) = scratch.best.first().copied().unwrap_or((0.0, 0));
         let successor = cursor.filter(|&c| self.remaining.get(c).is_some_and(|&left| left > 0)).map(|c| c + 1);
         let followed = match successor {
@@ -424,12 +452,15 @@ impl ExemplarDatabase {
             _ => nearest,
         };
         *cursor = Some(followed);
-        self.placed(&level, &self.outputs[followed], ground_m)
+        self.placed(level, &self.outputs[followed], ground_m)
     }
 
     /// The active policy's desired next pose: with probability [`RegressionConfig::follow_share`]
     /// the followed exemplar's ([`Self::follow`], which reads and updates `cursor`), otherwise
-    /// the kernel blend ([`Self::predict`], after which nothing is followed: `cursor` is reset).
+    /// the kernel blend ([`Self::predict`], after which nothing is followed: `cursor` is reset);
+    /// for a pose unlike every exemplar ([`RegressionConfig::unfamiliar_distance`]), with
+    /// probability [`RegressionConfig::unfamiliar_hold_share`], the pose itself (and nothing is
+    /// followed).
     ///
     /// Why a mixture: followed exemplars replay walks the blend stalls on, but under the filter's
     /// noise a particle that always follows is pulled back to its exemplar's trajectory whatever
@@ -440,19 +471,43 @@ impl ExemplarDatabase {
     pub fn propose(&self, q: &Q, qdot: &Q, ground_m: f64, cursor: &mut Option<usize>, rng: &mut impl Rng, scratch: &mut QueryScratch) -> Q {
         let share = self.config.follow_share;
         let follow = share >= 1.0 || (share > 0.0 && rng.gen_bool(share));
+        let level = lowered(q, ground_m);
         if follow {
-            self.follow(q, qdot, ground_m, cursor, scratch)
+            self.search_followable(&level, qdot, scratch);
         } else {
             *cursor = None;
-            self.predict(q, qdot, ground_m, scratch)
+            self.search(&level, qdot, 0, scratch);
+        }
+        if self.holds_unfamiliar(scratch, rng) {
+            *cursor = None;
+            return *q;
+        }
+        if follow {
+            self.followed(&level, ground_m, cursor, scratch)
+        } else {
+            self.blend(&level, ground_m, scratch)
         }
     }
 
+    /// The kinematic prior's next pose: the kernel blend ([`Self::predict`]), or for a pose
+    /// unlike every exemplar, with probability [`RegressionConfig::unfamiliar_hold_share`], the
+    /// pose itself.
+    pub fn propose_blend(&self, q: &Q, qdot: &Q, ground_m: f64, rng: &mut impl Rng, scratch: &mut QueryScratch) -> Q {
+        let level = lowered(q, ground_m);
+        self.search(&level, qdot, 0, scratch);
+        if self.holds_unfamiliar(scratch, rng) {
+            return *q;
+        }
+        self.blend(&level, ground_m, scratch)
+    }
+
     /// Whether the last search's nearest exemplar is farther than
-    /// [`RegressionConfig::unfamiliar_distance`] (never when that is 0).
-    fn unfamiliar(&self, scratch: &QueryScratch) -> bool {
+    /// [`RegressionConfig::unfamiliar_distance`] (never when that is 0) and the draw, made only
+    /// then (so that familiar poses draw nothing), holds it.
+    fn holds_unfamiliar(&self, scratch: &QueryScratch, rng: &mut impl Rng) -> bool {
         let threshold = self.config.unfamiliar_distance;
-        threshold > 0.0 && scratch.best.first().is_some_and(|&(d, _)| d > threshold)
+        let unfamiliar = threshold > 0.0 && scratch.best.first().is_some_and(|&(d, _)| d > threshold);
+        unfamiliar && rng.gen_bool(self.config.unfamiliar_hold_share)
     }
 
     /// A relative next pose put in the frame of the level query `level` and back on `ground_m`.

@@ -133,20 +133,30 @@ fn a_pose_unlike_every_exemplar_is_proposed_itself() {
     let far = paper.neighbours(&strange, &qdot, &mut scratch)[0].0;
     let near = paper.neighbours(&q, &qdot, &mut scratch)[0].0;
     assert!(near < 1.0 && far > 10.0, "nearest distances {near} and {far}");
-    let config = RegressionConfig { unfamiliar_distance: 0.5 * far, ..paper_config };
+    let config = RegressionConfig { unfamiliar_distance: 0.5 * far, unfamiliar_hold_share: 1.0, ..paper_config };
+    let seeded = |seed| <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(seed);
     for follow_share in [0.0, 1.0] {
         let guarded = paper.clone().with_config(RegressionConfig { follow_share, ..config });
         let mut cursor = None;
-        let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
-        // The paper's regression blends exemplars wherever the pose is; the guarded one proposes
-        // the strange pose itself, and a familiar one as the paper does.
+        let mut rng = seeded(1);
+        // The paper's regression blends exemplars wherever the pose is, as do predict and follow
+        // whatever the settings; the guarded proposals are the strange pose itself, and for a
+        // familiar one what the paper's are, from the same random draws.
         assert_ne!(paper.predict(&strange, &qdot, 0.0, &mut scratch), strange);
+        assert_eq!(guarded.predict(&strange, &qdot, 0.0, &mut scratch), paper.predict(&strange, &qdot, 0.0, &mut scratch));
         assert_eq!(guarded.propose(&strange, &qdot, 0.0, &mut cursor, &mut rng, &mut scratch), strange);
         assert_eq!(cursor, None);
-        let familiar = guarded.propose(&q, &qdot, 0.0, &mut cursor, &mut rng, &mut scratch);
-        let expected = if follow_share == 1.0 { paper.follow(&q, &qdot, 0.0, &mut None, &mut scratch) } else { paper.predict(&q, &qdot, 0.0, &mut scratch) };
+        assert_eq!(guarded.propose_blend(&strange, &qdot, 0.0, &mut rng, &mut scratch), strange);
+        let familiar = guarded.propose(&q, &qdot, 0.0, &mut cursor, &mut seeded(2), &mut scratch);
+        let expected = paper.clone().with_config(RegressionConfig { follow_share, ..paper_config }).propose(&q, &qdot, 0.0, &mut None, &mut seeded(2), &mut scratch);
         assert_eq!(familiar, expected, "follow share {follow_share}");
+        assert_eq!(guarded.propose_blend(&q, &qdot, 0.0, &mut rng, &mut scratch), paper.predict(&q, &qdot, 0.0, &mut scratch));
     }
+    // Holding half of the unfamiliar poses: about half of the proposals are the pose itself.
+    let half = paper.clone().with_config(RegressionConfig { unfamiliar_hold_share: 0.5, ..config });
+    let mut rng = seeded(3);
+    let held = (0..400).filter(|_| half.propose_blend(&strange, &qdot, 0.0, &mut rng, &mut scratch) == strange).count();
+    assert!((150..250).contains(&held), "{held} of 400 held");
 }
 
 #[test]

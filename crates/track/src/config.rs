@@ -92,7 +92,8 @@ pub struct TrackConfig {
     pub learn_sole: bool,
     /// Margin by which learned joint limits are widened, rad.
     pub limits_margin_rad: f64,
-    /// The exemplar regression (mocap and physics priors).
+    /// The exemplar regression (mocap and physics priors): the paper's, with the fallback for
+    /// poses unlike every exemplar ([`RegressionConfig::tracker`]) unless a file sets its fields.
     pub regression: RegressionConfig,
     /// The physics.
     pub physics: PhysicsConfig,
@@ -129,7 +130,7 @@ impl TrackConfig {
             learn_limits: true,
             learn_sole: false,
             limits_margin_rad: LEARNED_LIMITS_MARGIN_RAD,
-            regression: RegressionConfig::default(),
+            regression: RegressionConfig::tracker(),
             physics: PhysicsConfig::default(),
             resimulation: ResimulationConfig::default(),
         }
@@ -198,6 +199,15 @@ struct Dependent {
     particles: Option<usize>,
     filter: Option<Filter>,
     likelihood: Option<DependentLikelihood>,
+    regression: Option<DependentRegression>,
+}
+
+/// The regression's settings whose tracker defaults are not [`RegressionConfig::default`]'s, as
+/// a file gives them.
+#[derive(serde::Deserialize)]
+struct DependentRegression {
+    unfamiliar_distance: Option<f64>,
+    unfamiliar_hold_share: Option<f64>,
 }
 
 /// The likelihood's setting whose default depends on the images' size, as a file gives it.
@@ -220,10 +230,14 @@ impl TrackConfig {
             Some(text) => {
                 // Every field the file leaves out is filled from `Default` (4 views, 640×480),
                 // then the ones that depend on the views or the image size it leaves out are put
-                // back to the defaults for this sequence.
+                // back to the defaults for this sequence, and the regression's fallback to the
+                // tracker's (`RegressionConfig`'s own default is the paper's).
                 let mut from_file: TrackConfig = toml::from_str(text)?;
                 let given: Dependent = toml::from_str(text)?;
                 from_file.likelihood.downscale = given.likelihood.and_then(|l| l.downscale).unwrap_or(defaults.likelihood.downscale);
+                let regression = given.regression.as_ref();
+                from_file.regression.unfamiliar_distance = regression.and_then(|r| r.unfamiliar_distance).unwrap_or(defaults.regression.unfamiliar_distance);
+                from_file.regression.unfamiliar_hold_share = regression.and_then(|r| r.unfamiliar_hold_share).unwrap_or(defaults.regression.unfamiliar_hold_share);
                 (TrackConfig { particles: given.particles.unwrap_or(defaults.particles), ..from_file }, given.filter)
             }
         };
@@ -255,6 +269,17 @@ mod tests {
         assert_eq!((downscale(None, 640), downscale(None, 1920), downscale(None, 320)), (2, 4, 1));
         assert_eq!(downscale(Some("[likelihood]\ntemperature = 0.1\n"), 1920), 4);
         assert_eq!(downscale(Some("[likelihood]\ndownscale = 3\n"), 1920), 3);
+    }
+
+    #[test]
+    fn a_regression_section_keeps_the_trackers_fallback_unless_it_sets_it() {
+        let regression = |file| TrackConfig::resolve(file, 4, 640, Overrides::default()).unwrap().regression;
+        let tracker = RegressionConfig::tracker();
+        assert!(tracker.unfamiliar_distance > 0.0 && tracker.unfamiliar_hold_share > 0.0);
+        assert_eq!(regression(None), tracker);
+        assert_eq!(regression(Some("[regression]\nk = 6\n")), RegressionConfig { k: 6, ..tracker });
+        let off = regression(Some("[regression]\nunfamiliar_distance = 0\n"));
+        assert_eq!((off.unfamiliar_distance, off.unfamiliar_hold_share), (0.0, tracker.unfamiliar_hold_share));
     }
 
     #[test]

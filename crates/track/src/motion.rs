@@ -161,12 +161,7 @@ impl<'a> MotionModel<'a> {
         match self.kind {
             Kind::Smooth => *q,
             Kind::ConstVel | Kind::Passive => std::array::from_fn(|d| q[d] + dt * qdot[d]),
-            Kind::Mocap(database) => {
-                // Eq. 11: the root moves by noise only.
-                let mut next = database.predict(q, qdot, ground_m, scratch);
-                next[..3].copy_from_slice(&q[..3]);
-                next
-            }
+            Kind::Mocap(database) => root_kept(database.predict(q, qdot, ground_m, scratch), q),
             Kind::Physics(database) => database.predict(q, qdot, ground_m, scratch),
         }
     }
@@ -188,7 +183,12 @@ impl<'a> MotionModel<'a> {
         if !self.prior.simulates() {
             // Only the exemplar regression looks at the ground.
             let ground = if self.prior.needs_training() { self.scene.ground_under_feet_m(self.figure, q) } else { self.scene.ground.height_m };
-            let next = noise(self.expected(q, qdot, dt, ground, &mut tools.scratch), 1.0, rng);
+            let expected = match self.kind {
+                // The tracker's kinematic prior also holds unfamiliar poses (RegressionConfig::unfamiliar_distance).
+                Kind::Mocap(database) => root_kept(database.propose_blend(q, qdot, ground, rng, &mut tools.scratch), q),
+                _ => self.expected(q, qdot, dt, ground, &mut tools.scratch),
+            };
+            let next = noise(expected, 1.0, rng);
             let qdot: Q = std::array::from_fn(|d| (next[d] - q[d]) / dt);
             return Ok(Step { next: MotionState { state: State { q: next, qdot }, ..*from }, impact: false });
         }
@@ -237,4 +237,11 @@ impl<'a> MotionModel<'a> {
         }
         Ok(poses)
     }
+}
+
+/// The kinematic mocap prior's next pose (eq. 11): the regression's, with the root where it was
+/// (it moves by noise only).
+fn root_kept(mut next: Q, q: &Q) -> Q {
+    next[..3].copy_from_slice(&q[..3]);
+    next
 }
