@@ -79,17 +79,19 @@ pub struct RegressionConfig {
 /// movement, with priors trained on walks and a jump, the particles' nearest exemplars lie at
 /// 4-18 (median 7); on the development walks (CMU 02_01 and 16_11 across people) at 2-7 (median
 /// about 3). 10 is the smallest of 8, 10 and 12 that leaves the development walks' tracks
-/// unchanged (at 8 the physics APF 3 on 16_11 went from 52.3 to 57.9 mm); at 12 with a hold
-/// share of 0.5 the real video's physics APF 3 was 89.6 px instead of 39.1 (4 views).
+/// unchanged (at 8 the physics APF 3 on 16_11 went from 52.3 to 57.9 mm).
 pub const TRACKER_UNFAMILIAR_DISTANCE: f64 = 10.0;
 
-/// The tracker's [`RegressionConfig::unfamiliar_hold_share`]. Holding every unfamiliar pose
-/// (1) tracks the real video best (physics APF 3: 37.1 px in 4 views, 25.7 in the held-out
-/// view, against 102.8 and 109.1 without the fallback) but loses the held-out jog s16_36, whose
-/// sparse training (two other people's jogs) puts 6 % of its particles' queries beyond 10:
-/// 76.2 mm against 56.7 without. Holding half of them keeps the real video (39.1 and 30.6 px)
-/// and most of the jog (61.6 mm); a quarter loses the video again (76.2 and 72.3 px). The other
-/// half of the unfamiliar particles keep the exemplars' proposal, and the images choose.
+/// The tracker's [`RegressionConfig::unfamiliar_hold_share`]. On the real video (physics APF 3,
+/// seeds 1-3, reprojection with 4 views / into the held-out cam04, px): without the fallback
+/// 95.0 / 118.5, holding half of the unfamiliar poses 53.9 / 37.9, holding all 37.5 / 30.8 (the
+/// smooth prior 39.3 / 29.9). Holding all loses the held-out jog s16_36, whose sparse training
+/// (two other people's jogs) puts 6 % of its particles' queries beyond 10: 76.2 mm against 56.7
+/// without; holding half, 61.9 (cross-subject, seeds 1-3). The other half of the unfamiliar
+/// particles keep the exemplars' proposal, and the images choose between them. Tried on both:
+/// the held particles' children holding again while unfamiliar (40.5 / 30.1 px, 72.6 mm: as
+/// holding all), and constant velocity instead of the pose (`q + Δt q̇`, which keeps a jog's
+/// momentum; half: 57.5 / 63.0 px, 57.6 mm; all: 87.3 mm).
 pub const TRACKER_UNFAMILIAR_HOLD_SHARE: f64 = 0.5;
 
 impl RegressionConfig {
