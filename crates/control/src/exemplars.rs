@@ -107,9 +107,7 @@ impl RegressionConfig {
         bounds::within(&format!("{section}.unfamiliar_hold_share"), self.unfamiliar_hold_share, 0.0, 1.0)?;
         Ok(())
     }
-}
 
-impl RegressionConfig {
     /// The tracker's settings: the paper's, with the fallback for unfamiliar poses
     /// ([`TRACKER_UNFAMILIAR_DISTANCE`], [`TRACKER_UNFAMILIAR_HOLD_SHARE`]).
     pub fn tracker() -> Self {
