@@ -280,6 +280,8 @@ mod tests {
         assert_eq!(regression(Some("[regression]\nk = 6\n")), RegressionConfig { k: 6, ..tracker });
         let off = regression(Some("[regression]\nunfamiliar_distance = 0\n"));
         assert_eq!((off.unfamiliar_distance, off.unfamiliar_hold_share), (0.0, tracker.unfamiliar_hold_share));
+        let error = TrackConfig::resolve(Some("[regression]\nunfamiliar_hold_share = 1.5\n"), 4, 640, Overrides::default()).unwrap_err();
+        assert!(error.to_string().contains("regression.unfamiliar_hold_share"), "{error}");
     }
 
     #[test]
