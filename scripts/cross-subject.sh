@@ -12,7 +12,9 @@
 # `--learned-sole`, the tracker `learn_sole = true`).
 #
 # Settings chosen on the development walks 02_01 and 16_11 only (the follow share, the annealed
-# physics filter's 3 layers); every other test motion is held out from every choice.
+# physics filter's 3 layers, the fallback's distance); every other test motion is held out from
+# every choice but one: the fallback's hold share was chosen between the real video and the jog
+# s16_36 (README, Across people).
 set -euo pipefail
 data="${1:-../shared/data}"
 out="${2:-out/cross-subject}"

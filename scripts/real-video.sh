@@ -47,14 +47,14 @@ for views in "" "cam01,cam02,cam03" "cam01"; do
         prior="${base%-apf5}"
         filter=()
         [ "$prior" = physics ] || filter=(--filter apf --layers 5)
-        unfamiliar=()
-        [ "$base" = "$method" ] || unfamiliar=(--set regression.unfamiliar_distance=0)
+        paper=()
+        [ "$base" = "$method" ] || paper=(--set regression.unfamiliar_distance=0)
         select=()
         [ -z "$views" ] || select=(--views "$views")
         name="${views:-all}-$method"
         name="${name//,/+}"
         rm -rf "$out/$name"
-        "$bin" track "$out/seq" "${select[@]}" --prior "$prior" "${filter[@]}" "${unfamiliar[@]}" --train "${train[@]}" --out "$out/$name" --json >"$out/$name.json"
+        "$bin" track "$out/seq" "${select[@]}" --prior "$prior" "${filter[@]}" "${paper[@]}" --train "${train[@]}" --out "$out/$name" --json >"$out/$name.json"
         "$bin" eval "$out/$name" --keypoints "$out/seq" --json >"$out/$name.eval.json"
         printf '| %s | %s ' "${views:-all 4}" "$method"
         summarize "$out/$name.json" "$out/$name.eval.json" "$views"

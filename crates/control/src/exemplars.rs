@@ -457,7 +457,7 @@ impl ExemplarDatabase {
 
     /// The active policy's desired next pose: with probability [`RegressionConfig::follow_share`]
     /// the followed exemplar's ([`Self::follow`], which reads and updates `cursor`), otherwise
-    /// the kernel blend ([`Self::predict`], after which nothing is followed: `cursor` is reset);
+    /// [`Self::propose_blend`] (after which nothing is followed: `cursor` is reset);
     /// for a pose unlike every exemplar ([`RegressionConfig::unfamiliar_distance`]), with
     /// probability [`RegressionConfig::unfamiliar_hold_share`], the pose itself (and nothing is
     /// followed).
@@ -471,22 +471,17 @@ impl ExemplarDatabase {
     pub fn propose(&self, q: &Q, qdot: &Q, ground_m: f64, cursor: &mut Option<usize>, rng: &mut impl Rng, scratch: &mut QueryScratch) -> Q {
         let share = self.config.follow_share;
         let follow = share >= 1.0 || (share > 0.0 && rng.gen_bool(share));
-        let level = lowered(q, ground_m);
-        if follow {
-            self.search_followable(&level, qdot, scratch);
-        } else {
+        if !follow {
             *cursor = None;
-            self.search(&level, qdot, 0, scratch);
+            return self.propose_blend(q, qdot, ground_m, rng, scratch);
         }
+        let level = lowered(q, ground_m);
+        self.search_followable(&level, qdot, scratch);
         if self.holds_unfamiliar(scratch, rng) {
             *cursor = None;
             return *q;
         }
-        if follow {
-            self.followed(&level, ground_m, cursor, scratch)
-        } else {
-            self.blend(&level, ground_m, scratch)
-        }
+        self.followed(&level, ground_m, cursor, scratch)
     }
 
     /// The kinematic prior's next pose: the kernel blend ([`Self::predict`]), or for a pose
