@@ -73,6 +73,15 @@ pub struct RegressionConfig {
     /// proposed itself; otherwise the exemplars' proposal stands. The tracker's default is
     /// [`TRACKER_UNFAMILIAR_HOLD_SHARE`].
     pub unfamiliar_hold_share: f64,
+    /// Share of the query's turning that its proposal carries on, beyond the exemplars': the
+    /// proposal's heading change is the exemplars' plus `turn_carry · (ω − ω̄) · Δt`, with ω the
+    /// query's yaw rate, ω̄ the exemplars' (kernel-weighted, or the followed one's) and Δt the
+    /// frame. 0: the exemplars' heading change alone (the paper). A walk along a curve is locally
+    /// a straight walk turning at a steady rate; exemplars of straight walks propose no turn, and
+    /// since the root's orientation is servoed towards q_d's (footnote 2), they then hold the
+    /// body's heading against the turn. The tracker's default is [`TRACKER_TURN_CARRY`];
+    /// [`ExemplarDatabase::predict`] and [`ExemplarDatabase::follow`] apply it too.
+    pub turn_carry: f64,
 }
 
 /// The tracker's [`RegressionConfig::unfamiliar_distance`]. On the Pose2Sim demo's balancing
@@ -94,6 +103,17 @@ pub const TRACKER_UNFAMILIAR_DISTANCE: f64 = 10.0;
 /// momentum; half: 57.5 / 63.0 px, 57.6 mm; all: 87.3 mm).
 pub const TRACKER_UNFAMILIAR_HOLD_SHARE: f64 = 0.5;
 
+/// The tracker's [`RegressionConfig::turn_carry`]. Chosen among 0, 0.5, 0.75 and 1 by the mean
+/// ratio of the physics APF 3's error to that without it over the development motions of the
+/// cross-subject protocol (4 views, 250 particles; mm, seeds 1-3, 16_11 seeds 1-6): the walks
+/// CMU 02_01 (46.6, 46.2, 46.9, 46.9) and 16_11 (54.2, 54.7, 54.6, 58.6), and subject 16's 90°
+/// right turn s16_19 (122.9, 103.1, 84.0, 89.3; the mocap APF 5 119.0): ratios 0.95, 0.90 and
+/// 0.94. The straight walks do not move; the turn's error falls by a third. The particle's yaw
+/// rate carries the state noise's share of a frame's heading noise (the tracker's q̇ is the
+/// noisy step over Δt), so with a carry the heading keeps some momentum under the filter's
+/// selection, as the smooth prior's does; at 1 the veering walk 16_11 lost 8 %.
+pub const TRACKER_TURN_CARRY: f64 = 0.75;
+
 impl RegressionConfig {
     /// Checks every setting against its range; the error names it as `section.field`.
     pub fn validate(&self, section: &str) -> Result<(), body::OutOfBounds> {
@@ -105,19 +125,21 @@ impl RegressionConfig {
         bounds::within(&format!("{section}.switch_ratio"), self.switch_ratio, 1.0, 1e3)?;
         bounds::within(&format!("{section}.unfamiliar_distance"), self.unfamiliar_distance, 0.0, 1e6)?;
         bounds::within(&format!("{section}.unfamiliar_hold_share"), self.unfamiliar_hold_share, 0.0, 1.0)?;
+        bounds::within(&format!("{section}.turn_carry"), self.turn_carry, 0.0, 1.0)?;
         Ok(())
     }
 
     /// The tracker's settings: the paper's, with the fallback for unfamiliar poses
-    /// ([`TRACKER_UNFAMILIAR_DISTANCE`], [`TRACKER_UNFAMILIAR_HOLD_SHARE`]).
+    /// ([`TRACKER_UNFAMILIAR_DISTANCE`], [`TRACKER_UNFAMILIAR_HOLD_SHARE`]) and the turn carried
+    /// on ([`TRACKER_TURN_CARRY`]).
     pub fn tracker() -> Self {
-        RegressionConfig { unfamiliar_distance: TRACKER_UNFAMILIAR_DISTANCE, unfamiliar_hold_share: TRACKER_UNFAMILIAR_HOLD_SHARE, ..RegressionConfig::default() }
+        RegressionConfig { unfamiliar_distance: TRACKER_UNFAMILIAR_DISTANCE, unfamiliar_hold_share: TRACKER_UNFAMILIAR_HOLD_SHARE, turn_carry: TRACKER_TURN_CARRY, ..RegressionConfig::default() }
     }
 }
 
 impl Default for RegressionConfig {
     fn default() -> Self {
-        RegressionConfig { w: 0.9, k: 8, kernel_scale: 0.5, mirror: false, follow_share: 0.3, switch_ratio: 1.5, unfamiliar_distance: 0.0, unfamiliar_hold_share: 0.0 }
+        RegressionConfig { w: 0.9, k: 8, kernel_scale: 0.5, mirror: false, follow_share: 0.3, switch_ratio: 1.5, unfamiliar_distance: 0.0, unfamiliar_hold_share: 0.0, turn_carry: 0.0 }
     }
 }
 
@@ -246,6 +268,8 @@ pub struct ExemplarDatabase {
     /// Frames left after each exemplar in its training motion (exemplars are stored in time
     /// order, so exemplar i's successor is i + 1 while this is positive).
     remaining: Vec<usize>,
+    /// Each exemplar's yaw rate (heading change per second), rad/s.
+    yaw_rates: Vec<f64>,
     /// Standing root height of the figure that follows the exemplars, m.
     follower_scale_m: f64,
 }
@@ -272,7 +296,7 @@ impl ExemplarDatabase {
         if !(frame_s > 0.0) {
             return Err(ControlError::Training(format!("frame duration {frame_s} s must be positive")));
         }
-        let (mut pose_rows, mut velocity_rows, mut outputs, mut remaining) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let (mut pose_rows, mut velocity_rows, mut outputs, mut remaining, mut yaw_rates) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for motion in motions {
             let motion = motion.resampled(1.0 / frame_s)?;
             let scale_m = motion.figure().dimensions().standing_root_height_m();
@@ -281,9 +305,10 @@ impl ExemplarDatabase {
                 let frames = version.frames();
                 let count = frames.len().saturating_sub(1);
                 for f in 0..count {
-                    let q = frames[f];
+                    let (q, qdot) = (frames[f], version.velocity(f));
                     pose_rows.push(pose_features(&q, scale_m).to_vec());
-                    velocity_rows.push(velocity_features(q[3], &version.velocity(f), scale_m).to_vec());
+                    velocity_rows.push(velocity_features(q[3], &qdot, scale_m).to_vec());
+                    yaw_rates.push(qdot[3]);
                     outputs.push(relative_next(&q, &frames[f + 1], scale_m));
                     remaining.push(count - 1 - f);
                 }
@@ -301,7 +326,7 @@ impl ExemplarDatabase {
             velocity_whitening.apply(v, &mut velocities[i * VELOCITY_FEATURES..(i + 1) * VELOCITY_FEATURES]);
         }
         let follower_scale_m = follower.dimensions().standing_root_height_m();
-        Ok(ExemplarDatabase { config, frame_s, pose_whitening, velocity_whitening, poses, velocities, outputs, remaining, follower_scale_m })
+        Ok(ExemplarDatabase { config, frame_s, pose_whitening, velocity_whitening, poses, velocities, outputs, remaining, yaw_rates, follower_scale_m })
     }
 
     /// Number of exemplars.
@@ -395,23 +420,24 @@ impl ExemplarDatabase {
     pub fn predict(&self, q: &Q, qdot: &Q, ground_m: f64, scratch: &mut QueryScratch) -> Q {
         let level = lowered(q, ground_m);
         self.search(&level, qdot, 0, scratch);
-        self.blend(&level, ground_m, scratch)
+        self.blend(&level, qdot, ground_m, scratch)
     }
 
     /// The kernel blend (eq. 3) of the last search's neighbours, for the level query `level`.
-    fn blend(&self, level: &Q, ground_m: f64, scratch: &QueryScratch) -> Q {
+    fn blend(&self, level: &Q, qdot: &Q, ground_m: f64, scratch: &QueryScratch) -> Q {
         let neighbours = &scratch.best;
         let sigma = (self.config.kernel_scale * neighbours.last().map_or(1.0, |n| n.0)).max(1e-12);
         let weight = |d: f64| (-(d * d) / (2.0 * sigma * sigma)).exp();
         let total: f64 = neighbours.iter().map(|(d, _)| weight(*d)).sum();
-        let mut relative = [0.0; DOF_COUNT];
+        let (mut relative, mut yaw_rate) = ([0.0; DOF_COUNT], 0.0);
         for (d, i) in neighbours {
             let w = weight(*d) / total;
             for (slot, value) in relative.iter_mut().zip(&self.outputs[*i]) {
                 *slot += w * value;
             }
+            yaw_rate += w * self.yaw_rates[*i];
         }
-        self.placed(level, &relative, ground_m)
+        self.placed(level, &relative, qdot[3] - yaw_rate, ground_m)
     }
 
     /// The desired next pose of a figure that follows one exemplar through time (the active
@@ -431,7 +457,7 @@ impl ExemplarDatabase {
     pub fn follow(&self, q: &Q, qdot: &Q, ground_m: f64, cursor: &mut Option<usize>, scratch: &mut QueryScratch) -> Q {
         let level = lowered(q, ground_m);
         self.search_followable(&level, qdot, scratch);
-        self.followed(&level, ground_m, cursor, scratch)
+        self.followed(&level, qdot, ground_m, cursor, scratch)
     }
 
     /// The search of [`Self::follow`]: over the exemplars with frames enough after them, or all
@@ -444,7 +470,7 @@ impl ExemplarDatabase {
     }
 
     /// The followed exemplar's next pose after [`Self::search_followable`]; updates `cursor`.
-    fn followed(&self, level: &Q, ground_m: f64, cursor: &mut Option<usize>, scratch: &QueryScratch) -> Q {
+    fn followed(&self, level: &Q, qdot: &Q, ground_m: f64, cursor: &mut Option<usize>, scratch: &QueryScratch) -> Q {
         let (nearest_distance, nearest) = scratch.best.first().copied().unwrap_or((0.0, 0));
         let successor = cursor.filter(|&c| self.remaining.get(c).is_some_and(|&left| left > 0)).map(|c| c + 1);
         let followed = match successor {
@@ -452,7 +478,7 @@ impl ExemplarDatabase {
             _ => nearest,
         };
         *cursor = Some(followed);
-        self.placed(level, &self.outputs[followed], ground_m)
+        self.placed(level, &self.outputs[followed], qdot[3] - self.yaw_rates[followed], ground_m)
     }
 
     /// The active policy's desired next pose: with probability [`RegressionConfig::follow_share`]
@@ -481,7 +507,7 @@ impl ExemplarDatabase {
             *cursor = None;
             return *q;
         }
-        self.followed(&level, ground_m, cursor, scratch)
+        self.followed(&level, qdot, ground_m, cursor, scratch)
     }
 
     /// The kinematic prior's next pose: the kernel blend ([`Self::predict`]), or for a pose
@@ -493,7 +519,7 @@ impl ExemplarDatabase {
         if self.holds_unfamiliar(scratch, rng) {
             return *q;
         }
-        self.blend(&level, ground_m, scratch)
+        self.blend(&level, qdot, ground_m, scratch)
     }
 
     /// Whether the last search's nearest exemplar is farther than
@@ -505,9 +531,13 @@ impl ExemplarDatabase {
         unfamiliar && rng.gen_bool(self.config.unfamiliar_hold_share)
     }
 
-    /// A relative next pose put in the frame of the level query `level` and back on `ground_m`.
-    fn placed(&self, level: &Q, relative: &Q, ground_m: f64) -> Q {
-        let mut next = absolute_next(level, relative, self.follower_scale_m);
+    /// A relative next pose put in the frame of the level query `level` and back on `ground_m`,
+    /// turning by [`RegressionConfig::turn_carry`] of `extra_yaw_rate` (rad/s, the query's yaw
+    /// rate beyond the exemplars') more than the exemplars do.
+    fn placed(&self, level: &Q, relative: &Q, extra_yaw_rate: f64, ground_m: f64) -> Q {
+        let mut relative = *relative;
+        relative[3] += self.config.turn_carry * extra_yaw_rate * self.frame_s;
+        let mut next = absolute_next(level, &relative, self.follower_scale_m);
         next[2] += ground_m;
         next
     }

@@ -160,6 +160,30 @@ fn a_pose_unlike_every_exemplar_is_proposed_itself() {
 }
 
 #[test]
+fn a_turning_query_carries_its_turn_beyond_the_exemplars() {
+    // Every exemplar of the swinging motion turns at 0.1 rad/s; a query turning at 0.7 rad/s is
+    // proposed the exemplars' heading change plus `turn_carry` of the 0.6 rad/s beyond it, over
+    // the 1/30 s frame, and nothing else changes; the paper's regression (carry 0) proposes the
+    // exemplars' turn alone.
+    let motion = swinging_motion();
+    let frame_s = 1.0 / 30.0;
+    let paper = ExemplarDatabase::build(std::slice::from_ref(&motion), frame_s, RegressionConfig::default(), motion.figure()).unwrap();
+    assert_eq!(RegressionConfig::default().turn_carry, 0.0);
+    let (q, mut qdot) = (motion.frames()[30], motion.velocity(30));
+    qdot[3] = 0.7;
+    let mut scratch = QueryScratch::default();
+    let plain = paper.predict(&q, &qdot, 0.0, &mut scratch);
+    for turn_carry in [0.5, 1.0] {
+        let carried = paper.clone().with_config(RegressionConfig { turn_carry, ..RegressionConfig::default() }).predict(&q, &qdot, 0.0, &mut scratch);
+        let expected = turn_carry * 0.6 * frame_s;
+        assert!((carried[3] - plain[3] - expected).abs() < 1e-9, "carry {turn_carry}: heading {} beyond, expected {expected}", carried[3] - plain[3]);
+        for d in (0..body::DOF_COUNT).filter(|&d| d != 3) {
+            assert_eq!(carried[d], plain[d], "carry {turn_carry}, dof {d}");
+        }
+    }
+}
+
+#[test]
 fn replay_of_a_captured_walk_keeps_walking_for_5_seconds() {
     // Three real walks (the fixtures: 2 s of CMU subject 2's two walks, 1.5 s of subject 16's),
     // the replayed one among them.
