@@ -12,7 +12,8 @@
 # `--learned-sole`, the tracker `learn_sole = true`).
 #
 # Settings chosen on the development walks 02_01 and 16_11 only (the follow share, the annealed
-# physics filter's 3 layers, the fallback's distance); every other test motion is held out from
+# physics filter's 3 layers, the fallback's distance), the turn carry on those and the
+# development turn s16_19 (subject 16's 90° right turn); every other test motion is held out from
 # every choice but one: the fallback's hold share was chosen between the real video and the jog
 # s16_36 (README, Across people).
 set -euo pipefail
@@ -94,7 +95,7 @@ printf '%b\n' "${TRACK_CONFIG:-}" > "$out/track.toml"
 if [ "${LEARNED_SOLE:-0}" = 1 ]; then echo "learn_sole = true" >> "$out/track.toml"; fi
 mkdir -p "$out/runs"
 methods=("physics pf 1 mean" "physics apf 3 mean" "physics apf 3 simulated" "mocap pf 1 mean" "mocap apf 5 mean" "smooth apf 5 mean")
-tests=(2:02_01:walk:5 16:16_11:walk:7 16:s16_15:walk:8 16:s16_17:walk:9 2:02_03:jog:6 16:s16_36:jog:10)
+tests=(2:02_01:walk:5 16:16_11:walk:7 16:s16_19:walk:11 16:s16_15:walk:8 16:s16_17:walk:9 2:02_03:jog:6 16:s16_36:jog:10)
 printf '\n| test | kind | physics PF | physics APF 3 | physics APF 3, simulated | mocap PF | mocap APF 5 | smooth APF 5 | APF 3 physics / APF 5 mocap | APF 3 physics / PF mocap |\n|---|---|---|---|---|---|---|---|---|---|\n'
 for test in "${tests[@]}"; do
     IFS=: read -r subject trial kind seed <<<"$test"
