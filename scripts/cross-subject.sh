@@ -96,13 +96,17 @@ if [ "${LEARNED_SOLE:-0}" = 1 ]; then echo "learn_sole = true" >> "$out/track.to
 mkdir -p "$out/runs"
 methods=("physics pf 1 mean" "physics apf 3 mean" "physics apf 3 simulated" "mocap pf 1 mean" "mocap apf 5 mean" "smooth apf 5 mean")
 tests=(2:02_01:walk:5 16:16_11:walk:7 16:s16_19:walk:11 16:s16_15:walk:8 16:s16_17:walk:9 2:02_03:jog:6 16:s16_36:jog:10)
+# The motions the settings were chosen on (the rest are held out), marked in the table.
+development="02_01 16_11 s16_19"
 printf '\n| test | kind | physics PF | physics APF 3 | physics APF 3, simulated | mocap PF | mocap APF 5 | smooth APF 5 | APF 3 physics / APF 5 mocap | APF 3 physics / PF mocap |\n|---|---|---|---|---|---|---|---|---|---|\n'
 for test in "${tests[@]}"; do
     IFS=: read -r subject trial kind seed <<<"$test"
     mapfile -t train < <(training "$subject" "$trial" "$kind" other)
     [ -d "$out/$trial-4view" ] || "$bin" synth --motion "$out/$trial.motion.json" --rig ring4 --fps 30 --noise high --shape-jitter 0.1 --seed "$seed" --out "$out/$trial-4view" >/dev/null
     python3 -c "import json,sys; json.dump(json.load(open(sys.argv[1]))['figure'], open(sys.argv[2], 'w'))" "$out/$trial.motion.json" "$out/$trial.figure.json"
-    row="| $trial | $kind |"
+    label="$kind"
+    case " $development " in *" $trial "*) label="$kind, development" ;; esac
+    row="| $trial | $label |"
     means=()
     for method in "${methods[@]}"; do
         set -- $method
