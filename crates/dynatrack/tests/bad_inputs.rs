@@ -694,6 +694,7 @@ fn option_cases(cases: &mut Vec<Case>) {
         ("replay {F}/m.motion.json --train {F}/m.motion.json --seconds 1e308", "--seconds = 1e308"),
         ("replay {F}/m.motion.json --train {F}/m.motion.json --fps 1e9", "--fps = 1e9"),
         ("replay {F}/m.motion.json --train {F}/m.motion.json --fps=-30", "--fps = -30"),
+        ("replay {F}/m.motion.json --train {F}/m.motion.json --turn-carry 1.5", "--turn-carry = 1.5"),
         ("replay {W}/missing.bvh --train {F}/m.motion.json", "missing.bvh"),
         ("synth --motion {F}/m.motion.json --rig mono --fps 1000000 --out {W}/out", "--fps = 1000000"),
         ("synth --motion {F}/m.motion.json --rig mono --fps 0 --out {W}/out", "--fps = 0"),

@@ -36,6 +36,10 @@ pub struct ReplayArgs {
     /// Mirror every training motion left to right too.
     #[arg(long)]
     mirror: bool,
+    /// Share of the body's turning beyond the exemplars' that a desired pose carries on, in
+    /// [0, 1] [default: 0, the paper's regression; the tracker's is 0.75].
+    #[arg(long)]
+    turn_carry: Option<f64>,
     /// Stand on the sole learned from the training motions instead of the foot boxes' flat
     /// bottoms (as the tracker's `learn_sole = true`).
     #[arg(long)]
@@ -83,7 +87,8 @@ pub fn run(args: ReplayArgs) -> Result<()> {
     let figure = if args.learned_sole { mocap::with_learned_sole(motion.figure().clone(), &training) } else { motion.figure().clone() };
     let defaults = RegressionConfig::default();
     let follow_share = bounds::within("--follow-share", args.follow_share.unwrap_or(defaults.follow_share), 0.0, 1.0)?;
-    let database = ExemplarDatabase::build(&training, frame_s, RegressionConfig { follow_share, mirror: args.mirror, ..defaults }, &figure)?;
+    let turn_carry = bounds::within("--turn-carry", args.turn_carry.unwrap_or(defaults.turn_carry), 0.0, 1.0)?;
+    let database = ExemplarDatabase::build(&training, frame_s, RegressionConfig { follow_share, mirror: args.mirror, turn_carry, ..defaults }, &figure)?;
     let scene = Scene::resolve(&args.scene)?;
     let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default())?;
     let mut simulator = Simulator::new(&model)?;
