@@ -37,7 +37,7 @@ fn benches(c: &mut Criterion) {
     let mut controller = PoseController::new(&figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid);
     controller.set_target(&motion.frames()[1236]);
     let state = State { q, qdot };
-    c.bench_function("hybrid_controller_solve", |b| b.iter(|| controller.joint_rates(black_box(&state))));
+    c.bench_function("hybrid_controller_solve", |b| b.iter(|| controller.joint_rates(black_box(&state), physics::StepClock { elapsed_s: 0.0, duration_s: 1.0 / 30.0 })));
     let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default()).unwrap();
     let mut simulator = Simulator::new(&model).unwrap();
     c.bench_function("active_particle_frame_1_60s", |b| {
@@ -52,7 +52,7 @@ fn benches(c: &mut Criterion) {
     let mut group = c.benchmark_group("resimulation_1s_30hz");
     group.sample_size(10);
     for workers in [1, 2] {
-        let mut pool = ResimulationWorker::pool(&model, ControllerConfig::default(), workers).unwrap();
+        let mut pool = ResimulationWorker::pool(&model, ResimulationConfig::default().controller(ControllerConfig::default()), workers).unwrap();
         group.bench_function(format!("{workers}_workers"), |b| b.iter(|| resimulate(&mut pool, &ResimulationConfig::default(), black_box(&estimate), &times_s, 1).unwrap()));
     }
     group.finish();

@@ -19,11 +19,16 @@
 //! active set (a rate that would cross a limit is fixed
 //! at the rate that reaches it and the rest re-solved). The solution is the servo target (eq. 9);
 //! the root's orientation is servoed towards q_d's ("simple balancing", footnote 2).
+//!
+//! Within a step the target is q_d itself ([`TargetPath::Step`], the paper's eq. 5-6, what the
+//! physics prior runs) or moves from the step's start pose to q_d at constant pace with that pace
+//! fed forward ([`TargetPath::Linear`], what the re-simulation runs; see
+//! `ResimulationConfig::target_path` for what it measured).
 
 use body::markers::{LEFT_TOE, RIGHT_TOE};
 use body::{Figure, DOF_COUNT, Q, ROOT_DOF_COUNT};
 use nalgebra::{SMatrix, SVector, Vector3};
-use physics::{Controller, Scene, ServoTarget, State};
+use physics::{Controller, Scene, ServoTarget, State, StepClock};
 
 const JOINTS: usize = DOF_COUNT - ROOT_DOF_COUNT;
 
@@ -37,12 +42,42 @@ pub struct ControllerConfig {
     pub c_beta: f64,
     /// The control step the fractions refer to, s.
     pub reference_step_s: f64,
+    /// How the target moves over a step towards the desired pose.
+    pub target_path: TargetPath,
 }
 
 impl Default for ControllerConfig {
     fn default() -> Self {
-        ControllerConfig { c_alpha: 0.5, c_beta: 0.2, reference_step_s: 1.0 / 540.0 }
+        ControllerConfig { c_alpha: 0.5, c_beta: 0.2, reference_step_s: 1.0 / 540.0, target_path: TargetPath::Step }
     }
+}
+
+impl ControllerConfig {
+    /// Checks the settings; errors name the field under `section`.
+    pub fn validate(&self, section: &str) -> Result<(), body::OutOfBounds> {
+        use body::bounds::{positive, within};
+        within(&format!("{section}.c_alpha"), self.c_alpha, 0.0, 1.0)?;
+        within(&format!("{section}.c_beta"), self.c_beta, 0.0, 1.0)?;
+        positive(&format!("{section}.reference_step_s"), self.reference_step_s, 1.0)?;
+        Ok(())
+    }
+}
+
+/// The target the controller servos towards within one simulated step (one frame) of duration
+/// Δt, given the desired pose q_d at its end.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TargetPath {
+    /// q_d itself for the whole step (eq. 5-6 as the paper writes them): the error is removed
+    /// at the controller's rates early in the step and the body then waits, so a 30 Hz stream
+    /// of desired poses drives the servos in bursts at the frame rate.
+    #[default]
+    Step,
+    /// The straight line from the pose at the step's start q₀ to q_d: at time t into the step the
+    /// target is `q₀ + (q_d − q₀) t/Δt` with its velocity `(q_d − q₀)/Δt` fed forward
+    /// (`q̇* = (q_d − q₀)/Δt − λ_β (q − q_target(t))`, and so for the toes), so the body
+    /// moves through the step at the desired pace instead of in bursts.
+    Linear,
 }
 
 /// Which controller follows the desired pose (named `hybrid` and `joint`: [`clap::ValueEnum`]).
@@ -55,6 +90,15 @@ pub enum ControllerKind {
     Joint,
 }
 
+/// The target at a time into a step.
+struct MovingTarget {
+    /// The target pose, and its velocity (fed forward), rad or m and per s.
+    pose: Q,
+    velocity: Q,
+    /// Per toe marker, its target position and velocity, m and m/s.
+    toes: [(Vector3<f64>, Vector3<f64>); 2],
+}
+
 /// A controller following a desired pose q_d through the servos.
 pub struct PoseController<'a> {
     figure: &'a Figure,
@@ -63,13 +107,16 @@ pub struct PoseController<'a> {
     kind: ControllerKind,
     desired: Q,
     toe_targets: [Vector3<f64>; 2],
+    /// With [`TargetPath::Linear`], the pose and toe positions at the start of the current step
+    /// (taken at its first time step).
+    start: Option<(Q, [Vector3<f64>; 2])>,
 }
 
 impl<'a> PoseController<'a> {
     /// A controller for `figure` in `scene`; set a target with [`PoseController::set_target`].
     pub fn new(figure: &'a Figure, scene: &'a Scene, config: ControllerConfig, kind: ControllerKind) -> Self {
         let neutral = figure.neutral_pose();
-        let mut controller = PoseController { figure, scene, config, kind, desired: neutral, toe_targets: [Vector3::zeros(); 2] };
+        let mut controller = PoseController { figure, scene, config, kind, desired: neutral, toe_targets: [Vector3::zeros(); 2], start: None };
         controller.set_target(&neutral);
         controller
     }
@@ -77,6 +124,7 @@ impl<'a> PoseController<'a> {
     /// Sets the desired pose q_d; the toe targets are its toe positions, raised out of the scene.
     pub fn set_target(&mut self, desired: &Q) {
         self.desired = *desired;
+        self.start = None;
         let markers = self.figure.marker_positions(desired);
         for (slot, marker) in self.toe_targets.iter_mut().zip([LEFT_TOE, RIGHT_TOE]) {
             let mut z = markers[marker];
@@ -96,17 +144,34 @@ impl<'a> PoseController<'a> {
         &self.desired
     }
 
-    /// The joint rates for `state`, solved as described in the module documentation.
-    pub fn joint_rates(&self, state: &State) -> [f64; JOINTS] {
+    /// Where the target is `clock` into a step (see [`TargetPath`]).
+    fn moving_target(&self, clock: StepClock) -> MovingTarget {
+        match self.start {
+            Some((q0, toes0)) if self.config.target_path == TargetPath::Linear && clock.duration_s > 0.0 => {
+                let share = (clock.elapsed_s / clock.duration_s).clamp(0.0, 1.0);
+                let q0: Q = std::array::from_fn(|d| if (3..ROOT_DOF_COUNT).contains(&d) { body::euler::unwrap_near(q0[d], self.desired[d]) } else { q0[d] });
+                let pose = std::array::from_fn(|d| q0[d] + (self.desired[d] - q0[d]) * share);
+                let velocity = std::array::from_fn(|d| (self.desired[d] - q0[d]) / clock.duration_s);
+                let toes = std::array::from_fn(|t| (toes0[t] + (self.toe_targets[t] - toes0[t]) * share, (self.toe_targets[t] - toes0[t]) / clock.duration_s));
+                MovingTarget { pose, velocity, toes }
+            }
+            _ => MovingTarget { pose: self.desired, velocity: [0.0; DOF_COUNT], toes: self.toe_targets.map(|t| (t, Vector3::zeros())) },
+        }
+    }
+
+    /// The joint rates for `state`, `clock` into a step, solved as described in the module
+    /// documentation.
+    pub fn joint_rates(&self, state: &State, clock: StepClock) -> [f64; JOINTS] {
         let h = self.config.reference_step_s;
         let (rate_alpha, rate_beta) = (self.config.c_alpha / h, self.config.c_beta / h);
         let limits = self.figure.limits();
         let q = &state.q;
+        let MovingTarget { pose, velocity: feedforward, toes: toe_targets } = self.moving_target(clock);
         let mut desired = [0.0; JOINTS];
         let (mut lower, mut upper) = ([0.0; JOINTS], [0.0; JOINTS]);
         for k in 0..JOINTS {
             let d = ROOT_DOF_COUNT + k;
-            desired[k] = -rate_beta * (q[d] - self.desired[d]);
+            desired[k] = feedforward[d] - rate_beta * (q[d] - pose[d]);
             lower[k] = ((limits.lower[d] - q[d]) / h).min(0.0);
             upper[k] = ((limits.upper[d] - q[d]) / h).max(0.0);
         }
@@ -117,7 +182,7 @@ impl<'a> PoseController<'a> {
         let mut toes = SMatrix::<f64, TOE_ROWS, JOINTS>::zeros();
         let mut wanted = SVector::<f64, TOE_ROWS>::zeros();
         let root_rate = SVector::<f64, ROOT_DOF_COUNT>::from_column_slice(&state.qdot[..ROOT_DOF_COUNT]);
-        for (t, (marker, target)) in [LEFT_TOE, RIGHT_TOE].into_iter().zip(&self.toe_targets).enumerate() {
+        for (t, (marker, (target, toe_velocity))) in [LEFT_TOE, RIGHT_TOE].into_iter().zip(&toe_targets).enumerate() {
             let m = &self.figure.markers()[marker];
             let z = frames.point(m.segment, &m.offset);
             // A toe facing a rise is lifted over it, and its rows weigh more than the joints'.
@@ -128,7 +193,7 @@ impl<'a> PoseController<'a> {
             let jacobian = frames.point_jacobian(m.segment, &z);
             toes.fixed_view_mut::<3, JOINTS>(3 * t, 0).copy_from(&(jacobian.fixed_columns::<JOINTS>(ROOT_DOF_COUNT) * weight));
             let root_part = jacobian.fixed_columns::<ROOT_DOF_COUNT>(0);
-            wanted.fixed_rows_mut::<3>(3 * t).copy_from(&((-rate_alpha * (z - target) - root_part * root_rate) * weight));
+            wanted.fixed_rows_mut::<3>(3 * t).copy_from(&((toe_velocity - rate_alpha * (z - target) - root_part * root_rate) * weight));
         }
         solve_boxed(&toes, &wanted, &SVector::from(desired), &lower, &upper)
     }
@@ -215,13 +280,18 @@ fn solve_boxed(g: &SMatrix<f64, TOE_ROWS, JOINTS>, w: &SVector<f64, TOE_ROWS>, d
 }
 
 impl Controller for PoseController<'_> {
-    fn control(&mut self, state: &State, target: &mut ServoTarget) -> bool {
-        let rates = self.joint_rates(state);
+    fn control(&mut self, state: &State, clock: StepClock, target: &mut ServoTarget) -> bool {
+        if clock.elapsed_s == 0.0 && self.config.target_path == TargetPath::Linear {
+            let markers = self.figure.marker_positions(&state.q);
+            self.start = Some((state.q, [markers[LEFT_TOE], markers[RIGHT_TOE]]));
+        }
+        let rates = self.joint_rates(state, clock);
         target.qdot[ROOT_DOF_COUNT..].copy_from_slice(&rates);
         let rate_beta = self.config.c_beta / self.config.reference_step_s;
+        let MovingTarget { pose, velocity: feedforward, .. } = self.moving_target(clock);
         for d in 3..ROOT_DOF_COUNT {
-            let error = body::euler::unwrap_near(state.q[d], self.desired[d]) - self.desired[d];
-            target.qdot[d] = -rate_beta * error;
+            let error = body::euler::unwrap_near(state.q[d], pose[d]) - pose[d];
+            target.qdot[d] = feedforward[d] - rate_beta * error;
         }
         target.qdot[..3].fill(0.0);
         true
@@ -267,7 +337,7 @@ mod tests {
         let mut controller = PoseController::new(&figure, &scene, config, ControllerKind::Hybrid);
         controller.set_target(&desired);
         let state = State::at_rest(q);
-        let rates = controller.joint_rates(&state);
+        let rates = controller.joint_rates(&state, StepClock { elapsed_s: 0.0, duration_s: 1.0 / 30.0 });
         let rate = config.c_beta / config.reference_step_s;
         let mut qdot = [0.0; DOF_COUNT];
         for k in 0..JOINTS {
@@ -290,9 +360,48 @@ mod tests {
         let mut beyond = at_limit;
         beyond[knee] = figure.limits().upper[knee] + 1.0;
         controller.set_target(&beyond);
-        let rates = controller.joint_rates(&State::at_rest(at_limit));
+        let rates = controller.joint_rates(&State::at_rest(at_limit), StepClock { elapsed_s: 0.0, duration_s: 1.0 / 30.0 });
         let h = config.reference_step_s;
         assert!(at_limit[knee] + h * rates[knee - ROOT_DOF_COUNT] <= figure.limits().upper[knee] + 1e-9);
+    }
+
+    #[test]
+    fn a_linear_target_moves_at_the_desired_pace_through_the_step_and_a_stepped_one_waits_there() {
+        let figure = Figure::default();
+        let scene = Scene::flat();
+        let start = figure.neutral_pose();
+        let (knee, heading) = (body::skeleton::dof_index("lknee_y").unwrap(), 3);
+        let mut desired = start;
+        desired[knee] += 0.1;
+        desired[heading] += 0.05;
+        let duration_s = 1.0 / 30.0;
+        let rate = ControllerConfig::default().c_beta / ControllerConfig::default().reference_step_s;
+        for path in [TargetPath::Step, TargetPath::Linear] {
+            let config = ControllerConfig { target_path: path, ..ControllerConfig::default() };
+            let mut controller = PoseController::new(&figure, &scene, config, ControllerKind::Joint);
+            controller.set_target(&desired);
+            let mut target = ServoTarget::default();
+            // At the step's start, at rest in the start pose.
+            controller.control(&State::at_rest(start), StepClock { elapsed_s: 0.0, duration_s }, &mut target);
+            let pace = [0.1 / duration_s, 0.05 / duration_s];
+            let expected = match path {
+                TargetPath::Step => [rate * 0.1, rate * 0.05],
+                TargetPath::Linear => pace,
+            };
+            assert!((target.qdot[knee] - expected[0]).abs() < 1e-9 && (target.qdot[heading] - expected[1]).abs() < 1e-9, "{path:?}: {:?}", [target.qdot[knee], target.qdot[heading]]);
+            // Halfway, on the line at its pace: the linear target asks for the pace and no more;
+            // the stepped one for the rate times what is left.
+            let mut halfway = State::at_rest(start);
+            halfway.q[knee] += 0.05;
+            halfway.q[heading] += 0.025;
+            halfway.qdot[knee] = pace[0];
+            controller.control(&halfway, StepClock { elapsed_s: duration_s / 2.0, duration_s }, &mut target);
+            let expected = match path {
+                TargetPath::Step => [rate * 0.05, rate * 0.025],
+                TargetPath::Linear => pace,
+            };
+            assert!((target.qdot[knee] - expected[0]).abs() < 1e-9 && (target.qdot[heading] - expected[1]).abs() < 1e-9, "{path:?} halfway: {:?}", [target.qdot[knee], target.qdot[heading]]);
+        }
     }
 
     #[test]

@@ -12,7 +12,7 @@ mod policy;
 mod resimulate;
 mod rollout;
 
-pub use controller::{ControllerConfig, ControllerKind, PoseController};
+pub use controller::{ControllerConfig, ControllerKind, PoseController, TargetPath};
 pub use kinetics::{FrameKinetics, Kinetics, KineticsSummary, PerFoot};
 pub use exemplars::{ExemplarDatabase, QueryScratch, RegressionConfig, COVARIANCE_SHRINKAGE, FOLLOWED_FRAMES_AFTER_A_JUMP, POSE_FEATURES, TRACKER_TURN_CARRY, TRACKER_UNFAMILIAR_DISTANCE, TRACKER_UNFAMILIAR_HOLD_SHARE, VELOCITY_FEATURES};
 pub use policy::{next_policy, Policy, SwitchingConfig};

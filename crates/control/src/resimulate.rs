@@ -33,11 +33,11 @@
 //! [`crate::kinetics`]) are recorded frame by frame, those of the output lineage.
 
 use crate::kinetics::{feet_in_contact, Kinetics};
-use crate::{ControlError, ControllerConfig, ControllerKind, PoseController};
+use crate::{ControlError, ControllerConfig, ControllerKind, PoseController, TargetPath};
 use body::markers::{EVAL_MARKER_COUNT, SOLES};
 use body::{Figure, DOF_COUNT, Q};
 use nalgebra::Vector3;
-use physics::{Controller, Loads, PhysicsModel, ServoTarget, Simulator, State};
+use physics::{Controller, Loads, PhysicsModel, ServoTarget, Simulator, State, StepClock};
 use rand::SeedableRng;
 use rayon::prelude::*;
 use rand_chacha::ChaCha8Rng;
@@ -103,15 +103,30 @@ pub struct ResimulationConfig {
     /// smoothed estimate had a foot down (a toe or heel marker within 3 cm of the ground): a hop
     /// where the estimate walks.
     pub hop_cost_m: f64,
+    /// How the controller's target moves through each frame towards the smoothed estimate
+    /// (its rates are the tracker's `[controller]`'s). Linear by default, where the physics
+    /// prior keeps the paper's step: following a 30 Hz estimate with the step, the servos work
+    /// in bursts at the frame rate and a planted foot chatters (the ground truth itself, followed
+    /// so, has its sole points in contact only about half of each frame). Chosen on the
+    /// development walks CMU 02_01 and 16_11 and the turn s16_19 (4 views, the physics APF 3
+    /// estimate, seeds 1-3): the skate over the output's own contacts 0.230 → 0.158, 0.423 →
+    /// 0.387 and 0.451 → 0.427 m/s, the jitter 898 → 667, 891 → 820 and 1145 → 961 m/s³, the
+    /// error 54.7 → 57.3, 61.5 → 61.3 and 89.6 → 89.4 mm.
+    pub target_path: TargetPath,
 }
 
 impl Default for ResimulationConfig {
     fn default() -> Self {
-        ResimulationConfig { residual_hz: 3.0, residual_limit_weights: 0.5, residual_vertical: false, reanchor_distance_m: 0.1, smoothing_frames: 1, samples: 8, beam: 4, sample_spread_rad: 0.01, sample_persistence: 0.8, hop_cost_m: 0.005 }
+        ResimulationConfig { residual_hz: 3.0, residual_limit_weights: 0.5, residual_vertical: false, reanchor_distance_m: 0.1, smoothing_frames: 1, samples: 8, beam: 4, sample_spread_rad: 0.01, sample_persistence: 0.8, hop_cost_m: 0.005, target_path: TargetPath::Linear }
     }
 }
 
 impl ResimulationConfig {
+    /// The re-simulation's controller: the tracker's `controller` with this target path.
+    pub fn controller(&self, controller: ControllerConfig) -> ControllerConfig {
+        ControllerConfig { target_path: self.target_path, ..controller }
+    }
+
     /// Checks the settings; errors name the field under `section`.
     pub fn validate(&self, section: &str) -> Result<(), body::OutOfBounds> {
         use body::bounds::{count, positive, within, MAX_FRAMES, MAX_PARTICLES};
@@ -151,8 +166,8 @@ struct HeldNear<'c, 'a> {
 }
 
 impl Controller for HeldNear<'_, '_> {
-    fn control(&mut self, state: &State, target: &mut ServoTarget) -> bool {
-        let active = self.controller.control(state, target);
+    fn control(&mut self, state: &State, clock: StepClock, target: &mut ServoTarget) -> bool {
+        let active = self.controller.control(state, clock, target);
         let r = &self.residual;
         let position = Vector3::new(state.q[0], state.q[1], state.q[2]);
         let velocity = Vector3::new(state.qdot[0], state.qdot[1], state.qdot[2]);
@@ -422,7 +437,7 @@ mod tests {
     fn with_standing_estimate(frames: usize, test: impl FnOnce(&Figure, &mut [ResimulationWorker], Vec<Q>, &[f64])) {
         let (figure, scene) = (Figure::default(), Scene::flat());
         let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default()).unwrap();
-        let mut workers = ResimulationWorker::pool(&model, ControllerConfig::default(), 2).unwrap();
+        let mut workers = ResimulationWorker::pool(&model, ResimulationConfig::default().controller(ControllerConfig::default()), 2).unwrap();
         let times_s: Vec<f64> = (0..frames).map(|f| f as f64 / 30.0).collect();
         test(&figure, &mut workers, vec![figure.neutral_pose(); frames], &times_s);
     }

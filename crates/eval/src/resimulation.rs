@@ -27,7 +27,7 @@ pub fn resimulated(scored: &ScoredTrack, config: &TrackConfig) -> Result<Resimul
     let run = &scored.run;
     let started = std::time::Instant::now();
     let model = PhysicsModel::new(&run.figure, &run.scene, &config.physics)?;
-    let mut workers = ResimulationWorker::pool(&model, config.controller, rayon::current_num_threads())?;
+    let mut workers = ResimulationWorker::pool(&model, config.resimulation.controller(config.controller), rayon::current_num_threads())?;
     let simulation = resimulate(&mut workers, &config.resimulation, &run.track.poses, &run.track.times_s, config.seed)?;
     let track = Track { poses: simulation.poses, ..run.track.clone() };
     let resimulation_s = started.elapsed().as_secs_f64();

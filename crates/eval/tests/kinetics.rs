@@ -3,7 +3,8 @@
 //! simulation loads are the feet the simulated walk plants (its kinematic contacts, as the
 //! plausibility metrics detect them) most of the time.
 
-use control::{resimulate, ControllerConfig, ResimulationWorker};
+use control::{resimulate, ControllerConfig, ResimulationConfig, ResimulationWorker, TargetPath};
+use eval::plausibility::plausibility_of;
 use eval::kinetics::stance_agreement;
 use mocap::{import, ImportOptions};
 use physics::{PhysicsConfig, PhysicsModel, Scene};
@@ -17,9 +18,9 @@ fn a_resimulated_walk_carries_its_weight_on_the_feet_it_plants() {
     for (name, figure) in [("flat", walk.figure().clone()), ("learned sole", mocap::with_learned_sole(walk.figure().clone(), std::slice::from_ref(&walk)))] {
         let figure = &figure;
         let model = PhysicsModel::new(figure, &scene, &PhysicsConfig::default()).unwrap();
-        let mut workers = ResimulationWorker::pool(&model, ControllerConfig::default(), 2).unwrap();
+        let mut workers = ResimulationWorker::pool(&model, ResimulationConfig::default().controller(ControllerConfig::default()), 2).unwrap();
         let times_s = walk.times_s();
-        let simulated = resimulate(&mut workers, &control::ResimulationConfig::default(), walk.frames(), &times_s, 1).unwrap();
+        let simulated = resimulate(&mut workers, &ResimulationConfig::default(), walk.frames(), &times_s, 1).unwrap();
         let summary = simulated.kinetics.summary();
         let agreement = stance_agreement(&simulated.kinetics, figure, &simulated.poses, &times_s, &scene);
         let with_capture = stance_agreement(&simulated.kinetics, figure, walk.frames(), &times_s, &scene);
@@ -34,4 +35,23 @@ fn a_resimulated_walk_carries_its_weight_on_the_feet_it_plants() {
         let stance = summary.stance_fraction;
         assert!(stance.left > 0.25 && stance.right > 0.25 && summary.other_contact_fraction == 0.0, "{name}: {summary:?}");
     }
+}
+
+#[test]
+fn following_a_walk_through_each_frame_shakes_its_feet_less_than_stepping_to_each_pose() {
+    let options = ImportOptions { fps: Some(30.0), ..ImportOptions::default() };
+    let walk = import(&testdata::fixture("mocap/cmu-asfamc/02/02_01.amc"), &options, |_, _| {}).unwrap().motion;
+    let scene = Scene::flat();
+    let figure = mocap::with_learned_sole(walk.figure().clone(), std::slice::from_ref(&walk));
+    let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default()).unwrap();
+    let times_s = walk.times_s();
+    let [step, linear] = [TargetPath::Step, TargetPath::Linear].map(|target_path| {
+        let config = ResimulationConfig { target_path, ..ResimulationConfig::default() };
+        let mut workers = ResimulationWorker::pool(&model, config.controller(ControllerConfig::default()), 2).unwrap();
+        let simulated = resimulate(&mut workers, &config, walk.frames(), &times_s, 1).unwrap();
+        plausibility_of(&figure, &simulated.poses, &times_s, &scene)
+    });
+    eprintln!("02_01 re-simulated, the target stepped: {step:?}; moved linearly: {linear:?}");
+    assert!(linear.jitter_m_per_s3 < 0.8 * step.jitter_m_per_s3, "{step:?} {linear:?}");
+    assert!(linear.own_skate_m_per_s < step.own_skate_m_per_s, "{step:?} {linear:?}");
 }

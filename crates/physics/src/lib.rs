@@ -23,7 +23,7 @@ pub use model::{mjcf, JointStrength, PhysicsConfig, BALANCE_SERVOS, FOOT_SEGMENT
 pub use rollout::{rollout, Rollout};
 pub use scene::{Ground, Scene, SceneBox, DEFAULT_FRICTION};
 pub use simulation::{
-    ContactPart, Controller, Passive, Penetration, PhysicsModel, SceneContact, ServoTarget, Simulator, State, StepReport,
+    ContactPart, Controller, Passive, Penetration, PhysicsModel, SceneContact, ServoTarget, Simulator, State, StepClock, StepReport,
 };
 
 /// What can go wrong in the physics.

@@ -55,18 +55,27 @@ impl Default for ServoTarget {
     }
 }
 
+/// Where a time step falls within the [`Simulator::step`] call that takes it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepClock {
+    /// Time from the start of the call to the start of this time step, s (0 for its first).
+    pub elapsed_s: f64,
+    /// The call's whole duration, s.
+    pub duration_s: f64,
+}
+
 /// Chooses the servo targets before every time step.
 pub trait Controller {
-    /// Fills `target` for the state the figure is in now and returns true, or returns false to
-    /// apply no motor force in this step (passive motion).
-    fn control(&mut self, state: &State, target: &mut ServoTarget) -> bool;
+    /// Fills `target` for the state the figure is in now, `clock` into the step call, and
+    /// returns true, or returns false to apply no motor force in this step (passive motion).
+    fn control(&mut self, state: &State, clock: StepClock, target: &mut ServoTarget) -> bool;
 }
 
 /// The passive policy: no motor force at all.
 pub struct Passive;
 
 impl Controller for Passive {
-    fn control(&mut self, _: &State, _: &mut ServoTarget) -> bool {
+    fn control(&mut self, _: &State, _: StepClock, _: &mut ServoTarget) -> bool {
         false
     }
 }
@@ -302,14 +311,15 @@ impl<'m> Simulator<'m> {
         }
         let max_h = self.model.config.timestep_s;
         let time_steps = ((duration_s / max_h) - 1e-9).ceil().max(1.0) as usize;
-        self.data.model_opt_mut().timestep = duration_s / time_steps as f64;
+        let h = duration_s / time_steps as f64;
+        self.data.model_opt_mut().timestep = h;
         let mut report = StepReport { time_steps, ..StepReport::default() };
         let mut target = ServoTarget::default();
-        for _ in 0..time_steps {
+        for k in 0..time_steps {
             // Actuation is set before MuJoCo computes anything of the step, so that the whole
             // step sees the same actuators (a first active step after a passive one included).
             let state = self.state();
-            let active = controller.control(&state, &mut target);
+            let active = controller.control(&state, StepClock { elapsed_s: k as f64 * h, duration_s }, &mut target);
             self.set_actuation(active);
             let root_force = if active {
                 self.set_servo_targets(&state, &target);
@@ -323,7 +333,7 @@ impl<'m> Simulator<'m> {
             self.data.step2();
             self.check_finite()?;
             if let Some(loads) = loads.as_deref_mut() {
-                loads.add_time_step(self.model, &self.data, duration_s / time_steps as f64);
+                loads.add_time_step(self.model, &self.data, h);
             }
         }
         Ok(report)

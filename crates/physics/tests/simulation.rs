@@ -2,7 +2,7 @@
 
 use body::skeleton::dof_index;
 use body::{Figure, Segment, DOF_COUNT};
-use physics::{ContactPart, Controller, Passive, PhysicsConfig, PhysicsModel, Scene, ServoTarget, Simulator, State};
+use physics::{ContactPart, Controller, Passive, PhysicsConfig, PhysicsModel, Scene, ServoTarget, Simulator, State, StepClock};
 use rayon::prelude::*;
 
 fn model(scene: Scene) -> PhysicsModel {
@@ -17,7 +17,7 @@ fn dof(name: &str) -> usize {
 struct ConstantVelocity(ServoTarget);
 
 impl Controller for ConstantVelocity {
-    fn control(&mut self, _: &State, target: &mut ServoTarget) -> bool {
+    fn control(&mut self, _: &State, _: StepClock, target: &mut ServoTarget) -> bool {
         *target = self.0;
         true
     }

@@ -150,9 +150,7 @@ impl TrackConfig {
         self.likelihood.validate("likelihood")?;
         within("switching.p_active", self.switching.p_active, 0.0, 1.0)?;
         within("switching.p_active_after_impact", self.switching.p_active_after_impact, 0.0, 1.0)?;
-        within("controller.c_alpha", self.controller.c_alpha, 0.0, 1.0)?;
-        within("controller.c_beta", self.controller.c_beta, 0.0, 1.0)?;
-        positive("controller.reference_step_s", self.controller.reference_step_s, 1.0)?;
+        self.controller.validate("controller")?;
         positive("physics.timestep_s", self.physics.timestep_s, 0.02)?;
         positive("physics.servo_gain_s", self.physics.servo_gain_s, 1e3)?;
         positive("physics.impact_speed_m_s", self.physics.impact_speed_m_s, 1e3)?;
