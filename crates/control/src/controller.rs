@@ -42,7 +42,13 @@ pub struct ControllerConfig {
     pub c_beta: f64,
     /// The control step the fractions refer to, s.
     pub reference_step_s: f64,
-    /// How the target moves over a step towards the desired pose.
+    /// How the target moves over a step towards the desired pose. The physics prior keeps the
+    /// paper's step: linear was level on the development motions CMU 02_01, 16_11 and the turn
+    /// s16_19 (4 views, physics APF 3, seeds 1-3: 46.9, 55.5 and 84.0 → 46.7, 58.9 and 80.4 mm;
+    /// the active policy's prediction, pelvis-relative, 74.5, 64.0 and 83.2 → 66.1, 65.1 and
+    /// 83.5 mm; the replay trained on other subjects, 58.1 → 74.7 mm on 02_01, 16_11 stalling
+    /// either way). The re-simulation moves it linearly
+    /// (`ResimulationConfig::target_path`).
     pub target_path: TargetPath,
 }
 

@@ -111,7 +111,9 @@ pub struct ResimulationConfig {
     /// development walks CMU 02_01 and 16_11 and the turn s16_19 (4 views, the physics APF 3
     /// estimate, seeds 1-3): the skate over the output's own contacts 0.230 → 0.158, 0.423 →
     /// 0.387 and 0.451 → 0.427 m/s, the jitter 898 → 667, 891 → 820 and 1145 → 961 m/s³, the
-    /// error 54.7 → 57.3, 61.5 → 61.3 and 89.6 → 89.4 mm.
+    /// error 54.7 → 57.3, 61.5 → 61.3 and 89.6 → 89.4 mm. On the held-out tests: the walks
+    /// s16_15 and s16_17 64.7 → 63.3 and 64.2 → 62.6 mm, own skate 0.208 → 0.181 and 0.325 →
+    /// 0.324 m/s; the jogs 02_03 and s16_36 67.5 → 67.1 and 73.3 → 76.9 mm.
     pub target_path: TargetPath,
 }
 

@@ -640,6 +640,7 @@ fn option_cases(cases: &mut Vec<Case>) {
         ("[switching]\np_active_after_impact = 3\n".into(), "switching.p_active_after_impact = 3"),
         ("[controller]\nc_alpha = inf\n".into(), "controller.c_alpha = inf"),
         ("[physics]\ntimestep_s = 1\n".into(), "physics.timestep_s = 1"),
+        ("[resimulation]\ntarget_path = \"curvy\"\n".into(), "unknown variant `curvy`, expected `step` or `linear`"),
         ("[physics]\njoint_damping = -1\n".into(), "physics.joint_damping = -1"),
         ("filter = { kind = \"apf\", layers = 1000000 }\n".into(), "filter.layers = 1000000"),
         ("unknown = 1\n".into(), "line 1: unknown field `unknown`"),
