@@ -385,6 +385,7 @@ fn output_cases(cases: &mut Vec<Case>) {
         ("export {W}/seq/truth.motion.json --bvh {W}/seq/truth.motion.json", "the same as the input"),
         ("export {W}/seq/truth.motion.json --csv {W}/seq/truth.motion.json", "the same as the input"),
         ("simulate --seconds 0.1 --init {W}/seq/truth.motion.json --out {W}/seq/truth.motion.json", "the same as the input"),
+        ("replay {W}/seq/truth.motion.json --train {W}/seq/truth.motion.json --seconds 0.1 --out {W}/seq/truth.motion.json", "the same as the input"),
         ("cameras {W}/cams.json --out {W}/cams.json", "the same as the input"),
         ("predict --train {W}/seq/truth.motion.json --test {W}/seq/truth.motion.json --out {W}/seq", "a folder above the input"),
         ("bench {W}/seq --train {F}/m.motion.json --methods pf-smooth --seeds 1 --particles 4 --out {W}/seq", "the same as the input"),

@@ -141,6 +141,21 @@ fn captured_walk(dir: &Path) -> PathBuf {
 }
 
 #[test]
+fn replay_writes_the_motion_it_summarises() {
+    let dir = temp_dir("replay");
+    let walk = captured_walk(&dir);
+    let out = dir.join("replayed.motion.json");
+    let summary = json(&dynatrack(&["replay", walk.to_str().unwrap(), "--train", walk.to_str().unwrap(), "--seconds", "0.5", "--out", out.to_str().unwrap(), "--json"]));
+    let replayed = mocap::Motion::load(&out).unwrap();
+    // The start state and one pose per frame after it, at the prior's 30 fps.
+    assert_eq!((replayed.len(), replayed.fps()), (16, 30.0));
+    assert_eq!(summary["frames"], 15);
+    let (first, last) = (replayed.frames()[0], replayed.frames()[15]);
+    let distance_m = (last[0] - first[0]).hypot(last[1] - first[1]);
+    assert!((distance_m - summary["distance_m"].as_f64().unwrap()).abs() < 1e-9, "{distance_m} vs {summary}");
+}
+
+#[test]
 fn track_follows_a_captured_walk() {
     let root = temp_dir("track");
     let (_, sequence) = rendered_walk(&root);

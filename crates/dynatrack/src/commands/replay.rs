@@ -1,6 +1,7 @@
 //! `dynatrack replay`: the active policy simulated from a motion's first frame and compared with
 //! the motion (does the prior replay what it was trained on?).
 
+use crate::output::{write, Outputs};
 use crate::progress::progress;
 use anyhow::Result;
 use body::bounds;
@@ -50,6 +51,9 @@ pub struct ReplayArgs {
     /// Scene: `flat`, `stairs[:…]`, `ledge[:…]` or a scene JSON file.
     #[arg(long, default_value = "flat")]
     scene: String,
+    /// Also write the replayed motion (`*.motion.json`, at `--fps`) to this file.
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// Print the summary as one JSON object on stdout.
     #[arg(long)]
     json: bool,
@@ -79,6 +83,8 @@ const FALLEN_PELVIS_M: f64 = 0.5;
 /// Runs the command.
 pub fn run(args: ReplayArgs) -> Result<()> {
     let options = ImportOptions { skeleton: args.skeleton.clone(), ..ImportOptions::default() };
+    let mut outputs = Outputs::new(std::iter::once(&args.motion).chain(&args.train).chain(&args.skeleton).map(PathBuf::as_path).chain([std::path::Path::new(&args.scene)]));
+    let out = args.out.as_deref().map(|path| outputs.file(path)).transpose()?;
     let motion: Motion = load_motions(std::slice::from_ref(&args.motion), &options)?.remove(0);
     let training = load_motions(&args.train, &options)?;
     let seconds = args.seconds.unwrap_or(motion.duration_s().max(1.0 / args.fps));
@@ -109,6 +115,11 @@ pub fn run(args: ReplayArgs) -> Result<()> {
         let (a, r) = marker_errors_mm(&figure, &state.q, &figure, &motion.pose_at(t));
         absolute.push(a);
         relative.push(r);
+    }
+    if let Some(out) = &out {
+        let replayed = Motion::new(figure.clone(), args.fps, rollout.states.iter().map(|s| s.q).collect())?;
+        write(out, replayed.to_json().as_bytes())?;
+        outputs.publish()?;
     }
     let (abs_mean, abs_std) = mean_std(&absolute);
     let (rel_mean, rel_std) = mean_std(&relative);
@@ -142,6 +153,9 @@ pub fn run(args: ReplayArgs) -> Result<()> {
             summary.abs_error_mm,
             summary.rel_error_mm
         );
+        if let Some(path) = &args.out {
+            println!("wrote {}", path.display());
+        }
     }
     Ok(())
 }
