@@ -25,11 +25,16 @@ sole_flag=()
 if [ "${LEARNED_SOLE:-0}" = 1 ]; then sole_flag=(--learned-sole); fi
 snu=mocap/more-cmu/16-snu-30fps
 # subject:trial:kind:file. Subject 16 has two skeletons (the original 16_11 and the SNU course's
-# retargeting, trials s16_*); DeepMimic's humanoid counts as a subject of its own.
+# retargeting, trials s16_*); DeepMimic's humanoid counts as a subject of its own. Walks train
+# walks on level ground: subject 3's 03_01 is a walk over obstacles (its feet 10-30 cm above the
+# floor a third of the time), kind `uneven`, which trains and tests nothing here. Chosen on the
+# development motions: trained on it too, the replay of 16_11 across people loops over its last
+# second and stalls (0.11 m of 4.34 in 4 s; without it 4.41 m), and the annealed mocap filter
+# tracks 16_11 at 82.6 mm (without it 61.8; the physics APF 3 55.5 and 55.6, seeds 1-3).
 motions=(
     "2:02_01:walk:mocap/cmu-asfamc/02/02_01.amc" "2:02_02:walk:mocap/cmu-asfamc/02/02_02.amc"
     "2:02_03:jog:mocap/cmu-asfamc/02/02_03.amc"
-    "3:03_01:walk:mocap/cmu-asfamc/03/03_01.amc"
+    "3:03_01:uneven:mocap/cmu-asfamc/03/03_01.amc"
     "16:16_11:walk:mocap/more-cmu/16/16_11.bvh"
     "16:s16_15:walk:$snu/16_15.bvh" "16:s16_21:walk:$snu/16_21.bvh" "16:s16_33:walk:$snu/16_33.bvh" "16:s16_47:walk:$snu/16_47.bvh"
     "16:s16_13:walk:$snu/16_13.bvh" "16:s16_17:walk:$snu/16_17.bvh" "16:s16_19:walk:$snu/16_19.bvh"
