@@ -47,7 +47,9 @@ pub struct ControllerConfig {
     /// s16_19 (4 views, physics APF 3, seeds 1-3: 46.9, 55.5 and 84.0 → 46.7, 58.9 and 80.4 mm;
     /// the active policy's prediction, pelvis-relative, 74.5, 64.0 and 83.2 → 66.1, 65.1 and
     /// 83.5 mm; the replay trained on other subjects, 58.1 → 74.7 mm on 02_01, 16_11 stalling
-    /// either way). The re-simulation moves it linearly
+    /// either way); with 03_01 left out of the walks' training (`scripts/cross-subject.sh`),
+    /// tracking 45.9, 55.6 and 82.7 → 45.9, 58.6 and 80.9 mm, the prediction 62.6, 52.9 and 87.9
+    /// → 59.1, 51.2 and 85.6 mm. The re-simulation moves it linearly
     /// (`ResimulationConfig::target_path`).
     pub target_path: TargetPath,
 }
