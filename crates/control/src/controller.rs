@@ -170,11 +170,16 @@ impl<'a> PoseController<'a> {
     /// The joint rates for `state`, `clock` into a step, solved as described in the module
     /// documentation.
     pub fn joint_rates(&self, state: &State, clock: StepClock) -> [f64; JOINTS] {
+        self.rates_towards(state, &self.moving_target(clock))
+    }
+
+    /// The joint rates for `state` towards `moving`, the target at this time into the step.
+    fn rates_towards(&self, state: &State, moving: &MovingTarget) -> [f64; JOINTS] {
         let h = self.config.reference_step_s;
         let (rate_alpha, rate_beta) = (self.config.c_alpha / h, self.config.c_beta / h);
         let limits = self.figure.limits();
         let q = &state.q;
-        let MovingTarget { pose, velocity: feedforward, toes: toe_targets } = self.moving_target(clock);
+        let MovingTarget { pose, velocity: feedforward, toes: toe_targets } = moving;
         let mut desired = [0.0; JOINTS];
         let (mut lower, mut upper) = ([0.0; JOINTS], [0.0; JOINTS]);
         for k in 0..JOINTS {
@@ -190,7 +195,7 @@ impl<'a> PoseController<'a> {
         let mut toes = SMatrix::<f64, TOE_ROWS, JOINTS>::zeros();
         let mut wanted = SVector::<f64, TOE_ROWS>::zeros();
         let root_rate = SVector::<f64, ROOT_DOF_COUNT>::from_column_slice(&state.qdot[..ROOT_DOF_COUNT]);
-        for (t, (marker, (target, toe_velocity))) in [LEFT_TOE, RIGHT_TOE].into_iter().zip(&toe_targets).enumerate() {
+        for (t, (marker, (target, toe_velocity))) in [LEFT_TOE, RIGHT_TOE].into_iter().zip(toe_targets).enumerate() {
             let m = &self.figure.markers()[marker];
             let z = frames.point(m.segment, &m.offset);
             // A toe facing a rise is lifted over it, and its rows weigh more than the joints'.
@@ -293,10 +298,11 @@ impl Controller for PoseController<'_> {
             let markers = self.figure.marker_positions(&state.q);
             self.start = Some((state.q, [markers[LEFT_TOE], markers[RIGHT_TOE]]));
         }
-        let rates = self.joint_rates(state, clock);
+        let moving = self.moving_target(clock);
+        let rates = self.rates_towards(state, &moving);
         target.qdot[ROOT_DOF_COUNT..].copy_from_slice(&rates);
         let rate_beta = self.config.c_beta / self.config.reference_step_s;
-        let MovingTarget { pose, velocity: feedforward, .. } = self.moving_target(clock);
+        let MovingTarget { pose, velocity: feedforward, .. } = moving;
         for d in 3..ROOT_DOF_COUNT {
             let error = body::euler::unwrap_near(state.q[d], pose[d]) - pose[d];
             target.qdot[d] = feedforward[d] - rate_beta * error;
