@@ -31,6 +31,10 @@ pub const MARKER: &str = ".dynatrack-output";
 /// Exit code of a command stopped by SIGINT or SIGTERM.
 const INTERRUPTED_EXIT: i32 = 130;
 
+/// Exit code of a command whose standard output was closed by its reader: a shell's code for a
+/// process killed by SIGPIPE (128 + 13).
+pub const CLOSED_STDOUT_EXIT: i32 = 141;
+
 /// Tries at a fresh staging name before giving up (names taken by stale runs are skipped).
 const STAGING_TRIES: usize = 1000;
 
@@ -48,20 +52,46 @@ fn remove_path(path: &Path) {
     let _ = if path.is_dir() { std::fs::remove_dir_all(path) } else { std::fs::remove_file(path) };
 }
 
-/// Removes every unpublished staging path, prints `error: MESSAGE` and exits with `code`.
-fn remove_staging_and_exit(message: &str, code: i32) -> ! {
-    let staging = live();
-    for path in staging.iter() {
+/// Removes every unpublished staging path.
+fn remove_staging() {
+    for path in live().iter() {
         remove_path(path);
     }
+}
+
+/// Removes every unpublished staging path, prints `error: MESSAGE` and exits with `code`.
+fn remove_staging_and_exit(message: &str, code: i32) -> ! {
+    remove_staging();
     eprintln!("error: {message}");
     std::process::exit(code)
 }
 
-/// Makes SIGINT and SIGTERM remove the staging files and exit non-zero.
+/// Makes SIGINT and SIGTERM remove the staging files and exit non-zero, and a standard output
+/// closed by its reader (`dynatrack … --json | head`) end the command quietly: Rust ignores
+/// SIGPIPE, so the write fails and `println!` panics; the panic hook then removes the staging
+/// files and exits with [`CLOSED_STDOUT_EXIT`] without a message, as a command killed by SIGPIPE
+/// would (restoring SIGPIPE's default action instead would leave the staging files behind).
 pub fn install_signal_handlers() -> Result<()> {
+    let report = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if closed_stdout(info) {
+            remove_staging();
+            std::process::exit(CLOSED_STDOUT_EXIT);
+        }
+        report(info)
+    }));
     ctrlc::set_handler(|| remove_staging_and_exit("interrupted: the partial outputs were removed and nothing was written", INTERRUPTED_EXIT))
         .context("cannot install the signal handlers")
+}
+
+/// The error number of a write to a pipe without a reader (Linux and macOS).
+const EPIPE: i32 = 32;
+
+/// Whether a panic is `println!`'s on a standard output whose reader has gone.
+fn closed_stdout(info: &std::panic::PanicHookInfo) -> bool {
+    let payload = info.payload();
+    let text = payload.downcast_ref::<String>().map(String::as_str).or_else(|| payload.downcast_ref::<&str>().copied()).unwrap_or("");
+    text.starts_with("failed printing to stdout") && text.contains(&std::io::Error::from_raw_os_error(EPIPE).to_string())
 }
 
 /// Ends the process after an error nothing can continue from (MuJoCo's fatal errors): the staging

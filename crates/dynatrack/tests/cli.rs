@@ -417,3 +417,23 @@ fn sequence_from_the_pose2sim_videos_is_one_the_tracker_reads() {
     assert!(yellow > 1000, "the skeleton is drawn over the video ({yellow} px)");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_closed_standard_output_ends_the_command_quietly() {
+    let root = temp_dir("closed-stdout");
+    let out = root.join("figure.json");
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let output = Command::new(env!("CARGO_BIN_EXE_dynatrack"))
+        .args(["figure", "--json", "--out", out.to_str().unwrap()])
+        .stdout(writer)
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .unwrap();
+    // A shell's code for SIGPIPE, nothing on stderr (no panic), and the file, written before the
+    // summary, is there whole.
+    assert_eq!(output.status.code(), Some(dynatrack::output::CLOSED_STDOUT_EXIT), "{}", String::from_utf8_lossy(&output.stderr));
+    assert!(output.stderr.is_empty(), "{}", String::from_utf8_lossy(&output.stderr));
+    assert!(serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(&out).unwrap()).is_ok());
+    assert_eq!(std::fs::read_dir(&root).unwrap().count(), 1);
+}
