@@ -1,4 +1,5 @@
-//! The active policy's costs: an exemplar query (k = 8) on about 3,000 exemplars, one hybrid
+//! The active policy's costs: an exemplar query (k = 8) on about 3,000 exemplars (and a query
+//! repeated, answered from the last search), one hybrid
 //! controller solve, and one active-policy particle for one 1/60 s frame (regression +
 //! controller + simulation); and the re-simulation of 1 s of a standing estimate at 30 Hz with
 //! the default search (8 samples, beam 4: 32 one-frame simulations a frame) on 1 and 2 workers.
@@ -30,8 +31,21 @@ fn benches(c: &mut Criterion) {
     let motion = training();
     let database = ExemplarDatabase::build(std::slice::from_ref(&motion), 1.0 / 60.0, RegressionConfig::default(), motion.figure()).unwrap();
     let (q, qdot) = (motion.frames()[1234], motion.velocity(1234));
+    // Two neighbouring frames in turn: a query equal to the last one is answered from it.
+    let states = [1234, 1235].map(|f| State { q: motion.frames()[f], qdot: motion.velocity(f) });
     let mut scratch = QueryScratch::default();
-    c.bench_function(&format!("exemplar_query_{}_exemplars", database.len()), |b| b.iter(|| database.predict(black_box(&q), &qdot, 0.0, &mut scratch)));
+    let mut turn = 0;
+    let mut next_state = || {
+        turn += 1;
+        states[turn % 2]
+    };
+    c.bench_function(&format!("exemplar_query_{}_exemplars", database.len()), |b| {
+        b.iter(|| {
+            let s = next_state();
+            database.predict(black_box(&s.q), &s.qdot, 0.0, &mut scratch)
+        })
+    });
+    c.bench_function("exemplar_query_repeated", |b| b.iter(|| database.predict(black_box(&q), &qdot, 0.0, &mut scratch)));
     let figure = motion.figure().clone();
     let scene = Scene::flat();
     let mut controller = PoseController::new(&figure, &scene, ControllerConfig::default(), ControllerKind::Hybrid);
@@ -42,6 +56,7 @@ fn benches(c: &mut Criterion) {
     let mut simulator = Simulator::new(&model).unwrap();
     c.bench_function("active_particle_frame_1_60s", |b| {
         b.iter(|| {
+            let state = next_state();
             simulator.set_state(&state);
             controller.set_target(&database.predict(&state.q, &state.qdot, 0.0, &mut scratch));
             simulator.step(1.0 / 60.0, &mut controller).unwrap()

@@ -272,6 +272,8 @@ pub struct ExemplarDatabase {
     yaw_rates: Vec<f64>,
     /// Standing root height of the figure that follows the exemplars, m.
     follower_scale_m: f64,
+    /// This database's number (its clones share it: they hold the same exemplars).
+    id: u64,
 }
 
 /// Reusable buffers of a query.
@@ -282,7 +284,24 @@ pub struct QueryScratch {
     best: Vec<(f64, usize)>,
     /// Where the next search starts: the previous query's nearest exemplar.
     start: usize,
+    /// The last search's query, whose neighbours `best` still holds.
+    last: Option<SearchKey>,
 }
+
+/// What a search's result depends on: a query equal to the last one (the copies of a resampled
+/// particle share their state) is answered without searching again.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct SearchKey {
+    database: u64,
+    q: Q,
+    qdot: Q,
+    min_remaining: usize,
+    k: usize,
+    w: f64,
+}
+
+/// Numbers each built database, for [`SearchKey`].
+static DATABASES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 impl ExemplarDatabase {
     /// Exemplars from training motions (and their mirror images, if configured), each resampled
@@ -326,7 +345,8 @@ impl ExemplarDatabase {
             velocity_whitening.apply(v, &mut velocities[i * VELOCITY_FEATURES..(i + 1) * VELOCITY_FEATURES]);
         }
         let follower_scale_m = follower.dimensions().standing_root_height_m();
-        Ok(ExemplarDatabase { config, frame_s, pose_whitening, velocity_whitening, poses, velocities, outputs, remaining, yaw_rates, follower_scale_m })
+        let id = DATABASES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        Ok(ExemplarDatabase { config, frame_s, pose_whitening, velocity_whitening, poses, velocities, outputs, remaining, yaw_rates, follower_scale_m, id })
     }
 
     /// Number of exemplars.
@@ -391,9 +411,14 @@ impl ExemplarDatabase {
     /// The k-nearest-neighbour search over the exemplars with at least `min_remaining` frames
     /// after them in their motion, leaving its result in `scratch.best`.
     fn search(&self, q: &Q, qdot: &Q, min_remaining: usize, scratch: &mut QueryScratch) {
+        let key = SearchKey { database: self.id, q: *q, qdot: *qdot, min_remaining, k: self.config.k, w: self.config.w };
+        if scratch.last == Some(key) {
+            return;
+        }
+        scratch.last = Some(key);
         self.whiten_query(q, qdot, scratch);
         let k = self.config.k.min(self.len());
-        let QueryScratch { pose, velocity, best, start } = scratch;
+        let QueryScratch { pose, velocity, best, start, .. } = scratch;
         best.clear();
         // Queries in a row are alike (one worker's particles), and training motions are stored
         // in time order: from the last query's nearest exemplar, the bound tightens at once.

@@ -83,6 +83,27 @@ fn neighbour_search_is_eq_4_by_brute_force() {
 }
 
 #[test]
+fn a_repeated_query_is_answered_as_searched_and_per_database() {
+    let (training, frame_s) = (swinging_motion(), 1.0 / 30.0);
+    let build = |config: RegressionConfig, motion: &Motion| ExemplarDatabase::build(std::slice::from_ref(motion), frame_s, config, motion.figure()).unwrap();
+    let database = build(RegressionConfig::default(), &training);
+    // Another person's exemplars: the same motion three times as fast.
+    let faster = Motion::new(training.figure().clone(), 180.0, training.frames().to_vec()).unwrap();
+    let other = build(RegressionConfig::default(), &faster);
+    let narrower = database.clone().with_config(RegressionConfig { k: 3, ..RegressionConfig::default() });
+    let (q, qdot) = (training.frames()[30], training.velocity(30));
+    let fresh = |db: &ExemplarDatabase| db.neighbours(&q, &qdot, &mut QueryScratch::default());
+    // One scratch for every query in turn, as one worker's particles share theirs: each answer is
+    // that of a search on its own, whatever the scratch answered before.
+    let mut shared = QueryScratch::default();
+    for db in [&database, &database, &other, &other, &database, &narrower, &database] {
+        assert_eq!(db.neighbours(&q, &qdot, &mut shared), fresh(db));
+    }
+    assert_ne!(fresh(&database), fresh(&other));
+    assert_eq!(fresh(&narrower).len(), 3);
+}
+
+#[test]
 fn a_narrow_kernel_recalls_the_exemplar_successor() {
     let motion = swinging_motion().resampled(30.0).unwrap();
     let config = RegressionConfig { kernel_scale: 1e-3, ..RegressionConfig::default() };
