@@ -215,6 +215,48 @@ fn squared_distance_within(a: &[f64], b: &[f64], limit: f64) -> Option<f64> {
     Some(sum)
 }
 
+/// Exemplars whose distances the search computes together: four f64 fill a vector register of
+/// x86-64-v3 (AVX2).
+const LANES: usize = 4;
+
+/// Features, exemplar-major with `features` each, as blocks of [`LANES`] exemplars: entry
+/// `b · features + f` holds feature f of exemplars `LANES · b ..`; the last block's missing
+/// exemplars are zeros.
+fn blocked(rows: &[f64], features: usize) -> Vec<[f64; LANES]> {
+    let exemplars = rows.len() / features;
+    let mut blocks = vec![[0.0; LANES]; exemplars.div_ceil(LANES) * features];
+    for i in 0..exemplars {
+        for f in 0..features {
+            blocks[(i / LANES) * features + f][i % LANES] = rows[i * features + f];
+        }
+    }
+    blocks
+}
+
+/// [`squared_distance_within`] for each exemplar of a block (`block[f]` holds feature f of each),
+/// summed in the same order, so each lane's sum is the same number; a lane whose sum exceeds its
+/// limit has exceeded it (the partial sums only grow). None once every lane has.
+#[inline]
+fn lane_squared_distances(block: &[[f64; LANES]], query: &[f64], limits: [f64; LANES]) -> Option<[f64; LANES]> {
+    let mut sums = [0.0; LANES];
+    for (features, values) in block.chunks(DISTANCE_CHUNK).zip(query.chunks(DISTANCE_CHUNK)) {
+        let mut chunk = [0.0; LANES];
+        for (feature, y) in features.iter().zip(values) {
+            for lane in 0..LANES {
+                let d = feature[lane] - y;
+                chunk[lane] += d * d;
+            }
+        }
+        for lane in 0..LANES {
+            sums[lane] += chunk[lane];
+        }
+        if (0..LANES).all(|lane| sums[lane] > limits[lane]) {
+            return None;
+        }
+    }
+    Some(sums)
+}
+
 impl Whitening {
     fn fit(rows: &[Vec<f64>]) -> Result<Self, ControlError> {
         let n = rows.len() as f64;
@@ -263,6 +305,11 @@ pub struct ExemplarDatabase {
     poses: Vec<f64>,
     /// Whitened velocity features, exemplar-major.
     velocities: Vec<f64>,
+    /// The same pose features by blocks of [`LANES`] exemplars, block-major then feature-major
+    /// (the last block padded with zeros), for the search.
+    pose_blocks: Vec<[f64; LANES]>,
+    /// The velocity features so.
+    velocity_blocks: Vec<[f64; LANES]>,
     /// Relative next poses.
     outputs: Vec<Q>,
     /// Frames left after each exemplar in its training motion (exemplars are stored in time
@@ -346,7 +393,8 @@ impl ExemplarDatabase {
         }
         let follower_scale_m = follower.dimensions().standing_root_height_m();
         let id = DATABASES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        Ok(ExemplarDatabase { config, frame_s, pose_whitening, velocity_whitening, poses, velocities, outputs, remaining, yaw_rates, follower_scale_m, id })
+        let (pose_blocks, velocity_blocks) = (blocked(&poses, POSE_FEATURES), blocked(&velocities, VELOCITY_FEATURES));
+        Ok(ExemplarDatabase { config, frame_s, pose_whitening, velocity_whitening, poses, velocities, pose_blocks, velocity_blocks, outputs, remaining, yaw_rates, follower_scale_m, id })
     }
 
     /// Number of exemplars.
@@ -422,20 +470,47 @@ impl ExemplarDatabase {
         best.clear();
         // Queries in a row are alike (one worker's particles), and training motions are stored
         // in time order: from the last query's nearest exemplar, the bound tightens at once.
-        let start_at = (*start).min(self.len());
-        for i in (start_at..self.len()).chain(0..start_at) {
-            if self.remaining[i] < min_remaining {
-                continue;
-            }
+        let blocks = self.len().div_ceil(LANES);
+        let start_block = (*start / LANES).min(blocks);
+        for b in (start_block..blocks).chain(0..start_block) {
             let bound = if best.len() == k { best[k - 1].0 } else { f64::INFINITY };
-            let d = self.distance_bounded(i, pose, velocity, bound);
-            if d < bound {
-                let at = best.partition_point(|(b, _)| *b <= d);
-                best.insert(at, (d, i));
-                best.truncate(k);
+            let Some(distances) = self.block_distances(b, pose, velocity, bound) else {
+                continue;
+            };
+            for (lane, d) in distances.into_iter().enumerate() {
+                let i = b * LANES + lane;
+                if i >= self.len() || self.remaining[i] < min_remaining {
+                    continue;
+                }
+                let bound = if best.len() == k { best[k - 1].0 } else { f64::INFINITY };
+                if d < bound {
+                    let at = best.partition_point(|(b, _)| *b <= d);
+                    best.insert(at, (d, i));
+                    best.truncate(k);
+                }
             }
         }
         *start = best.first().map_or(0, |&(_, i)| i);
+    }
+
+    /// [`Self::distance_bounded`] of the exemplars of block `b`, computed together, each the same
+    /// number as on its own (the same operations in the same order); None when every one is
+    /// certain to exceed `bound`.
+    fn block_distances(&self, b: usize, pose: &[f64], velocity: &[f64], bound: f64) -> Option<[f64; LANES]> {
+        let w = self.config.w;
+        let pose_limit = if w > 0.0 { (bound / w).powi(2) } else { f64::INFINITY };
+        let pose_squared = lane_squared_distances(&self.pose_blocks[b * POSE_FEATURES..(b + 1) * POSE_FEATURES], pose, [pose_limit; LANES])?;
+        let mut pose_part = [f64::INFINITY; LANES];
+        let mut velocity_limit = [f64::NEG_INFINITY; LANES];
+        for lane in 0..LANES {
+            let part = w * pose_squared[lane].sqrt();
+            if pose_squared[lane] <= pose_limit && part <= bound {
+                pose_part[lane] = part;
+                velocity_limit[lane] = if w < 1.0 { ((bound - part) / (1.0 - w)).powi(2) } else { f64::INFINITY };
+            }
+        }
+        let velocity_squared = lane_squared_distances(&self.velocity_blocks[b * VELOCITY_FEATURES..(b + 1) * VELOCITY_FEATURES], velocity, velocity_limit)?;
+        Some(std::array::from_fn(|lane| if velocity_squared[lane] <= velocity_limit[lane] { pose_part[lane] + (1.0 - w) * velocity_squared[lane].sqrt() } else { f64::INFINITY }))
     }
 
     /// The desired next pose q_d for a dynamic pose (eq. 3), in its global frame, for a figure
