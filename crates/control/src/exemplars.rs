@@ -16,8 +16,9 @@
 //! subjects would pick the wrong neighbours. Measured with `dynatrack predict` (train CMU 02_02
 //! and 03_01, test 02_01): without shrinkage the mocap prior is 96 mm off 0.05 s ahead, with it
 //! 30 mm.
-//! The search is exact brute force over whitened features, stopping each candidate once its
-//! partial distance exceeds the k-th best. The whitened features are rotated onto their
+//! The search is exact brute force over whitened features, four exemplars at a time (one
+//! vector register), stopping a block once every one's partial distance exceeds the k-th best,
+//! and answering a query equal to the last one from its result. The whitened features are rotated onto their
 //! principal axes, largest variance first (a rotation keeps the distances), so that the first
 //! few features carry most of a distance and the partial sums pass the bound early; and each
 //! search starts from the previous query's nearest exemplar. Kernel (eq. 3): Gaussian weights
