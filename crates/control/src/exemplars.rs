@@ -203,19 +203,6 @@ struct Whitening {
 /// Features summed between two checks of a partial distance against the bound.
 const DISTANCE_CHUNK: usize = 4;
 
-/// `|a − b|²` summed over chunks of [`DISTANCE_CHUNK`] features, or None once it exceeds `limit`.
-#[inline]
-fn squared_distance_within(a: &[f64], b: &[f64], limit: f64) -> Option<f64> {
-    let mut sum = 0.0;
-    for (x, y) in a.chunks(DISTANCE_CHUNK).zip(b.chunks(DISTANCE_CHUNK)) {
-        sum += x.iter().zip(y).map(|(x, y)| (x - y) * (x - y)).sum::<f64>();
-        if sum > limit {
-            return None;
-        }
-    }
-    Some(sum)
-}
-
 /// Exemplars whose distances the search computes together: four f64 fill a vector register of
 /// x86-64-v3 (AVX2).
 const LANES: usize = 4;
@@ -234,9 +221,9 @@ fn blocked(rows: &[f64], features: usize) -> Vec<[f64; LANES]> {
     blocks
 }
 
-/// [`squared_distance_within`] for each exemplar of a block (`block[f]` holds feature f of each),
-/// summed in the same order, so each lane's sum is the same number; a lane whose sum exceeds its
-/// limit has exceeded it (the partial sums only grow). None once every lane has.
+/// `|a − b|²` for each exemplar a of a block (`block[f]` holds feature f of each) and the query
+/// b, summed over chunks of [`DISTANCE_CHUNK`] features; a lane whose sum exceeds its limit has
+/// exceeded it (the partial sums only grow). None once every lane has.
 #[inline]
 fn lane_squared_distances(block: &[[f64; LANES]], query: &[f64], limits: [f64; LANES]) -> Option<[f64; LANES]> {
     let mut sums = [0.0; LANES];
@@ -302,11 +289,7 @@ pub struct ExemplarDatabase {
     frame_s: f64,
     pose_whitening: Whitening,
     velocity_whitening: Whitening,
-    /// Whitened pose features, exemplar-major.
-    poses: Vec<f64>,
-    /// Whitened velocity features, exemplar-major.
-    velocities: Vec<f64>,
-    /// The same pose features by blocks of [`LANES`] exemplars, block-major then feature-major
+    /// Whitened pose features by blocks of [`LANES`] exemplars, block-major then feature-major
     /// (the last block padded with zeros), for the search.
     pose_blocks: Vec<[f64; LANES]>,
     /// The velocity features so.
@@ -395,7 +378,7 @@ impl ExemplarDatabase {
         let follower_scale_m = follower.dimensions().standing_root_height_m();
         let id = DATABASES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let (pose_blocks, velocity_blocks) = (blocked(&poses, POSE_FEATURES), blocked(&velocities, VELOCITY_FEATURES));
-        Ok(ExemplarDatabase { config, frame_s, pose_whitening, velocity_whitening, poses, velocities, pose_blocks, velocity_blocks, outputs, remaining, yaw_rates, follower_scale_m, id })
+        Ok(ExemplarDatabase { config, frame_s, pose_whitening, velocity_whitening, pose_blocks, velocity_blocks, outputs, remaining, yaw_rates, follower_scale_m, id })
     }
 
     /// Number of exemplars.
@@ -431,24 +414,9 @@ impl ExemplarDatabase {
         self.velocity_whitening.apply(&velocity_features(q[3], qdot, self.follower_scale_m), &mut scratch.velocity);
     }
 
-    /// The distance of eq. 4 to exemplar `i`, or infinity once it is certain to exceed `bound`.
-    fn distance_bounded(&self, i: usize, pose: &[f64], velocity: &[f64], bound: f64) -> f64 {
-        let w = self.config.w;
-        let p = &self.poses[i * POSE_FEATURES..(i + 1) * POSE_FEATURES];
-        let pose_limit = if w > 0.0 { (bound / w).powi(2) } else { f64::INFINITY };
-        let Some(pose_squared) = squared_distance_within(p, pose, pose_limit) else {
-            return f64::INFINITY;
-        };
-        let pose_part = w * pose_squared.sqrt();
-        if pose_part > bound {
-            return f64::INFINITY;
-        }
-        let v = &self.velocities[i * VELOCITY_FEATURES..(i + 1) * VELOCITY_FEATURES];
-        let velocity_limit = if w < 1.0 { ((bound - pose_part) / (1.0 - w)).powi(2) } else { f64::INFINITY };
-        match squared_distance_within(v, velocity, velocity_limit) {
-            Some(velocity_squared) => pose_part + (1.0 - w) * velocity_squared.sqrt(),
-            None => f64::INFINITY,
-        }
+    /// The distance of eq. 4 from the whitened query to exemplar `i`.
+    fn distance(&self, i: usize, pose: &[f64], velocity: &[f64]) -> f64 {
+        self.block_distances(i / LANES, pose, velocity, f64::INFINITY).map_or(f64::INFINITY, |d| d[i % LANES])
     }
 
     /// The k nearest exemplars to a dynamic pose: (distance, index), nearest first.
@@ -494,9 +462,9 @@ impl ExemplarDatabase {
         *start = best.first().map_or(0, |&(_, i)| i);
     }
 
-    /// [`Self::distance_bounded`] of the exemplars of block `b`, computed together, each the same
-    /// number as on its own (the same operations in the same order); None when every one is
-    /// certain to exceed `bound`.
+    /// The distances of eq. 4 from the whitened query to the exemplars of block `b`, computed
+    /// together (each lane the same operations in the same order as on its own), infinity for
+    /// one certain to exceed `bound`; None when every one is.
     fn block_distances(&self, b: usize, pose: &[f64], velocity: &[f64], bound: f64) -> Option<[f64; LANES]> {
         let w = self.config.w;
         let pose_limit = if w > 0.0 { (bound / w).powi(2) } else { f64::INFINITY };
@@ -575,7 +543,7 @@ impl ExemplarDatabase {
         let (nearest_distance, nearest) = scratch.best.first().copied().unwrap_or((0.0, 0));
         let successor = cursor.filter(|&c| self.remaining.get(c).is_some_and(|&left| left > 0)).map(|c| c + 1);
         let followed = match successor {
-            Some(next) if self.distance_bounded(next, &scratch.pose, &scratch.velocity, f64::INFINITY) <= self.config.switch_ratio * nearest_distance => next,
+            Some(next) if self.distance(next, &scratch.pose, &scratch.velocity) <= self.config.switch_ratio * nearest_distance => next,
             _ => nearest,
         };
         *cursor = Some(followed);
