@@ -156,6 +156,28 @@ fn replay_writes_the_motion_it_summarises() {
 }
 
 #[test]
+fn replay_takes_the_trackers_settings() {
+    let dir = temp_dir("replay-settings");
+    let walk = captured_walk(&dir);
+    let replay = |extra: &[&str]| {
+        let mut args = vec!["replay", walk.to_str().unwrap(), "--train", walk.to_str().unwrap(), "--seconds", "0.5", "--json"];
+        args.extend_from_slice(extra);
+        json(&dynatrack(&args))
+    };
+    let paper = replay(&[]);
+    // The tracker's settings with the paper's regression back: the same replay, to the bit.
+    let unset = ["--set", "regression.turn_carry=0", "--set", "regression.unfamiliar_distance=0", "--set", "regression.mirror=false"];
+    assert_eq!(replay(&unset)["rel_error_mm"], paper["rel_error_mm"]);
+    // A file's setting is used: mirrored training doubles the exemplars.
+    let file = dir.join("track.toml");
+    std::fs::write(&file, "[regression]\nmirror = true\n").unwrap();
+    let mirrored = replay(&["--config", file.to_str().unwrap()]);
+    assert_eq!(mirrored["exemplars"].as_u64().unwrap(), 2 * paper["exemplars"].as_u64().unwrap());
+    // The options still win over it.
+    assert_eq!(replay(&["--config", file.to_str().unwrap(), "--follow-share", "0"])["exemplars"], mirrored["exemplars"]);
+}
+
+#[test]
 fn track_follows_a_captured_walk() {
     let root = temp_dir("track");
     let (_, sequence) = rendered_walk(&root);

@@ -41,6 +41,17 @@ pub struct ReplayArgs {
     /// [0, 1] [default: 0, the paper's regression; the tracker's is 0.75].
     #[arg(long)]
     turn_carry: Option<f64>,
+    /// Tracker settings (TOML, as `track --config`): the replay then simulates the tracker's
+    /// physics prior, with their `regression`, `controller`, `physics` and `learn_sole` (the
+    /// tracker's defaults for what the file leaves out: its regression's fallback, turn carry and
+    /// mirrored training); the options above and below still win. Without `--config` or `--set`,
+    /// the paper's regression.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// A setting of `--config`'s, as the file names it (`KEY=VALUE`, repeatable, as `track
+    /// --set`: `--set regression.k=6`); over the file.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
     /// Stand on the sole learned from the training motions instead of the foot boxes' flat
     /// bottoms (as the tracker's `learn_sole = true`).
     #[arg(long)]
@@ -83,22 +94,27 @@ const FALLEN_PELVIS_M: f64 = 0.5;
 /// Runs the command.
 pub fn run(args: ReplayArgs) -> Result<()> {
     let options = ImportOptions { skeleton: args.skeleton.clone(), ..ImportOptions::default() };
-    let mut outputs = Outputs::new(std::iter::once(&args.motion).chain(&args.train).chain(&args.skeleton).map(PathBuf::as_path).chain([std::path::Path::new(&args.scene)]));
+    let mut outputs = Outputs::new(std::iter::once(&args.motion).chain(&args.train).chain(&args.skeleton).chain(&args.config).map(PathBuf::as_path).chain([std::path::Path::new(&args.scene)]));
+    // The tracker's settings when given: its view count and image size do not matter here.
+    let tracker = (args.config.is_some() || !args.set.is_empty())
+        .then(|| super::track::settings_from_args(args.config.as_deref(), &args.set, 1, 640, track::Overrides { prior: Some(track::Prior::Physics), ..track::Overrides::default() }))
+        .transpose()?;
     let out = args.out.as_deref().map(|path| outputs.file(path)).transpose()?;
     let motion: Motion = load_motions(std::slice::from_ref(&args.motion), &options)?.remove(0);
     let training = load_motions(&args.train, &options)?;
     let seconds = args.seconds.unwrap_or(motion.duration_s().max(1.0 / args.fps));
     let frames = bounds::frames_of("--seconds", seconds, "--fps", args.fps)?;
     let frame_s = 1.0 / args.fps;
-    let figure = if args.learned_sole { mocap::with_learned_sole(motion.figure().clone(), &training) } else { motion.figure().clone() };
-    let defaults = RegressionConfig::default();
+    let learned_sole = args.learned_sole || tracker.as_ref().is_some_and(|c| c.learn_sole);
+    let figure = if learned_sole { mocap::with_learned_sole(motion.figure().clone(), &training) } else { motion.figure().clone() };
+    let defaults = tracker.as_ref().map_or_else(RegressionConfig::default, |c| c.regression);
     let follow_share = bounds::within("--follow-share", args.follow_share.unwrap_or(defaults.follow_share), 0.0, 1.0)?;
     let turn_carry = bounds::within("--turn-carry", args.turn_carry.unwrap_or(defaults.turn_carry), 0.0, 1.0)?;
-    let database = ExemplarDatabase::build(&training, frame_s, RegressionConfig { follow_share, mirror: args.mirror, turn_carry, ..defaults }, &figure)?;
+    let database = ExemplarDatabase::build(&training, frame_s, RegressionConfig { follow_share, mirror: args.mirror || defaults.mirror, turn_carry, ..defaults }, &figure)?;
     let scene = Scene::resolve(&args.scene)?;
-    let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default())?;
+    let model = PhysicsModel::new(&figure, &scene, &tracker.as_ref().map_or_else(PhysicsConfig::default, |c| c.physics.clone()))?;
     let mut simulator = Simulator::new(&model)?;
-    let mut controller = PoseController::new(&figure, &scene, ControllerConfig::default(), args.controller);
+    let mut controller = PoseController::new(&figure, &scene, tracker.as_ref().map_or_else(ControllerConfig::default, |c| c.controller), args.controller);
     let start = State { q: motion.frames()[0], qdot: motion.velocity(0) };
     let bar = progress(frames as u64, "replaying", args.json);
     let started = std::time::Instant::now();

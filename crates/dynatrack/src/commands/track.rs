@@ -182,8 +182,6 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let out = outputs.folder(&args.out)?;
     let sequence = Sequence::load(&args.sequence)?;
     let sequence = if args.views.is_empty() { sequence } else { sequence.with_views(&args.views)? };
-    let text = args.config.as_deref().map(|path| body::bounds::read_text(path).with_context(|| format!("cannot read {}", path.display()))).transpose()?;
-    let text = with_settings(text, &args.set)?;
     if let Some(n) = args.particles {
         bounds::count("--particles", n, 1, bounds::MAX_PARTICLES)?;
     }
@@ -193,13 +191,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         FilterKind::Apf => Filter::Apf { layers: args.layers },
     });
     let overrides = Overrides { prior: args.prior, filter, particles: args.particles, seed: args.seed };
-    let settings = match (&args.config, args.set.is_empty()) {
-        (Some(path), true) => path.display().to_string(),
-        (Some(path), false) => format!("{} with --set", path.display()),
-        (None, false) => "--set".into(),
-        (None, true) => "settings".into(),
-    };
-    let config = resolve_config(text.as_deref(), &settings, &sequence, overrides)?;
+    let config = settings_from_args(args.config.as_deref(), &args.set, sequence.cameras.len(), sequence.largest_side_px(), overrides)?;
     let training = if args.train.is_empty() { Vec::new() } else { load_motions(&args.train, &ImportOptions { skeleton: args.skeleton.clone(), ..ImportOptions::default() })? };
     let invocation = super::invocation(&args.sequence, &args.train, training.len());
     let request = track_request(config.clone(), training, args.figure.as_deref(), args.init.as_deref())?;
@@ -260,10 +252,30 @@ pub fn run(args: TrackArgs) -> Result<()> {
 /// The tracker's settings for `sequence`: `text` (TOML, named `settings` in errors) over the
 /// defaults, under `overrides` (`TrackConfig::resolve`), with a TOML error on one line.
 pub fn resolve_config(text: Option<&str>, settings: &str, sequence: &Sequence, overrides: Overrides) -> Result<TrackConfig> {
-    TrackConfig::resolve(text, sequence.cameras.len(), sequence.largest_side_px(), overrides).map_err(|e| match e {
+    resolve_for(text, settings, sequence.cameras.len(), sequence.largest_side_px(), overrides)
+}
+
+/// [`resolve_config`] for `views` views of images at most `largest_side_px` on a side.
+fn resolve_for(text: Option<&str>, settings: &str, views: usize, largest_side_px: u32, overrides: Overrides) -> Result<TrackConfig> {
+    TrackConfig::resolve(text, views, largest_side_px, overrides).map_err(|e| match e {
         ConfigError::Toml(e) => anyhow::anyhow!("{settings}: {}", toml_error(text.unwrap_or_default(), &e)),
         ConfigError::Bounds(e) => anyhow::anyhow!("{settings}: {e}"),
     })
+}
+
+/// The tracker's settings of a command's `--config FILE` and `--set KEY=VALUE`s for `views` views
+/// of images at most `largest_side_px` on a side, under `overrides`; errors name the file (and
+/// `--set`) they come from.
+pub(crate) fn settings_from_args(config: Option<&std::path::Path>, set: &[String], views: usize, largest_side_px: u32, overrides: Overrides) -> Result<TrackConfig> {
+    let text = config.map(|path| body::bounds::read_text(path).with_context(|| format!("cannot read {}", path.display()))).transpose()?;
+    let text = with_settings(text, set)?;
+    let label = match (config, set.is_empty()) {
+        (Some(path), true) => path.display().to_string(),
+        (Some(path), false) => format!("{} with --set", path.display()),
+        (None, false) => "--set".into(),
+        (None, true) => "settings".into(),
+    };
+    resolve_for(text.as_deref(), &label, views, largest_side_px, overrides)
 }
 
 /// The config file's text with each `--set KEY=VALUE` applied (the value as TOML, else as a
