@@ -42,15 +42,15 @@ PY
 printf '| views tracked | method | reprojection in the views tracked, px (per view) | in the views held out, px | penetration mm | floating mm | skate m/s | frames/s |\n|---|---|---|---|---|---|---|---|\n'
 for views in "" "cam01,cam02,cam03" "cam01"; do
     # The exemplar priors also without the fallback for poses unlike every exemplar and the turn
-    # carry, the physics prior's training unmirrored too (`-paper`: regression.unfamiliar_distance
-    # = 0, turn_carry = 0 and mirror = false, the paper's regression).
+    # carry (`-paper`: regression.unfamiliar_distance = 0 and turn_carry = 0, the paper's
+    # regression).
     for method in smooth-apf5 mocap-apf5 physics mocap-apf5-paper physics-paper; do
         base="${method%-paper}"
         prior="${base%-apf5}"
         filter=()
         [ "$prior" = physics ] || filter=(--filter apf --layers 5)
         paper=()
-        [ "$base" = "$method" ] || paper=(--set regression.unfamiliar_distance=0 --set regression.turn_carry=0 --set regression.mirror=false)
+        [ "$base" = "$method" ] || paper=(--set regression.unfamiliar_distance=0 --set regression.turn_carry=0)
         select=()
         [ -z "$views" ] || select=(--views "$views")
         name="${views:-all}-$method"

@@ -130,7 +130,7 @@ impl TrackConfig {
             learn_limits: true,
             learn_sole: false,
             limits_margin_rad: LEARNED_LIMITS_MARGIN_RAD,
-            regression: RegressionConfig { mirror: prior.mirrors_training(), ..RegressionConfig::tracker() },
+            regression: RegressionConfig::tracker(),
             physics: PhysicsConfig::default(),
             resimulation: ResimulationConfig::default(),
         }
@@ -204,7 +204,6 @@ struct Dependent {
 /// a file gives them.
 #[derive(serde::Deserialize)]
 struct DependentRegression {
-    mirror: Option<bool>,
     unfamiliar_distance: Option<f64>,
     unfamiliar_hold_share: Option<f64>,
     turn_carry: Option<f64>,
@@ -221,13 +220,12 @@ impl TrackConfig {
     /// `largest_side_px` on a side: the paper's defaults for that many views
     /// ([`TrackConfig::new`]) with the downscale for that size ([`vision::downscale_for`]), then
     /// every field the TOML text `file` sets, then every override given; a filter neither gives
-    /// is the prior's ([`Filter::default_for`]), and so is the mirroring of the training motions
-    /// when the file does not set it ([`Prior::mirrors_training`]); checked ([`TrackConfig::validate`]).
+    /// is the prior's ([`Filter::default_for`]); checked ([`TrackConfig::validate`]).
     pub fn resolve(file: Option<&str>, views: usize, largest_side_px: u32, overrides: Overrides) -> Result<TrackConfig, ConfigError> {
         let mut defaults = TrackConfig::new(Prior::Physics, Filter::Pf, views);
         defaults.likelihood.downscale = vision::downscale_for(largest_side_px);
-        let (mut config, file_filter, file_mirror) = match file {
-            None => (defaults, None, None),
+        let (mut config, file_filter) = match file {
+            None => (defaults, None),
             Some(text) => {
                 // Every field the file leaves out is filled from `Default` (4 views, 640×480),
                 // then the ones that depend on the views or the image size it leaves out are put
@@ -240,12 +238,11 @@ impl TrackConfig {
                 from_file.regression.unfamiliar_distance = regression.and_then(|r| r.unfamiliar_distance).unwrap_or(defaults.regression.unfamiliar_distance);
                 from_file.regression.unfamiliar_hold_share = regression.and_then(|r| r.unfamiliar_hold_share).unwrap_or(defaults.regression.unfamiliar_hold_share);
                 from_file.regression.turn_carry = regression.and_then(|r| r.turn_carry).unwrap_or(defaults.regression.turn_carry);
-                (TrackConfig { particles: given.particles.unwrap_or(defaults.particles), ..from_file }, given.filter, regression.and_then(|r| r.mirror))
+                (TrackConfig { particles: given.particles.unwrap_or(defaults.particles), ..from_file }, given.filter)
             }
         };
         config.prior = overrides.prior.unwrap_or(config.prior);
         config.filter = overrides.filter.or(file_filter).unwrap_or(Filter::default_for(config.prior, views));
-        config.regression.mirror = file_mirror.unwrap_or(config.prior.mirrors_training());
         config.particles = overrides.particles.unwrap_or(config.particles);
         config.seed = overrides.seed.unwrap_or(config.seed);
         config.validate()?;
@@ -275,21 +272,9 @@ mod tests {
     }
 
     #[test]
-    fn the_physics_prior_mirrors_its_training_unless_the_file_says_otherwise() {
-        let mirror = |file, prior| TrackConfig::resolve(file, 4, 640, Overrides { prior: Some(prior), ..Overrides::default() }).unwrap().regression.mirror;
-        assert!(mirror(None, Prior::Physics) && !mirror(None, Prior::Mocap));
-        assert!(mirror(Some("[regression]\nk = 6\n"), Prior::Physics) && !mirror(Some("[regression]\nk = 6\n"), Prior::Mocap));
-        assert!(!mirror(Some("[regression]\nmirror = false\n"), Prior::Physics));
-        assert!(mirror(Some("[regression]\nmirror = true\n"), Prior::Mocap));
-        assert!(mirror(Some("prior = \"physics\"\n"), Prior::Physics));
-        assert!(!TrackConfig::new(Prior::Mocap, Filter::Pf, 4).regression.mirror);
-    }
-
-    #[test]
     fn a_regression_section_keeps_the_trackers_fallback_unless_it_sets_it() {
         let regression = |file| TrackConfig::resolve(file, 4, 640, Overrides::default()).unwrap().regression;
-        // The physics prior's (the default prior's) database mirrors its training.
-        let tracker = RegressionConfig { mirror: true, ..RegressionConfig::tracker() };
+        let tracker = RegressionConfig::tracker();
         assert!(tracker.unfamiliar_distance > 0.0 && tracker.unfamiliar_hold_share > 0.0 && tracker.turn_carry > 0.0);
         assert_eq!(regression(None), tracker);
         assert_eq!(regression(Some("[regression]\nk = 6\n")), RegressionConfig { k: 6, ..tracker });

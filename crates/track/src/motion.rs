@@ -35,18 +35,6 @@ impl Prior {
     /// Every prior, in the order the prediction experiment reports them.
     pub const ALL: [Prior; 5] = [Prior::Smooth, Prior::ConstVel, Prior::Mocap, Prior::Physics, Prior::Passive];
 
-    /// Whether a prior's exemplar database also holds its training motions mirrored left to
-    /// right ([`control::RegressionConfig::mirror`]) unless told otherwise: the physics prior's does, the
-    /// kinematic mocap prior's does not. Chosen for each prior on the development motions of
-    /// `scripts/cross-subject.sh` (the walks CMU 02_01 and 16_11 and the turn s16_19, 4 views,
-    /// 250 particles, seeds 1-3, 16_11 seeds 1-6; unmirrored → mirrored, mm): the physics APF 3
-    /// 45.9 → 46.3, 59.8 → 51.0 and 82.7 → 79.4 (mean ratio 0.94); the mocap APF 5 46.9 → 46.2,
-    /// 61.8 → 51.4 and 81.4 → 117.5 (1.09: mirrored left turns lead its kinematic regression
-    /// astray on the right turn). Reported on the held-out motions in the README.
-    pub fn mirrors_training(self) -> bool {
-        self == Prior::Physics
-    }
-
     /// Whether the prior needs the exemplar database of training motions.
     pub fn needs_training(self) -> bool {
         matches!(self, Prior::Mocap | Prior::Physics)
