@@ -166,7 +166,7 @@ fn replay_takes_the_trackers_settings() {
     };
     let paper = replay(&[]);
     // The tracker's settings with the paper's regression back: the same replay, to the bit.
-    let unset = ["--set", "regression.turn_carry=0", "--set", "regression.unfamiliar_distance=0", "--set", "regression.mirror=false"];
+    let unset = ["--set", "regression.turn_carry=0", "--set", "regression.unfamiliar_distance=0"];
     assert_eq!(replay(&unset)["rel_error_mm"], paper["rel_error_mm"]);
     // A file's setting is used: mirrored training doubles the exemplars.
     let file = dir.join("track.toml");

@@ -43,8 +43,8 @@ pub struct ReplayArgs {
     turn_carry: Option<f64>,
     /// Tracker settings (TOML, as `track --config`): the replay then simulates the tracker's
     /// physics prior, with their `regression`, `controller`, `physics` and `learn_sole` (the
-    /// tracker's defaults for what the file leaves out: its regression's fallback, turn carry and
-    /// mirrored training); the options above and below still win. Without `--config` or `--set`,
+    /// tracker's defaults for what the file leaves out: its regression's fallback and turn
+    /// carry); the options above and below still win. Without `--config` or `--set`,
     /// the paper's regression.
     #[arg(long)]
     config: Option<PathBuf>,
