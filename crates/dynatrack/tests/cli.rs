@@ -178,6 +178,26 @@ fn replay_takes_the_trackers_settings() {
 }
 
 #[test]
+fn predict_takes_the_trackers_settings() {
+    let dir = temp_dir("predict-settings");
+    let walk = captured_walk(&dir);
+    let predict = |name: &str, extra: &[&str]| {
+        let out = dir.join(name);
+        let mut args = vec!["predict", "--train", walk.to_str().unwrap(), "--test", walk.to_str().unwrap(), "--stride", "20", "--out", out.to_str().unwrap(), "--json"];
+        args.extend_from_slice(extra);
+        let priors = json(&dynatrack(&args))["priors"].clone();
+        (priors["mocap"]["rel_mean_mm"].clone(), priors["active"]["rel_mean_mm"].clone())
+    };
+    let paper = predict("paper", &[]);
+    // The tracker's settings with the paper's regression back: the same numbers, to the bit.
+    assert_eq!(predict("unset", &["--set", "regression.turn_carry=0", "--set", "regression.unfamiliar_distance=0"]), paper);
+    // A controller setting moves the physics prior only.
+    let linear = predict("linear", &["--set", "regression.turn_carry=0", "--set", "regression.unfamiliar_distance=0", "--set", "controller.target_path=\"linear\""]);
+    assert_eq!(linear.0, paper.0);
+    assert_ne!(linear.1, paper.1);
+}
+
+#[test]
 fn track_follows_a_captured_walk() {
     let root = temp_dir("track");
     let (_, sequence) = rendered_walk(&root);

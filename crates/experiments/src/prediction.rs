@@ -14,7 +14,7 @@ use crate::ExperimentError;
 use eval::metrics::{marker_errors_mm, mean_std};
 use control::{ExemplarDatabase, RegressionConfig};
 use mocap::Motion;
-use physics::{PhysicsConfig, PhysicsModel, Scene, State};
+use physics::{PhysicsModel, Scene, State};
 use rand::SeedableRng;
 use body::random::gaussian;
 use track::{Filter, MotionModel, Prior, TrackConfig};
@@ -122,6 +122,10 @@ pub struct PredictionOptions {
     /// Whether the figure stands on the sole learned from the training motions
     /// ([`mocap::with_learned_sole`]) instead of its foot boxes' flat bottoms.
     pub learn_sole: bool,
+    /// The tracker's settings whose `regression`, `controller`, `physics` and `learn_sole` the
+    /// priors take (None: the paper's regression, [`RegressionConfig::default`], and the
+    /// defaults).
+    pub settings: Option<TrackConfig>,
 }
 
 impl Default for PredictionOptions {
@@ -132,6 +136,7 @@ impl Default for PredictionOptions {
             noise_horizon_s: 0.25,
             start_stride: 10,
             learn_sole: false,
+            settings: None,
         }
     }
 }
@@ -155,12 +160,14 @@ struct Predictor {
     database: ExemplarDatabase,
     model: PhysicsModel,
     scene: Scene,
+    /// The settings each prior runs with but for the prior itself.
+    settings: TrackConfig,
 }
 
 impl Predictor {
     /// Poses at every step up to `steps` ahead with one prior, from `start`.
     fn predict(&self, prior: Prior, start: &State, steps: usize) -> Result<Vec<body::Q>, ExperimentError> {
-        let config = TrackConfig::new(prior, Filter::Pf, 1);
+        let config = TrackConfig { prior, filter: Filter::Pf, ..self.settings.clone() };
         let motion = MotionModel::new(&config, self.model.figure(), &self.scene, Some(&self.database))?;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(ROLLOUT_SEED);
         Ok(motion.rollout(&self.model, start, steps, PREDICTION_STEP_S, &mut rng)?)
@@ -191,12 +198,14 @@ pub fn prediction_experiment(training: &[Motion], tests: &[Motion], options: &Pr
         let longest_test = motions.iter().map(Motion::len).max().unwrap_or(0);
         return Err(ExperimentError::NoStarts { frames: max_steps + 1, fps: 1.0 / PREDICTION_STEP_S, longest: longest_test });
     }
+    let settings = options.settings.clone().unwrap_or_else(|| TrackConfig { regression: RegressionConfig::default(), ..TrackConfig::new(Prior::Physics, Filter::Pf, 1) });
+    let learn_sole = options.learn_sole || options.settings.as_ref().is_some_and(|c| c.learn_sole);
     let predictors: Vec<Predictor> = motions
         .iter()
         .map(|motion| {
-            let figure = if options.learn_sole { mocap::with_learned_sole(motion.figure().clone(), training) } else { motion.figure().clone() };
-            let database = ExemplarDatabase::build(training, PREDICTION_STEP_S, RegressionConfig::default(), &figure)?;
-            Ok(Predictor { database, model: PhysicsModel::new(&figure, &Scene::flat(), &PhysicsConfig::default())?, scene: Scene::flat() })
+            let figure = if learn_sole { mocap::with_learned_sole(motion.figure().clone(), training) } else { motion.figure().clone() };
+            let database = ExemplarDatabase::build(training, PREDICTION_STEP_S, settings.regression, &figure)?;
+            Ok(Predictor { database, model: PhysicsModel::new(&figure, &Scene::flat(), &settings.physics)?, scene: Scene::flat(), settings: settings.clone() })
         })
         .collect::<Result<_, ExperimentError>>()?;
     let phases: Vec<Vec<Option<f64>>> = motions.iter().map(gait_phases).collect();

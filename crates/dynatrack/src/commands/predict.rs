@@ -31,6 +31,16 @@ pub struct PredictArgs {
     /// bottoms (as the tracker's `learn_sole = true`).
     #[arg(long)]
     learned_sole: bool,
+    /// Tracker settings (TOML, as `track --config`): the priors then take their `regression`,
+    /// `controller`, `physics` and `learn_sole` (the tracker's defaults for what the file leaves
+    /// out: its regression's fallback and turn carry). Without `--config` or `--set`, the paper's
+    /// regression.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// A setting of `--config`'s, as the file names it (`KEY=VALUE`, repeatable, as `track
+    /// --set`: `--set controller.target_path=linear`); over the file.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
     /// Output folder (results.json, results.md, plots).
     #[arg(long)]
     out: PathBuf,
@@ -66,13 +76,14 @@ pub fn run(args: PredictArgs) -> Result<()> {
         bounds::within("--noise-levels", *level, 0.0, MAX_NOISE_LEVEL)?;
     }
     bounds::count("--stride", args.stride, 1, bounds::MAX_FRAMES)?;
-    let mut outputs = Outputs::new(args.train.iter().chain(&args.test));
+    let mut outputs = Outputs::new(args.train.iter().chain(&args.test).chain(&args.config));
+    let settings = super::track::tracker_settings_if_given(args.config.as_deref(), &args.set)?;
     let out = outputs.folder(&args.out)?;
     let options = ImportOptions::default();
     let training = load_motions(&args.train, &options)?;
     let tests = load_motions(&args.test, &options)?;
     let bar = progress(0, "predicting", args.json);
-    let report = prediction_experiment(&training, &tests, &PredictionOptions { horizons_s, noise_levels, start_stride: args.stride, learn_sole: args.learned_sole, ..PredictionOptions::default() }, |done, total| {
+    let report = prediction_experiment(&training, &tests, &PredictionOptions { horizons_s, noise_levels, start_stride: args.stride, learn_sole: args.learned_sole, settings, ..PredictionOptions::default() }, |done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     })?;

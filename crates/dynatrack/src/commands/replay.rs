@@ -95,10 +95,7 @@ const FALLEN_PELVIS_M: f64 = 0.5;
 pub fn run(args: ReplayArgs) -> Result<()> {
     let options = ImportOptions { skeleton: args.skeleton.clone(), ..ImportOptions::default() };
     let mut outputs = Outputs::new(std::iter::once(&args.motion).chain(&args.train).chain(&args.skeleton).chain(&args.config).map(PathBuf::as_path).chain([std::path::Path::new(&args.scene)]));
-    // The tracker's settings when given: its view count and image size do not matter here.
-    let tracker = (args.config.is_some() || !args.set.is_empty())
-        .then(|| super::track::settings_from_args(args.config.as_deref(), &args.set, 1, 640, track::Overrides { prior: Some(track::Prior::Physics), ..track::Overrides::default() }))
-        .transpose()?;
+    let tracker = super::track::tracker_settings_if_given(args.config.as_deref(), &args.set)?;
     let out = args.out.as_deref().map(|path| outputs.file(path)).transpose()?;
     let motion: Motion = load_motions(std::slice::from_ref(&args.motion), &options)?.remove(0);
     let training = load_motions(&args.train, &options)?;

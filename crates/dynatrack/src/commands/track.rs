@@ -308,6 +308,16 @@ fn with_settings(file: Option<String>, settings: &[String]) -> Result<Option<Str
     Ok(Some(toml::to_string(&table)?))
 }
 
+/// The tracker's physics prior's settings of `--config` and `--set` for a command that simulates
+/// the prior (`replay`, `predict`: the view count and image size do not matter there), or None
+/// when neither is given.
+pub(crate) fn tracker_settings_if_given(config: Option<&std::path::Path>, set: &[String]) -> Result<Option<TrackConfig>> {
+    if config.is_none() && set.is_empty() {
+        return Ok(None);
+    }
+    settings_from_args(config, set, 1, 640, Overrides { prior: Some(track::Prior::Physics), ..Overrides::default() }).map(Some)
+}
+
 /// A TOML error on one line: the line of the input it points at and the parser's message, with
 /// no quoted input.
 fn toml_error(text: &str, error: &toml::de::Error) -> String {
