@@ -2,6 +2,7 @@
 
 use crate::output::{write, Outputs};
 use crate::progress::progress;
+use super::track::PriorSettings;
 use anyhow::{bail, Result};
 use body::bounds;
 use body::quote::excerpt;
@@ -31,16 +32,8 @@ pub struct PredictArgs {
     /// bottoms (as the tracker's `learn_sole = true`).
     #[arg(long)]
     learned_sole: bool,
-    /// Tracker settings (TOML, as `track --config`): the priors then take their `regression`,
-    /// `controller`, `physics` and `learn_sole` (the tracker's defaults for what the file leaves
-    /// out: its regression's fallback and turn carry). Without `--config` or `--set`, the paper's
-    /// regression.
-    #[arg(long)]
-    config: Option<PathBuf>,
-    /// A setting of `--config`'s, as the file names it (`KEY=VALUE`, repeatable, as `track
-    /// --set`: `--set controller.target_path=linear`); over the file.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    settings: PriorSettings,
     /// Output folder (results.json, results.md, plots).
     #[arg(long)]
     out: PathBuf,
@@ -76,8 +69,8 @@ pub fn run(args: PredictArgs) -> Result<()> {
         bounds::within("--noise-levels", *level, 0.0, MAX_NOISE_LEVEL)?;
     }
     bounds::count("--stride", args.stride, 1, bounds::MAX_FRAMES)?;
-    let mut outputs = Outputs::new(args.train.iter().chain(&args.test).chain(&args.config));
-    let settings = super::track::tracker_settings_if_given(args.config.as_deref(), &args.set)?;
+    let mut outputs = Outputs::new(args.train.iter().chain(&args.test).chain(&args.settings.config));
+    let settings = args.settings.resolve()?;
     let out = outputs.folder(&args.out)?;
     let options = ImportOptions::default();
     let training = load_motions(&args.train, &options)?;

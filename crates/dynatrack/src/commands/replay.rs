@@ -3,6 +3,7 @@
 
 use crate::output::{write, Outputs};
 use crate::progress::progress;
+use super::track::PriorSettings;
 use anyhow::Result;
 use body::bounds;
 use control::{active_rollout, ControllerConfig, ControllerKind, ExemplarDatabase, PoseController, RegressionConfig};
@@ -41,17 +42,8 @@ pub struct ReplayArgs {
     /// [0, 1] [default: 0, the paper's regression; the tracker's is 0.75].
     #[arg(long)]
     turn_carry: Option<f64>,
-    /// Tracker settings (TOML, as `track --config`): the replay then simulates the tracker's
-    /// physics prior, with their `regression`, `controller`, `physics` and `learn_sole` (the
-    /// tracker's defaults for what the file leaves out: its regression's fallback and turn
-    /// carry); the options above and below still win. Without `--config` or `--set`,
-    /// the paper's regression.
-    #[arg(long)]
-    config: Option<PathBuf>,
-    /// A setting of `--config`'s, as the file names it (`KEY=VALUE`, repeatable, as `track
-    /// --set`: `--set regression.k=6`); over the file.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    settings: PriorSettings,
     /// Stand on the sole learned from the training motions instead of the foot boxes' flat
     /// bottoms (as the tracker's `learn_sole = true`).
     #[arg(long)]
@@ -94,8 +86,8 @@ const FALLEN_PELVIS_M: f64 = 0.5;
 /// Runs the command.
 pub fn run(args: ReplayArgs) -> Result<()> {
     let options = ImportOptions { skeleton: args.skeleton.clone(), ..ImportOptions::default() };
-    let mut outputs = Outputs::new(std::iter::once(&args.motion).chain(&args.train).chain(&args.skeleton).chain(&args.config).map(PathBuf::as_path).chain([std::path::Path::new(&args.scene)]));
-    let tracker = super::track::tracker_settings_if_given(args.config.as_deref(), &args.set)?;
+    let mut outputs = Outputs::new(std::iter::once(&args.motion).chain(&args.train).chain(&args.skeleton).chain(&args.settings.config).map(PathBuf::as_path).chain([std::path::Path::new(&args.scene)]));
+    let tracker = args.settings.resolve()?;
     let out = args.out.as_deref().map(|path| outputs.file(path)).transpose()?;
     let motion: Motion = load_motions(std::slice::from_ref(&args.motion), &options)?.remove(0);
     let training = load_motions(&args.train, &options)?;

@@ -308,14 +308,31 @@ fn with_settings(file: Option<String>, settings: &[String]) -> Result<Option<Str
     Ok(Some(toml::to_string(&table)?))
 }
 
-/// The tracker's physics prior's settings of `--config` and `--set` for a command that simulates
-/// the prior (`replay`, `predict`: the view count and image size do not matter there), or None
-/// when neither is given.
-pub(crate) fn tracker_settings_if_given(config: Option<&std::path::Path>, set: &[String]) -> Result<Option<TrackConfig>> {
-    if config.is_none() && set.is_empty() {
-        return Ok(None);
+/// The tracker's settings for a command that runs its priors without images (`replay`,
+/// `predict`), as `track` takes them.
+#[derive(clap::Args)]
+pub struct PriorSettings {
+    /// Tracker settings (TOML, as `track --config`): the priors then take their `regression`,
+    /// `controller`, `physics` and `learn_sole` (the tracker's defaults for what the file leaves
+    /// out: its regression's fallback and turn carry); the command's own options still win.
+    /// Without `--config` or `--set`, the paper's regression.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// A setting of `--config`'s, as the file names it (`KEY=VALUE`, repeatable, as `track
+    /// --set`: `--set controller.target_path=linear`); over the file.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+impl PriorSettings {
+    /// The physics prior's tracker settings (the view count and image size do not matter
+    /// without images), or None when neither `--config` nor `--set` is given.
+    pub(crate) fn resolve(&self) -> Result<Option<TrackConfig>> {
+        if self.config.is_none() && self.set.is_empty() {
+            return Ok(None);
+        }
+        settings_from_args(self.config.as_deref(), &self.set, 1, 640, Overrides { prior: Some(track::Prior::Physics), ..Overrides::default() }).map(Some)
     }
-    settings_from_args(config, set, 1, 640, Overrides { prior: Some(track::Prior::Physics), ..Overrides::default() }).map(Some)
 }
 
 /// A TOML error on one line: the line of the input it points at and the parser's message, with
