@@ -12,8 +12,8 @@
 # `--learned-sole`, the tracker `learn_sole = true`).
 #
 # Settings chosen on the development walks 02_01 and 16_11 only (the follow share, the annealed
-# physics filter's 3 layers, the fallback's distance), the turn carry on those and the
-# development turn s16_19 (subject 16's 90° right turn); every other test motion is held out from
+# physics filter's 3 layers, the fallback's distance), the turn carry and the posture pull on those
+# and the development turn s16_19 (subject 16's 90° right turn); every other test motion is held out from
 # every choice but one: the fallback's hold share was chosen between the real video and the jog
 # s16_36 (README, Across people).
 set -euo pipefail
@@ -80,13 +80,21 @@ done
 
 # Prediction (the paper's Fig. 9) from every 10th frame of each test motion, the exemplar priors
 # trained on the other subjects' motions of its kind: mean 15-marker error over horizons
-# 0.05-0.5 s, pelvis-relative / absolute, mm.
-printf '\n| test | kind | none | constant velocity | mocap (kinematic) | physics, active | physics, passive |\n|---|---|---|---|---|---|---|\n'
-for test in 2:02_01:walk 2:02_02:walk 16:16_11:walk 16:s16_15:walk 16:s16_17:walk 16:s16_19:walk 2:02_03:jog 16:s16_36:jog; do
-    IFS=: read -r subject trial kind <<<"$test"
-    mapfile -t train < <(training "$subject" "$trial" "$kind" other)
-    "$bin" predict --train "${train[@]}" --test "$out/$trial.motion.json" --out "$out/predict-$trial" "${sole_flag[@]}" --json |
-        python3 -c "import json,sys; p=json.load(sys.stdin)['priors']; print('| $trial | $kind | ' + ' | '.join('%.1f / %.1f' % (p[k]['rel_mean_mm'], p[k]['abs_mean_mm']) for k in ['none', 'constvel', 'mocap', 'active', 'passive']) + ' |')"
+# 0.05-0.5 s, pelvis-relative / absolute, mm; with the paper's regression, then with the
+# tracker's settings (those the tracking below runs with: the fallback for unfamiliar poses, the
+# turn carry and the posture pull).
+printf '%b\n' "${TRACK_CONFIG:-}" > "$out/track.toml"
+if [ "${LEARNED_SOLE:-0}" = 1 ]; then echo "learn_sole = true" >> "$out/track.toml"; fi
+for settings in paper tracker; do
+    printf '\n| test | kind | regression | none | constant velocity | mocap (kinematic) | physics, active | physics, passive |\n|---|---|---|---|---|---|---|---|\n'
+    for test in 2:02_01:walk 2:02_02:walk 16:16_11:walk 16:s16_15:walk 16:s16_17:walk 16:s16_19:walk 2:02_03:jog 16:s16_36:jog; do
+        IFS=: read -r subject trial kind <<<"$test"
+        mapfile -t train < <(training "$subject" "$trial" "$kind" other)
+        config=()
+        [ "$settings" = paper ] || config=(--config "$out/track.toml")
+        "$bin" predict --train "${train[@]}" --test "$out/$trial.motion.json" --out "$out/predict-$settings-$trial" "${sole_flag[@]}" "${config[@]}" --json |
+            python3 -c "import json,sys; p=json.load(sys.stdin)['priors']; print('| $trial | $kind | $settings | ' + ' | '.join('%.1f / %.1f' % (p[k]['rel_mean_mm'], p[k]['abs_mean_mm']) for k in ['none', 'constvel', 'mocap', 'active', 'passive']) + ' |')"
+    done
 done
 
 # Tracking across people: each test rendered in 4 views (`synth --noise high --shape-jitter
@@ -96,8 +104,6 @@ done
 # paper's §4.3 margins are stated in (physics with the annealed filter against the mocap prior's
 # filters), and the annealed physics filter's output also re-simulated (`--estimate
 # simulated`). Every run's summary is kept in $out/runs.
-printf '%b\n' "${TRACK_CONFIG:-}" > "$out/track.toml"
-if [ "${LEARNED_SOLE:-0}" = 1 ]; then echo "learn_sole = true" >> "$out/track.toml"; fi
 mkdir -p "$out/runs"
 methods=("physics pf 1 mean" "physics apf 3 mean" "physics apf 3 simulated" "mocap pf 1 mean" "mocap apf 5 mean" "smooth apf 5 mean")
 tests=(2:02_01:walk:5 16:16_11:walk:7 16:s16_19:walk:11 16:s16_15:walk:8 16:s16_17:walk:9 2:02_03:jog:6 16:s16_36:jog:10)

@@ -7,7 +7,10 @@
 //! velocity in the heading frame, its vertical velocity, the four root angular rates and the 25
 //! joint rates. An exemplar's output is the next pose relative to the current one: the root's
 //! horizontal displacement in the heading frame and its change of heading, with everything else
-//! absolute; q_d is put back into the query's global frame.
+//! absolute; q_d is put back into the query's global frame. With a posture pull
+//! ([`RegressionConfig::posture_pull_s`], the tracker's [`TRACKER_POSTURE_PULL_S`]) the absolute part
+//! is mostly the query's own pose moved as the exemplars move, so that a person keeps their
+//! posture where the exemplars are other people's.
 //!
 //! Distance (eq. 4): `d = w · d_M(q) + (1 − w) · d_M(q̇)`, Mahalanobis distances with the
 //! covariances of the training features, w = 0.9. The covariances are shrunk towards their mean
@@ -83,6 +86,14 @@ pub struct RegressionConfig {
     /// body's heading against the turn. The tracker's default is [`TRACKER_TURN_CARRY`];
     /// [`ExemplarDatabase::predict`] and [`ExemplarDatabase::follow`] apply it too.
     pub turn_carry: f64,
+    /// Time constant, s, of the pull of a proposal's posture towards the exemplars' for the DOFs
+    /// they give absolutely (root height, roll and pitch, the joints): over a frame of Δt, q_d
+    /// is `a` of the exemplars' own next pose (eq. 3) and `1 − a` of the query's pose moved as
+    /// the exemplars move, `q + Σ w (q*_{f+1} − q*_f)`, with `a = 1 − exp(−Δt / τ)`. 0: a = 1,
+    /// eq. 3 as written (the paper), which puts the next pose in the training people's posture;
+    /// above 0 the query keeps its own posture, pulled towards theirs at the same pace at any
+    /// frame rate.
+    pub posture_pull_s: f64,
 }
 
 /// The tracker's [`RegressionConfig::unfamiliar_distance`]. On the Pose2Sim demo's balancing
@@ -115,6 +126,20 @@ pub const TRACKER_UNFAMILIAR_HOLD_SHARE: f64 = 0.5;
 /// selection, as the smooth prior's does; at 1 the veering walk 16_11 lost 8 %.
 pub const TRACKER_TURN_CARRY: f64 = 0.75;
 
+/// The tracker's [`RegressionConfig::posture_pull_s`]. Across people the exemplars' absolute next
+/// pose is another person's posture: 0.05 s ahead the kinematic prior is already 51 mm off on
+/// CMU 02_01 where constant velocity is 6 mm. Chosen as a per-frame share a at 30 frames/s among
+/// 1 (eq. 3), 0.4, 0.2, 0.1, 0.05, 0.02 and 0 by the mean ratio of the error to that at 1 over the
+/// development motions of the cross-subject protocol (4 views, 250 particles, seeds 1-6; mm, CMU
+/// 02_01, 16_11 and subject 16's turn s16_19), over both exemplar priors: the physics APF 3 at 1
+/// 46.2, 59.8, 90.0; 0.1 42.6, 49.9, 71.1 (ratio 0.85); 0.05 41.2, 47.2, 69.8 (0.82); the mocap
+/// APF 5 at 1 46.6, 73.5, 81.2; 0.2 42.8, 46.0, 76.1 (0.83); 0.1 42.2, 54.3, 77.4 (0.87); 0.05
+/// (seeds 1-3) 42.8, 63.9, 90.0 (1.02). At 0 (seeds 1-3) the physics APF 3 loses the development
+/// motions' shape (51.9, 52.8, 88.1: the pose drifts with nothing to pull it back). 0.1 a frame,
+/// best for the two together, is a time constant of 0.32 s (a = 0.099 at 30 frames/s, 0.051 at
+/// 60), so that a 60 frames/s video gets the same pull.
+pub const TRACKER_POSTURE_PULL_S: f64 = 0.32;
+
 impl RegressionConfig {
     /// Checks every setting against its range; the error names it as `section.field`.
     pub fn validate(&self, section: &str) -> Result<(), body::OutOfBounds> {
@@ -127,20 +152,27 @@ impl RegressionConfig {
         bounds::within(&format!("{section}.unfamiliar_distance"), self.unfamiliar_distance, 0.0, 1e6)?;
         bounds::within(&format!("{section}.unfamiliar_hold_share"), self.unfamiliar_hold_share, 0.0, 1.0)?;
         bounds::within(&format!("{section}.turn_carry"), self.turn_carry, 0.0, 1.0)?;
+        bounds::within(&format!("{section}.posture_pull_s"), self.posture_pull_s, 0.0, 1e3)?;
         Ok(())
     }
 
     /// The tracker's settings: the paper's, with the fallback for unfamiliar poses
-    /// ([`TRACKER_UNFAMILIAR_DISTANCE`], [`TRACKER_UNFAMILIAR_HOLD_SHARE`]) and the turn carried
-    /// on ([`TRACKER_TURN_CARRY`]).
+    /// ([`TRACKER_UNFAMILIAR_DISTANCE`], [`TRACKER_UNFAMILIAR_HOLD_SHARE`]), the turn carried
+    /// on ([`TRACKER_TURN_CARRY`]) and the query's own posture kept ([`TRACKER_POSTURE_PULL_S`]).
     pub fn tracker() -> Self {
-        RegressionConfig { unfamiliar_distance: TRACKER_UNFAMILIAR_DISTANCE, unfamiliar_hold_share: TRACKER_UNFAMILIAR_HOLD_SHARE, turn_carry: TRACKER_TURN_CARRY, ..RegressionConfig::default() }
+        RegressionConfig {
+            unfamiliar_distance: TRACKER_UNFAMILIAR_DISTANCE,
+            unfamiliar_hold_share: TRACKER_UNFAMILIAR_HOLD_SHARE,
+            turn_carry: TRACKER_TURN_CARRY,
+            posture_pull_s: TRACKER_POSTURE_PULL_S,
+            ..RegressionConfig::default()
+        }
     }
 }
 
 impl Default for RegressionConfig {
     fn default() -> Self {
-        RegressionConfig { w: 0.9, k: 8, kernel_scale: 0.5, mirror: false, follow_share: 0.3, switch_ratio: 1.5, unfamiliar_distance: 0.0, unfamiliar_hold_share: 0.0, turn_carry: 0.0 }
+        RegressionConfig { w: 0.9, k: 8, kernel_scale: 0.5, mirror: false, follow_share: 0.3, switch_ratio: 1.5, unfamiliar_distance: 0.0, unfamiliar_hold_share: 0.0, turn_carry: 0.0, posture_pull_s: 0.0 }
     }
 }
 
@@ -178,6 +210,18 @@ fn relative_next(current: &Q, next: &Q, scale_m: f64) -> Q {
     out[2] = next[2] / scale_m;
     out[3] = next[3] - current[3];
     out
+}
+
+/// A pose in the units of a relative next pose for a figure whose standing root height is
+/// `scale_m`: its root height in standing root heights, its root's horizontal position and
+/// heading 0 (a relative next pose gives those as changes).
+fn relative_own(q: &Q, scale_m: f64) -> Q {
+    let mut own = *q;
+    own[0] = 0.0;
+    own[1] = 0.0;
+    own[2] = q[2] / scale_m;
+    own[3] = 0.0;
+    own
 }
 
 /// A relative next pose put back into the global frame of `current`, for a figure whose
@@ -296,6 +340,9 @@ pub struct ExemplarDatabase {
     velocity_blocks: Vec<[f64; LANES]>,
     /// Relative next poses.
     outputs: Vec<Q>,
+    /// Each exemplar's own pose in the units of its relative next pose (root height in standing
+    /// root heights, roll, pitch and joints in rad; the root's horizontal position and heading 0).
+    currents: Vec<Q>,
     /// Frames left after each exemplar in its training motion (exemplars are stored in time
     /// order, so exemplar i's successor is i + 1 while this is positive).
     remaining: Vec<usize>,
@@ -346,7 +393,7 @@ impl ExemplarDatabase {
         if !(frame_s > 0.0) {
             return Err(ControlError::Training(format!("frame duration {frame_s} s must be positive")));
         }
-        let (mut pose_rows, mut velocity_rows, mut outputs, mut remaining, mut yaw_rates) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let (mut pose_rows, mut velocity_rows, mut outputs, mut currents, mut remaining, mut yaw_rates) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for motion in motions {
             let motion = motion.resampled(1.0 / frame_s)?;
             let scale_m = motion.figure().dimensions().standing_root_height_m();
@@ -360,6 +407,7 @@ impl ExemplarDatabase {
                     velocity_rows.push(velocity_features(q[3], &qdot, scale_m).to_vec());
                     yaw_rates.push(qdot[3]);
                     outputs.push(relative_next(&q, &frames[f + 1], scale_m));
+                    currents.push(relative_own(&q, scale_m));
                     remaining.push(count - 1 - f);
                 }
             }
@@ -378,7 +426,7 @@ impl ExemplarDatabase {
         let follower_scale_m = follower.dimensions().standing_root_height_m();
         let id = DATABASES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let (pose_blocks, velocity_blocks) = (blocked(&poses, POSE_FEATURES), blocked(&velocities, VELOCITY_FEATURES));
-        Ok(ExemplarDatabase { config, frame_s, pose_whitening, velocity_whitening, pose_blocks, velocity_blocks, outputs, remaining, yaw_rates, follower_scale_m, id })
+        Ok(ExemplarDatabase { config, frame_s, pose_whitening, velocity_whitening, pose_blocks, velocity_blocks, outputs, currents, remaining, yaw_rates, follower_scale_m, id })
     }
 
     /// Number of exemplars.
@@ -498,15 +546,17 @@ impl ExemplarDatabase {
         let sigma = (self.config.kernel_scale * neighbours.last().map_or(1.0, |n| n.0)).max(1e-12);
         let weight = |d: f64| (-(d * d) / (2.0 * sigma * sigma)).exp();
         let total: f64 = neighbours.iter().map(|(d, _)| weight(*d)).sum();
-        let (mut relative, mut yaw_rate) = ([0.0; DOF_COUNT], 0.0);
-        for (d, i) in neighbours {
-            let w = weight(*d) / total;
-            for (slot, value) in relative.iter_mut().zip(&self.outputs[*i]) {
+        let (mut relative, mut current, mut yaw_rate) = ([0.0; DOF_COUNT], [0.0; DOF_COUNT], 0.0);
+        for (n, (d, i)) in neighbours.iter().enumerate() {
+            // A kernel so narrow that every weight underflows leaves the nearest exemplar alone.
+            let w = if total > 0.0 { weight(*d) / total } else { f64::from(n == 0) };
+            for ((slot, own), (value, was)) in relative.iter_mut().zip(current.iter_mut()).zip(self.outputs[*i].iter().zip(&self.currents[*i])) {
                 *slot += w * value;
+                *own += w * was;
             }
             yaw_rate += w * self.yaw_rates[*i];
         }
-        self.placed(level, &relative, qdot[3] - yaw_rate, ground_m)
+        self.placed(level, &relative, &current, qdot[3] - yaw_rate, ground_m)
     }
 
     /// The desired next pose of a figure that follows one exemplar through time (the active
@@ -547,7 +597,7 @@ impl ExemplarDatabase {
             _ => nearest,
         };
         *cursor = Some(followed);
-        self.placed(level, &self.outputs[followed], qdot[3] - self.yaw_rates[followed], ground_m)
+        self.placed(level, &self.outputs[followed], &self.currents[followed], qdot[3] - self.yaw_rates[followed], ground_m)
     }
 
     /// The active policy's desired next pose: with probability [`RegressionConfig::follow_share`]
@@ -600,11 +650,21 @@ impl ExemplarDatabase {
         unfamiliar && rng.gen_bool(self.config.unfamiliar_hold_share)
     }
 
-    /// A relative next pose put in the frame of the level query `level` and back on `ground_m`,
-    /// turning by [`RegressionConfig::turn_carry`] of `extra_yaw_rate` (rad/s, the query's yaw
-    /// rate beyond the exemplars') more than the exemplars do.
-    fn placed(&self, level: &Q, relative: &Q, extra_yaw_rate: f64, ground_m: f64) -> Q {
+    /// A relative next pose of exemplars whose own pose was `current` (both
+    /// [`Self::currents`]' units) put in the frame of the level query `level` and back on
+    /// `ground_m`, its absolute DOFs pulled towards the exemplars' over a frame
+    /// ([`RegressionConfig::posture_pull_s`]), turning by
+    /// [`RegressionConfig::turn_carry`] of `extra_yaw_rate` (rad/s, the query's yaw rate beyond
+    /// the exemplars') more than the exemplars do.
+    fn placed(&self, level: &Q, relative: &Q, current: &Q, extra_yaw_rate: f64, ground_m: f64) -> Q {
         let mut relative = *relative;
+        let own = relative_own(level, self.follower_scale_m);
+        let tau = self.config.posture_pull_s;
+        let drift = if tau > 0.0 { (-self.frame_s / tau).exp() } else { 0.0 };
+        // Root height, roll, pitch and the joints: the DOFs an exemplar gives absolutely.
+        for d in (2..DOF_COUNT).filter(|&d| d != 3) {
+            relative[d] += drift * (own[d] - current[d]);
+        }
         relative[3] += self.config.turn_carry * extra_yaw_rate * self.frame_s;
         let mut next = absolute_next(level, &relative, self.follower_scale_m);
         next[2] += ground_m;

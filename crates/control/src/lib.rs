@@ -14,7 +14,7 @@ mod rollout;
 
 pub use controller::{ControllerConfig, ControllerKind, PoseController, TargetPath};
 pub use kinetics::{FrameKinetics, Kinetics, KineticsSummary, PerFoot};
-pub use exemplars::{ExemplarDatabase, QueryScratch, RegressionConfig, COVARIANCE_SHRINKAGE, FOLLOWED_FRAMES_AFTER_A_JUMP, POSE_FEATURES, TRACKER_TURN_CARRY, TRACKER_UNFAMILIAR_DISTANCE, TRACKER_UNFAMILIAR_HOLD_SHARE, VELOCITY_FEATURES};
+pub use exemplars::{ExemplarDatabase, QueryScratch, RegressionConfig, COVARIANCE_SHRINKAGE, FOLLOWED_FRAMES_AFTER_A_JUMP, POSE_FEATURES, TRACKER_POSTURE_PULL_S, TRACKER_TURN_CARRY, TRACKER_UNFAMILIAR_DISTANCE, TRACKER_UNFAMILIAR_HOLD_SHARE, VELOCITY_FEATURES};
 pub use policy::{next_policy, Policy, SwitchingConfig};
 pub use resimulate::{resimulate, Resimulation, ResimulationConfig, ResimulationWorker};
 pub use rollout::active_rollout;

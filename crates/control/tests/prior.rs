@@ -120,6 +120,34 @@ fn a_narrow_kernel_recalls_the_exemplar_successor() {
 }
 
 #[test]
+fn a_posture_pull_keeps_the_querys_own_posture_at_any_frame_rate() {
+    // A person who holds the spine 0.05 rad further forward and the pelvis 2 cm lower than the
+    // training motion, at frame f: eq. 3 (no pull, τ = 0) proposes the training posture; with a
+    // time constant τ the query moved as the exemplar moves, exp(−Δt/τ) of its offsets kept, the
+    // same share per second at 60 and at 30 frames/s.
+    let motion = swinging_motion();
+    let spine = body::skeleton::dof_index("spine_y").unwrap();
+    for (fps, f, tau) in [(60.0, 30, 0.0), (60.0, 30, 0.32), (30.0, 15, 0.32), (60.0, 30, 1e3)] {
+        let motion = motion.resampled(fps).unwrap();
+        let mut q = motion.frames()[f];
+        q[spine] += 0.05;
+        q[2] -= 0.02;
+        let next = motion.frames()[f + 1];
+        let config = RegressionConfig { kernel_scale: 1e-3, posture_pull_s: tau, ..RegressionConfig::default() };
+        let database = ExemplarDatabase::build(std::slice::from_ref(&motion), 1.0 / fps, config, motion.figure()).unwrap();
+        let predicted = database.predict(&q, &motion.velocity(f), 0.0, &mut QueryScratch::default());
+        let kept = if tau > 0.0 { (-1.0 / (fps * tau)).exp() } else { 0.0 };
+        for (d, offset) in [(spine, 0.05), (2, -0.02)] {
+            assert!((predicted[d] - (next[d] + kept * offset)).abs() < 1e-9, "{fps} fps, τ {tau}, dof {d}: {} against {}", predicted[d], next[d] + kept * offset);
+        }
+        // The other joints, and the root's step and turn, are the exemplar's whatever the pull.
+        for d in (0..DOF_COUNT).filter(|&d| d != spine && d != 2) {
+            assert!((predicted[d] - next[d]).abs() < 1e-9, "{fps} fps, τ {tau}, dof {d}: {} against {}", predicted[d], next[d]);
+        }
+    }
+}
+
+#[test]
 fn the_regression_is_the_same_above_a_raised_ground() {
     // A figure 0.3 m up (on a step) with its ground given gets level walking raised by 0.3 m.
     let database = ExemplarDatabase::build(&[swinging_motion()], 1.0 / 30.0, RegressionConfig::default(), &Figure::default()).unwrap();

@@ -703,6 +703,7 @@ fn option_cases(cases: &mut Vec<Case>) {
         ("replay {F}/m.motion.json --train {F}/m.motion.json --config {W}/missing.toml", "missing.toml"),
         ("predict --train {F}/m.motion.json --test {F}/m.motion.json --set controller.c_beta=-1 --out {W}/out", "controller.c_beta"),
         ("predict --train {F}/m.motion.json --test {F}/m.motion.json --set =1 --out {W}/out", "the key must be"),
+        ("predict --train {F}/m.motion.json --test {F}/m.motion.json --set regression.posture_pull_s=-1 --out {W}/out", "regression.posture_pull_s"),
         ("synth --motion {F}/m.motion.json --rig mono --fps 1000000 --out {W}/out", "--fps = 1000000"),
         ("synth --motion {F}/m.motion.json --rig mono --fps 0 --out {W}/out", "--fps = 0"),
         ("synth --motion {F}/m.motion.json --rig mono --shape-jitter 5 --out {W}/out", "--shape-jitter = 5"),

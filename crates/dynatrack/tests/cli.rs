@@ -166,7 +166,7 @@ fn replay_takes_the_trackers_settings() {
     };
     let paper = replay(&[]);
     // The tracker's settings with the paper's regression back: the same replay, to the bit.
-    let unset = ["--set", "regression.turn_carry=0", "--set", "regression.unfamiliar_distance=0"];
+    let unset = ["--set", "regression.turn_carry=0", "--set", "regression.unfamiliar_distance=0", "--set", "regression.posture_pull_s=0"];
     assert_eq!(replay(&unset)["rel_error_mm"], paper["rel_error_mm"]);
     // A file's setting is used: mirrored training doubles the exemplars.
     let file = dir.join("track.toml");
@@ -190,9 +190,10 @@ fn predict_takes_the_trackers_settings() {
     };
     let paper = predict("paper", &[]);
     // The tracker's settings with the paper's regression back: the same numbers, to the bit.
-    assert_eq!(predict("unset", &["--set", "regression.turn_carry=0", "--set", "regression.unfamiliar_distance=0"]), paper);
+    let unset = ["--set", "regression.turn_carry=0", "--set", "regression.unfamiliar_distance=0", "--set", "regression.posture_pull_s=0"];
+    assert_eq!(predict("unset", &unset), paper);
     // A controller setting moves the physics prior only.
-    let linear = predict("linear", &["--set", "regression.turn_carry=0", "--set", "regression.unfamiliar_distance=0", "--set", "controller.target_path=\"linear\""]);
+    let linear = predict("linear", &[&unset[..], &["--set", "controller.target_path=\"linear\""]].concat());
     assert_eq!(linear.0, paper.0);
     assert_ne!(linear.1, paper.1);
 }

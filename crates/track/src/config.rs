@@ -207,6 +207,7 @@ struct DependentRegression {
     unfamiliar_distance: Option<f64>,
     unfamiliar_hold_share: Option<f64>,
     turn_carry: Option<f64>,
+    posture_pull_s: Option<f64>,
 }
 
 /// The likelihood's setting whose default depends on the images' size, as a file gives it.
@@ -229,8 +230,9 @@ impl TrackConfig {
             Some(text) => {
                 // Every field the file leaves out is filled from `Default` (4 views, 640×480),
                 // then the ones that depend on the views or the image size it leaves out are put
-                // back to the defaults for this sequence, and the regression's fallback and turn
-                // carry to the tracker's (`RegressionConfig`'s own default is the paper's).
+                // back to the defaults for this sequence, and the regression's fallback, turn
+                // carry and posture pull to the tracker's (`RegressionConfig`'s own default is the
+                // paper's).
                 let mut from_file: TrackConfig = toml::from_str(text)?;
                 let given: Dependent = toml::from_str(text)?;
                 from_file.likelihood.downscale = given.likelihood.and_then(|l| l.downscale).unwrap_or(defaults.likelihood.downscale);
@@ -238,6 +240,7 @@ impl TrackConfig {
                 from_file.regression.unfamiliar_distance = regression.and_then(|r| r.unfamiliar_distance).unwrap_or(defaults.regression.unfamiliar_distance);
                 from_file.regression.unfamiliar_hold_share = regression.and_then(|r| r.unfamiliar_hold_share).unwrap_or(defaults.regression.unfamiliar_hold_share);
                 from_file.regression.turn_carry = regression.and_then(|r| r.turn_carry).unwrap_or(defaults.regression.turn_carry);
+                from_file.regression.posture_pull_s = regression.and_then(|r| r.posture_pull_s).unwrap_or(defaults.regression.posture_pull_s);
                 (TrackConfig { particles: given.particles.unwrap_or(defaults.particles), ..from_file }, given.filter)
             }
         };
@@ -275,12 +278,13 @@ mod tests {
     fn a_regression_section_keeps_the_trackers_fallback_unless_it_sets_it() {
         let regression = |file| TrackConfig::resolve(file, 4, 640, Overrides::default()).unwrap().regression;
         let tracker = RegressionConfig::tracker();
-        assert!(tracker.unfamiliar_distance > 0.0 && tracker.unfamiliar_hold_share > 0.0 && tracker.turn_carry > 0.0);
+        assert!(tracker.unfamiliar_distance > 0.0 && tracker.unfamiliar_hold_share > 0.0 && tracker.turn_carry > 0.0 && tracker.posture_pull_s > 0.0);
         assert_eq!(regression(None), tracker);
         assert_eq!(regression(Some("[regression]\nk = 6\n")), RegressionConfig { k: 6, ..tracker });
         let off = regression(Some("[regression]\nunfamiliar_distance = 0\n"));
         assert_eq!((off.unfamiliar_distance, off.unfamiliar_hold_share), (0.0, tracker.unfamiliar_hold_share));
         assert_eq!(regression(Some("[regression]\nturn_carry = 0\n")), RegressionConfig { turn_carry: 0.0, ..tracker });
+        assert_eq!(regression(Some("[regression]\nposture_pull_s = 0\n")), RegressionConfig { posture_pull_s: 0.0, ..tracker });
         let error = TrackConfig::resolve(Some("[regression]\nunfamiliar_hold_share = 1.5\n"), 4, 640, Overrides::default()).unwrap_err();
         assert!(error.to_string().contains("regression.unfamiliar_hold_share"), "{error}");
     }
