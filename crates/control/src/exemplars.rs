@@ -137,7 +137,10 @@ pub const TRACKER_TURN_CARRY: f64 = 0.75;
 /// (seeds 1-3) 42.8, 63.9, 90.0 (1.02). At 0 (seeds 1-3) the physics APF 3 loses the development
 /// motions' shape (51.9, 52.8, 88.1: the pose drifts with nothing to pull it back). 0.1 a frame,
 /// best for the two together, is a time constant of 0.32 s (a = 0.099 at 30 frames/s, 0.051 at
-/// 60), so that a 60 frames/s video gets the same pull.
+/// 60), so that a 60 frames/s video gets the same pull. With one view the tracker keeps eq. 3
+/// ([`RegressionConfig::tracker`]): on `scripts/results.sh`'s one-view walk (1000 particles,
+/// seeds 1-3) the pull cost every exemplar filter 20-37 % (the physics PF 44.3 → 60.1 mm, the
+/// mocap APF 5 49.4 → 67.8), and the one-view stairs' physics PF 89.7 → 355.9.
 pub const TRACKER_POSTURE_PULL_S: f64 = 0.32;
 
 impl RegressionConfig {
@@ -156,15 +159,17 @@ impl RegressionConfig {
         Ok(())
     }
 
-    /// The tracker's settings: the paper's, with the fallback for unfamiliar poses
-    /// ([`TRACKER_UNFAMILIAR_DISTANCE`], [`TRACKER_UNFAMILIAR_HOLD_SHARE`]), the turn carried
-    /// on ([`TRACKER_TURN_CARRY`]) and the query's own posture kept ([`TRACKER_POSTURE_PULL_S`]).
-    pub fn tracker() -> Self {
+    /// The settings of a tracker of `views` views: the paper's, with the fallback for unfamiliar
+    /// poses ([`TRACKER_UNFAMILIAR_DISTANCE`], [`TRACKER_UNFAMILIAR_HOLD_SHARE`]), the turn
+    /// carried on ([`TRACKER_TURN_CARRY`]) and, with several views, the query's own posture
+    /// kept ([`TRACKER_POSTURE_PULL_S`]; with one view the images do not pin the posture down in
+    /// depth, and the exemplars' is kept, as eq. 3 has it).
+    pub fn tracker(views: usize) -> Self {
         RegressionConfig {
             unfamiliar_distance: TRACKER_UNFAMILIAR_DISTANCE,
             unfamiliar_hold_share: TRACKER_UNFAMILIAR_HOLD_SHARE,
             turn_carry: TRACKER_TURN_CARRY,
-            posture_pull_s: TRACKER_POSTURE_PULL_S,
+            posture_pull_s: if views > 1 { TRACKER_POSTURE_PULL_S } else { 0.0 },
             ..RegressionConfig::default()
         }
     }

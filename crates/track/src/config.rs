@@ -93,7 +93,8 @@ pub struct TrackConfig {
     /// Margin by which learned joint limits are widened, rad.
     pub limits_margin_rad: f64,
     /// The exemplar regression (mocap and physics priors): the paper's, with the fallback for
-    /// poses unlike every exemplar ([`RegressionConfig::tracker`]) unless a file sets its fields.
+    /// poses unlike every exemplar, the turn carry and, with several views, the posture pull
+    /// ([`RegressionConfig::tracker`]) unless a file sets its fields.
     pub regression: RegressionConfig,
     /// The physics.
     pub physics: PhysicsConfig,
@@ -130,7 +131,7 @@ impl TrackConfig {
             learn_limits: true,
             learn_sole: false,
             limits_margin_rad: LEARNED_LIMITS_MARGIN_RAD,
-            regression: RegressionConfig::tracker(),
+            regression: RegressionConfig::tracker(views),
             physics: PhysicsConfig::default(),
             resimulation: ResimulationConfig::default(),
         }
@@ -277,7 +278,7 @@ mod tests {
     #[test]
     fn a_regression_section_keeps_the_trackers_fallback_unless_it_sets_it() {
         let regression = |file| TrackConfig::resolve(file, 4, 640, Overrides::default()).unwrap().regression;
-        let tracker = RegressionConfig::tracker();
+        let tracker = RegressionConfig::tracker(4);
         assert!(tracker.unfamiliar_distance > 0.0 && tracker.unfamiliar_hold_share > 0.0 && tracker.turn_carry > 0.0 && tracker.posture_pull_s > 0.0);
         assert_eq!(regression(None), tracker);
         assert_eq!(regression(Some("[regression]\nk = 6\n")), RegressionConfig { k: 6, ..tracker });
@@ -285,6 +286,10 @@ mod tests {
         assert_eq!((off.unfamiliar_distance, off.unfamiliar_hold_share), (0.0, tracker.unfamiliar_hold_share));
         assert_eq!(regression(Some("[regression]\nturn_carry = 0\n")), RegressionConfig { turn_carry: 0.0, ..tracker });
         assert_eq!(regression(Some("[regression]\nposture_pull_s = 0\n")), RegressionConfig { posture_pull_s: 0.0, ..tracker });
+        // With one view the posture is the exemplars' (no pull) unless a file asks for one.
+        let one_view = |file| TrackConfig::resolve(file, 1, 640, Overrides::default()).unwrap().regression.posture_pull_s;
+        assert_eq!((one_view(None), one_view(Some("[regression]\nk = 6\n"))), (0.0, 0.0));
+        assert_eq!(one_view(Some("[regression]\nposture_pull_s = 0.5\n")), 0.5);
         let error = TrackConfig::resolve(Some("[regression]\nunfamiliar_hold_share = 1.5\n"), 4, 640, Overrides::default()).unwrap_err();
         assert!(error.to_string().contains("regression.unfamiliar_hold_share"), "{error}");
     }

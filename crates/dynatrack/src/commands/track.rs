@@ -313,9 +313,9 @@ fn with_settings(file: Option<String>, settings: &[String]) -> Result<Option<Str
 #[derive(clap::Args)]
 pub struct PriorSettings {
     /// Tracker settings (TOML, as `track --config`): the priors then take their `regression`,
-    /// `controller`, `physics` and `learn_sole` (the tracker's defaults for what the file leaves
-    /// out: its regression's fallback and turn carry); the command's own options still win.
-    /// Without `--config` or `--set`, the paper's regression.
+    /// `controller`, `physics` and `learn_sole` (the defaults of a tracker of several views for
+    /// what the file leaves out: its regression's fallback, turn carry and posture pull); the
+    /// command's own options still win. Without `--config` or `--set`, the paper's regression.
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// A setting of `--config`'s, as the file names it (`KEY=VALUE`, repeatable, as `track
@@ -325,13 +325,14 @@ pub struct PriorSettings {
 }
 
 impl PriorSettings {
-    /// The physics prior's tracker settings (the view count and image size do not matter
-    /// without images), or None when neither `--config` nor `--set` is given.
+    /// The physics prior's settings as a tracker of 4 views of 640×480 images takes them (the
+    /// regression's posture pull is a several-view default), or None when neither `--config`
+    /// nor `--set` is given.
     pub(crate) fn resolve(&self) -> Result<Option<TrackConfig>> {
         if self.config.is_none() && self.set.is_empty() {
             return Ok(None);
         }
-        settings_from_args(self.config.as_deref(), &self.set, 1, 640, Overrides { prior: Some(track::Prior::Physics), ..Overrides::default() }).map(Some)
+        settings_from_args(self.config.as_deref(), &self.set, 4, 640, Overrides { prior: Some(track::Prior::Physics), ..Overrides::default() }).map(Some)
     }
 }
 
