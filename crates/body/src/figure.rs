@@ -265,10 +265,12 @@ mod tests {
 mod mirror_tests {
     use super::*;
     use crate::markers::{EVAL_MARKER_NAMES, FOOT_MARKER_NAMES};
-    use crate::skeleton::mirrored_pose;
+    use crate::skeleton::{mirrored_pose, sides_exchanged};
+    use nalgebra::Vector3;
 
-    #[test]
-    fn a_mirrored_pose_puts_every_marker_at_its_partners_mirror_image() {
+    /// Checks that every marker of `mirrored` (a pose made from the test pose `q`) is at the
+    /// image by `reflect` of its partner's (the other side's) in `q`.
+    fn assert_partners_reflected(mirrored: impl Fn(&[f64; DOF_COUNT]) -> [f64; DOF_COUNT], reflect: impl Fn(&[f64; DOF_COUNT], Vector3<f64>) -> Vector3<f64>) {
         let figure = Figure::default();
         let names: Vec<&str> = EVAL_MARKER_NAMES.iter().chain(FOOT_MARKER_NAMES.iter()).copied().collect();
         let partner = |name: &str| {
@@ -280,11 +282,26 @@ mod mirror_tests {
             names.iter().position(|n| *n == swapped).unwrap_or_else(|| names.iter().position(|n| *n == name).unwrap())
         };
         let q: [f64; DOF_COUNT] = std::array::from_fn(|d| if d == 2 { 0.9 } else { 0.05 + 0.02 * (d as f64 * 1.7).sin() });
-        let (original, mirrored) = (figure.marker_positions(&q), figure.marker_positions(&mirrored_pose(&q)));
+        let (original, mirrored) = (figure.marker_positions(&q), figure.marker_positions(&mirrored(&q)));
         for (i, name) in names.iter().enumerate() {
-            let p = original[i];
-            let m = mirrored[partner(name)];
-            assert!((m - nalgebra::Vector3::new(p.x, -p.y, p.z)).norm() < 1e-9, "{name}: {p} mirrored is {m}");
+            let (p, m) = (original[i], mirrored[partner(name)]);
+            let expected = reflect(&q, p);
+            assert!((m - expected).norm() < 1e-9, "{name}: {p} reflected is {expected}, the partner is at {m}");
         }
+    }
+
+    #[test]
+    fn a_mirrored_pose_puts_every_marker_at_its_partners_mirror_image() {
+        assert_partners_reflected(mirrored_pose, |_, p| Vector3::new(p.x, -p.y, p.z));
+    }
+
+    #[test]
+    fn exchanged_sides_put_every_marker_at_its_partners_image_through_the_heading_plane() {
+        // The vertical plane through the root along its heading: normal (−sin ψ, cos ψ, 0).
+        let reflect = |q: &[f64; DOF_COUNT], p: Vector3<f64>| {
+            let (origin, normal) = (Vector3::new(q[0], q[1], q[2]), Vector3::new(-q[3].sin(), q[3].cos(), 0.0));
+            p - 2.0 * (p - origin).dot(&normal) * normal
+        };
+        assert_partners_reflected(sides_exchanged, reflect);
     }
 }

@@ -306,6 +306,27 @@ pub fn mirrored_pose(q: &[f64; DOF_COUNT]) -> [f64; DOF_COUNT] {
     out
 }
 
+/// A pose, or a velocity, with the figure's left and right sides exchanged where it stands: its
+/// limbs mirrored through its own sagittal plane (the vertical plane of its heading), the root's
+/// place and heading kept. The joints are mirrored as by [`mirrored_dof`]; the root keeps its
+/// translation, yaw and pitch and its roll changes sign, since with `M = diag(1, −1, 1)`
+/// mirroring the world through that plane and the body through its own,
+/// `(R_z(ψ) M R_z(−ψ)) R_z(ψ) R_x(φ) R_y(θ) M = R_z(ψ) R_x(−φ) R_y(θ)`. On a velocity the root's
+/// linear and yaw rates are kept too: the limbs change sides, the path does not. An involution.
+pub fn sides_exchanged(q: &[f64; DOF_COUNT]) -> [f64; DOF_COUNT] {
+    let mut out = mirrored_pose(q);
+    for kept in [ROOT_TY_DOF, ROOT_YAW_DOF] {
+        out[kept] = q[kept];
+    }
+    out
+}
+
+/// The root's lateral translation (`root_ty`) in `q`.
+const ROOT_TY_DOF: usize = 1;
+
+/// The root's yaw (`root_rz`, its heading) in `q`.
+const ROOT_YAW_DOF: usize = 3;
+
 /// Whether a DOF is one of the root's three translations.
 pub fn is_translation_dof(dof: usize) -> bool {
     dof < 3
@@ -330,6 +351,21 @@ mod tests {
         assert_eq!(m[at("root_ry")], q[at("root_ry")]);
         assert_eq!(m[at("spine_x")], -q[at("spine_x")]);
         assert_eq!(mirrored_pose(&m), q);
+    }
+
+    #[test]
+    fn exchanging_sides_keeps_the_root_and_flips_only_its_roll() {
+        let q: [f64; DOF_COUNT] = std::array::from_fn(|d| 0.1 + 0.01 * d as f64);
+        let x = sides_exchanged(&q);
+        let at = |name: &str| dof_index(name).unwrap();
+        assert_eq!((DOF_NAMES[ROOT_TY_DOF], DOF_NAMES[ROOT_YAW_DOF]), ("root_ty", "root_rz"));
+        for kept in ["root_tx", "root_ty", "root_tz", "root_rz", "root_ry", "spine_y"] {
+            assert_eq!(x[at(kept)], q[at(kept)], "{kept}");
+        }
+        assert_eq!(x[at("root_rx")], -q[at("root_rx")]);
+        assert_eq!(x[at("rknee_y")], q[at("lknee_y")]);
+        assert_eq!(x[at("lhip_z")], -q[at("rhip_z")]);
+        assert_eq!(sides_exchanged(&x), q);
     }
 
     #[test]

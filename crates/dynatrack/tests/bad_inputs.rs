@@ -637,6 +637,7 @@ fn option_cases(cases: &mut Vec<Case>) {
         ("noise_scale = 1e308\n".into(), "noise_scale = 1e308"),
         ("rho = -0.5\n".into(), "rho = -0.5"),
         ("survival_rate = 0\n".into(), "survival_rate = 0"),
+        ("side_jump_share = 1.5\n".into(), "side_jump_share = 1.5"),
         ("[switching]\np_active = nan\n".into(), "switching.p_active = NaN"),
         ("[switching]\np_active_after_impact = 3\n".into(), "switching.p_active_after_impact = 3"),
         ("[controller]\nc_alpha = inf\n".into(), "controller.c_alpha = inf"),

@@ -137,6 +137,35 @@ fn physics_beats_the_plain_filter_on_a_captured_walk() {
 }
 
 #[test]
+fn side_jumps_recover_a_track_started_on_the_wrong_sides() {
+    let (sequence, training) = captured_walk("sides");
+    let truth = start(&sequence);
+    // The walk's first state with its legs and arms on the other sides: a pose the silhouettes
+    // tell apart from the truth only by small differences.
+    let exchanged = State { q: body::skeleton::sides_exchanged(&truth.q), qdot: body::skeleton::sides_exchanged(&truth.qdot) };
+    // The mean error over the first third of a second (10 frames), mm.
+    let early_error_mm = |prior: Prior, share: f64, seed: u64| {
+        let mut request = physics_request(100, &training);
+        request.config.prior = prior;
+        request.config.side_jump_share = share;
+        request.config.seed = seed;
+        request.start = Some(exchanged);
+        let errors = eval::score::track_and_score(&sequence, &request, |_| {}).unwrap().errors.unwrap().absolute_mm;
+        errors[..10].iter().sum::<f64>() / 10.0
+    };
+    // Measured over seeds 1-4 with a share of 0.1 against none: the mocap prior 61-76 against
+    // 151-163 mm, the physics prior 78-92 against 151-166 (ratios 0.40-0.61). Without jumps the
+    // filters also come back, by the silhouettes alone, in about half a second; with them they
+    // are within 40-80 mm after 5 frames.
+    for seed in 1..=2 {
+        for prior in [Prior::Mocap, Prior::Physics] {
+            let (without, with) = (early_error_mm(prior, 0.0, seed), early_error_mm(prior, 0.1, seed));
+            assert!(with < 0.7 * without, "{prior:?}, seed {seed}: {with:.1} mm with jumps, {without:.1} without");
+        }
+    }
+}
+
+#[test]
 fn the_learned_sole_is_the_trackers_and_it_still_tracks() {
     let (sequence, training) = captured_walk("sole");
     let mut request = physics_request(24, &training);

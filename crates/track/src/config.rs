@@ -75,6 +75,14 @@ pub struct TrackConfig {
     pub rho: f64,
     /// Survival rate the annealing exponents aim at (Deutscher and Reid: 0.5).
     pub survival_rate: f64,
+    /// Probability that a particle's predicted state has its left and right sides exchanged
+    /// ([`body::skeleton::sides_exchanged`]: its limbs mirrored through its own sagittal plane,
+    /// the root's place, heading and velocity kept), each frame, for every prior: a kinematic
+    /// jump between the poses a silhouette cannot tell apart (Sminchisescu and Triggs 2003), so
+    /// that a filter whose legs or arms took the wrong sides can recover. Only the prediction
+    /// jumps (an annealed filter's first layer); the images choose. 0: no jumps (the paper).
+    /// [`TRACKER_SIDE_JUMP_SHARE`] with several views, 0 with one.
+    pub side_jump_share: f64,
     /// The likelihood.
     pub likelihood: LikelihoodConfig,
     /// Policy switching.
@@ -125,6 +133,7 @@ impl TrackConfig {
             noise_scale: 1.0,
             rho: 0.5,
             survival_rate: 0.5,
+            side_jump_share: if views > 1 { TRACKER_SIDE_JUMP_SHARE } else { 0.0 },
             likelihood: LikelihoodConfig::default(),
             switching: SwitchingConfig::default(),
             controller: ControllerConfig::default(),
@@ -148,6 +157,7 @@ impl TrackConfig {
         within("noise_scale", self.noise_scale, 0.0, 100.0)?;
         within("rho", self.rho, 0.0, 1.0)?;
         positive("survival_rate", self.survival_rate, 1.0)?;
+        within("side_jump_share", self.side_jump_share, 0.0, 1.0)?;
         self.likelihood.validate("likelihood")?;
         within("switching.p_active", self.switching.p_active, 0.0, 1.0)?;
         within("switching.p_active_after_impact", self.switching.p_active_after_impact, 0.0, 1.0)?;
@@ -163,6 +173,24 @@ impl TrackConfig {
         Ok(())
     }
 }
+
+/// The tracker's [`TrackConfig::side_jump_share`], with any number of views. Across people the
+/// annealed filters' worst seeds were tracks whose legs and arms had taken the wrong sides: on
+/// CMU 16_11 (seed 3, 69.1 mm against 43.8-48.4) the joints' sides exchanged were 30 % nearer
+/// the truth on 23 of 122 frames, on none in the good seeds. Chosen among 0, 0.05, 0.1 and 0.2 by
+/// the mean ratio of the error to that without jumps over the development motions of the
+/// cross-subject protocol (4 views, 250 particles, seeds 1-6; mm, CMU 02_01, 16_11 and subject
+/// 16's turn s16_19), over both exemplar priors: the physics APF 3 without 41.7, 49.6, 79.6; at
+/// 0.05 42.0, 45.3, 78.3 (ratio 0.97); at 0.1 42.2, 45.3, 67.4 (0.92); at 0.2 43.2, 46.8, 76.8
+/// (0.98); the mocap APF 5 without 41.8, 49.9, 81.4; at 0.05 (0.99), 0.1 42.6, 52.1, 77.9
+/// (1.01) and 0.2 (0.99). Jumps also lose a track now and then: at 0.05 one physics seed of
+/// s16_19 lost its heading in the turn (119.6 mm). With one view (1000 particles) they cost:
+/// on `scripts/results.sh`'s one-view walk (seeds 1-3; not held out from this choice) the
+/// physics PF 44.3 → 48.8 mm and the mocap APF 5 49.4 → 56.0 at 0.1, so one view has none.
+/// Averaging only the heavier of the two lineages (sides exchanged or not) in the estimate, so
+/// that a pose and its exchange are never averaged, moved the mean errors over seeds by at most
+/// 0.4 mm (the development walks and the one-view walk) and was not kept.
+pub const TRACKER_SIDE_JUMP_SHARE: f64 = 0.1;
 
 /// Margin by which joint limits learned from training motions are widened, rad.
 pub const LEARNED_LIMITS_MARGIN_RAD: f64 = 0.2;
@@ -196,6 +224,7 @@ pub struct Overrides {
 #[derive(serde::Deserialize)]
 struct Dependent {
     particles: Option<usize>,
+    side_jump_share: Option<f64>,
     filter: Option<Filter>,
     likelihood: Option<DependentLikelihood>,
     regression: Option<DependentRegression>,
@@ -242,7 +271,8 @@ impl TrackConfig {
                 from_file.regression.unfamiliar_hold_share = regression.and_then(|r| r.unfamiliar_hold_share).unwrap_or(defaults.regression.unfamiliar_hold_share);
                 from_file.regression.turn_carry = regression.and_then(|r| r.turn_carry).unwrap_or(defaults.regression.turn_carry);
                 from_file.regression.posture_pull_s = regression.and_then(|r| r.posture_pull_s).unwrap_or(defaults.regression.posture_pull_s);
-                (TrackConfig { particles: given.particles.unwrap_or(defaults.particles), ..from_file }, given.filter)
+                let side_jump_share = given.side_jump_share.unwrap_or(defaults.side_jump_share);
+                (TrackConfig { particles: given.particles.unwrap_or(defaults.particles), side_jump_share, ..from_file }, given.filter)
             }
         };
         config.prior = overrides.prior.unwrap_or(config.prior);
@@ -264,6 +294,10 @@ mod tests {
         let (one, four) = (resolve(1), resolve(4));
         assert_eq!((one.particles, four.particles), (1000, 250));
         assert_eq!((one.rho, four.rho), (0.4, 0.4));
+        // Side jumps with several views only, unless the file sets them.
+        assert_eq!((one.side_jump_share, four.side_jump_share), (0.0, TRACKER_SIDE_JUMP_SHARE));
+        let jumps = TrackConfig::resolve(Some("side_jump_share = 0.3\n"), 1, 640, Overrides::default()).unwrap();
+        assert_eq!(jumps.side_jump_share, 0.3);
         assert_eq!(TrackConfig::resolve(None, 1, 640, Overrides::default()).unwrap().particles, 1000);
     }
 

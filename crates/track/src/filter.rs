@@ -15,6 +15,7 @@ use crate::{TrackConfig, TrackError};
 use body::{Figure, DOF_COUNT, Q};
 use control::ExemplarDatabase;
 use physics::{PhysicsModel, Scene, Simulator, State};
+use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use std::sync::Mutex;
@@ -111,7 +112,9 @@ impl<'a> Tracker<'a> {
         worker.motion.simulator.penetrations(q, PENETRATION_TOLERANCE_M).is_empty()
     }
 
-    fn predict(&self, particle: &Particle, dt: f64, nominal: f64, rng: &mut ChaCha8Rng, worker: &mut Worker) -> Particle {
+    /// The particle predicted over `dt`, its sides exchanged when it `jumps`
+    /// ([`TrackConfig::side_jump_share`]), checked for penetration.
+    fn predict(&self, particle: &Particle, dt: f64, nominal: f64, jumps: bool, rng: &mut ChaCha8Rng, worker: &mut Worker) -> Particle {
         let limits = self.figure.limits();
         let mut noise = |base: Q, share: f64, rng: &mut ChaCha8Rng| -> Q {
             let mut out = base;
@@ -126,6 +129,12 @@ impl<'a> Tracker<'a> {
             return *particle;
         };
         next.policy = self.motion.switch(next.policy, impact, rng);
+        if jumps {
+            let mut q = body::skeleton::sides_exchanged(&next.state.q);
+            limits.clamp(&mut q);
+            // The exemplar followed is one of the other side's phase.
+            next = MotionState { state: State { q, qdot: body::skeleton::sides_exchanged(&next.state.qdot) }, cursor: None, ..next };
+        }
         // The simulation resolves contacts, but the state noise can push a pose into the scene
         // or the body: checked like every other prior's (the joint limits hold by the clamping
         // in `noise`). Measured with scripts/results.sh and scripts/cross-subject.sh: without
@@ -248,9 +257,12 @@ impl<'a> Tracker<'a> {
                     .iter()
                     .enumerate()
                     .map(|(k, particle)| {
-                        let mut rng = Stream::Particle { layer, index: c * PARTICLES_PER_WORKER + k }.rng(seed, f);
+                        let index = c * PARTICLES_PER_WORKER + k;
+                        let mut rng = Stream::Particle { layer, index }.rng(seed, f);
                         if layer == 0 {
-                            self.predict(particle, dt, nominal, &mut rng, &mut worker)
+                            let share = self.config.side_jump_share;
+                            let jumps = share > 0.0 && Stream::SideJump { index }.rng(seed, f).gen::<f64>() < share;
+                            self.predict(particle, dt, nominal, jumps, &mut rng, &mut worker)
                         } else {
                             let mut moved = self.diffuse(particle, 0.5f64.powi(layer as i32), dt, nominal, &mut rng);
                             moved.valid = self.valid(&moved.motion.state.q, &mut worker);

@@ -15,6 +15,11 @@ pub enum Stream {
         /// Particle index.
         index: usize,
     },
+    /// Whether particle `index`'s prediction exchanges its sides (`TrackConfig::side_jump_share`).
+    SideJump {
+        /// Particle index.
+        index: usize,
+    },
     /// The resampling that starts a frame.
     FrameResampling,
     /// The resampling after annealing layer `layer`.
@@ -27,6 +32,10 @@ pub enum Stream {
 /// The layer id of the frame's resampling stream: above every particle's and layer
 /// resampling's.
 const FRAME_RESAMPLING_ID: u64 = 0x7FFF_FFFF;
+
+/// The layer id of the side jumps' streams: above every particle's and layer resampling's,
+/// below the frame's resampling.
+const SIDE_JUMP_ID: u64 = FRAME_RESAMPLING_ID - 1;
 
 /// The layer ids of the layer resamplings start here, above any annealing layer.
 const LAYER_RESAMPLING_BASE_ID: u64 = 1 << 20;
@@ -42,6 +51,7 @@ impl Stream {
     fn ids(self) -> (u64, u64) {
         match self {
             Stream::Particle { layer, index } => (layer as u64, index as u64),
+            Stream::SideJump { index } => (SIDE_JUMP_ID, index as u64),
             Stream::FrameResampling => (FRAME_RESAMPLING_ID, 0),
             Stream::LayerResampling { layer } => (layer as u64 + LAYER_RESAMPLING_BASE_ID, LAYER_RESAMPLING_PARTICLE_ID),
         }
