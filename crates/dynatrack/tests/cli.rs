@@ -209,7 +209,8 @@ fn track_follows_a_captured_walk() {
     assert_eq!(summary["frames"], 31);
     // The walk covers 1.2 m in this second: a track that stayed at the first frame's pose is 563
     // mm off on average (measured with `eval`). This one, trained on the subject's other walk:
-    // 33-48 mm over seeds 1-5; 70 mm leaves the worst seed a margin of half its error.
+    // 25-32 mm over seeds 1-5 (33-48 without the side jumps); 70 mm leaves the worst seed of
+    // either a margin of half its error.
     assert!(summary["abs_mm"]["mean"].as_f64().unwrap() < 70.0, "{summary}");
     for file in ["track.motion.json", "track.bvh", "track.joints.csv", "track.trc", "track.mot", "track.forces.mot", "track.torques.mot", "metrics.json", "quality.json", "provenance.json", "report.html"] {
         assert!(out.join(file).is_file(), "{file}");
