@@ -226,8 +226,15 @@ fn track_follows_a_captured_walk() {
     assert!(forces.contains("nRows=30\n") && forces.contains("inDegrees=no\n") && header.len() == 33, "{header:?}");
     assert_eq!(summary["quality"]["collapses"], serde_json::json!([]), "{summary}");
     assert!(summary["quality"]["median_iou"]["C1"].as_f64().unwrap() > 0.5, "{summary}");
+    // The noise trained on the walk, per DOF: the root moves a few mm a frame beyond what the
+    // prior predicts, an angle a few hundredths of a radian (each at least the floor).
+    let provenance: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("provenance.json")).unwrap()).unwrap();
+    let sigma = provenance["noise_sigma"].as_object().unwrap();
+    assert_eq!(sigma.len(), body::DOF_COUNT);
+    let (root, knee) = (sigma["root_tx"].as_f64().unwrap(), sigma["lknee_y"].as_f64().unwrap());
+    assert!((track::MIN_SIGMA..0.05).contains(&root) && (track::MIN_SIGMA..0.5).contains(&knee), "{sigma:?}");
     let report = std::fs::read_to_string(out.join("report.html")).unwrap();
-    for needle in ["time (s)", "silhouette overlap (IoU)", "knee flexion (°)", "Vertical ground reaction", "viewer-canvas", "02_02.amc", "the sequence's ground truth at its first frame", "&quot;particles&quot;: 100"] {
+    for needle in ["time (s)", "silhouette overlap (IoU)", "knee flexion (°)", "Vertical ground reaction", "viewer-canvas", "02_02.amc", "the sequence's ground truth at its first frame", "Noise σ per frame", "&quot;particles&quot;: 100"] {
         assert!(report.contains(needle), "the report lacks {needle}");
     }
 }

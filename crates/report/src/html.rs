@@ -228,8 +228,8 @@ fn overlay_section(input: &ReportInput) -> String {
     html
 }
 
-/// The command line, version, sequence, training motions, figure, initial pose, scene and every
-/// setting.
+/// The command line, version, sequence, training motions, figure, initial pose, scene, noise and
+/// every setting.
 fn provenance_section(p: &Provenance) -> Result<String, serde_json::Error> {
     let invocation = &p.invocation;
     let training = if invocation.training.is_empty() { "none".to_string() } else { format!("{} from {}", invocation.training_motions, invocation.training.join(", ")) };
@@ -246,7 +246,7 @@ fn provenance_section(p: &Provenance) -> Result<String, serde_json::Error> {
         html.push_str(&format!("<tr><th>{name}</th><td><code>{}</code></td></tr>\n", escape(&value)));
     }
     html.push_str("</table>\n");
-    for (name, json) in [("Figure dimensions", serde_json::to_string_pretty(&p.figure)?), ("Scene", serde_json::to_string_pretty(&p.scene)?), ("Settings (the resolved configuration)", serde_json::to_string_pretty(&p.config)?)] {
+    for (name, json) in [("Figure dimensions", serde_json::to_string_pretty(&p.figure)?), ("Scene", serde_json::to_string_pretty(&p.scene)?), ("Noise σ per frame (m, rad)", serde_json::to_string_pretty(&p.noise_sigma)?), ("Settings (the resolved configuration)", serde_json::to_string_pretty(&p.config)?)] {
         html.push_str(&format!("<h3>{name}</h3>\n<pre>{}</pre>\n", escape(&json)));
     }
     Ok(html)

@@ -1,10 +1,12 @@
 //! Where a track came from: the command line, the program's version, the sequence, the training
-//! motions, the figure, the initial pose's source, the scene and every setting (the resolved
-//! `TrackConfig`). A track writes it as `provenance.json`, from which `eval` takes the scene.
+//! motions, the figure, the initial pose's source, the scene, the noise the filter ran with and
+//! every setting (the resolved `TrackConfig`). A track writes it as `provenance.json`, from which
+//! `eval` takes the scene.
 
 use body::Dimensions;
 use physics::Scene;
-use track::{FigureSource, StartSource, TrackConfig};
+use std::collections::BTreeMap;
+use track::{FigureSource, StartSource, TrackConfig, TrackOutcome};
 
 /// What the command that tracked knows and the outcome does not.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -36,21 +38,24 @@ pub struct Provenance {
     pub initial_pose: String,
     /// The scene the track was tracked and scored in.
     pub scene: Scene,
+    /// The noise σ of each DOF, by name, per frame at the sequence's nominal rate (m for the
+    /// root's translation, rad for the angles), before `noise_scale`: measured on the training
+    /// motions (the 95 % quantile of the prior's one-frame prediction errors), or the defaults.
+    pub noise_sigma: BTreeMap<&'static str, f64>,
     /// Every tracker setting, resolved.
     pub config: TrackConfig,
 }
 
 impl Provenance {
-    /// The provenance of a track tracked by `invocation` in `scene` with `config`, its figure
-    /// `figure` from `figure_source` and its start from `start_source`.
-    pub fn new(invocation: &Invocation, figure: &body::Figure, figure_source: FigureSource, start_source: StartSource, scene: &Scene, config: &TrackConfig) -> Self {
-        let figure_source = match figure_source {
+    /// The provenance of the track `run`, tracked by `invocation` with `config`.
+    pub fn new(invocation: &Invocation, run: &TrackOutcome, config: &TrackConfig) -> Self {
+        let figure_source = match run.figure_source {
             FigureSource::Given => "given (--figure)",
             FigureSource::Keypoints => "fitted to the sequence's keypoints",
             FigureSource::Training => "the first training motion's",
             FigureSource::Default => "the default adult",
         };
-        let initial_pose = match start_source {
+        let initial_pose = match run.start_source {
             StartSource::Given => "given (--init)",
             StartSource::GroundTruth => "the sequence's ground truth at its first frame",
             StartSource::Keypoints => "fitted to the keypoints triangulated in the sequence's first frames",
@@ -58,9 +63,10 @@ impl Provenance {
         Provenance {
             invocation: invocation.clone(),
             figure_source: figure_source.into(),
-            figure: figure.dimensions().clone(),
+            figure: run.figure.dimensions().clone(),
             initial_pose: initial_pose.into(),
-            scene: scene.clone(),
+            scene: run.scene.clone(),
+            noise_sigma: body::DOF_NAMES.iter().copied().zip(run.sigma).collect(),
             config: config.clone(),
         }
     }

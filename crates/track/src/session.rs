@@ -4,7 +4,7 @@
 //! run; `eval` scores the outcome against the ground truth.
 
 use crate::{default_sigma, start_from_keypoints, sigma_from_training, MotionModel, Prior, Track, TrackConfig, TrackError, Tracker};
-use body::Figure;
+use body::{Figure, Q};
 use control::ExemplarDatabase;
 use mocap::Motion;
 use physics::{Scene, State};
@@ -64,6 +64,9 @@ pub struct TrackOutcome {
     pub scene: Scene,
     /// The sequence's ground-truth motion, if it has one.
     pub truth: Option<Motion>,
+    /// The per-DOF noise σ the filter ran with, per frame at the sequence's nominal rate (m for
+    /// the root's translation, rad for the angles): trained on the motions, or the defaults.
+    pub sigma: Q,
     /// Seconds of wall time.
     pub seconds: f64,
 }
@@ -150,5 +153,5 @@ pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: imp
     let started = std::time::Instant::now();
     let track = tracker.run(start, progress)?;
     let seconds = started.elapsed().as_secs_f64();
-    Ok(TrackOutcome { track, figure, start_source, figure_source, scene, truth, seconds })
+    Ok(TrackOutcome { track, figure, start_source, figure_source, scene, truth, sigma, seconds })
 }

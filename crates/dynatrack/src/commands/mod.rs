@@ -46,7 +46,7 @@ pub fn write_track(
 ) -> anyhow::Result<eval::quality::SilhouetteOverlap> {
     let run = &scored.run;
     let overlap = eval::quality::silhouette_overlap(sequence, &run.figure, &run.track.poses)?;
-    let provenance = report::Provenance::new(invocation, &run.figure, run.figure_source, run.start_source, &run.scene, config);
+    let provenance = report::Provenance::new(invocation, run, config);
     report::write_track_outputs(dir, title, sequence, scored, kinetics, &overlap, &provenance, overlay_every)?;
     Ok(overlap)
 }
