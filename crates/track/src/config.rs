@@ -174,8 +174,9 @@ impl TrackConfig {
     }
 }
 
-/// The tracker's [`TrackConfig::side_jump_share`], with any number of views. Across people the
-/// annealed filters' worst seeds were tracks whose legs and arms had taken the wrong sides: on
+/// The tracker's [`TrackConfig::side_jump_share`] with several views (one view has none, below).
+/// Across people the annealed filters' worst seeds were tracks whose legs and arms had taken the
+/// wrong sides: on
 /// CMU 16_11 (seed 3, 69.1 mm against 43.8-48.4) the joints' sides exchanged were 30 % nearer
 /// the truth on 23 of 122 frames, on none in the good seeds. Chosen among 0, 0.05, 0.1 and 0.2 by
 /// the mean ratio of the error to that without jumps over the development motions of the
