@@ -6,16 +6,17 @@
 #   scripts/cross-subject.sh [DATA_DIR] [OUT_DIR]
 # DATA_DIR defaults to ../shared/data, OUT_DIR to out/cross-subject. Needs `make build` first (or
 # the binary named by $DYNATRACK).
-# About 8-40 minutes on 2 cores (8 on a quiet machine, 42 beside another job). Extra tracker
+# About 15-50 minutes on 2 cores (15 on a quiet machine). Extra tracker
 # settings (TOML lines, e.g. "noise_scale = 0.7") come from $TRACK_CONFIG. LEARNED_SOLE=1 stands
 # every figure on the sole learned from its training motions (replay and predict
 # `--learned-sole`, the tracker `learn_sole = true`).
 #
 # Settings chosen on the development walks 02_01 and 16_11 only (the follow share, the annealed
 # physics filter's 3 layers, the fallback's distance), the turn carry and the posture pull on those
-# and the development turn s16_19 (subject 16's 90° right turn); every other test motion is held out from
-# every choice but one: the fallback's hold share was chosen between the real video and the jog
-# s16_36 (README, Across people).
+# and the development turn s16_19 (subject 16's 90° right turn), the side jumps' share on those,
+# 16_11 carried onto stairs, subject 16's jog s16_35 and, in one view, 02_01 and 16_11; every
+# other test motion is held out from every choice but one: the fallback's hold share was chosen
+# between the real video and the jog s16_36 (README, Across people).
 set -euo pipefail
 data="${1:-../shared/data}"
 out="${2:-out/cross-subject}"
@@ -106,26 +107,43 @@ done
 # simulated`). Every run's summary is kept in $out/runs.
 mkdir -p "$out/runs"
 methods=("physics pf 1 mean" "physics apf 3 mean" "physics apf 3 simulated" "mocap pf 1 mean" "mocap apf 5 mean" "smooth apf 5 mean")
-tests=(2:02_01:walk:5 16:16_11:walk:7 16:s16_19:walk:11 16:s16_15:walk:8 16:s16_17:walk:9 2:02_03:jog:6 16:s16_36:jog:10)
-# The motions the settings were chosen on (the rest are held out), marked in the table.
-development="02_01 16_11 s16_19"
+# subject:trial:kind:seed[:scene]; with a scene (scripts/SCENE.json) the motion is carried onto it
+# (`synth --onto-scene`) and the test is named TRIAL-SCENE: 16_11 on three steps placed under its
+# footfalls.
+tests=(2:02_01:walk:5 16:16_11:walk:7 16:s16_19:walk:11 16:16_11:walk:12:stairs-16_11 16:s16_35:jog:13 16:s16_15:walk:8 16:s16_17:walk:9 2:02_03:jog:6 16:s16_36:jog:10)
+# The motions the settings were chosen on (the rest are held out), marked in the table: the
+# side jumps' share also on 16_11 on the stairs and subject 16's jog s16_35.
+development="02_01 16_11 s16_19 16_11-stairs-16_11 s16_35"
 printf '\n| test | kind | physics PF | physics APF 3 | physics APF 3, simulated | mocap PF | mocap APF 5 | smooth APF 5 | APF 3 physics / APF 5 mocap | APF 3 physics / PF mocap |\n|---|---|---|---|---|---|---|---|---|---|\n'
-for test in "${tests[@]}"; do
-    IFS=: read -r subject trial kind seed <<<"$test"
-    mapfile -t train < <(training "$subject" "$trial" "$kind" other)
-    [ -d "$out/$trial-4view" ] || "$bin" synth --motion "$out/$trial.motion.json" --rig ring4 --fps 30 --noise high --shape-jitter 0.1 --seed "$seed" --out "$out/$trial-4view" >/dev/null
+# test_name TEST: the name of a test entry (TRIAL, or TRIAL-SCENE).
+test_name() { local _s trial _k _seed scene; IFS=: read -r _s trial _k _seed scene <<<"$1"; echo "$trial${scene:+-$scene}"; }
+# sequence TEST RIG VIEWS: renders the test's sequence in RIG (once) and writes its figure; prints its folder.
+sequence() {
+    local _s trial _k seed scene name
+    IFS=: read -r _s trial _k seed scene <<<"$1"
+    name="$(test_name "$1")-$3"
+    local onto=()
+    [ -z "$scene" ] || onto=(--scene "scripts/$scene.json" --onto-scene)
+    [ -d "$out/$name" ] || "$bin" synth --motion "$out/$trial.motion.json" --rig "$2" "${onto[@]}" --fps 30 --noise high --shape-jitter 0.1 --seed "$seed" --out "$out/$name" >/dev/null
     python3 -c "import json,sys; json.dump(json.load(open(sys.argv[1]))['figure'], open(sys.argv[2], 'w'))" "$out/$trial.motion.json" "$out/$trial.figure.json"
+    echo "$out/$name"
+}
+for test in "${tests[@]}"; do
+    IFS=: read -r subject trial kind _ <<<"$test"
+    name="$(test_name "$test")"
+    mapfile -t train < <(training "$subject" "$trial" "$kind" other)
+    folder="$(sequence "$test" ring4 4view)"
     label="$kind"
-    case " $development " in *" $trial "*) label="$kind, development" ;; esac
-    row="| $trial | $label |"
+    case " $development " in *" $name "*) label="$kind, development" ;; esac
+    row="| $name | $label |"
     means=()
     for method in "${methods[@]}"; do
         set -- $method
         for run in 1 2 3; do
-            "$bin" track "$out/$trial-4view" --prior "$1" --filter "$2" --layers "$3" --estimate "$4" --particles 250 --train "${train[@]}" \
-                --figure "$out/$trial.figure.json" --config "$out/track.toml" --seed "$run" --overlay-every 0 --out "$out/track" --json > "$out/runs/$trial-$1-$2$3-$4-$run.json"
+            "$bin" track "$folder" --prior "$1" --filter "$2" --layers "$3" --estimate "$4" --particles 250 --train "${train[@]}" \
+                --figure "$out/$trial.figure.json" --config "$out/track.toml" --seed "$run" --overlay-every 0 --out "$out/track" --json > "$out/runs/$name-$1-$2$3-$4-$run.json"
         done
-        runs=("$out/runs/$trial-$1-$2$3-$4-"[123].json)
+        runs=("$out/runs/$name-$1-$2$3-$4-"[123].json)
         row="$row $(python3 -c "import json, statistics as s, sys; v=[json.load(open(f))['abs_mm']['mean'] for f in sys.argv[1:]]; print('%.1f ± %.1f' % (s.mean(v), s.pstdev(v)))" "${runs[@]}") |"
         means+=("$(python3 -c "import json, statistics as s, sys; print(s.mean(json.load(open(f))['abs_mm']['mean'] for f in sys.argv[1:]))" "${runs[@]}")")
     done
@@ -135,7 +153,7 @@ done
 # frame times, held to the same contacts.
 printf '\n| test | output | abs (mm) | penetration (mm) | floating (mm) | flight (s) | foot skate (m/s) | skate, own contacts (m/s) | standing, own contacts | jitter (m/s³) | re-anchorings |\n|---|---|---|---|---|---|---|---|---|---|---|\n'
 for test in "${tests[@]}"; do
-    IFS=: read -r _ trial _ _ <<<"$test"
+    trial="$(test_name "$test")"
     for method in "${methods[@]}" "physics pf 1 mean truth"; do
         set -- $method
         python3 - "$trial" "${5:-}" "$out/runs/$trial-$1-$2$3-$4-"*.json <<'PY'
@@ -152,4 +170,23 @@ reanchors = "%.1f" % statistics.mean(r["reanchors"] for r in runs) if not truth 
 print("| %s | %s | %s | %.1f | %.1f | %.2f | %.3f | %.3f | %.0f %% | %.0f | %s |" % (trial, name, abs_mm, mean("penetration_mm"), mean("float_mm"), mean("flight_s"), mean("skate_m_per_s"), mean("own_skate_m_per_s"), 100 * mean("own_stance_share"), mean("jitter_m_per_s3"), reanchors))
 PY
     done
+done
+
+# One view (the `mono` rig), 1000 particles, the development walks: the physics prior's plain
+# filter (the default with one view) against both mocap baselines, seeds 1-3.
+printf '\n| test, one view | physics PF | mocap PF | mocap APF 5 |\n|---|---|---|---|\n'
+for test in 2:02_01:walk:15 16:16_11:walk:14; do
+    IFS=: read -r subject trial kind _ <<<"$test"
+    mapfile -t train < <(training "$subject" "$trial" "$kind" other)
+    folder="$(sequence "$test" mono 1view)"
+    row="| $trial |"
+    for method in "physics pf 1" "mocap pf 1" "mocap apf 5"; do
+        set -- $method
+        for run in 1 2 3; do
+            "$bin" track "$folder" --prior "$1" --filter "$2" --layers "$3" --particles 1000 --train "${train[@]}" \
+                --figure "$out/$trial.figure.json" --config "$out/track.toml" --seed "$run" --overlay-every 0 --out "$out/track" --json > "$out/runs/$trial-1view-$1-$2$3-$run.json"
+        done
+        row="$row $(python3 -c "import json, statistics as s, sys; v=[json.load(open(f))['abs_mm']['mean'] for f in sys.argv[1:]]; print('%.1f ± %.1f' % (s.mean(v), s.pstdev(v)))" "$out/runs/$trial-1view-$1-$2$3-"[123].json) |"
+    done
+    echo "$row"
 done

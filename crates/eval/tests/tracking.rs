@@ -146,24 +146,33 @@ fn side_jumps_recover_a_track_started_on_the_wrong_sides() {
     // The walk's first state with its legs and arms on the other sides: a pose the silhouettes
     // tell apart from the truth only by small differences.
     let exchanged = State { q: body::skeleton::sides_exchanged(&truth.q), qdot: body::skeleton::sides_exchanged(&truth.qdot) };
-    // The mean error over the first third of a second (10 frames), mm.
-    let early_error_mm = |prior: Prior, share: f64, seed: u64| {
+    // The mean error over the first third of a second (10 frames), mm, and the jumps.
+    let early_error_mm = |prior: Prior, share: f64, seed: u64, from: State| {
         let mut request = physics_request(100, &training);
         request.config.prior = prior;
         request.config.side_jump_share = share;
         request.config.seed = seed;
-        request.start = Some(exchanged);
-        let errors = eval::score::track_and_score(&sequence, &request, |_| {}).unwrap().errors.unwrap().absolute_mm;
-        errors[..10].iter().sum::<f64>() / 10.0
+        request.start = Some(from);
+        let scored = eval::score::track_and_score(&sequence, &request, |_| {}).unwrap();
+        let errors = scored.errors.unwrap().absolute_mm;
+        (errors[..10].iter().sum::<f64>() / 10.0, scored.run.track.side_jumps)
     };
-    // Measured over seeds 1-4 with a share of 0.1 against none: the mocap prior 61-76 against
-    // 151-163 mm, the physics prior 78-92 against 151-166 (ratios 0.40-0.61). Without jumps the
-    // filters also come back, by the silhouettes alone, in about half a second; with them they
-    // are within 40-80 mm after 5 frames.
+    // From the wrong sides, measured with the default share against none (seeds 1-2): the
+    // mocap prior 48.8 and 59.5 against 153.5 and 151.3 mm, the physics prior 86.1 and 79.5
+    // against 151.3 and 162.9. Without jumps the filters also come back, by the silhouettes
+    // alone, in about half a second. From the right sides the jumps cost nothing (29.4 and 38.8
+    // mm, 29.3 and 45.3, with and without), and the physics prior accepts 0 and 2 of the 746
+    // proposed over the second against 44 and 40 from the wrong sides (the mocap prior 21-26 %
+    // either way, with the same errors).
     for seed in 1..=2 {
         for prior in [Prior::Mocap, Prior::Physics] {
-            let (without, with) = (early_error_mm(prior, 0.0, seed), early_error_mm(prior, 0.1, seed));
+            let ((without, _), (with, from_wrong)) = (early_error_mm(prior, 0.0, seed, exchanged), early_error_mm(prior, track::TRACKER_SIDE_JUMP_SHARE, seed, exchanged));
             assert!(with < 0.7 * without, "{prior:?}, seed {seed}: {with:.1} mm with jumps, {without:.1} without");
+            let ((right_without, _), (right_with, from_right)) = (early_error_mm(prior, 0.0, seed, truth), early_error_mm(prior, track::TRACKER_SIDE_JUMP_SHARE, seed, truth));
+            assert!(right_with < 1.05 * right_without + 1.0, "{prior:?}, seed {seed}: from the right sides {right_with:.1} mm with jumps, {right_without:.1} without");
+            if prior == Prior::Physics {
+                assert!(from_right.accepted * 4 < from_wrong.accepted, "seed {seed}: accepted {from_right:?} from the right sides, {from_wrong:?} from the wrong");
+            }
         }
     }
 }

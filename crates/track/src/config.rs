@@ -75,13 +75,15 @@ pub struct TrackConfig {
     pub rho: f64,
     /// Survival rate the annealing exponents aim at (Deutscher and Reid: 0.5).
     pub survival_rate: f64,
-    /// Probability that a particle's predicted state has its left and right sides exchanged
+    /// Probability that a particle's prediction proposes its left and right sides exchanged
     /// ([`body::skeleton::sides_exchanged`]: its limbs mirrored through its own sagittal plane,
     /// the root's place, heading and velocity kept), each frame, for every prior: a kinematic
     /// jump between the poses a silhouette cannot tell apart (Sminchisescu and Triggs 2003), so
     /// that a filter whose legs or arms took the wrong sides can recover. Only the prediction
-    /// jumps (an annealed filter's first layer); the images choose. 0: no jumps (the paper).
-    /// [`TRACKER_SIDE_JUMP_SHARE`] with several views, 0 with one.
+    /// proposes (an annealed filter's first layer), and the images accept or refuse: a
+    /// Metropolis-Hastings move on the likelihood, so a jump from the right sides is refused
+    /// where the views tell them apart. 0: no jumps (the paper). [`TRACKER_SIDE_JUMP_SHARE`] by
+    /// default.
     pub side_jump_share: f64,
     /// The likelihood.
     pub likelihood: LikelihoodConfig,
@@ -133,7 +135,7 @@ impl TrackConfig {
             noise_scale: 1.0,
             rho: 0.5,
             survival_rate: 0.5,
-            side_jump_share: if views > 1 { TRACKER_SIDE_JUMP_SHARE } else { 0.0 },
+            side_jump_share: TRACKER_SIDE_JUMP_SHARE,
             likelihood: LikelihoodConfig::default(),
             switching: SwitchingConfig::default(),
             controller: ControllerConfig::default(),
@@ -174,24 +176,25 @@ impl TrackConfig {
     }
 }
 
-/// The tracker's [`TrackConfig::side_jump_share`] with several views (one view has none, below).
-/// Across people the annealed filters' worst seeds were tracks whose legs and arms had taken the
-/// wrong sides: on
+/// The tracker's [`TrackConfig::side_jump_share`], with any number of views. Across people the
+/// annealed filters' worst seeds were tracks whose legs and arms had taken the wrong sides: on
 /// CMU 16_11 (seed 3, 69.1 mm against 43.8-48.4) the joints' sides exchanged were 30 % nearer
-/// the truth on 23 of 122 frames, on none in the good seeds. Chosen among 0, 0.05, 0.1 and 0.2 by
-/// the mean ratio of the error to that without jumps over the development motions of the
-/// cross-subject protocol (4 views, 250 particles, seeds 1-6; mm, CMU 02_01, 16_11 and subject
-/// 16's turn s16_19), over both exemplar priors: the physics APF 3 without 41.7, 49.6, 79.6; at
-/// 0.05 42.0, 45.3, 78.3 (ratio 0.97); at 0.1 42.2, 45.3, 67.4 (0.92); at 0.2 43.2, 46.8, 76.8
-/// (0.98); the mocap APF 5 without 41.8, 49.9, 81.4; at 0.05 (0.99), 0.1 42.6, 52.1, 77.9
-/// (1.01) and 0.2 (0.99). Jumps also lose a track now and then: at 0.05 one physics seed of
-/// s16_19 lost its heading in the turn (119.6 mm). With one view (1000 particles) they cost:
-/// on `scripts/results.sh`'s one-view walk (seeds 1-3; not held out from this choice) the
-/// physics PF 44.3 → 48.8 mm and the mocap APF 5 49.4 → 56.0 at 0.1, so one view has none.
-/// Averaging only the heavier of the two lineages (sides exchanged or not) in the estimate, so
-/// that a pose and its exchange are never averaged, moved the mean errors over seeds by at most
-/// 0.4 mm (the development walks and the one-view walk) and was not kept.
-pub const TRACKER_SIDE_JUMP_SHARE: f64 = 0.1;
+/// the truth on 23 of 122 frames, on none in the good seeds. Chosen by the mean ratio of the
+/// error to that without jumps over the development motions of the cross-subject protocol
+/// (physics prior, 250 particles; mm): in 4 views with the APF 3 (seeds 1-6) CMU 02_01, 16_11,
+/// subject 16's turn s16_19, 16_11 carried onto three steps (`scripts/stairs-16_11.json`) and
+/// subject 16's jog s16_35 (trained on the other subjects' jogs); in one view with the PF and
+/// 1000 particles (seeds 1-3) 02_01 and 16_11. Without jumps 41.7, 49.6, 79.6, 59.0, 57.7 and
+/// 80.9, 133.7. Last round's jumps, always taken, at 0.1: 42.2, 45.3, 67.4, 54.7, 58.1 (ratio
+/// 0.94) and 95.2, 90.1 (0.93); they were the default with several views only (one view had
+/// none). Accepted by the likelihood ratio: at 0.1 41.7, 46.1, 69.4, 56.3, 56.8 (0.95); at 0.25
+/// 42.3, 44.7, 73.7, 47.3, 59.7 (0.94) and 87.9, 80.9 (0.85); at 0.5 42.4, 44.7, 70.7, 54.4,
+/// 53.7 (0.93) and 93.1, 88.6 (0.91). Over all seven 0.25 is the lowest (0.91; 0.5 0.93, last
+/// round's 0.94). Of the jumps proposed at 0.25, 1-9 % are accepted in 4 views and 19-24 % in
+/// one, where the sides are the harder to tell apart. Each proposal costs one more likelihood
+/// evaluation (in the coarse first layer of the annealed filter): about 1 ms more a frame (6 %
+/// of the likelihood's time) for the 4-view physics APF 3.
+pub const TRACKER_SIDE_JUMP_SHARE: f64 = 0.25;
 
 /// Margin by which joint limits learned from training motions are widened, rad.
 pub const LEARNED_LIMITS_MARGIN_RAD: f64 = 0.2;
@@ -225,7 +228,6 @@ pub struct Overrides {
 #[derive(serde::Deserialize)]
 struct Dependent {
     particles: Option<usize>,
-    side_jump_share: Option<f64>,
     filter: Option<Filter>,
     likelihood: Option<DependentLikelihood>,
     regression: Option<DependentRegression>,
@@ -272,8 +274,7 @@ impl TrackConfig {
                 from_file.regression.unfamiliar_hold_share = regression.and_then(|r| r.unfamiliar_hold_share).unwrap_or(defaults.regression.unfamiliar_hold_share);
                 from_file.regression.turn_carry = regression.and_then(|r| r.turn_carry).unwrap_or(defaults.regression.turn_carry);
                 from_file.regression.posture_pull_s = regression.and_then(|r| r.posture_pull_s).unwrap_or(defaults.regression.posture_pull_s);
-                let side_jump_share = given.side_jump_share.unwrap_or(defaults.side_jump_share);
-                (TrackConfig { particles: given.particles.unwrap_or(defaults.particles), side_jump_share, ..from_file }, given.filter)
+                (TrackConfig { particles: given.particles.unwrap_or(defaults.particles), ..from_file }, given.filter)
             }
         };
         config.prior = overrides.prior.unwrap_or(config.prior);
@@ -295,10 +296,6 @@ mod tests {
         let (one, four) = (resolve(1), resolve(4));
         assert_eq!((one.particles, four.particles), (1000, 250));
         assert_eq!((one.rho, four.rho), (0.4, 0.4));
-        // Side jumps with several views only, unless the file sets them.
-        assert_eq!((one.side_jump_share, four.side_jump_share), (0.0, TRACKER_SIDE_JUMP_SHARE));
-        let jumps = TrackConfig::resolve(Some("side_jump_share = 0.3\n"), 1, 640, Overrides::default()).unwrap();
-        assert_eq!(jumps.side_jump_share, 0.3);
         assert_eq!(TrackConfig::resolve(None, 1, 640, Overrides::default()).unwrap().particles, 1000);
     }
 

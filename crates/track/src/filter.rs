@@ -35,6 +35,25 @@ pub struct Track {
     pub poses: Vec<Q>,
     /// Seconds spent per part: prediction, likelihood, resampling and estimation.
     pub timing: Timing,
+    /// The side jumps proposed and accepted over the run.
+    pub side_jumps: SideJumps,
+}
+
+/// Side jumps ([`TrackConfig::side_jump_share`]) over a run: how many predictions proposed their
+/// sides exchanged, and how many of those the images accepted.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct SideJumps {
+    /// Predictions that proposed a jump.
+    pub proposed: usize,
+    /// Jumps accepted.
+    pub accepted: usize,
+}
+
+/// A particle moved by the prior or the diffusion, with, when its prediction proposed a side
+/// jump, the state with its sides exchanged and the uniform draw in [0, 1) that decides it.
+struct Moved {
+    particle: Particle,
+    jump: Option<(Particle, f64)>,
 }
 
 /// Where the time went, s.
@@ -112,9 +131,10 @@ impl<'a> Tracker<'a> {
         worker.motion.simulator.penetrations(q, PENETRATION_TOLERANCE_M).is_empty()
     }
 
-    /// The particle predicted over `dt`, its sides exchanged when it `jumps`
-    /// ([`TrackConfig::side_jump_share`]), checked for penetration.
-    fn predict(&self, particle: &Particle, dt: f64, nominal: f64, jumps: bool, rng: &mut ChaCha8Rng, worker: &mut Worker) -> Particle {
+    /// The particle predicted over `dt`, checked for penetration; when `jump` holds a draw (the
+    /// prediction proposes a side jump, [`TrackConfig::side_jump_share`]), also the prediction
+    /// with its sides exchanged, checked alike, with that draw.
+    fn predict(&self, particle: &Particle, dt: f64, nominal: f64, jump: Option<f64>, rng: &mut ChaCha8Rng, worker: &mut Worker) -> Moved {
         let limits = self.figure.limits();
         let mut noise = |base: Q, share: f64, rng: &mut ChaCha8Rng| -> Q {
             let mut out = base;
@@ -126,15 +146,16 @@ impl<'a> Tracker<'a> {
         };
         let Ok(Step { mut next, impact }) = self.motion.step(&particle.motion, dt, &mut worker.motion, rng, &mut noise) else {
             // A diverged particle keeps its state; its likelihood decides its fate.
-            return *particle;
+            return Moved { particle: *particle, jump: None };
         };
         next.policy = self.motion.switch(next.policy, impact, rng);
-        if jumps {
+        let jump = jump.map(|draw| {
             let mut q = body::skeleton::sides_exchanged(&next.state.q);
             limits.clamp(&mut q);
             // The exemplar followed is one of the other side's phase.
-            next = MotionState { state: State { q, qdot: body::skeleton::sides_exchanged(&next.state.qdot) }, cursor: None, ..next };
-        }
+            let exchanged = MotionState { state: State { q, qdot: body::skeleton::sides_exchanged(&next.state.qdot) }, cursor: None, ..next };
+            (Particle { motion: exchanged, valid: self.valid(&q, worker) }, draw)
+        });
         // The simulation resolves contacts, but the state noise can push a pose into the scene
         // or the body: checked like every other prior's (the joint limits hold by the clamping
         // in `noise`). Measured with scripts/results.sh and scripts/cross-subject.sh: without
@@ -143,7 +164,27 @@ impl<'a> Tracker<'a> {
         // gave 60.2 mm there, but 68.6 against 55.0 mm on the 4-view stairs and 39.9 ± 9.5
         // against 34.0 ± 0.6 on the walk.
         let valid = self.valid(&next.state.q, worker);
-        Particle { motion: next, valid }
+        Moved { particle: Particle { motion: next, valid }, jump }
+    }
+
+    /// The particle that stays of a moved one, and its log-likelihood by `weigh`: a proposed side
+    /// jump is a Metropolis-Hastings move whose target is the likelihood (the exchange is its own
+    /// inverse, so the proposal is symmetric), accepted with probability `min(1, p(exchanged) /
+    /// p(predicted))` by its draw. Where the views tell the sides apart, a jump from the right
+    /// sides is all but always refused and costs the filter no particle; where they do not, the
+    /// particles keep both. Counted in `jumps`.
+    fn settle(moved: Moved, mut weigh: impl FnMut(&Particle) -> f64, jumps: &mut SideJumps) -> (Particle, f64) {
+        let log_weight = weigh(&moved.particle);
+        let Some((exchanged, draw)) = moved.jump else { return (moved.particle, log_weight) };
+        jumps.proposed += 1;
+        let exchanged_log_weight = weigh(&exchanged);
+        // ln(draw) < Δ accepts with probability min(1, e^Δ); two invalid states keep the first (Δ is NaN).
+        if draw.ln() < exchanged_log_weight - log_weight {
+            jumps.accepted += 1;
+            (exchanged, exchanged_log_weight)
+        } else {
+            (moved.particle, log_weight)
+        }
     }
 
     /// The particle's coupled log-likelihood by `likelihood` (the working or the coarse one, with
@@ -166,6 +207,7 @@ impl<'a> Tracker<'a> {
         let mut particles = ParticleSet::new(Particle { motion: MotionState::start(self.config.prior, start), valid: true }, n);
         let mut poses = vec![start.q];
         let mut timing = Timing::default();
+        let mut side_jumps = SideJumps::default();
         // One worker per chunk of particles for the whole run: which particles share one does
         // not depend on the thread count, and nothing is rebuilt per frame.
         let workers: Vec<Mutex<Worker>> = (0..n.div_ceil(PARTICLES_PER_WORKER)).map(|_| self.worker().map(Mutex::new)).collect::<Result<_, _>>()?;
@@ -181,11 +223,11 @@ impl<'a> Tracker<'a> {
             };
             ahead = if f + 1 < times.len() { Some(self.observation(f + 1, keypoints.as_deref(), &mut timing)?) } else { None };
             let next = ahead.as_ref().map(|o| (o, times[f + 1] - times[f]));
-            self.frame(f, &mut particles, &workers, &current, next, &mut timing);
+            self.frame(f, &mut particles, &workers, &current, next, &mut timing, &mut side_jumps);
             poses.push(particles.expected_pose());
             progress(f + 1);
         }
-        Ok(Track { times_s: times.clone(), poses, timing })
+        Ok(Track { times_s: times.clone(), poses, timing, side_jumps })
     }
 
     /// The downscaled silhouettes of frame `f` (at the coarse resolution too when there is a
@@ -201,8 +243,10 @@ impl<'a> Tracker<'a> {
     }
 
     /// Frame `f` of the filter: resampling, then per layer the prediction (the prior in the
-    /// first, diffusion after), the weights and, between layers, resampling.
-    fn frame(&self, f: usize, particles: &mut ParticleSet, workers: &[Mutex<Worker>], current: &FrameObservation, next: Option<(&FrameObservation, f64)>, timing: &mut Timing) {
+    /// first, diffusion after, the side jumps settled), the weights and, between layers,
+    /// resampling.
+    #[allow(clippy::too_many_arguments)] // the frame, the particles and their workers, both observations, and what is counted
+    fn frame(&self, f: usize, particles: &mut ParticleSet, workers: &[Mutex<Worker>], current: &FrameObservation, next: Option<(&FrameObservation, f64)>, timing: &mut Timing, side_jumps: &mut SideJumps) {
         let seed = self.config.seed;
         let clock = Instant::now();
         particles.resample(&mut Stream::FrameResampling.rng(seed, f));
@@ -216,10 +260,11 @@ impl<'a> Tracker<'a> {
             timing.prediction_s += clock.elapsed().as_secs_f64();
             let clock = Instant::now();
             let coarse = self.coarse.as_ref().filter(|_| self.config.coarse_layer(layer));
-            let log_weights: Vec<f64> = moved
-                .par_chunks(PARTICLES_PER_WORKER)
+            let settled: Vec<(Particle, f64, SideJumps)> = moved
+                .into_par_iter()
+                .chunks(PARTICLES_PER_WORKER)
                 .enumerate()
-                .flat_map_iter(|(c, slice)| {
+                .flat_map_iter(|(c, slice): (usize, Vec<Moved>)| {
                     let mut worker = workers[c].lock().unwrap_or_else(|e| e.into_inner());
                     let worker = &mut *worker;
                     // The coarse likelihood where this layer has one and both frames were observed
@@ -229,10 +274,25 @@ impl<'a> Tracker<'a> {
                         (Some(coarse), Some(observation), Some(scratch), None | Some(Some(_))) => (coarse, observation, next_coarse.flatten(), scratch),
                         _ => (&self.likelihood, &current.fine, next.map(|(n, dt)| (&n.fine, dt)), &mut worker.likelihood),
                     };
-                    slice.iter().map(|p| self.log_weight(likelihood, p, current, next, scratch)).collect::<Vec<_>>()
+                    slice
+                        .into_iter()
+                        .map(|m| {
+                            let mut jumps = SideJumps::default();
+                            let (particle, log_weight) = Self::settle(m, |p| self.log_weight(likelihood, p, current, next, scratch), &mut jumps);
+                            (particle, log_weight, jumps)
+                        })
+                        .collect::<Vec<_>>()
                 })
                 .collect();
             timing.likelihood_s += clock.elapsed().as_secs_f64();
+            let mut moved = Vec::with_capacity(settled.len());
+            let mut log_weights = Vec::with_capacity(settled.len());
+            for (particle, log_weight, jumps) in settled {
+                moved.push(particle);
+                log_weights.push(log_weight);
+                side_jumps.proposed += jumps.proposed;
+                side_jumps.accepted += jumps.accepted;
+            }
             let clock = Instant::now();
             let beta = if layers == 1 { 1.0 } else { annealing_exponent(&log_weights, self.config.survival_rate) };
             particles.reweigh(moved, &log_weights, beta);
@@ -245,7 +305,7 @@ impl<'a> Tracker<'a> {
 
     /// Every particle moved over `dt` in `layer` of frame `f`: by the prior in the first layer,
     /// by the annealing diffusion after (noise halving by layer), each checked for penetration.
-    fn move_particles(&self, f: usize, layer: usize, particles: &[Particle], dt: f64, workers: &[Mutex<Worker>]) -> Vec<Particle> {
+    fn move_particles(&self, f: usize, layer: usize, particles: &[Particle], dt: f64, workers: &[Mutex<Worker>]) -> Vec<Moved> {
         let nominal = self.sequence.nominal_frame_s();
         let seed = self.config.seed;
         particles
@@ -261,12 +321,13 @@ impl<'a> Tracker<'a> {
                         let mut rng = Stream::Particle { layer, index }.rng(seed, f);
                         if layer == 0 {
                             let share = self.config.side_jump_share;
-                            let jumps = share > 0.0 && Stream::SideJump { index }.rng(seed, f).gen::<f64>() < share;
-                            self.predict(particle, dt, nominal, jumps, &mut rng, &mut worker)
+                            // The jump's stream: whether it is proposed, then the draw that decides it.
+                            let jump = (share > 0.0).then(|| Stream::SideJump { index }.rng(seed, f)).and_then(|mut rng| (rng.gen::<f64>() < share).then(|| rng.gen::<f64>()));
+                            self.predict(particle, dt, nominal, jump, &mut rng, &mut worker)
                         } else {
                             let mut moved = self.diffuse(particle, 0.5f64.powi(layer as i32), dt, nominal, &mut rng);
                             moved.valid = self.valid(&moved.motion.state.q, &mut worker);
-                            moved
+                            Moved { particle: moved, jump: None }
                         }
                     })
                     .collect::<Vec<_>>()
@@ -314,6 +375,30 @@ pub fn annealing_exponent(log_weights: &[f64], survival: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_side_jump_is_accepted_by_the_likelihood_ratio() {
+        let particle = |x: f64, valid: bool| {
+            let mut state = State::at_rest(Figure::default().neutral_pose());
+            state.q[0] = x;
+            Particle { motion: MotionState::start(crate::Prior::Physics, state), valid }
+        };
+        // The log-likelihood of a particle: its root's x, so the exchanged (x = 1) is e^1 as likely.
+        let weigh = |p: &Particle| if p.valid { p.motion.state.q[0] } else { f64::NEG_INFINITY };
+        let settle = |exchanged: Particle, draw: f64, jumps: &mut SideJumps| Tracker::settle(Moved { particle: particle(0.0, true), jump: Some((exchanged, draw)) }, weigh, jumps).0.motion.state.q[0];
+        let mut jumps = SideJumps::default();
+        // More likely: accepted whatever the draw.
+        assert_eq!(settle(particle(1.0, true), 0.999, &mut jumps), 1.0);
+        // Less likely by ln 2: accepted with probability 1/2, so by a draw below it only.
+        assert_eq!(settle(particle(-std::f64::consts::LN_2, true), 0.49, &mut jumps), -std::f64::consts::LN_2);
+        assert_eq!(settle(particle(-std::f64::consts::LN_2, true), 0.51, &mut jumps), 0.0);
+        // Invalid: refused.
+        assert_eq!(settle(particle(1.0, false), 0.0, &mut jumps), 0.0);
+        assert_eq!(jumps, SideJumps { proposed: 4, accepted: 2 });
+        // Without a proposal the particle stays and nothing is counted.
+        let (kept, log_weight) = Tracker::settle(Moved { particle: particle(0.5, true), jump: None }, weigh, &mut jumps);
+        assert_eq!((kept.motion.state.q[0], log_weight, jumps.proposed), (0.5, 0.5, 4));
+    }
 
     #[test]
     fn annealing_exponent_hits_the_survival_rate() {

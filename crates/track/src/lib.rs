@@ -21,7 +21,7 @@ mod session;
 mod streams;
 
 pub use config::{ConfigError, Filter, Overrides, TrackConfig, LEARNED_LIMITS_MARGIN_RAD, TRACKER_SIDE_JUMP_SHARE};
-pub use filter::{annealing_exponent, Timing, Track, Tracker, PARTICLES_PER_WORKER, PENETRATION_TOLERANCE_M};
+pub use filter::{annealing_exponent, SideJumps, Timing, Track, Tracker, PARTICLES_PER_WORKER, PENETRATION_TOLERANCE_M};
 pub use initialization::{start_from_keypoints, KeypointStart, INIT_FRAMES};
 pub use motion::{MotionModel, MotionState, MotionTools, Prior, Step};
 pub use noise::{default_sigma, sigma_from_training, MIN_SIGMA, NOISE_QUANTILE};

@@ -15,7 +15,8 @@ pub enum Stream {
         /// Particle index.
         index: usize,
     },
-    /// Whether particle `index`'s prediction exchanges its sides (`TrackConfig::side_jump_share`).
+    /// Whether particle `index`'s prediction proposes its sides exchanged
+    /// (`TrackConfig::side_jump_share`), then the draw that accepts or refuses it.
     SideJump {
         /// Particle index.
         index: usize,
