@@ -304,4 +304,25 @@ mod mirror_tests {
         };
         assert_partners_reflected(sides_exchanged, reflect);
     }
+
+    #[test]
+    fn a_turned_pose_is_the_pose_rotated_about_the_vertical_through_its_root() {
+        let figure = Figure::default();
+        let q: [f64; DOF_COUNT] = std::array::from_fn(|d| if d == 2 { 0.9 } else { 0.05 + 0.02 * (d as f64 * 1.7).sin() });
+        let qdot: [f64; DOF_COUNT] = std::array::from_fn(|d| 0.3 - 0.04 * d as f64);
+        let angle = 0.7;
+        let (turned_q, turned_qdot) = crate::skeleton::turned(&q, &qdot, angle);
+        let rotation = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), angle);
+        let root = Vector3::new(q[0], q[1], q[2]);
+        // Every marker and its velocity (by a finite step along the velocity) rotated alike.
+        let h = 1e-6;
+        let stepped = |q: &[f64; DOF_COUNT], qdot: &[f64; DOF_COUNT]| figure.marker_positions(&std::array::from_fn(|d| q[d] + h * qdot[d]));
+        let (before, after) = (figure.marker_positions(&q), figure.marker_positions(&turned_q));
+        let (before_stepped, after_stepped) = (stepped(&q, &qdot), stepped(&turned_q, &turned_qdot));
+        for m in 0..before.len() {
+            assert!((after[m] - (root + rotation * (before[m] - root))).norm() < 1e-9, "marker {m}");
+            let (v, w) = ((before_stepped[m] - before[m]) / h, (after_stepped[m] - after[m]) / h);
+            assert!((w - rotation * v).norm() < 1e-4, "marker {m}: {w} against {}", rotation * v);
+        }
+    }
 }

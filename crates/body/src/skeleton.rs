@@ -321,6 +321,20 @@ pub fn sides_exchanged(q: &[f64; DOF_COUNT]) -> [f64; DOF_COUNT] {
     out
 }
 
+/// A dynamic pose turned by `angle_rad` about the vertical through its root: its heading (the
+/// root's yaw, the outermost of its Euler angles, so the other angles and every Euler rate stay)
+/// changed by the angle and its root's horizontal velocity rotated with it; the root's place and
+/// the joints kept. Returns the pose and the velocity.
+pub fn turned(q: &[f64; DOF_COUNT], qdot: &[f64; DOF_COUNT], angle_rad: f64) -> ([f64; DOF_COUNT], [f64; DOF_COUNT]) {
+    let (mut q, mut qdot) = (*q, *qdot);
+    q[ROOT_YAW_DOF] += angle_rad;
+    let (sin, cos) = angle_rad.sin_cos();
+    let (vx, vy) = (qdot[0], qdot[1]);
+    qdot[0] = cos * vx - sin * vy;
+    qdot[1] = sin * vx + cos * vy;
+    (q, qdot)
+}
+
 /// The root's lateral translation (`root_ty`) in `q`.
 const ROOT_TY_DOF: usize = 1;
 

@@ -638,6 +638,7 @@ fn option_cases(cases: &mut Vec<Case>) {
         ("rho = -0.5\n".into(), "rho = -0.5"),
         ("survival_rate = 0\n".into(), "survival_rate = 0"),
         ("side_jump_share = 1.5\n".into(), "side_jump_share = 1.5"),
+        ("turn_jump_rad = 4\n".into(), "turn_jump_rad = 4"),
         ("[switching]\np_active = nan\n".into(), "switching.p_active = NaN"),
         ("[switching]\np_active_after_impact = 3\n".into(), "switching.p_active_after_impact = 3"),
         ("[controller]\nc_alpha = inf\n".into(), "controller.c_alpha = inf"),

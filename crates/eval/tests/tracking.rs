@@ -155,7 +155,7 @@ fn side_jumps_recover_a_track_started_on_the_wrong_sides() {
         request.start = Some(from);
         let scored = eval::score::track_and_score(&sequence, &request, |_| {}).unwrap();
         let errors = scored.errors.unwrap().absolute_mm;
-        (errors[..10].iter().sum::<f64>() / 10.0, scored.run.track.side_jumps)
+        (errors[..10].iter().sum::<f64>() / 10.0, scored.run.track.jumps)
     };
     // From the wrong sides, measured with the default share against none (seeds 1-2): the
     // mocap prior 48.8 and 59.5 against 153.5 and 151.3 mm, the physics prior 86.1 and 79.5
@@ -173,6 +173,34 @@ fn side_jumps_recover_a_track_started_on_the_wrong_sides() {
             if prior == Prior::Physics {
                 assert!(from_right.accepted * 4 < from_wrong.accepted, "seed {seed}: accepted {from_right:?} from the right sides, {from_wrong:?} from the wrong");
             }
+        }
+    }
+}
+
+#[test]
+fn turn_jumps_recover_a_track_started_off_its_heading() {
+    let (sequence, training) = captured_walk("turns");
+    let truth = start(&sequence);
+    // The walk's first state turned by 0.5 rad about the vertical through its root: the heading
+    // a filter has lost when the person turned faster than its noise and exemplars propose.
+    let (q, qdot) = body::skeleton::turned(&truth.q, &truth.qdot, 0.5);
+    // The mean error over frames 5-15 (a third of a second after the first sixth), mm.
+    let error_mm = |prior: Prior, share: f64, seed: u64| {
+        let mut request = physics_request(100, &training);
+        request.config.prior = prior;
+        request.config.turn_jump_share = share;
+        request.config.turn_jump_rad = 0.2;
+        request.config.seed = seed;
+        request.start = Some(State { q, qdot });
+        let errors = eval::score::track_and_score(&sequence, &request, |_| {}).unwrap().errors.unwrap().absolute_mm;
+        errors[5..15].iter().sum::<f64>() / 10.0
+    };
+    // Measured (share 0.25, 0.2 rad, seeds 1-2): the mocap prior 116.2 and 74.0 against 133.5 and
+    // 101.8 mm without, the physics prior 45.0 and 61.5 against 71.9 and 86.3.
+    for seed in 1..=2 {
+        for prior in [Prior::Mocap, Prior::Physics] {
+            let (without, with) = (error_mm(prior, 0.0, seed), error_mm(prior, 0.25, seed));
+            assert!(with < 0.9 * without, "{prior:?}, seed {seed}: {with:.1} mm with turn jumps, {without:.1} without");
         }
     }
 }

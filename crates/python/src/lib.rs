@@ -109,7 +109,7 @@ fn parse_filter(name: &str) -> anyhow::Result<track::Filter> {
 /// `filter`, `particles` and `seed`; writes the track's folder to `out` when given (as `track
 /// --out`, overlays every 10th frame). Returns the poses, the markers, the frame times and a
 /// JSON object with `metrics` (`abs_mm`, `rel_mm`), `plausibility`, `truth_plausibility`,
-/// `timing`, `side_jumps` (proposed, accepted), `seconds`, `frames_per_s`, `figure`, `config`, `reanchors` (the simulated
+/// `timing`, `jumps` (proposed, accepted), `seconds`, `frames_per_s`, `figure`, `config`, `reanchors` (the simulated
 /// estimate's), `kinetics` (the mean re-simulated's, as `track --json`'s) and `resimulation_s`
 /// (the re-simulation's time).
 #[pyfunction]
@@ -180,7 +180,7 @@ fn track_sequence<'py>(
         "plausibility": outcome.plausibility,
         "truth_plausibility": outcome.truth_plausibility,
         "timing": run_.track.timing,
-        "side_jumps": run_.track.side_jumps,
+        "jumps": run_.track.jumps,
         "seconds": run_.seconds,
         "frames_per_s": run_.frames_per_s(),
         "figure": run_.figure.to_file(),

@@ -85,6 +85,15 @@ pub struct TrackConfig {
     /// where the views tell them apart. 0: no jumps (the paper). [`TRACKER_SIDE_JUMP_SHARE`] by
     /// default.
     pub side_jump_share: f64,
+    /// Probability that a particle's prediction proposes itself turned about the vertical
+    /// through its root ([`body::skeleton::turned`]) by an angle drawn from a normal of standard
+    /// deviation [`TrackConfig::turn_jump_rad`], each frame, for every prior, accepted or refused
+    /// by the images as a side jump is (with both, one proposal does both): so that a filter
+    /// whose heading fell behind a turn sharper than its noise and exemplars propose can catch
+    /// up. 0: none (the paper). [`TRACKER_TURN_JUMP_SHARE`] by default.
+    pub turn_jump_share: f64,
+    /// Standard deviation of a turn jump's angle, rad. [`TRACKER_TURN_JUMP_RAD`] by default.
+    pub turn_jump_rad: f64,
     /// The likelihood.
     pub likelihood: LikelihoodConfig,
     /// Policy switching.
@@ -136,6 +145,8 @@ impl TrackConfig {
             rho: 0.5,
             survival_rate: 0.5,
             side_jump_share: TRACKER_SIDE_JUMP_SHARE,
+            turn_jump_share: TRACKER_TURN_JUMP_SHARE,
+            turn_jump_rad: TRACKER_TURN_JUMP_RAD,
             likelihood: LikelihoodConfig::default(),
             switching: SwitchingConfig::default(),
             controller: ControllerConfig::default(),
@@ -160,6 +171,8 @@ impl TrackConfig {
         within("rho", self.rho, 0.0, 1.0)?;
         positive("survival_rate", self.survival_rate, 1.0)?;
         within("side_jump_share", self.side_jump_share, 0.0, 1.0)?;
+        within("turn_jump_share", self.turn_jump_share, 0.0, 1.0)?;
+        within("turn_jump_rad", self.turn_jump_rad, 0.0, std::f64::consts::PI)?;
         self.likelihood.validate("likelihood")?;
         within("switching.p_active", self.switching.p_active, 0.0, 1.0)?;
         within("switching.p_active_after_impact", self.switching.p_active_after_impact, 0.0, 1.0)?;
@@ -195,6 +208,22 @@ impl TrackConfig {
 /// evaluation (in the coarse first layer of the annealed filter): about 1 ms more a frame (6 %
 /// of the likelihood's time) for the 4-view physics APF 3.
 pub const TRACKER_SIDE_JUMP_SHARE: f64 = 0.25;
+
+/// The tracker's [`TrackConfig::turn_jump_share`], with [`TRACKER_TURN_JUMP_RAD`]. With the side
+/// jumps alone, seeds of the development turn s16_19 fell behind its 90° turn (seed 5: the heading
+/// 0.9 rad behind the truth's, 88 mm beside 65-79; the yaw noise is 0.045 rad a frame, the turn
+/// up to 0.06). Chosen with the side jumps at [`TRACKER_SIDE_JUMP_SHARE`] on the development
+/// motions and by the criterion of the side jumps' share (the mean ratio to no jumps at all;
+/// mm, in its order): without turn jumps 42.3, 44.7, 73.7, 47.3, 59.7 and 87.9, 80.9 (0.91); a
+/// share of 0.1 with 0.2 rad 42.6, 45.2, 72.9, 46.5, 57.0 and 83.5, 80.5 (0.89); 0.25 with 0.2
+/// rad 41.5, 45.4, 68.4, 49.3, 55.5 and 101.6, 82.6 (0.92); 0.25 with 0.1 rad 41.5, 44.4, 71.7,
+/// 40.7, 57.6 and 96.6, 80.4 (0.90); 0.1 with 0.4 rad 42.2, 45.7, 68.5, 58.6, 52.3 and 108.3,
+/// 72.1 (0.94). The differences are within the spread over seeds (s16_19 at 0.1 and 0.2 rad
+/// still has a seed at 96 mm; at 0.25 and 0.2 rad none above 72, but one view loses).
+pub const TRACKER_TURN_JUMP_SHARE: f64 = 0.1;
+
+/// The tracker's [`TrackConfig::turn_jump_rad`] (see [`TRACKER_TURN_JUMP_SHARE`]).
+pub const TRACKER_TURN_JUMP_RAD: f64 = 0.2;
 
 /// Margin by which joint limits learned from training motions are widened, rad.
 pub const LEARNED_LIMITS_MARGIN_RAD: f64 = 0.2;

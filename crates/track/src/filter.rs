@@ -35,22 +35,31 @@ pub struct Track {
     pub poses: Vec<Q>,
     /// Seconds spent per part: prediction, likelihood, resampling and estimation.
     pub timing: Timing,
-    /// The side jumps proposed and accepted over the run.
-    pub side_jumps: SideJumps,
+    /// The jumps proposed and accepted over the run.
+    pub jumps: Jumps,
 }
 
-/// Side jumps ([`TrackConfig::side_jump_share`]) over a run: how many predictions proposed their
-/// sides exchanged, and how many of those the images accepted.
+/// Jumps ([`TrackConfig::side_jump_share`], [`TrackConfig::turn_jump_share`]) over a run: how
+/// many predictions proposed one, and how many of those the images accepted.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
-pub struct SideJumps {
+pub struct Jumps {
     /// Predictions that proposed a jump.
     pub proposed: usize,
     /// Jumps accepted.
     pub accepted: usize,
 }
 
-/// A particle moved by the prior or the diffusion, with, when its prediction proposed a side
-/// jump, the state with its sides exchanged and the uniform draw in [0, 1) that decides it.
+/// The jump a prediction proposes: its sides exchanged, a turn about the vertical through its
+/// root, or both, with the uniform draw in [0, 1) that accepts or refuses it.
+#[derive(Clone, Copy, Debug)]
+struct Jump {
+    exchange: bool,
+    turn_rad: f64,
+    draw: f64,
+}
+
+/// A particle moved by the prior or the diffusion, with, when its prediction proposed a jump,
+/// the state jumped to and the draw that decides it.
 struct Moved {
     particle: Particle,
     jump: Option<(Particle, f64)>,
@@ -131,10 +140,9 @@ impl<'a> Tracker<'a> {
         worker.motion.simulator.penetrations(q, PENETRATION_TOLERANCE_M).is_empty()
     }
 
-    /// The particle predicted over `dt`, checked for penetration; when `jump` holds a draw (the
-    /// prediction proposes a side jump, [`TrackConfig::side_jump_share`]), also the prediction
-    /// with its sides exchanged, checked alike, with that draw.
-    fn predict(&self, particle: &Particle, dt: f64, nominal: f64, jump: Option<f64>, rng: &mut ChaCha8Rng, worker: &mut Worker) -> Moved {
+    /// The particle predicted over `dt`, checked for penetration; when it proposes a `jump`, also
+    /// the prediction jumped (its sides exchanged, turned), checked alike, with the jump's draw.
+    fn predict(&self, particle: &Particle, dt: f64, nominal: f64, jump: Option<Jump>, rng: &mut ChaCha8Rng, worker: &mut Worker) -> Moved {
         let limits = self.figure.limits();
         let mut noise = |base: Q, share: f64, rng: &mut ChaCha8Rng| -> Q {
             let mut out = base;
@@ -149,12 +157,17 @@ impl<'a> Tracker<'a> {
             return Moved { particle: *particle, jump: None };
         };
         next.policy = self.motion.switch(next.policy, impact, rng);
-        let jump = jump.map(|draw| {
-            let mut q = body::skeleton::sides_exchanged(&next.state.q);
-            limits.clamp(&mut q);
-            // The exemplar followed is one of the other side's phase.
-            let exchanged = MotionState { state: State { q, qdot: body::skeleton::sides_exchanged(&next.state.qdot) }, cursor: None, ..next };
-            (Particle { motion: exchanged, valid: self.valid(&q, worker) }, draw)
+        let jump = jump.map(|Jump { exchange, turn_rad, draw }| {
+            let State { mut q, mut qdot } = next.state;
+            if exchange {
+                (q, qdot) = (body::skeleton::sides_exchanged(&q), body::skeleton::sides_exchanged(&qdot));
+                limits.clamp(&mut q);
+            }
+            (q, qdot) = body::skeleton::turned(&q, &qdot, turn_rad);
+            // The exemplar followed by a body whose sides were exchanged is one of the other
+            // side's phase; a turned body follows on (the exemplars' steps are in its own frame).
+            let cursor = if exchange { None } else { next.cursor };
+            (Particle { motion: MotionState { state: State { q, qdot }, cursor, ..next }, valid: self.valid(&q, worker) }, draw)
         });
         // The simulation resolves contacts, but the state noise can push a pose into the scene
         // or the body: checked like every other prior's (the joint limits hold by the clamping
@@ -167,21 +180,21 @@ impl<'a> Tracker<'a> {
         Moved { particle: Particle { motion: next, valid }, jump }
     }
 
-    /// The particle that stays of a moved one, and its log-likelihood by `weigh`: a proposed side
-    /// jump is a Metropolis-Hastings move whose target is the likelihood (the exchange is its own
-    /// inverse, so the proposal is symmetric), accepted with probability `min(1, p(exchanged) /
-    /// p(predicted))` by its draw. Where the views tell the sides apart, a jump from the right
-    /// sides is all but always refused and costs the filter no particle; where they do not, the
-    /// particles keep both. Counted in `jumps`.
-    fn settle(moved: Moved, mut weigh: impl FnMut(&Particle) -> f64, jumps: &mut SideJumps) -> (Particle, f64) {
+    /// The particle that stays of a moved one, and its log-likelihood by `weigh`: a proposed jump
+    /// is a Metropolis-Hastings move whose target is the likelihood (the proposal is symmetric:
+    /// the exchange is its own inverse, and a turn by δ is undone by one by −δ, as likely),
+    /// accepted with probability `min(1, p(jumped) / p(predicted))` by its draw. Where the views
+    /// tell the poses apart, a jump from the right one is all but always refused and costs the
+    /// filter no particle; where they do not, the particles keep both. Counted in `jumps`.
+    fn settle(moved: Moved, mut weigh: impl FnMut(&Particle) -> f64, jumps: &mut Jumps) -> (Particle, f64) {
         let log_weight = weigh(&moved.particle);
-        let Some((exchanged, draw)) = moved.jump else { return (moved.particle, log_weight) };
+        let Some((jumped, draw)) = moved.jump else { return (moved.particle, log_weight) };
         jumps.proposed += 1;
-        let exchanged_log_weight = weigh(&exchanged);
+        let jumped_log_weight = weigh(&jumped);
         // ln(draw) < Δ accepts with probability min(1, e^Δ); two invalid states keep the first (Δ is NaN).
-        if draw.ln() < exchanged_log_weight - log_weight {
+        if draw.ln() < jumped_log_weight - log_weight {
             jumps.accepted += 1;
-            (exchanged, exchanged_log_weight)
+            (jumped, jumped_log_weight)
         } else {
             (moved.particle, log_weight)
         }
@@ -207,7 +220,7 @@ impl<'a> Tracker<'a> {
         let mut particles = ParticleSet::new(Particle { motion: MotionState::start(self.config.prior, start), valid: true }, n);
         let mut poses = vec![start.q];
         let mut timing = Timing::default();
-        let mut side_jumps = SideJumps::default();
+        let mut jumps = Jumps::default();
         // One worker per chunk of particles for the whole run: which particles share one does
         // not depend on the thread count, and nothing is rebuilt per frame.
         let workers: Vec<Mutex<Worker>> = (0..n.div_ceil(PARTICLES_PER_WORKER)).map(|_| self.worker().map(Mutex::new)).collect::<Result<_, _>>()?;
@@ -223,11 +236,11 @@ impl<'a> Tracker<'a> {
             };
             ahead = if f + 1 < times.len() { Some(self.observation(f + 1, keypoints.as_deref(), &mut timing)?) } else { None };
             let next = ahead.as_ref().map(|o| (o, times[f + 1] - times[f]));
-            self.frame(f, &mut particles, &workers, &current, next, &mut timing, &mut side_jumps);
+            self.frame(f, &mut particles, &workers, &current, next, &mut timing, &mut jumps);
             poses.push(particles.expected_pose());
             progress(f + 1);
         }
-        Ok(Track { times_s: times.clone(), poses, timing, side_jumps })
+        Ok(Track { times_s: times.clone(), poses, timing, jumps })
     }
 
     /// The downscaled silhouettes of frame `f` (at the coarse resolution too when there is a
@@ -246,7 +259,7 @@ impl<'a> Tracker<'a> {
     /// first, diffusion after, the side jumps settled), the weights and, between layers,
     /// resampling.
     #[allow(clippy::too_many_arguments)] // the frame, the particles and their workers, both observations, and what is counted
-    fn frame(&self, f: usize, particles: &mut ParticleSet, workers: &[Mutex<Worker>], current: &FrameObservation, next: Option<(&FrameObservation, f64)>, timing: &mut Timing, side_jumps: &mut SideJumps) {
+    fn frame(&self, f: usize, particles: &mut ParticleSet, workers: &[Mutex<Worker>], current: &FrameObservation, next: Option<(&FrameObservation, f64)>, timing: &mut Timing, jumps: &mut Jumps) {
         let seed = self.config.seed;
         let clock = Instant::now();
         particles.resample(&mut Stream::FrameResampling.rng(seed, f));
@@ -260,7 +273,7 @@ impl<'a> Tracker<'a> {
             timing.prediction_s += clock.elapsed().as_secs_f64();
             let clock = Instant::now();
             let coarse = self.coarse.as_ref().filter(|_| self.config.coarse_layer(layer));
-            let settled: Vec<(Particle, f64, SideJumps)> = moved
+            let settled: Vec<(Particle, f64, Jumps)> = moved
                 .into_par_iter()
                 .chunks(PARTICLES_PER_WORKER)
                 .enumerate()
@@ -277,9 +290,9 @@ impl<'a> Tracker<'a> {
                     slice
                         .into_iter()
                         .map(|m| {
-                            let mut jumps = SideJumps::default();
-                            let (particle, log_weight) = Self::settle(m, |p| self.log_weight(likelihood, p, current, next, scratch), &mut jumps);
-                            (particle, log_weight, jumps)
+                            let mut counted = Jumps::default();
+                            let (particle, log_weight) = Self::settle(m, |p| self.log_weight(likelihood, p, current, next, scratch), &mut counted);
+                            (particle, log_weight, counted)
                         })
                         .collect::<Vec<_>>()
                 })
@@ -287,11 +300,11 @@ impl<'a> Tracker<'a> {
             timing.likelihood_s += clock.elapsed().as_secs_f64();
             let mut moved = Vec::with_capacity(settled.len());
             let mut log_weights = Vec::with_capacity(settled.len());
-            for (particle, log_weight, jumps) in settled {
+            for (particle, log_weight, counted) in settled {
                 moved.push(particle);
                 log_weights.push(log_weight);
-                side_jumps.proposed += jumps.proposed;
-                side_jumps.accepted += jumps.accepted;
+                jumps.proposed += counted.proposed;
+                jumps.accepted += counted.accepted;
             }
             let clock = Instant::now();
             let beta = if layers == 1 { 1.0 } else { annealing_exponent(&log_weights, self.config.survival_rate) };
@@ -320,10 +333,7 @@ impl<'a> Tracker<'a> {
                         let index = c * PARTICLES_PER_WORKER + k;
                         let mut rng = Stream::Particle { layer, index }.rng(seed, f);
                         if layer == 0 {
-                            let share = self.config.side_jump_share;
-                            // The jump's stream: whether it is proposed, then the draw that decides it.
-                            let jump = (share > 0.0).then(|| Stream::SideJump { index }.rng(seed, f)).and_then(|mut rng| (rng.gen::<f64>() < share).then(|| rng.gen::<f64>()));
-                            self.predict(particle, dt, nominal, jump, &mut rng, &mut worker)
+                            self.predict(particle, dt, nominal, self.jump(f, index), &mut rng, &mut worker)
                         } else {
                             let mut moved = self.diffuse(particle, 0.5f64.powi(layer as i32), dt, nominal, &mut rng);
                             moved.valid = self.valid(&moved.motion.state.q, &mut worker);
@@ -333,6 +343,20 @@ impl<'a> Tracker<'a> {
                     .collect::<Vec<_>>()
             })
             .collect()
+    }
+
+    /// The jump particle `index`'s prediction in frame `f` proposes, if any, from its own stream:
+    /// whether its sides are exchanged, then (with turn jumps) whether and by how much it turns,
+    /// then the draw that decides it.
+    fn jump(&self, f: usize, index: usize) -> Option<Jump> {
+        let (sides, turns) = (self.config.side_jump_share, self.config.turn_jump_share);
+        if sides <= 0.0 && turns <= 0.0 {
+            return None;
+        }
+        let mut rng = Stream::Jump { index }.rng(self.config.seed, f);
+        let exchange = rng.gen::<f64>() < sides;
+        let turn_rad = if turns > 0.0 && rng.gen::<f64>() < turns { self.config.turn_jump_rad * gaussian(&mut rng) } else { 0.0 };
+        (exchange || turn_rad != 0.0).then(|| Jump { exchange, turn_rad, draw: rng.gen() })
     }
 
     /// Annealing diffusion: noise scaled down by layer, no motion model.
@@ -377,7 +401,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_side_jump_is_accepted_by_the_likelihood_ratio() {
+    fn a_jump_is_accepted_by_the_likelihood_ratio() {
         let particle = |x: f64, valid: bool| {
             let mut state = State::at_rest(Figure::default().neutral_pose());
             state.q[0] = x;
@@ -385,8 +409,8 @@ mod tests {
         };
         // The log-likelihood of a particle: its root's x, so the exchanged (x = 1) is e^1 as likely.
         let weigh = |p: &Particle| if p.valid { p.motion.state.q[0] } else { f64::NEG_INFINITY };
-        let settle = |exchanged: Particle, draw: f64, jumps: &mut SideJumps| Tracker::settle(Moved { particle: particle(0.0, true), jump: Some((exchanged, draw)) }, weigh, jumps).0.motion.state.q[0];
-        let mut jumps = SideJumps::default();
+        let settle = |exchanged: Particle, draw: f64, jumps: &mut Jumps| Tracker::settle(Moved { particle: particle(0.0, true), jump: Some((exchanged, draw)) }, weigh, jumps).0.motion.state.q[0];
+        let mut jumps = Jumps::default();
         // More likely: accepted whatever the draw.
         assert_eq!(settle(particle(1.0, true), 0.999, &mut jumps), 1.0);
         // Less likely by ln 2: accepted with probability 1/2, so by a draw below it only.
@@ -394,7 +418,7 @@ mod tests {
         assert_eq!(settle(particle(-std::f64::consts::LN_2, true), 0.51, &mut jumps), 0.0);
         // Invalid: refused.
         assert_eq!(settle(particle(1.0, false), 0.0, &mut jumps), 0.0);
-        assert_eq!(jumps, SideJumps { proposed: 4, accepted: 2 });
+        assert_eq!(jumps, Jumps { proposed: 4, accepted: 2 });
         // Without a proposal the particle stays and nothing is counted.
         let (kept, log_weight) = Tracker::settle(Moved { particle: particle(0.5, true), jump: None }, weigh, &mut jumps);
         assert_eq!((kept.motion.state.q[0], log_weight, jumps.proposed), (0.5, 0.5, 4));

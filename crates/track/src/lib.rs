@@ -20,8 +20,8 @@ mod resampling;
 mod session;
 mod streams;
 
-pub use config::{ConfigError, Filter, Overrides, TrackConfig, LEARNED_LIMITS_MARGIN_RAD, TRACKER_SIDE_JUMP_SHARE};
-pub use filter::{annealing_exponent, SideJumps, Timing, Track, Tracker, PARTICLES_PER_WORKER, PENETRATION_TOLERANCE_M};
+pub use config::{ConfigError, Filter, Overrides, TrackConfig, LEARNED_LIMITS_MARGIN_RAD, TRACKER_SIDE_JUMP_SHARE, TRACKER_TURN_JUMP_RAD, TRACKER_TURN_JUMP_SHARE};
+pub use filter::{annealing_exponent, Jumps, Timing, Track, Tracker, PARTICLES_PER_WORKER, PENETRATION_TOLERANCE_M};
 pub use initialization::{start_from_keypoints, KeypointStart, INIT_FRAMES};
 pub use motion::{MotionModel, MotionState, MotionTools, Prior, Step};
 pub use noise::{default_sigma, sigma_from_training, MIN_SIGMA, NOISE_QUANTILE};

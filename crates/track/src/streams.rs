@@ -15,9 +15,9 @@ pub enum Stream {
         /// Particle index.
         index: usize,
     },
-    /// Whether particle `index`'s prediction proposes its sides exchanged
-    /// (`TrackConfig::side_jump_share`), then the draw that accepts or refuses it.
-    SideJump {
+    /// The jump particle `index`'s prediction proposes (`TrackConfig::side_jump_share`,
+    /// `TrackConfig::turn_jump_share`), then the draw that accepts or refuses it.
+    Jump {
         /// Particle index.
         index: usize,
     },
@@ -34,9 +34,9 @@ pub enum Stream {
 /// resampling's.
 const FRAME_RESAMPLING_ID: u64 = 0x7FFF_FFFF;
 
-/// The layer id of the side jumps' streams: above every particle's and layer resampling's,
+/// The layer id of the jumps' streams: above every particle's and layer resampling's,
 /// below the frame's resampling.
-const SIDE_JUMP_ID: u64 = FRAME_RESAMPLING_ID - 1;
+const JUMP_ID: u64 = FRAME_RESAMPLING_ID - 1;
 
 /// The layer ids of the layer resamplings start here, above any annealing layer.
 const LAYER_RESAMPLING_BASE_ID: u64 = 1 << 20;
@@ -52,7 +52,7 @@ impl Stream {
     fn ids(self) -> (u64, u64) {
         match self {
             Stream::Particle { layer, index } => (layer as u64, index as u64),
-            Stream::SideJump { index } => (SIDE_JUMP_ID, index as u64),
+            Stream::Jump { index } => (JUMP_ID, index as u64),
             Stream::FrameResampling => (FRAME_RESAMPLING_ID, 0),
             Stream::LayerResampling { layer } => (layer as u64 + LAYER_RESAMPLING_BASE_ID, LAYER_RESAMPLING_PARTICLE_ID),
         }

@@ -160,8 +160,8 @@ struct TrackSummary {
     reprojection_px: Option<vision::Reprojection>,
     quality: QualitySummary,
     timing: track::Timing,
-    /// The side jumps proposed and accepted.
-    side_jumps: track::SideJumps,
+    /// The jumps proposed and accepted.
+    jumps: track::Jumps,
     /// The time the mean's re-simulation took (with either estimate; with `simulated` it is part
     /// of `seconds`), s.
     resimulation_s: f64,
@@ -220,7 +220,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         reprojection_px: vision::track_reprojection(&sequence, &outcome.run.figure, &track.poses)?,
         quality: QualitySummary { median_iou: overlap.views.iter().cloned().zip(overlap.medians()).collect(), collapses: overlap.collapses.clone() },
         timing: track.timing,
-        side_jumps: track.side_jumps,
+        jumps: track.jumps,
         resimulation_s,
         config,
     };
