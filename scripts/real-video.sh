@@ -8,7 +8,7 @@
 # one, in the views held out (`eval --keypoints`). The priors train on walks and a jump (CMU
 # 02_02, 02_04, 16_11): nothing like this movement; the exemplar priors run with the tracker's
 # fallback for poses unlike every exemplar, turn carry and posture pull and the filter's side
-# jumps (the defaults) and without them (`-paper`).
+# and turn jumps (the defaults) and without them (`-paper`).
 #   scripts/real-video.sh [DATA_DIR] [OUT_DIR]
 # Needs `make build` (or $DYNATRACK). About 4-8 minutes on 2 cores (the sequence itself 2-3 more).
 # Prints a markdown table.
@@ -42,15 +42,16 @@ PY
 printf '| views tracked | method | reprojection in the views tracked, px (per view) | in the views held out, px | penetration mm | floating mm | skate m/s | frames/s |\n|---|---|---|---|---|---|---|---|\n'
 for views in "" "cam01,cam02,cam03" "cam01"; do
     # The exemplar priors also without the fallback for poses unlike every exemplar, the turn
-    # carry, the posture pull and the side jumps (`-paper`: regression.unfamiliar_distance = 0,
-    # turn_carry = 0 and posture_pull_s = 0, the paper's regression, and side_jump_share = 0).
+    # carry, the posture pull and the jumps (`-paper`: regression.unfamiliar_distance = 0,
+    # turn_carry = 0 and posture_pull_s = 0, the paper's regression, and side_jump_share = 0 and
+    # turn_jump_share = 0).
     for method in smooth-apf5 mocap-apf5 physics mocap-apf5-paper physics-paper; do
         base="${method%-paper}"
         prior="${base%-apf5}"
         filter=()
         [ "$prior" = physics ] || filter=(--filter apf --layers 5)
         paper=()
-        [ "$base" = "$method" ] || paper=(--set regression.unfamiliar_distance=0 --set regression.turn_carry=0 --set regression.posture_pull_s=0 --set side_jump_share=0)
+        [ "$base" = "$method" ] || paper=(--set regression.unfamiliar_distance=0 --set regression.turn_carry=0 --set regression.posture_pull_s=0 --set side_jump_share=0 --set turn_jump_share=0)
         select=()
         [ -z "$views" ] || select=(--views "$views")
         name="${views:-all}-$method"
