@@ -151,15 +151,16 @@ fn side_jumps_recover_a_track_started_on_the_wrong_sides() {
         let mut request = physics_request(100, &training);
         request.config.prior = prior;
         request.config.side_jump_share = share;
+        request.config.turn_jump_share = 0.0;
         request.config.seed = seed;
         request.start = Some(from);
         let scored = eval::score::track_and_score(&sequence, &request, |_| {}).unwrap();
         let errors = scored.errors.unwrap().absolute_mm;
         (errors[..10].iter().sum::<f64>() / 10.0, scored.run.track.jumps)
     };
-    // From the wrong sides, measured with the default share against none (seeds 1-2): the
-    // mocap prior 48.8 and 59.5 against 153.5 and 151.3 mm, the physics prior 86.1 and 79.5
-    // against 151.3 and 162.9. Without jumps the filters also come back, by the silhouettes
+    // From the wrong sides, measured with the default share against none (seeds 1-2; no turn
+    // jumps): the mocap prior 48.8 and 59.5 against 153.5 and 151.3 mm, the physics prior 86.1
+    // and 79.5 against 151.3 and 162.9. Without jumps the filters also come back, by the silhouettes
     // alone, in about half a second. From the right sides the jumps cost nothing (29.4 and 38.8
     // mm, 29.3 and 45.3, with and without), and the physics prior accepts 0 and 2 of the 746
     // proposed over the second against 44 and 40 from the wrong sides (the mocap prior 21-26 %
@@ -195,7 +196,7 @@ fn turn_jumps_recover_a_track_started_off_its_heading() {
         let errors = eval::score::track_and_score(&sequence, &request, |_| {}).unwrap().errors.unwrap().absolute_mm;
         errors[5..15].iter().sum::<f64>() / 10.0
     };
-    // Measured (share 0.25, 0.2 rad, seeds 1-2): the mocap prior 116.2 and 74.0 against 133.5 and
+    // Measured (share 0.25, 0.2 rad, seeds 1-2, with the default side jumps): the mocap prior 116.2 and 74.0 against 133.5 and
     // 101.8 mm without, the physics prior 45.0 and 61.5 against 71.9 and 86.3.
     for seed in 1..=2 {
         for prior in [Prior::Mocap, Prior::Physics] {
