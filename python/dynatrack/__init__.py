@@ -113,7 +113,8 @@ class Track:
     ``penetration_mm``, ``float_mm``, ``flight_s``, ``skate_m_per_s`` (held to the truth's
     contacts where there is a truth), ``own_skate_m_per_s`` and ``own_stance_share`` (over the
     motion's own contacts), ``jitter_m_per_s3``;
-    ``timing``: seconds per part of the filter; ``seconds``, ``frames_per_s``: wall time;
+    ``timing``: seconds per part of the filter; ``jumps``: the side and turn jumps proposed and
+    accepted (``proposed``, ``accepted``); ``seconds``, ``frames_per_s``: wall time;
     ``figure``: the tracker's figure; ``config``: the settings it ran with; ``kinetics``: the
     mean re-simulated's loads summarized, as ``track --json``'s; ``reanchors``: with the simulated
     estimate, how often it was put back onto the mean (None for the mean); ``resimulation_s``:
@@ -126,6 +127,7 @@ class Track:
     plausibility: dict[str, float]
     truth_plausibility: dict[str, float] | None
     timing: dict[str, float]
+    jumps: dict[str, int]
     seconds: float
     frames_per_s: float
     figure: dict[str, Any]
@@ -200,6 +202,7 @@ def track(
         plausibility=rest["plausibility"],
         truth_plausibility=rest["truth_plausibility"],
         timing=rest["timing"],
+        jumps=rest["jumps"],
         seconds=rest["seconds"],
         frames_per_s=rest["frames_per_s"],
         figure=rest["figure"],

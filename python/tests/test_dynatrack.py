@@ -115,6 +115,7 @@ def test_track_options_match_the_command_line(data, tmp_path):
     )
     assert track.metrics["abs_mm"] == summary["abs_mm"] and track.plausibility == summary["plausibility"]
     assert track.reanchors == summary["reanchors"] and track.kinetics == summary["kinetics"]
+    assert track.jumps == summary["jumps"] and track.jumps["proposed"] > 0
     assert track.figure == json.loads(figure.read_text()) | {"limits": track.figure["limits"]}
     with pytest.raises(dynatrack.DynatrackError, match="estimate `best` is not mean or simulated"):
         dynatrack.track(data["a"], estimate="best")
