@@ -60,7 +60,8 @@ training() {
         fi
     done
 }
-mean_std() { python3 -c "import statistics as s, sys; v=[float(x) for x in sys.argv[1:]]; print('%.1f ± %.1f' % (s.mean(v), s.pstdev(v)))" "$@"; }
+# abs_mean_std RUN.json...: the mean ± standard deviation over runs of their mean absolute error, mm.
+abs_mean_std() { python3 -c "import json, statistics as s, sys; v=[json.load(open(f))['abs_mm']['mean'] for f in sys.argv[1:]]; print('%.1f ± %.1f' % (s.mean(v), s.pstdev(v)))" "$@"; }
 
 # Replay: the active policy from the capture's first state for 4 s, the desired pose always the
 # kernel blend of the paper's eq. 3 (follow share 0), the tracker's mixture (0.3) or always the
@@ -144,7 +145,7 @@ for test in "${tests[@]}"; do
                 --figure "$out/$trial.figure.json" --config "$out/track.toml" --seed "$run" --overlay-every 0 --out "$out/track" --json > "$out/runs/$name-$1-$2$3-$4-$run.json"
         done
         runs=("$out/runs/$name-$1-$2$3-$4-"[123].json)
-        row="$row $(python3 -c "import json, statistics as s, sys; v=[json.load(open(f))['abs_mm']['mean'] for f in sys.argv[1:]]; print('%.1f ± %.1f' % (s.mean(v), s.pstdev(v)))" "${runs[@]}") |"
+        row="$row $(abs_mean_std "${runs[@]}") |"
         means+=("$(python3 -c "import json, statistics as s, sys; print(s.mean(json.load(open(f))['abs_mm']['mean'] for f in sys.argv[1:]))" "${runs[@]}")")
     done
     echo "$row $(python3 -c "import sys; m=[float(x) for x in sys.argv[1:]]; print('%.2f | %.2f |' % (m[1] / m[4], m[1] / m[3]))" "${means[@]}")"
@@ -186,7 +187,7 @@ for test in 2:02_01:walk:15 16:16_11:walk:14; do
             "$bin" track "$folder" --prior "$1" --filter "$2" --layers "$3" --particles 1000 --train "${train[@]}" \
                 --figure "$out/$trial.figure.json" --config "$out/track.toml" --seed "$run" --overlay-every 0 --out "$out/track" --json > "$out/runs/$trial-1view-$1-$2$3-$run.json"
         done
-        row="$row $(python3 -c "import json, statistics as s, sys; v=[json.load(open(f))['abs_mm']['mean'] for f in sys.argv[1:]]; print('%.1f ± %.1f' % (s.mean(v), s.pstdev(v)))" "$out/runs/$trial-1view-$1-$2$3-"[123].json) |"
+        row="$row $(abs_mean_std "$out/runs/$trial-1view-$1-$2$3-"[123].json) |"
     done
     echo "$row"
 done

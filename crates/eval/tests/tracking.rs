@@ -139,6 +139,19 @@ fn physics_beats_the_plain_filter_on_a_captured_walk() {
     assert!(physics < smooth, "physics {physics:.1} mm, smooth {smooth:.1} mm");
 }
 
+/// The `prior`'s track (100 particles, `seed`) of `sequence` from `from`, its settings changed by
+/// `configure`: the mean absolute error over `frames`, mm, and the jumps.
+fn error_from(sequence: &Sequence, training: &[Motion], prior: Prior, seed: u64, from: State, frames: std::ops::Range<usize>, configure: impl FnOnce(&mut TrackConfig)) -> (f64, track::Jumps) {
+    let mut request = physics_request(100, training);
+    request.config.prior = prior;
+    request.config.seed = seed;
+    configure(&mut request.config);
+    request.start = Some(from);
+    let scored = eval::score::track_and_score(sequence, &request, |_| {}).unwrap();
+    let errors = scored.errors.unwrap().absolute_mm;
+    (errors[frames.clone()].iter().sum::<f64>() / frames.len() as f64, scored.run.track.jumps)
+}
+
 #[test]
 fn side_jumps_recover_a_track_started_on_the_wrong_sides() {
     let (sequence, training) = captured_walk("sides");
@@ -148,15 +161,10 @@ fn side_jumps_recover_a_track_started_on_the_wrong_sides() {
     let exchanged = State { q: body::skeleton::sides_exchanged(&truth.q), qdot: body::skeleton::sides_exchanged(&truth.qdot) };
     // The mean error over the first third of a second (10 frames), mm, and the jumps.
     let early_error_mm = |prior: Prior, share: f64, seed: u64, from: State| {
-        let mut request = physics_request(100, &training);
-        request.config.prior = prior;
-        request.config.side_jump_share = share;
-        request.config.turn_jump_share = 0.0;
-        request.config.seed = seed;
-        request.start = Some(from);
-        let scored = eval::score::track_and_score(&sequence, &request, |_| {}).unwrap();
-        let errors = scored.errors.unwrap().absolute_mm;
-        (errors[..10].iter().sum::<f64>() / 10.0, scored.run.track.jumps)
+        error_from(&sequence, &training, prior, seed, from, 0..10, |config| {
+            config.side_jump_share = share;
+            config.turn_jump_share = 0.0;
+        })
     };
     // From the wrong sides, measured with the default share against none (seeds 1-2; no turn
     // jumps): the mocap prior 48.8 and 59.5 against 153.5 and 151.3 mm, the physics prior 86.1
@@ -187,17 +195,15 @@ fn turn_jumps_recover_a_track_started_off_its_heading() {
     let (q, qdot) = body::skeleton::turned(&truth.q, &truth.qdot, 0.5);
     // The mean error over frames 5-15 (a third of a second after the first sixth), mm.
     let error_mm = |prior: Prior, share: f64, seed: u64| {
-        let mut request = physics_request(100, &training);
-        request.config.prior = prior;
-        request.config.turn_jump_share = share;
-        request.config.turn_jump_rad = 0.2;
-        request.config.seed = seed;
-        request.start = Some(State { q, qdot });
-        let errors = eval::score::track_and_score(&sequence, &request, |_| {}).unwrap().errors.unwrap().absolute_mm;
-        errors[5..15].iter().sum::<f64>() / 10.0
+        let configure = |config: &mut TrackConfig| {
+            config.turn_jump_share = share;
+            config.turn_jump_rad = 0.2;
+        };
+        error_from(&sequence, &training, prior, seed, State { q, qdot }, 5..15, configure).0
     };
-    // Measured (share 0.25, 0.2 rad, seeds 1-2, with the default side jumps): the mocap prior 116.2 and 74.0 against 133.5 and
-    // 101.8 mm without, the physics prior 45.0 and 61.5 against 71.9 and 86.3.
+    // Measured (share 0.25, 0.2 rad, seeds 1-2, with the default side jumps): the mocap prior
+    // 116.2 and 74.0 against 133.5 and 101.8 mm without, the physics prior 45.0 and 61.5 against
+    // 71.9 and 86.3.
     for seed in 1..=2 {
         for prior in [Prior::Mocap, Prior::Physics] {
             let (without, with) = (error_mm(prior, 0.0, seed), error_mm(prior, 0.25, seed));

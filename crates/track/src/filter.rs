@@ -256,7 +256,7 @@ impl<'a> Tracker<'a> {
     }
 
     /// Frame `f` of the filter: resampling, then per layer the prediction (the prior in the
-    /// first, diffusion after, the side jumps settled), the weights and, between layers,
+    /// first, diffusion after, its jumps settled), the weights and, between layers,
     /// resampling.
     #[allow(clippy::too_many_arguments)] // the frame, the particles and their workers, both observations, and what is counted
     fn frame(&self, f: usize, particles: &mut ParticleSet, workers: &[Mutex<Worker>], current: &FrameObservation, next: Option<(&FrameObservation, f64)>, timing: &mut Timing, jumps: &mut Jumps) {
