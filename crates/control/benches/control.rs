@@ -64,6 +64,7 @@ fn benches(c: &mut Criterion) {
     });
     let times_s: Vec<f64> = (0..31).map(|f| f as f64 / 30.0).collect();
     let estimate = vec![figure.neutral_pose(); times_s.len()];
+    let model = PhysicsModel::new(&figure, &scene, &ResimulationConfig::default().physics(&PhysicsConfig::default())).unwrap();
     let mut group = c.benchmark_group("resimulation_1s_30hz");
     group.sample_size(10);
     for workers in [1, 2] {

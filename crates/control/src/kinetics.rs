@@ -143,7 +143,7 @@ mod tests {
     #[test]
     fn a_standing_body_stands_on_both_feet_with_its_weight_under_them() {
         let (figure, scene) = (Figure::default(), Scene::flat());
-        let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default()).unwrap();
+        let model = PhysicsModel::new(&figure, &scene, &crate::ResimulationConfig::default().physics(&PhysicsConfig::default())).unwrap();
         let mut workers = ResimulationWorker::pool(&model, crate::ResimulationConfig::default().controller(crate::ControllerConfig::default()), 1).unwrap();
         let times_s: Vec<f64> = (0..61).map(|f| f as f64 / 30.0).collect();
         let estimate = vec![figure.neutral_pose(); times_s.len()];

@@ -115,11 +115,24 @@ pub struct ResimulationConfig {
     /// s16_15 and s16_17 64.7 → 63.3 and 64.2 → 62.6 mm, own skate 0.208 → 0.181 and 0.325 →
     /// 0.324 m/s; the jogs 02_03 and s16_36 67.5 → 67.1 and 73.3 → 76.9 mm.
     pub target_path: TargetPath,
+    /// The servos' largest gain in the re-simulation, as a multiple of their force bounds, s/rad
+    /// (the tracker's is `physics.servo_gain_s`, 1). MuJoCo integrates the servos' damping
+    /// implicitly but sizes contact forces against the mass matrix alone, so a stiff servo lets
+    /// a loaded foot slide: replaying one 16_11 estimate step by step, the foot box's corners in
+    /// contact slid at 0.29 m/s with the gain at 1, 0.19 at 0.5, 0.11 at 0.25, 0.07 at 0.1 (and
+    /// 0.13 at 1 with half the time step), where a friction of 2 instead of 1 and MuJoCo's no-slip
+    /// iterations left the output's skate as it was. The tracker keeps 1: the controller's rates are
+    /// set for it (at 0.3 the replays across people fell or stalled). Chosen on the development
+    /// motions (4 views, the physics APF 3 estimate, seeds 1-3, means over CMU 02_01, 16_11, the
+    /// turn s16_19, 16_11 on the stairs and the jog s16_35): at 1 the error 56.8 mm, the skate
+    /// against the truth's contacts 0.312 m/s, the jitter 747 m/s³; at 0.3 57.6 mm, 0.257 m/s
+    /// and 688 m/s³ (skate lower on all five).
+    pub servo_gain_s: f64,
 }
 
 impl Default for ResimulationConfig {
     fn default() -> Self {
-        ResimulationConfig { residual_hz: 3.0, residual_limit_weights: 0.5, residual_vertical: false, reanchor_distance_m: 0.1, smoothing_frames: 1, samples: 8, beam: 4, sample_spread_rad: 0.01, sample_persistence: 0.8, hop_cost_m: 0.005, target_path: TargetPath::Linear }
+        ResimulationConfig { residual_hz: 3.0, residual_limit_weights: 0.5, residual_vertical: false, reanchor_distance_m: 0.1, smoothing_frames: 1, samples: 8, beam: 4, sample_spread_rad: 0.01, sample_persistence: 0.8, hop_cost_m: 0.005, target_path: TargetPath::Linear, servo_gain_s: 0.3 }
     }
 }
 
@@ -127,6 +140,11 @@ impl ResimulationConfig {
     /// The re-simulation's controller: the tracker's `controller` with this target path.
     pub fn controller(&self, controller: ControllerConfig) -> ControllerConfig {
         ControllerConfig { target_path: self.target_path, ..controller }
+    }
+
+    /// The re-simulation's physics: the tracker's `physics` with this servo gain.
+    pub fn physics(&self, physics: &physics::PhysicsConfig) -> physics::PhysicsConfig {
+        physics::PhysicsConfig { servo_gain_s: self.servo_gain_s, ..physics.clone() }
     }
 
     /// Checks the settings; errors name the field under `section`.
@@ -141,6 +159,7 @@ impl ResimulationConfig {
         within(&format!("{section}.sample_spread_rad"), self.sample_spread_rad, 0.0, std::f64::consts::PI)?;
         within(&format!("{section}.sample_persistence"), self.sample_persistence, 0.0, 1.0)?;
         within(&format!("{section}.hop_cost_m"), self.hop_cost_m, 0.0, 10.0)?;
+        positive(&format!("{section}.servo_gain_s"), self.servo_gain_s, 100.0)?;
         Ok(())
     }
 }
@@ -438,7 +457,7 @@ mod tests {
     /// stands in the neutral pose for `frames` frames at 30 Hz (with its frame times, s).
     fn with_standing_estimate(frames: usize, test: impl FnOnce(&Figure, &mut [ResimulationWorker], Vec<Q>, &[f64])) {
         let (figure, scene) = (Figure::default(), Scene::flat());
-        let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default()).unwrap();
+        let model = PhysicsModel::new(&figure, &scene, &ResimulationConfig::default().physics(&PhysicsConfig::default())).unwrap();
         let mut workers = ResimulationWorker::pool(&model, ResimulationConfig::default().controller(ControllerConfig::default()), 2).unwrap();
         let times_s: Vec<f64> = (0..frames).map(|f| f as f64 / 30.0).collect();
         test(&figure, &mut workers, vec![figure.neutral_pose(); frames], &times_s);

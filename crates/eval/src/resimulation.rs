@@ -26,7 +26,7 @@ pub struct Resimulated {
 pub fn resimulated(scored: &ScoredTrack, config: &TrackConfig) -> Result<Resimulated, EvalError> {
     let run = &scored.run;
     let started = std::time::Instant::now();
-    let model = PhysicsModel::new(&run.figure, &run.scene, &config.physics)?;
+    let model = PhysicsModel::new(&run.figure, &run.scene, &config.resimulation.physics(&config.physics))?;
     let mut workers = ResimulationWorker::pool(&model, config.resimulation.controller(config.controller), rayon::current_num_threads())?;
     let simulation = resimulate(&mut workers, &config.resimulation, &run.track.poses, &run.track.times_s, config.seed)?;
     let track = Track { poses: simulation.poses, ..run.track.clone() };

@@ -17,7 +17,7 @@ fn a_resimulated_walk_carries_its_weight_on_the_feet_it_plants() {
     // On the foot box's flat bottom and on the sole learned from the walk itself (the tracker's).
     for (name, figure) in [("flat", walk.figure().clone()), ("learned sole", mocap::with_learned_sole(walk.figure().clone(), std::slice::from_ref(&walk)))] {
         let figure = &figure;
-        let model = PhysicsModel::new(figure, &scene, &PhysicsConfig::default()).unwrap();
+        let model = PhysicsModel::new(figure, &scene, &ResimulationConfig::default().physics(&PhysicsConfig::default())).unwrap();
         let mut workers = ResimulationWorker::pool(&model, ResimulationConfig::default().controller(ControllerConfig::default()), 2).unwrap();
         let times_s = walk.times_s();
         let simulated = resimulate(&mut workers, &ResimulationConfig::default(), walk.frames(), &times_s, 1).unwrap();
@@ -43,7 +43,7 @@ fn following_a_walk_through_each_frame_shakes_its_feet_less_than_stepping_to_eac
     let walk = import(&testdata::fixture("mocap/cmu-asfamc/02/02_01.amc"), &options, |_, _| {}).unwrap().motion;
     let scene = Scene::flat();
     let figure = mocap::with_learned_sole(walk.figure().clone(), std::slice::from_ref(&walk));
-    let model = PhysicsModel::new(&figure, &scene, &PhysicsConfig::default()).unwrap();
+    let model = PhysicsModel::new(&figure, &scene, &ResimulationConfig::default().physics(&PhysicsConfig::default())).unwrap();
     let times_s = walk.times_s();
     let [step, linear] = [TargetPath::Step, TargetPath::Linear].map(|target_path| {
         let config = ResimulationConfig { target_path, ..ResimulationConfig::default() };

@@ -450,6 +450,28 @@ impl<'m> Simulator<'m> {
     }
 }
 
+/// Most rounds of [`Simulator::lifted_out_of_scene`]: each lifts by the deepest overlap, which
+/// on flat ground clears every one at once and on steps may uncover another.
+const LIFT_ROUNDS: usize = 4;
+
+impl Simulator<'_> {
+    /// Pose `q` raised straight up until no segment overlaps the scene, and the lift, m (0 when
+    /// none did). A start whose angles come from another person (the ground truth's on the
+    /// tracker's legs) can put a foot centimetres into the floor, and the contacts would throw
+    /// the body out of it in the first step.
+    pub fn lifted_out_of_scene(&mut self, q: &Q) -> (Q, f64) {
+        let mut lifted = *q;
+        for _ in 0..LIFT_ROUNDS {
+            let depth_m = self.penetrations(&lifted, 0.0).iter().filter(|p| matches!(p.second, ContactPart::Scene(_)) || matches!(p.first, ContactPart::Scene(_))).map(|p| p.depth_m).fold(0.0, f64::max);
+            if depth_m <= 0.0 {
+                break;
+            }
+            lifted[2] += depth_m;
+        }
+        (lifted, lifted[2] - q[2])
+    }
+}
+
 /// Two parts overlapping in a pose.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Penetration {

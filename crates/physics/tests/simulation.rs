@@ -239,6 +239,31 @@ fn validity_names_the_penetrating_segments() {
 }
 
 #[test]
+fn a_pose_in_the_floor_is_lifted_onto_it_and_one_clear_of_it_is_left_alone() {
+    let flat = model(Scene::flat());
+    let mut sim = Simulator::new(&flat).unwrap();
+    let neutral = flat.figure().neutral_pose();
+    assert_eq!(sim.lifted_out_of_scene(&neutral), (neutral, 0.0));
+    // One foot 3 cm into the floor and the body leaning: raised until nothing overlaps, by the
+    // deepest overlap, every angle kept.
+    let mut sunk = neutral;
+    sunk[2] -= 0.03;
+    sunk[dof("lhip_x")] = 0.1;
+    sunk[dof("root_ry")] = 0.05;
+    let deepest = sim.penetrations(&sunk, 0.0).iter().map(|p| p.depth_m).fold(0.0, f64::max);
+    let (lifted, lift_m) = sim.lifted_out_of_scene(&sunk);
+    assert!(deepest > 0.03 && (lift_m - deepest).abs() < 1e-3, "lifted {lift_m} m for {deepest} m");
+    assert_eq!(sim.penetrations(&lifted, 1e-4), vec![]);
+    assert!(lifted.iter().zip(&sunk).enumerate().all(|(d, (a, b))| d == 2 || a == b));
+    // Standing at ground level where a 15 cm step is: raised onto the step.
+    let stairs = model(Scene::stairs(1, 0.15, 1.0, -0.5));
+    let mut sim = Simulator::new(&stairs).unwrap();
+    let (lifted, lift_m) = sim.lifted_out_of_scene(&neutral);
+    assert!((lift_m - 0.15).abs() < 1e-3, "lifted {lift_m} m onto a 0.15 m step");
+    assert_eq!(sim.penetrations(&lifted, 1e-4), vec![]);
+}
+
+#[test]
 fn a_diverging_setup_is_an_error_not_a_panic() {
     let config = PhysicsConfig {
         servo_gain_s: 1e6,

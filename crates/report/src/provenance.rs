@@ -64,7 +64,7 @@ impl Provenance {
             invocation: invocation.clone(),
             figure_source: figure_source.into(),
             figure: run.figure.dimensions().clone(),
-            initial_pose: initial_pose.into(),
+            initial_pose: if run.start_lift_m > 0.0 { format!("{initial_pose}, raised {:.1} mm out of the scene", run.start_lift_m * 1000.0) } else { initial_pose.into() },
             scene: run.scene.clone(),
             noise_sigma: body::DOF_NAMES.iter().copied().zip(run.sigma).collect(),
             config: config.clone(),
