@@ -117,9 +117,9 @@ fn same_seed_same_track_on_one_and_two_threads() {
         assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
     }
     // The same track is also a good one (a deterministic tracker that lost the walk, or ignored
-    // the silhouettes, would pass the comparison above): with these 24 particles 63-91 mm over
-    // seeds 1-4 (53-84 without the side jumps), while weighting every particle alike gave 137-222
-    // mm and standing still 566 mm.
+    // the silhouettes, would pass the comparison above): with these 24 particles 44-86 mm over
+    // seeds 1-4 (63-91 before the start was lifted out of the floor, 53-84 without the side
+    // jumps), while weighting every particle alike gave 137-222 mm and standing still 566 mm.
     let error = one.abs_mm().unwrap().0;
     assert!(error < 110.0, "mean error {error:.1} mm");
 }
@@ -131,9 +131,9 @@ fn physics_beats_the_plain_filter_on_a_captured_walk() {
     let mut smooth_request = physics_request(100, &training);
     smooth_request.config.prior = Prior::Smooth;
     let smooth = eval::score::track_and_score(&sequence, &smooth_request, |_| {}).unwrap().abs_mm().unwrap().0;
-    // Measured with 100 particles, a person of jittered shape and noisy masks: 36-54 mm over
-    // tracker seeds 1-4 on this rendering (seed 1, the test's, 36.1), the smooth prior 67-87 mm;
-    // without the side jumps 40-47 mm over two renderings (seeds 3 and 8; this one 40-44 mm) and
+    // Measured with 100 particles, a person of jittered shape and noisy masks: 33-43 mm over
+    // tracker seeds 1-4 on this rendering (seed 1, the test's, 42.5), the smooth prior 72-104 mm
+    // (before the start was lifted out of the floor 36-54 and 67-87 mm); without the side jumps 40-47 mm over two renderings (seeds 3 and 8; this one 40-44 mm) and
     // the smooth prior 66-99 mm. 55 mm is above every seed's.
     assert!(physics < 55.0, "physics prior: {physics:.1} mm");
     assert!(physics < smooth, "physics {physics:.1} mm, smooth {smooth:.1} mm");
@@ -219,7 +219,7 @@ fn the_learned_sole_is_the_trackers_and_it_still_tracks() {
     let scored = eval::score::track_and_score(&sequence, &request, |_| {}).unwrap();
     // The training walks' heels land below the foot box's bottom (see crates/mocap/tests/sole.rs),
     // so the tracker's figure stands on a sole other than the box, and tracks as well: with 24
-    // particles 46-63 mm over seeds 1-4 (the box 63-91 mm, above).
+    // particles 38-49 mm over seeds 1-4 (the box 44-86 mm, above).
     let sole = scored.run.figure.sole();
     assert!(!sole.is_flat() && sole.rise[0] < 0.0, "{sole:?}");
     let error = scored.abs_mm().unwrap().0;
