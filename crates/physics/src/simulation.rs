@@ -448,13 +448,7 @@ impl<'m> Simulator<'m> {
             })
             .collect()
     }
-}
 
-/// Most rounds of [`Simulator::lifted_out_of_scene`]: each lifts by the deepest overlap, which
-/// on flat ground clears every one at once and on steps may uncover another.
-const LIFT_ROUNDS: usize = 4;
-
-impl Simulator<'_> {
     /// Pose `q` raised straight up until no segment overlaps the scene, and the lift, m (0 when
     /// none did). A start whose angles come from another person (the ground truth's on the
     /// tracker's legs) can put a foot centimetres into the floor, and the contacts would throw
@@ -471,6 +465,10 @@ impl Simulator<'_> {
         (lifted, lifted[2] - q[2])
     }
 }
+
+/// Most rounds of [`Simulator::lifted_out_of_scene`]: each lifts by the deepest overlap, which
+/// on flat ground clears every one at once and on steps may uncover another.
+const LIFT_ROUNDS: usize = 4;
 
 /// Two parts overlapping in a pose.
 #[derive(Clone, Debug, PartialEq)]

@@ -126,6 +126,13 @@ impl<'a> Tracker<'a> {
         Ok(Tracker { sequence, figure, config, motion, sigma, likelihood, coarse, physics })
     }
 
+    /// `start` raised out of the scene where the tracker's figure in it overlaps the scene, and
+    /// the lift, m ([`Simulator::lifted_out_of_scene`], on the tracker's own physics model).
+    pub fn lifted_out_of_scene(&self, start: State) -> Result<(State, f64), TrackError> {
+        let (q, lift_m) = Simulator::new(&self.physics)?.lifted_out_of_scene(&start.q);
+        Ok((State { q, ..start }, lift_m))
+    }
+
     fn worker(&self) -> Result<Worker<'_>, TrackError> {
         Ok(Worker { motion: self.motion.tools(&self.physics)?, likelihood: self.likelihood.scratch(), coarse: self.coarse.as_ref().map(SilhouetteLikelihood::scratch) })
     }

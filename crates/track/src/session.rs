@@ -7,7 +7,7 @@ use crate::{default_sigma, start_from_keypoints, sigma_from_training, MotionMode
 use body::{Figure, Q};
 use control::ExemplarDatabase;
 use mocap::Motion;
-use physics::{PhysicsModel, Scene, Simulator, State};
+use physics::{Scene, State};
 use vision::Sequence;
 
 /// What to track with.
@@ -59,7 +59,7 @@ pub struct TrackOutcome {
     /// Where the initial state came from.
     pub start_source: StartSource,
     /// How far the initial pose was raised so that no segment started in the scene, m
-    /// ([`physics::Simulator::lifted_out_of_scene`]).
+    /// ([`Tracker::lifted_out_of_scene`]).
     pub start_lift_m: f64,
     /// Where the figure came from.
     pub figure_source: FigureSource,
@@ -152,9 +152,8 @@ pub fn track_sequence(sequence: &Sequence, request: &TrackRequest, progress: imp
             sigma_from_training(&model, &scaled, frame_s)
         }
     };
-    let (lifted, start_lift_m) = Simulator::new(&PhysicsModel::new(&figure, &scene, &request.config.physics)?)?.lifted_out_of_scene(&start.q);
-    let start = State { q: lifted, ..start };
     let tracker = Tracker::new(sequence, &figure, &scene, request.config.clone(), database.as_ref(), sigma)?;
+    let (start, start_lift_m) = tracker.lifted_out_of_scene(start)?;
     let started = std::time::Instant::now();
     let track = tracker.run(start, progress)?;
     let seconds = started.elapsed().as_secs_f64();
