@@ -14,9 +14,10 @@
 # Settings chosen on the development walks 02_01 and 16_11 only (the follow share, the annealed
 # physics filter's 3 layers, the fallback's distance), the turn carry and the posture pull on those
 # and the development turn s16_19 (subject 16's 90° right turn), the side jumps' share on those,
-# 16_11 carried onto stairs, subject 16's jog s16_35 and, in one view, 02_01 and 16_11; every
-# other test motion is held out from every choice but one: the fallback's hold share was chosen
-# between the real video and the jog s16_36 (README, Across people).
+# 16_11 carried onto stairs, subject 16's jog s16_35 and, in one view, 02_01 and 16_11 (which
+# also chose one view's turn jumps off); every other test motion is held out from every choice
+# but one: the fallback's hold share was chosen between the real video and the jog s16_36
+# (README, Across people).
 set -euo pipefail
 data="${1:-../shared/data}"
 out="${2:-out/cross-subject}"
@@ -173,10 +174,11 @@ PY
     done
 done
 
-# One view (the `mono` rig), 1000 particles, the development walks: the physics prior's plain
-# filter (the default with one view) against both mocap baselines, seeds 1-3.
+# One view (the `mono` rig), 1000 particles, the development walks and three motions held out
+# of every one-view choice: the physics prior's plain filter (the default with one view)
+# against both mocap baselines, seeds 1-3.
 printf '\n| test, one view | physics PF | mocap PF | mocap APF 5 |\n|---|---|---|---|\n'
-for test in 2:02_01:walk:15 16:16_11:walk:14; do
+for test in 2:02_01:walk:15 16:16_11:walk:14 16:s16_15:walk:16 16:s16_17:walk:17 16:s16_36:jog:18; do
     IFS=: read -r subject trial kind _ <<<"$test"
     mapfile -t train < <(training "$subject" "$trial" "$kind" other)
     folder="$(sequence "$test" mono 1view)"

@@ -1,6 +1,6 @@
-//! µs per particle for one 1/60 s frame of passive motion (the figure standing and settling on
-//! flat ground, state restored before every frame), on one and on two threads; and µs per pose
-//! validity check (`Simulator::penetrations`, what every tracker prior runs on every particle).
+//! µs for one 1/60 s frame of passive motion of 64 particles (the figure standing and settling
+//! on flat ground, state restored before every frame), on one and on two threads; µs per MuJoCo
+//! time step of that figure; and µs per pose validity check (`Simulator::penetrations`, what every tracker prior runs on every particle).
 #![allow(missing_docs)] // criterion_group! defines an undocumented public function.
 use body::Figure;
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -18,20 +18,31 @@ fn frame(c: &mut Criterion) {
     let start = State::at_rest(q);
     for threads in [1, 2] {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        // One simulator per thread, made once (a simulator's data is megabytes), as the tracker's
+        // workers are: the bench measures the stepping alone.
+        let mut simulators: Vec<Simulator> = (0..threads).map(|_| Simulator::new(&model).unwrap()).collect();
         c.bench_function(&format!("frame_1_60s_x{PARTICLES}_particles_{threads}_threads"), |b| {
             b.iter(|| {
                 pool.install(|| {
-                    (0..PARTICLES).into_par_iter().for_each_init(
-                        || Simulator::new(&model).unwrap(),
-                        |sim, _| {
+                    simulators.par_iter_mut().for_each(|sim| {
+                        for _ in 0..PARTICLES / threads {
                             sim.set_state(&start);
                             sim.step(1.0 / 60.0, &mut Passive).unwrap();
-                        },
-                    )
+                        }
+                    })
                 })
             })
         });
     }
+    // One MuJoCo time step (1/300 s) of the standing figure: what MuJoCo itself costs per step
+    // of this model, against which a tracker's prediction per particle-frame is measured.
+    let mut sim = Simulator::new(&model).unwrap();
+    c.bench_function("time_step_1_300s", |b| {
+        b.iter(|| {
+            sim.set_state(&start);
+            sim.step(1.0 / 300.0, &mut Passive).unwrap()
+        })
+    });
     let mut sim = Simulator::new(&model).unwrap();
     c.bench_function("penetrations", |b| b.iter(|| sim.penetrations(criterion::black_box(&q), 0.02)));
 }

@@ -90,7 +90,8 @@ pub struct TrackConfig {
     /// deviation [`TrackConfig::turn_jump_rad`], each frame, for every prior, accepted or refused
     /// by the images as a side jump is (with both, one proposal does both): so that a filter
     /// whose heading fell behind a turn sharper than its noise and exemplars propose can catch
-    /// up. 0: none (the paper). [`TRACKER_TURN_JUMP_SHARE`] by default.
+    /// up. 0: none (the paper). [`TRACKER_TURN_JUMP_SHARE`] by default with several views, 0 with
+    /// one.
     pub turn_jump_share: f64,
     /// Standard deviation of a turn jump's angle, rad. [`TRACKER_TURN_JUMP_RAD`] by default.
     pub turn_jump_rad: f64,
@@ -145,7 +146,7 @@ impl TrackConfig {
             rho: 0.5,
             survival_rate: 0.5,
             side_jump_share: TRACKER_SIDE_JUMP_SHARE,
-            turn_jump_share: TRACKER_TURN_JUMP_SHARE,
+            turn_jump_share: if views > 1 { TRACKER_TURN_JUMP_SHARE } else { 0.0 },
             turn_jump_rad: TRACKER_TURN_JUMP_RAD,
             likelihood: LikelihoodConfig::default(),
             switching: SwitchingConfig::default(),
@@ -220,6 +221,14 @@ pub const TRACKER_SIDE_JUMP_SHARE: f64 = 0.25;
 /// 40.7, 57.6 and 96.6, 80.4 (0.90); 0.1 with 0.4 rad 42.2, 45.7, 68.5, 58.6, 52.3 and 108.3,
 /// 72.1 (0.94). The differences are within the spread over seeds (s16_19 at 0.1 and 0.2 rad
 /// still has a seed at 96 mm; at 0.25 and 0.2 rad none above 72, but one view loses).
+///
+/// With several views only: with one view the tracker has none. Measured again with one view
+/// after the start was lifted out of the floor (`Simulator::lifted_out_of_scene`; the physics PF,
+/// 1000 particles, seeds 1-6; mm): with the turn jumps 100.7 ± 13.7 on 02_01 and 89.8 ± 22.3 on
+/// 16_11, without them 82.3 ± 5.6 and 78.4 ± 7.8; the mocap PF level (seeds 1-3: 68.8 and 60.5
+/// with, 69.6 and 60.2 without). Checked on motions
+/// held out of every choice, in the `mono` rig (seeds 1-3, the physics PF): s16_15 435.7 →
+/// 345.3, s16_17 94.1 → 90.6, the jog s16_36 160.6 → 132.7.
 pub const TRACKER_TURN_JUMP_SHARE: f64 = 0.1;
 
 /// The tracker's [`TrackConfig::turn_jump_rad`] (see [`TRACKER_TURN_JUMP_SHARE`]).
@@ -258,6 +267,7 @@ pub struct Overrides {
 struct Dependent {
     particles: Option<usize>,
     filter: Option<Filter>,
+    turn_jump_share: Option<f64>,
     likelihood: Option<DependentLikelihood>,
     regression: Option<DependentRegression>,
 }
@@ -303,7 +313,8 @@ impl TrackConfig {
                 from_file.regression.unfamiliar_hold_share = regression.and_then(|r| r.unfamiliar_hold_share).unwrap_or(defaults.regression.unfamiliar_hold_share);
                 from_file.regression.turn_carry = regression.and_then(|r| r.turn_carry).unwrap_or(defaults.regression.turn_carry);
                 from_file.regression.posture_pull_s = regression.and_then(|r| r.posture_pull_s).unwrap_or(defaults.regression.posture_pull_s);
-                (TrackConfig { particles: given.particles.unwrap_or(defaults.particles), ..from_file }, given.filter)
+                let (particles, turn_jump_share) = (given.particles.unwrap_or(defaults.particles), given.turn_jump_share.unwrap_or(defaults.turn_jump_share));
+                (TrackConfig { particles, turn_jump_share, ..from_file }, given.filter)
             }
         };
         config.prior = overrides.prior.unwrap_or(config.prior);
@@ -325,6 +336,9 @@ mod tests {
         let (one, four) = (resolve(1), resolve(4));
         assert_eq!((one.particles, four.particles), (1000, 250));
         assert_eq!((one.rho, four.rho), (0.4, 0.4));
+        assert_eq!((one.turn_jump_share, four.turn_jump_share), (0.0, TRACKER_TURN_JUMP_SHARE));
+        let given = TrackConfig::resolve(Some("turn_jump_share = 0.3\n"), 1, 640, Overrides::default()).unwrap();
+        assert_eq!(given.turn_jump_share, 0.3);
         assert_eq!(TrackConfig::resolve(None, 1, 640, Overrides::default()).unwrap().particles, 1000);
     }
 
