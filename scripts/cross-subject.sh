@@ -174,14 +174,46 @@ PY
     done
 done
 
-# One view (the `mono` rig), 1000 particles, the development walks and three motions held out
-# of every one-view choice: the physics prior's plain filter (the default with one view)
-# against both mocap baselines, seeds 1-3.
+# in_view TEST: the test's one-view sequence (`sequence TEST mono 1view`), or, when its person
+# leaves the one camera's image (a joint of the truth projected outside it), the sequence of the
+# motion up to that moment (`TRIAL-inview-1view`); prints its folder. One view shows nothing of
+# a person who has walked out of it.
+in_view() {
+    local folder trial seed until
+    folder="$(sequence "$1" mono 1view)"
+    IFS=: read -r _ trial _ seed _ <<<"$1"
+    until="$(python3 - "$folder" <<'PY'
+import csv, json, sys
+folder = sys.argv[1]
+camera = json.load(open(f"{folder}/sequence.json"))["cameras"][0]
+rotation, translation = camera["camera_from_world"]["rotation"], camera["camera_from_world"]["translation_m"]
+def inside(x):
+    c = [sum(rotation[r][k] * x[k] for k in range(3)) + translation[r] for r in range(3)]
+    u, v = camera["fx"] * c[0] / c[2] + camera["cx"], camera["fy"] * c[1] / c[2] + camera["cy"]
+    return c[2] > 0 and 0 <= u < camera["width"] and 0 <= v < camera["height"]
+rows = list(csv.DictReader(open(f"{folder}/truth.joints.csv")))
+names = [k[:-2] for k in rows[0] if k.endswith("_x")]
+seen = [all(inside([float(r[n + a]) for a in ("_x", "_y", "_z")]) for n in names) for r in rows]
+print("" if all(seen) else rows[max(seen.index(False) - 1, 0)]["time_s"])
+PY
+)"
+    if [ -z "$until" ]; then echo "$folder"; return; fi
+    [ -e "$out/$trial-inview.motion.json" ] || python3 -c "import json, sys; m = json.load(open(sys.argv[1])); m['frames'] = m['frames'][:int(float(sys.argv[2]) * m['fps']) + 1]; json.dump(m, open(sys.argv[3], 'w'))" "$out/$trial.motion.json" "$until" "$out/$trial-inview.motion.json"
+    [ -d "$out/$trial-inview-1view" ] || "$bin" synth --motion "$out/$trial-inview.motion.json" --rig mono --fps 30 --noise high --shape-jitter 0.1 --seed "$seed" --out "$out/$trial-inview-1view" >/dev/null
+    echo "$out/$trial-inview-1view"
+}
+# One view (the `mono` rig), 1000 particles, the development walks (as rendered) and three
+# motions held out of every one-view choice (up to where the person leaves the view,
+# `in_view`): the physics prior's plain filter (the default with one view) against both mocap
+# baselines, seeds 1-3.
 printf '\n| test, one view | physics PF | mocap PF | mocap APF 5 |\n|---|---|---|---|\n'
 for test in 2:02_01:walk:15 16:16_11:walk:14 16:s16_15:walk:16 16:s16_17:walk:17 16:s16_36:jog:18; do
     IFS=: read -r subject trial kind _ <<<"$test"
     mapfile -t train < <(training "$subject" "$trial" "$kind" other)
-    folder="$(sequence "$test" mono 1view)"
+    case "$trial" in
+        02_01|16_11) folder="$(sequence "$test" mono 1view)" ;;
+        *) folder="$(in_view "$test")" ;;
+    esac
     row="| $trial |"
     for method in "physics pf 1" "mocap pf 1" "mocap apf 5"; do
         set -- $method
