@@ -1,6 +1,7 @@
 //! µs for one 1/60 s frame of passive motion of 64 particles (the figure standing and settling
 //! on flat ground, state restored before every frame), on one and on two threads; µs per MuJoCo
-//! time step of that figure; and µs per pose validity check (`Simulator::penetrations`, what every tracker prior runs on every particle).
+//! time step of that figure; and µs per pose validity check (`Simulator::penetrations`, what
+//! every tracker prior runs on every particle).
 #![allow(missing_docs)] // criterion_group! defines an undocumented public function.
 use body::Figure;
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -43,7 +44,6 @@ fn frame(c: &mut Criterion) {
             sim.step(1.0 / 300.0, &mut Passive).unwrap()
         })
     });
-    let mut sim = Simulator::new(&model).unwrap();
     c.bench_function("penetrations", |b| b.iter(|| sim.penetrations(criterion::black_box(&q), 0.02)));
 }
 

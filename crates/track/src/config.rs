@@ -226,9 +226,9 @@ pub const TRACKER_SIDE_JUMP_SHARE: f64 = 0.25;
 /// after the start was lifted out of the floor (`Simulator::lifted_out_of_scene`; the physics PF,
 /// 1000 particles, seeds 1-6; mm): with the turn jumps 100.7 ± 13.7 on 02_01 and 89.8 ± 22.3 on
 /// 16_11, without them 82.3 ± 5.6 and 78.4 ± 7.8; the mocap PF level (seeds 1-3: 68.8 and 60.5
-/// with, 69.6 and 60.2 without). Checked on motions
-/// held out of every choice, in the `mono` rig (seeds 1-3, the physics PF): s16_15 435.7 →
-/// 345.3, s16_17 94.1 → 90.6, the jog s16_36 160.6 → 132.7.
+/// with, 69.6 and 60.2 without). Checked on motions held out of every choice, in the `mono` rig
+/// (their whole sequences, seeds 1-3, the physics PF): s16_15 435.7 → 345.3, s16_17 94.1 → 90.6,
+/// the jog s16_36 160.6 → 132.7.
 pub const TRACKER_TURN_JUMP_SHARE: f64 = 0.1;
 
 /// The tracker's [`TrackConfig::turn_jump_rad`] (see [`TRACKER_TURN_JUMP_SHARE`]).
