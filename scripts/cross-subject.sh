@@ -179,9 +179,9 @@ done
 # motion up to that moment (`TRIAL-inview-1view`); prints its folder. One view shows nothing of
 # a person who has walked out of it.
 in_view() {
-    local folder trial seed until
+    local folder subject trial kind seed until
     folder="$(sequence "$1" mono 1view)"
-    IFS=: read -r _ trial _ seed _ <<<"$1"
+    IFS=: read -r subject trial kind seed _ <<<"$1"
     until="$(python3 - "$folder" <<'PY'
 import csv, json, sys
 folder = sys.argv[1]
@@ -199,8 +199,7 @@ PY
 )"
     if [ -z "$until" ]; then echo "$folder"; return; fi
     [ -e "$out/$trial-inview.motion.json" ] || python3 -c "import json, sys; m = json.load(open(sys.argv[1])); m['frames'] = m['frames'][:int(float(sys.argv[2]) * m['fps']) + 1]; json.dump(m, open(sys.argv[3], 'w'))" "$out/$trial.motion.json" "$until" "$out/$trial-inview.motion.json"
-    [ -d "$out/$trial-inview-1view" ] || "$bin" synth --motion "$out/$trial-inview.motion.json" --rig mono --fps 30 --noise high --shape-jitter 0.1 --seed "$seed" --out "$out/$trial-inview-1view" >/dev/null
-    echo "$out/$trial-inview-1view"
+    sequence "$subject:$trial-inview:$kind:$seed" mono 1view
 }
 # One view (the `mono` rig), 1000 particles, the development walks (as rendered) and three
 # motions held out of every one-view choice (up to where the person leaves the view,

@@ -133,8 +133,9 @@ fn physics_beats_the_plain_filter_on_a_captured_walk() {
     let smooth = eval::score::track_and_score(&sequence, &smooth_request, |_| {}).unwrap().abs_mm().unwrap().0;
     // Measured with 100 particles, a person of jittered shape and noisy masks: 33-43 mm over
     // tracker seeds 1-4 on this rendering (seed 1, the test's, 42.5), the smooth prior 72-104 mm
-    // (before the start was lifted out of the floor 36-54 and 67-87 mm); without the side jumps 40-47 mm over two renderings (seeds 3 and 8; this one 40-44 mm) and
-    // the smooth prior 66-99 mm. 55 mm is above every seed's.
+    // (before the start was lifted out of the floor 36-54 and 67-87 mm); without the side jumps
+    // 40-47 mm over two renderings (seeds 3 and 8; this one 40-44 mm) and the smooth prior 66-99
+    // mm. 55 mm is above every seed's.
     assert!(physics < 55.0, "physics prior: {physics:.1} mm");
     assert!(physics < smooth, "physics {physics:.1} mm, smooth {smooth:.1} mm");
 }
