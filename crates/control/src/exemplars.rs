@@ -140,7 +140,10 @@ pub const TRACKER_TURN_CARRY: f64 = 0.75;
 /// 60), so that a 60 frames/s video gets the same pull. With one view the tracker keeps eq. 3
 /// ([`RegressionConfig::tracker`]): on `scripts/results.sh`'s one-view walk (1000 particles,
 /// seeds 1-3) the pull cost every exemplar filter 20-37 % (the physics PF 44.3 → 60.1 mm, the
-/// mocap APF 5 49.4 → 67.8), and the one-view stairs' physics PF 89.7 → 355.9.
+/// mocap APF 5 49.4 → 67.8), and the one-view stairs' physics PF 89.7 → 355.9. Across people
+/// too (the one-view development walks CMU 02_01 and 16_11 of `scripts/cross-subject.sh`, the
+/// physics PF, 1000 particles, seeds 1-3): 80.7 and 80.9 mm without the pull, 205.2 and 113.9
+/// at 0.32 s, 177.1 and 191.6 at 1 s. With nothing else to hold it, one view's posture drifts.
 pub const TRACKER_POSTURE_PULL_S: f64 = 0.32;
 
 impl RegressionConfig {

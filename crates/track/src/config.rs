@@ -220,7 +220,12 @@ pub const TRACKER_SIDE_JUMP_SHARE: f64 = 0.25;
 /// rad 41.5, 45.4, 68.4, 49.3, 55.5 and 101.6, 82.6 (0.92); 0.25 with 0.1 rad 41.5, 44.4, 71.7,
 /// 40.7, 57.6 and 96.6, 80.4 (0.90); 0.1 with 0.4 rad 42.2, 45.7, 68.5, 58.6, 52.3 and 108.3,
 /// 72.1 (0.94). The differences are within the spread over seeds (s16_19 at 0.1 and 0.2 rad
-/// still has a seed at 96 mm; at 0.25 and 0.2 rad none above 72, but one view loses).
+/// still has a seed at 96 mm; at 0.25 and 0.2 rad none above 72, but one view loses). Angles
+/// from a heavier-tailed law, a Cauchy of scale 0.2 rad (about one proposal in eight beyond 1
+/// rad, so that a heading a quarter turn behind can be caught up in one jump), did not rescue
+/// s16_19's lost seed 4 (120.1 → 124.8 mm; the track walks on straight while the truth turns
+/// 90° at up to 190°/s) and cost elsewhere (seeds 1-3, mm: 02_01 41.6 → 42.5, 16_11 43.5 →
+/// 42.8, 16_11 on stairs 48.0 → 57.9, s16_35 58.0 → 52.9; s16_19 over seeds 1-6 72.7 → 75.0).
 ///
 /// With several views only: with one view the tracker has none. Measured again with one view
 /// after the start was lifted out of the floor (`Simulator::lifted_out_of_scene`; the physics PF,
