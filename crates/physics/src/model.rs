@@ -33,7 +33,20 @@ pub struct JointStrength {
     pub hip_nm: f64,
     /// Knees, N·m.
     pub knee_nm: f64,
-    /// The root-orientation servo ("simple balancing", footnote 2 of the paper), N·m.
+    /// The root-orientation servo ("simple balancing", footnote 2 of the paper: an external
+    /// torque on the pelvis, which the paper writes as a constraint), N·m. 600 by default,
+    /// twice the trunk's strength. Chosen among 150, 300, 600 and 1200 on the development motions
+    /// of `scripts/cross-subject.sh` by the mean ratio of the error to that at 300 (the physics
+    /// prior's default filters, seeds 1-3; mm). In 4 views (APF 3, 250 particles) 02_01, 16_11,
+    /// 16_11 on stairs, the turn s16_19 and the jog s16_35: at 300 41.6, 43.5, 48.0, 62.8, 58.0;
+    /// at 600 38.5, 43.0, 50.9, 65.5, 50.5; at 1200 38.5, 44.3, 53.2, 66.8, 51.7. With one view
+    /// (PF, 1000 particles, seeds 1-6) 02_01 and 16_11: at 300 82.3 and 78.4; at 600 82.7 and
+    /// 71.5; at 1200 75.1 and 75.2; at 150 (seeds 1-3) 97.6 and 235.9. Ratios: 0.97 at 600, 0.98
+    /// at 1200. Over seeds 1-6 the turn s16_19 went from 72.7 ± 21.3 (a seed lost in the turn,
+    /// 120 mm) to 66.2 ± 2.4 at 600. The development replays (the tracker's regression) stopped
+    /// falling: 02_01 trained on its own subject fell at every follow share at 300 and at none
+    /// at 600. What it costs: a body toppling off a ledge (the demo's fall, seeds 1-3) is held
+    /// upright longer, 47.5 → 56.6 mm in 4 views and 128.8 → 190.0 with one.
     pub balance_nm: f64,
 }
 
@@ -47,7 +60,7 @@ impl Default for JointStrength {
             elbow_nm: 100.0,
             hip_nm: 300.0,
             knee_nm: 250.0,
-            balance_nm: 300.0,
+            balance_nm: 600.0,
         }
     }
 }
