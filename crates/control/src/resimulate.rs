@@ -535,7 +535,9 @@ mod tests {
             // Searching over sampled desired poses: a seed gives one motion, on any number of
             // workers. (Whether the search follows nearer is measured on walks, see `samples`: a
             // standing body cannot glide, and with the balance servo at 600 N·m the search stayed
-            // 0.0224 m from the glide against 0.0198 m without, 0.0214 against 0.0234 at 300.)
+            // 0.0224 m from the glide against 0.0198 m without, 0.0214 against 0.0234 at 300,
+            // while on the development walks it still took the re-simulation from 56.9 and 51.0
+            // mm to 46.3 and 47.2.)
             let sampled = ResimulationConfig { samples: 8, beam: 4, ..config };
             let searched = resimulate(workers, &sampled, &estimate, times_s, 1).unwrap();
             assert_eq!(resimulate(workers, &sampled, &estimate, times_s, 1).unwrap(), searched);
