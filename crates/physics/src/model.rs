@@ -46,7 +46,10 @@ pub struct JointStrength {
     /// 120 mm) to 66.2 ± 2.4 at 600. The development replays (the tracker's regression) stopped
     /// falling: 02_01 trained on its own subject fell at every follow share at 300 and at none
     /// at 600. What it costs: a body toppling off a ledge (the demo's fall, seeds 1-3) is held
-    /// upright longer, 47.5 → 56.6 mm in 4 views and 128.8 → 190.0 with one.
+    /// upright longer, 47.5 → 56.6 mm in 4 views and 128.8 → 190.0 with one. Balancing only in
+    /// the time steps with a foot in contact gave the fall back in 4 views (39.5 mm) but not with
+    /// one (221.9), and cost every development motion (02_01 38.5 → 44.0, s16_19 65.5 → 81.7,
+    /// the one-view walks 82.7 → 342.9 and 71.5 → 136.1).
     pub balance_nm: f64,
 }
 
