@@ -91,6 +91,10 @@ pub struct KineticsSummary {
     /// Mean magnitude of the residual force on the pelvis over the body weight: the external
     /// help the motion needed (0 for a pure simulation; see [`crate::ResimulationConfig`]).
     pub residual_force_over_weight_mean: f64,
+    /// Mean magnitude of the balance servo's torque on the pelvis (each frame's mean torque),
+    /// N·m: the other external help, footnote 2's (0 with balance off; see
+    /// `physics::PhysicsConfig::balance_support_m`).
+    pub balance_torque_nm_mean: f64,
 }
 
 impl Kinetics {
@@ -110,6 +114,7 @@ impl Kinetics {
         let duration_s: f64 = self.frames.iter().map(|f| f.end_s - f.start_s).sum();
         // Sums fold from 0 (a sum of no f64 is −0).
         let share = |holds: &dyn Fn(&FrameKinetics) -> bool| self.frames.iter().filter(|f| holds(f)).fold(0.0, |sum, f| sum + f.end_s - f.start_s) / duration_s;
+        let mean = |value: &dyn Fn(&FrameKinetics) -> f64| self.frames.iter().map(|f| value(f) * (f.end_s - f.start_s)).sum::<f64>() / duration_s;
         let vertical = |f: &FrameKinetics| f.loads.vertical_force_n() / self.weight_n;
         let (mut peak_torque, mut peak_dof) = (0.0f64, 0);
         for f in &self.frames {
@@ -120,7 +125,7 @@ impl Kinetics {
             }
         }
         KineticsSummary {
-            vertical_grf_over_weight_mean: self.frames.iter().map(|f| vertical(f) * (f.end_s - f.start_s)).sum::<f64>() / duration_s,
+            vertical_grf_over_weight_mean: mean(&vertical),
             vertical_grf_over_weight_peak: self.frames.iter().map(vertical).fold(f64::NAN, f64::max),
             stance_fraction: PerFoot::new([0, 1].map(|foot| share(&|f| f.contact[foot]))),
             double_support_fraction: share(&|f| f.contact == [true, true]),
@@ -128,7 +133,8 @@ impl Kinetics {
             other_contact_fraction: share(&|f| f.loads.rest.centre_of_pressure_m.is_some()),
             peak_joint_torque_nm: peak_torque,
             peak_joint_torque_dof: DOF_NAMES[ROOT_DOF_COUNT + peak_dof],
-            residual_force_over_weight_mean: self.frames.iter().map(|f| f.loads.residual_force_n.norm() / self.weight_n * (f.end_s - f.start_s)).sum::<f64>() / duration_s,
+            residual_force_over_weight_mean: mean(&|f| f.loads.residual_force_n.norm() / self.weight_n),
+            balance_torque_nm_mean: mean(&|f| f.loads.balance_torques_nm.iter().map(|t| t * t).sum::<f64>().sqrt()),
         }
     }
 }
@@ -156,6 +162,8 @@ mod tests {
         let always = |share: f64| (share - 1.0).abs() < 1e-9;
         assert!(always(summary.stance_fraction.left) && always(summary.stance_fraction.right) && always(summary.double_support_fraction), "{summary:?}");
         assert!(summary.other_contact_fraction == 0.0, "{summary:?}");
+        // Standing upright needs little of the balance servo, but it holds the body.
+        assert!(summary.balance_torque_nm_mean > 0.0 && summary.balance_torque_nm_mean < 5.0, "{summary:?}");
         let markers = figure.marker_positions(&figure.neutral_pose());
         for frame in &kinetics.frames[15..] {
             for (foot, load) in frame.loads.feet.iter().enumerate() {

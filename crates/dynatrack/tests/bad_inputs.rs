@@ -645,6 +645,7 @@ fn option_cases(cases: &mut Vec<Case>) {
         ("[physics]\ntimestep_s = 1\n".into(), "physics.timestep_s = 1"),
         ("[resimulation]\ntarget_path = \"curvy\"\n".into(), "unknown variant `curvy`, expected `step` or `linear`"),
         ("[physics]\njoint_damping = -1\n".into(), "physics.joint_damping = -1"),
+        ("[physics]\nbalance_support_m = [0.3, 0.1]\n".into(), "physics.balance_support_m[1] = 0.1"),
         ("filter = { kind = \"apf\", layers = 1000000 }\n".into(), "filter.layers = 1000000"),
         ("unknown = 1\n".into(), "line 1: unknown field `unknown`"),
         ("particles = \"many\"\n".into(), "line 1"),

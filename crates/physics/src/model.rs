@@ -45,11 +45,13 @@ pub struct JointStrength {
     /// at 1200. Over seeds 1-6 the turn s16_19 went from 72.7 ± 21.3 (a seed lost in the turn,
     /// 120 mm) to 66.2 ± 2.4 at 600. The development replays (the tracker's regression) stopped
     /// falling: 02_01 trained on its own subject fell at every follow share at 300 and at none
-    /// at 600. What it costs: a body toppling off a ledge (the demo's fall, seeds 1-3) is held
+    /// at 600. What it cost: a body toppling off a ledge (the demo's fall, seeds 1-3) was held
     /// upright longer, 47.5 → 56.6 mm in 4 views and 128.8 → 190.0 with one. Balancing only in
     /// the time steps with a foot in contact gave the fall back in 4 views (39.5 mm) but not with
     /// one (221.9), and cost every development motion (02_01 38.5 → 44.0, s16_19 65.5 → 81.7,
-    /// the one-view walks 82.7 → 342.9 and 71.5 → 136.1).
+    /// the one-view walks 82.7 → 342.9 and 71.5 → 136.1); the bound faded by the feet's height
+    /// above their support instead ([`PhysicsConfig::balance_support_m`]) gives the fall 52.9
+    /// and 143.1 mm and leaves the 4-view walks as they are.
     pub balance_nm: f64,
 }
 
@@ -106,6 +108,26 @@ pub struct PhysicsConfig {
     pub strength: JointStrength,
     /// Whether the root orientation is servoed towards the controller's target (footnote 2).
     pub balance: bool,
+    /// Heights of the feet above the surface under them, m, over which the balance servo's bound
+    /// fades: whole while a foot's lowest point is within the first of the surface, none once
+    /// both feet are above the second, linear between (each time step, from the feet's shapes;
+    /// see [`crate::Simulator::balance_support`]). The servo is an external torque on the pelvis
+    /// (footnote 2), which only a supporting surface could supply: a body that has walked off a
+    /// ledge cannot hold itself upright in the air, nor one lying on the ground with its feet up.
+    /// 0.15 and 0.35 m by default, above the feet's flight in a jog (the lower ankle at most
+    /// 12-16 cm above its lowest in the shared data's jogs, 7 cm in the walk 02_01). Chosen among
+    /// [0.02, 0.08], [0.10, 0.30], [0.15, 0.35] and [0.20, 0.40] on the development motions of
+    /// `scripts/cross-subject.sh` by the mean ratio of the error to that without the fade (the
+    /// physics prior's default filters, seeds 1-3 in 4 views and 1-6 in one; mm): without it,
+    /// in 4 views 02_01 38.5, 16_11 43.0, 16_11 on stairs 50.9, the turn s16_19 65.5, the jog
+    /// s16_35 50.5, in one view 02_01 82.7 and 16_11 71.5, and the demo's ledge fall (the APF 3,
+    /// seeds 1-3) 56.6 in 4 views and 190.0 in one. At [0.02, 0.08] 39.9, 44.4, 46.0, 67.4, 60.9,
+    /// 81.8 and 74.4 (ratio 1.03), the fall 44.9 and 169.1; at [0.10, 0.30] 38.5, 43.0, 39.6,
+    /// 65.5, 63.6, 83.1 and 72.1 (1.01), the fall 47.8 and 133.1; at [0.15, 0.35] 38.5, 43.0,
+    /// 38.1, 65.5, 55.3, 80.3 and 70.8 (0.97), the fall 52.9 and 143.1; at [0.20, 0.40] 38.5,
+    /// 43.0, 52.7, 65.5, 50.7, 81.8 and 75.3 (1.01), the fall 55.3 and 183.0. The 4-view walks
+    /// do not change at all from 0.10 up: no particle of theirs leaves its support that far.
+    pub balance_support_m: [f64; 2],
     /// A contact whose approach speed exceeds this is an impact (§3.2: 1 m/s), m/s.
     pub impact_speed_m_s: f64,
     /// Passive damping of every joint, N·m·s/rad (soft tissue; also acts in the passive policy).
@@ -121,6 +143,7 @@ impl Default for PhysicsConfig {
             servo_gain_s: 1.0,
             strength: JointStrength::default(),
             balance: true,
+            balance_support_m: [0.15, 0.35],
             impact_speed_m_s: 1.0,
             joint_damping: 0.5,
             joint_armature: 0.01,

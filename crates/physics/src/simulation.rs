@@ -330,6 +330,9 @@ impl<'m> Simulator<'m> {
             self.data.qfrc_applied_mut()[..3].copy_from_slice(root_force.as_slice());
             self.data.step1();
             self.scan_scene_contacts(&mut report);
+            if active {
+                self.scale_balance(self.balance_support());
+            }
             self.data.step2();
             self.check_finite()?;
             if let Some(loads) = loads.as_deref_mut() {
@@ -384,6 +387,50 @@ impl<'m> Simulator<'m> {
             // SAFETY: as above.
             unsafe { model.actuator_gainprm_mut()[a][0] = gain };
             model.actuator_biasprm_mut()[a][2] = -gain;
+        }
+    }
+
+    /// The share of the balance servo's bound that the feet's support allows now (1 with a foot
+    /// on a surface, 0 with both in the air, [`PhysicsConfig::balance_support_m`]): from the
+    /// lowest point of each foot's shape (the corners of its bounding box, placed by the last
+    /// kinematics) above the highest surface under the foot's middle.
+    pub fn balance_support(&self) -> f64 {
+        let model = self.data.model();
+        let (positions, orientations, boxes) = (self.data.geom_xpos(), self.data.geom_xmat(), model.geom_aabb());
+        let scene = &self.model.scene;
+        let height_m = self
+            .model
+            .foot_geoms
+            .iter()
+            .map(|&g| {
+                let (x, r, b) = (&positions[g], &orientations[g], &boxes[g]);
+                // The box's centre in world coordinates; `geom_xmat` is row-major.
+                let centre: [f64; 3] = std::array::from_fn(|i| x[i] + (0..3).map(|j| r[3 * i + j] * b[j]).sum::<f64>());
+                let lowest = centre[2] - (0..3).map(|j| (r[6 + j] * b[3 + j]).abs()).sum::<f64>();
+                lowest - scene.support_height_m(centre[0], centre[1])
+            })
+            .fold(f64::INFINITY, f64::min);
+        let [full, none] = self.model.config.balance_support_m;
+        if none > full {
+            ((none - height_m) / (none - full)).clamp(0.0, 1.0)
+        } else {
+            f64::from(height_m <= full)
+        }
+    }
+
+    /// Scales the balance servos' gains (set for this time step by
+    /// [`Simulator::set_servo_targets`]) by `share`, and so their force and its bound.
+    fn scale_balance(&mut self, share: f64) {
+        const JOINTS: usize = DOF_COUNT - ROOT_DOF_COUNT;
+        if self.model.actuator_force_limit.len() <= JOINTS || share >= 1.0 {
+            return;
+        }
+        // SAFETY: only gain values of this simulator's own model copy change.
+        let model = unsafe { self.data.model_mut() };
+        for a in JOINTS..JOINTS + 3 {
+            // SAFETY: as above.
+            unsafe { model.actuator_gainprm_mut()[a][0] *= share };
+            model.actuator_biasprm_mut()[a][2] *= share;
         }
     }
 

@@ -185,6 +185,41 @@ fn velocity_servo_in_the_air_reaches_its_target() {
 }
 
 #[test]
+fn the_balance_servo_has_its_bound_on_the_feet_and_none_in_the_air() {
+    let model = model(Scene::flat());
+    let mut sim = Simulator::new(&model).unwrap();
+    let support_at = |sim: &mut Simulator, lift_m: f64| {
+        let mut q = model.figure().neutral_pose();
+        q[2] += lift_m;
+        sim.set_state(&State::at_rest(q));
+        sim.step(1.0 / 300.0, &mut Passive).unwrap();
+        sim.balance_support()
+    };
+    let [full, none] = PhysicsConfig::default().balance_support_m;
+    assert_eq!(support_at(&mut sim, 0.0), 1.0);
+    assert!((support_at(&mut sim, 0.5 * (full + none)) - 0.5).abs() < 0.05);
+    assert_eq!(support_at(&mut sim, none + 0.01), 0.0);
+
+    // In the air the servo cannot turn the body (no external torque); with its support ignored
+    // it would.
+    let spin = |config: PhysicsConfig| {
+        let model = PhysicsModel::new(&Figure::default(), &Scene::flat(), &config).unwrap();
+        let mut sim = Simulator::new(&model).unwrap();
+        let mut q = model.figure().neutral_pose();
+        q[2] += 20.0;
+        sim.set_state(&State::at_rest(q));
+        let mut target = ServoTarget::default();
+        target.qdot[dof("root_rz")] = 1.0;
+        sim.step(0.2, &mut ConstantVelocity(target)).unwrap();
+        sim.state().qdot[dof("root_rz")]
+    };
+    let in_air = spin(PhysicsConfig::default());
+    let held_anyway = spin(PhysicsConfig { balance_support_m: [100.0, 100.0], ..PhysicsConfig::default() });
+    assert!(in_air.abs() < 1e-3, "yaw rate {in_air} rad/s in the air");
+    assert!(held_anyway > 0.5, "yaw rate {held_anyway} rad/s with the support ignored");
+}
+
+#[test]
 fn a_figure_over_a_ledge_falls_to_the_ground() {
     let height = 0.5;
     let model = model(Scene::ledge(height));

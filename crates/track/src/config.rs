@@ -181,6 +181,9 @@ impl TrackConfig {
         positive("physics.timestep_s", self.physics.timestep_s, 0.02)?;
         positive("physics.servo_gain_s", self.physics.servo_gain_s, 1e3)?;
         positive("physics.impact_speed_m_s", self.physics.impact_speed_m_s, 1e3)?;
+        let [full, none] = self.physics.balance_support_m;
+        within("physics.balance_support_m[0]", full, 0.0, 100.0)?;
+        within("physics.balance_support_m[1]", none, full, 100.0)?;
         within("physics.joint_damping", self.physics.joint_damping, 0.0, 1e6)?;
         within("physics.joint_armature", self.physics.joint_armature, 0.0, 1e6)?;
         within("limits_margin_rad", self.limits_margin_rad, 0.0, std::f64::consts::PI)?;

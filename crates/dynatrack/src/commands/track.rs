@@ -234,13 +234,14 @@ pub fn run(args: TrackArgs) -> Result<()> {
         }
         let k = &summary.kinetics;
         println!(
-            "kinetics (the mean re-simulated, {} re-anchorings): vertical ground reaction {:.3} of the body weight on average, peak {:.2}; stance left {:.0} %, right {:.0} %; residual force on the pelvis {:.2} of the body weight on average",
+            "kinetics (the mean re-simulated, {} re-anchorings): vertical ground reaction {:.3} of the body weight on average, peak {:.2}; stance left {:.0} %, right {:.0} %; residual force on the pelvis {:.2} of the body weight and balance torque {:.0} N·m on average",
             k.reanchors,
             k.summary.vertical_grf_over_weight_mean,
             k.summary.vertical_grf_over_weight_peak,
             100.0 * k.summary.stance_fraction.left,
             100.0 * k.summary.stance_fraction.right,
-            k.summary.residual_force_over_weight_mean
+            k.summary.residual_force_over_weight_mean,
+            k.summary.balance_torque_nm_mean
         );
         let medians: Vec<String> = summary.quality.median_iou.iter().map(|(view, m)| format!("{view} {m:.2}")).collect();
         println!("median silhouette overlap (IoU): {}", medians.join(", "));
