@@ -17,7 +17,7 @@ use crate::model::{foot_geom_names, mjcf, scene_box_name, PhysicsConfig, GROUND_
 use crate::scene::Scene;
 use crate::PhysicsError;
 use body::euler::{euler_rate_matrix, euler_rates_from_angular_velocity, root_euler_from_quaternion, root_quaternion, ROOT_AXES};
-use body::{Figure, Segment, DOF_COUNT, Q, ROOT_DOF_COUNT};
+use body::{Figure, Segment, DOF_COUNT, JOINT_DOF_COUNT, Q, ROOT_DOF_COUNT};
 use mujoco_rs::prelude::*;
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
@@ -331,7 +331,7 @@ impl<'m> Simulator<'m> {
             self.data.step1();
             self.scan_scene_contacts(&mut report);
             if active {
-                self.scale_balance(self.balance_support());
+                self.fade_balance();
             }
             self.data.step2();
             self.check_finite()?;
@@ -362,19 +362,18 @@ impl<'m> Simulator<'m> {
     }
 
     fn set_servo_targets(&mut self, state: &State, target: &ServoTarget) {
-        const JOINTS: usize = DOF_COUNT - ROOT_DOF_COUNT;
-        let mut desired = [0.0; JOINTS + 3];
-        let mut current = [0.0; JOINTS + 3];
-        desired[..JOINTS].copy_from_slice(&target.qdot[ROOT_DOF_COUNT..]);
-        current[..JOINTS].copy_from_slice(&state.qdot[ROOT_DOF_COUNT..]);
+        let mut desired = [0.0; JOINT_DOF_COUNT + 3];
+        let mut current = [0.0; JOINT_DOF_COUNT + 3];
+        desired[..JOINT_DOF_COUNT].copy_from_slice(&target.qdot[ROOT_DOF_COUNT..]);
+        current[..JOINT_DOF_COUNT].copy_from_slice(&state.qdot[ROOT_DOF_COUNT..]);
         let actuators = self.model.actuator_force_limit.len();
-        if actuators > JOINTS {
+        if actuators > JOINT_DOF_COUNT {
             let euler = [state.q[3], state.q[4], state.q[5]];
             let rate_matrix = euler_rate_matrix(ROOT_AXES, euler);
             let orientation = root_quaternion(euler);
             let to_local = |rates: &[f64]| orientation.inverse_transform_vector(&(rate_matrix * Vector3::new(rates[0], rates[1], rates[2])));
-            desired[JOINTS..].copy_from_slice(to_local(&target.qdot[3..6]).as_slice());
-            current[JOINTS..].copy_from_slice(to_local(&state.qdot[3..6]).as_slice());
+            desired[JOINT_DOF_COUNT..].copy_from_slice(to_local(&target.qdot[3..6]).as_slice());
+            current[JOINT_DOF_COUNT..].copy_from_slice(to_local(&state.qdot[3..6]).as_slice());
         }
         self.data.ctrl_mut().copy_from_slice(&desired[..actuators]);
         let gain_s = self.model.config.servo_gain_s;
@@ -419,15 +418,19 @@ impl<'m> Simulator<'m> {
     }
 
     /// Scales the balance servos' gains (set for this time step by
-    /// [`Simulator::set_servo_targets`]) by `share`, and so their force and its bound.
-    fn scale_balance(&mut self, share: f64) {
-        const JOINTS: usize = DOF_COUNT - ROOT_DOF_COUNT;
-        if self.model.actuator_force_limit.len() <= JOINTS || share >= 1.0 {
+    /// [`Simulator::set_servo_targets`]) by [`Simulator::balance_support`], and so their force and
+    /// its bound; nothing to do without balance servos.
+    fn fade_balance(&mut self) {
+        if !self.model.config.balance {
+            return;
+        }
+        let share = self.balance_support();
+        if share >= 1.0 {
             return;
         }
         // SAFETY: only gain values of this simulator's own model copy change.
         let model = unsafe { self.data.model_mut() };
-        for a in JOINTS..JOINTS + 3 {
+        for a in JOINT_DOF_COUNT..JOINT_DOF_COUNT + 3 {
             // SAFETY: as above.
             unsafe { model.actuator_gainprm_mut()[a][0] *= share };
             model.actuator_biasprm_mut()[a][2] *= share;
