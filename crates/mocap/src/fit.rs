@@ -8,7 +8,7 @@
 //! the head's twist still), warm-started from the previous frame, with every joint DOF kept
 //! within the figure's limits (projected steps). Euler angles stay continuous because every
 //! frame starts from the last. A fit's result is an [`Imported`] motion with its [`FitError`];
-//! [`floor_height_m`] finds the floor under fitted poses.
+//! [`floor_height_m`] finds the floor under fitted poses, [`floor_plane`] its tilt.
 
 use crate::source::SourceMotion;
 use crate::{MocapError, Motion};
@@ -519,6 +519,114 @@ pub fn floor_height_m(figure: &Figure, poses: &[Q]) -> f64 {
     }
     lowest.sort_by(|a, b| a.total_cmp(b));
     lowest[((lowest.len() - 1) as f64 * FLOOR_QUANTILE).round() as usize]
+}
+
+/// The floor under a motion as a plane, `z = slope · (x, y) + height_m`: world metres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FloorPlane {
+    /// Rise of the floor per metre along x and along y.
+    pub slope: [f64; 2],
+    /// Height at x = y = 0, m.
+    pub height_m: f64,
+}
+
+impl FloorPlane {
+    /// The floor's height under `(x, y)`, m.
+    pub fn height_at(&self, x: f64, y: f64) -> f64 {
+        self.slope[0] * x + self.slope[1] * y + self.height_m
+    }
+
+    /// The floor's tilt from the horizontal, rad.
+    pub fn tilt_rad(&self) -> f64 {
+        self.slope[0].hypot(self.slope[1]).atan()
+    }
+}
+
+/// Rounds of [`floor_plane`]'s search for the points on the floor.
+const FLOOR_PLANE_ROUNDS: usize = 6;
+
+/// A lowest sole point at most this far above the floor fitted so far is on the floor, m.
+const FLOOR_BAND_M: f64 = 0.01;
+
+/// While the lower envelope is searched, the weight of the last round's slope against the points'
+/// spread along a direction, m².
+const FLOOR_SEARCH_WEIGHT_M2: f64 = 0.01;
+
+/// The floor is tilted only along a direction over which the points on the floor spread this far
+/// (their standard deviation, m: about 1.7 m of travel); across a walk, where they are the two
+/// feet's, it stays level.
+const MIN_FLOOR_SPREAD_M: f64 = 0.5;
+
+/// Share of the frames whose lowest sole point must be on the floor for a tilt to be fitted (a
+/// walk has a foot down in every frame, the shared data's jogs in a fifth to a quarter of theirs
+/// within 1 cm of the floor; CMU 03_01, a walk over obstacles, in a tenth).
+const MIN_FLOOR_SHARE: f64 = 0.15;
+
+/// The points on the floor must lie this near the plane fitted to them (root mean square, m) for
+/// its tilt to be kept: a capture on several levels has no one floor.
+const MAX_FLOOR_RESIDUAL_M: f64 = 0.01;
+
+/// A fitted tilt steeper than this (about 2.9°) is a slope or steps, not a capture's tilted floor:
+/// the floor is then level at [`floor_height_m`].
+pub const MAX_FLOOR_SLOPE: f64 = 0.05;
+
+/// The tilt of the floor under poses of `figure`, as a plane through each frame's lowest toe or
+/// heel marker where it lies on the floor (the lower envelope: starting level at
+/// [`floor_height_m`], the points at most 1 cm above the floor so far, by least squares, six
+/// times over; its height is theirs on average, a few millimetres above [`floor_height_m`]'s). A capture's
+/// floor can be tilted against its vertical axis: CMU subject 2's walks and jog rise 15-20 mm
+/// per metre walked (their stance feet 5 cm higher at the end of a 3.4 m walk than at its start).
+/// The plane is level along a direction the feet move less than [`MIN_FLOOR_SPREAD_M`] in, and
+/// wholly level where fewer than [`MIN_FLOOR_SHARE`] of the frames have a foot on it, where the
+/// points on it are not flat ([`MAX_FLOOR_RESIDUAL_M`]), or where it is steeper than
+/// [`MAX_FLOOR_SLOPE`] (a real slope or steps).
+pub fn floor_plane(figure: &Figure, poses: &[Q]) -> FloorPlane {
+    let level = FloorPlane { slope: [0.0; 2], height_m: floor_height_m(figure, poses) };
+    let lowest: Vec<Vector3<f64>> = poses
+        .iter()
+        .map(|q| {
+            let markers = figure.marker_positions(q);
+            body::markers::SOLES.as_flattened().iter().map(|&m| markers[m]).fold(Vector3::repeat(f64::INFINITY), |low, p| if p.z < low.z { p } else { low })
+        })
+        .collect();
+    // The lower envelope is found with a slightly regularized fit (a direction the points on the
+    // floor so far barely spread in keeps its last slope), the plane is then fitted to its points
+    // along the directions they spread enough in.
+    let mut plane = level;
+    let (mut residual_m, mut share) = (0.0, 0.0);
+    for round in 0..=FLOOR_PLANE_ROUNDS {
+        let on_floor: Vec<&Vector3<f64>> = lowest.iter().filter(|p| p.z - plane.height_at(p.x, p.y) <= FLOOR_BAND_M).collect();
+        if on_floor.len() < 3 {
+            return level;
+        }
+        let n = on_floor.len() as f64;
+        let mean = on_floor.iter().fold(Vector3::zeros(), |sum, p| sum + **p) / n;
+        let (mut spread, mut rise) = (nalgebra::Matrix2::zeros(), nalgebra::Vector2::zeros());
+        for p in &on_floor {
+            let d = nalgebra::Vector2::new(p.x - mean.x, p.y - mean.y);
+            spread += d * d.transpose();
+            rise += d * (p.z - mean.z);
+        }
+        let axes = (spread / n).symmetric_eigen();
+        let last = nalgebra::Vector2::new(plane.slope[0], plane.slope[1]);
+        let mut slope = nalgebra::Vector2::zeros();
+        for (variance, axis) in axes.eigenvalues.iter().zip(axes.eigenvectors.column_iter()) {
+            slope += axis * if round < FLOOR_PLANE_ROUNDS {
+                (axis.dot(&rise) + n * FLOOR_SEARCH_WEIGHT_M2 * axis.dot(&last)) / (n * (variance + FLOOR_SEARCH_WEIGHT_M2))
+            } else if *variance >= MIN_FLOOR_SPREAD_M * MIN_FLOOR_SPREAD_M {
+                axis.dot(&rise) / (n * variance)
+            } else {
+                0.0
+            };
+        }
+        plane = FloorPlane { slope: [slope.x, slope.y], height_m: mean.z - slope.x * mean.x - slope.y * mean.y };
+        share = n / lowest.len() as f64;
+        residual_m = (on_floor.iter().map(|p| (p.z - plane.height_at(p.x, p.y)).powi(2)).sum::<f64>() / n).sqrt();
+    }
+    if share < MIN_FLOOR_SHARE || residual_m > MAX_FLOOR_RESIDUAL_M || plane.slope[0].hypot(plane.slope[1]) > MAX_FLOOR_SLOPE {
+        return level;
+    }
+    plane
 }
 
 

@@ -6,10 +6,11 @@ use crate::asf::read_asf_amc;
 use crate::bvh::read_bvh;
 use crate::c3d::read_c3d;
 use crate::deepmimic::read_deepmimic;
-use crate::fit::{dimensions_from_rest, fit_poses, floor_height_m, initial_pose, FitError, IkProblem, IkSettings, Imported, Mapping, Side, Target};
+use crate::fit::{dimensions_from_rest, fit_poses, floor_height_m, floor_plane, initial_pose, FitError, IkProblem, IkSettings, Imported, Mapping, Side, Target};
 use crate::source::{LengthUnit, SourceMotion, UpAxis};
 use crate::tracks::{fit_tracks, read_tracks};
 use crate::{MocapError, Motion};
+use body::euler::{root_euler_from_quaternion, root_quaternion};
 use body::Figure;
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
@@ -108,29 +109,59 @@ fn import_file(path: &Path, options: &ImportOptions, mut progress: impl FnMut(us
     }
 }
 
-/// A floor closer to zero than this is left where it is, m.
+/// A floor nearer z = 0 than this, and rising by less than this under the motion, is left as it is, m.
 const FLOOR_TOLERANCE_M: f64 = 0.01;
 
-/// A fitted BVH or ASF/AMC motion moved up or down so that its floor ([`floor_height_m`]) is at
-/// z = 0: such floors are rarely at exactly zero, and a few centimetres of penetration or
-/// floating would start any simulation with a jolt. A floor within 1 cm of zero is left alone (so
-/// a motion exported by dynatrack reads back unchanged), and joint tracks are taken as they are
-/// (their coordinates are the world's; see [`crate::tracks`] for their feet).
+/// A fitted BVH, ASF/AMC or DeepMimic motion put on the floor at z = 0: its floor
+/// ([`floor_plane`]) tilted level by a rotation of the whole motion about a horizontal axis under
+/// its middle, then moved up or down. Such floors are rarely at exactly zero, nor level against
+/// the capture's vertical axis (CMU subject 2's rise 15-20 mm per metre), and a few centimetres of
+/// penetration or floating would start any simulation with a jolt, leave a simulated body below a
+/// capture that rises, and give exemplars root heights that drift along the walk. A floor within
+/// 1 cm of zero whose tilt raises it by less than 1 cm under the motion is left alone (so a motion exported by dynatrack reads back
+/// unchanged), and joint tracks are taken as they are (their coordinates are the world's; see
+/// [`crate::tracks`] for their feet).
 fn on_the_floor(imported: Imported) -> Result<Imported, MocapError> {
     let motion = &imported.motion;
     let figure = motion.figure();
-    let floor = floor_height_m(figure, motion.frames());
-    if floor.abs() < FLOOR_TOLERANCE_M {
+    let plane = floor_plane(figure, motion.frames());
+    let roots: Vec<Vector3<f64>> = motion.frames().iter().map(|q| Vector3::new(q[0], q[1], q[2])).collect();
+    let middle = roots.iter().fold(Vector3::zeros(), |sum, r| sum + r) / roots.len() as f64;
+    let pivot = Vector3::new(middle.x, middle.y, plane.height_at(middle.x, middle.y));
+    let tilt_rise_m = roots.iter().map(|r| (plane.height_at(r.x, r.y) - pivot.z).abs()).fold(0.0, f64::max);
+    if tilt_rise_m < FLOOR_TOLERANCE_M && floor_height_m(figure, motion.frames()).abs() < FLOOR_TOLERANCE_M {
         return Ok(imported);
     }
-    let frames = motion.frames().iter().map(|q| {
-        let mut q = *q;
+    // Levelled by the rotation taking the floor's normal to the vertical about the point of the
+    // floor under the root's mean position, then moved so that its floor (the 10th percentile of
+    // the lowest sole points, as for a level one) is at z = 0.
+    let normal = Vector3::new(-plane.slope[0], -plane.slope[1], 1.0);
+    let level = nalgebra::UnitQuaternion::rotation_between(&normal, &Vector3::z()).unwrap_or_else(nalgebra::UnitQuaternion::identity);
+    let levelled: Vec<_> = motion
+        .frames()
+        .iter()
+        .map(|q| {
+            let mut q = *q;
+            let root = level * (Vector3::new(q[0], q[1], q[2]) - pivot) + pivot;
+            let euler = [q[3], q[4], q[5]];
+            q[..3].copy_from_slice(root.as_slice());
+            q[3..6].copy_from_slice(&root_euler_from_quaternion(&(level * root_quaternion(euler)), euler));
+            q
+        })
+        .collect();
+    let floor = floor_height_m(figure, &levelled);
+    let frames = levelled.into_iter().map(|mut q| {
         q[2] -= floor;
         q
     });
     let moved = Motion::new(figure.clone(), motion.fps(), frames.collect())?;
     let mut warnings = imported.warnings;
-    warnings.push(format!("moved {:+.1} mm vertically to put the floor at z = 0", -floor * 1000.0));
+    let tilt = plane.tilt_rad();
+    warnings.push(if tilt > 0.0 {
+        format!("levelled a floor tilted by {:.2}° and moved it {:+.1} mm vertically to put it at z = 0", tilt.to_degrees(), -floor * 1000.0)
+    } else {
+        format!("moved {:+.1} mm vertically to put the floor at z = 0", -floor * 1000.0)
+    });
     Ok(Imported { motion: moved, warnings, ..imported })
 }
 

@@ -48,6 +48,57 @@ fn cmu_asf_amc_fixtures_fit_with_realistic_speeds() {
     }
 }
 
+/// Per frame whose lowest sole point is within 1 cm of the lowest (on the floor), the root's
+/// horizontal travel from the start, m, and that point's height, m.
+fn floor_points(motion: &Motion) -> Vec<(f64, f64)> {
+    let figure = motion.figure();
+    let start = motion.frames()[0];
+    let lowest: Vec<(f64, f64)> = motion
+        .frames()
+        .iter()
+        .map(|q| {
+            let markers = figure.marker_positions(q);
+            let low = body::markers::SOLES.as_flattened().iter().map(|&m| markers[m].z).fold(f64::INFINITY, f64::min);
+            ((q[0] - start[0]).hypot(q[1] - start[1]), low)
+        })
+        .collect();
+    let floor = lowest.iter().map(|&(_, z)| z).fold(f64::INFINITY, f64::min);
+    lowest.into_iter().filter(|&(_, z)| z < floor + 0.01).collect()
+}
+
+#[test]
+fn a_capture_whose_floor_is_tilted_is_levelled() {
+    // CMU subject 2's floor rises about 15 mm per metre walked against the capture's vertical
+    // axis: imported level, 02_01's stance feet were 5 cm higher at the end of its 3.4 m than at
+    // the start (measured on the shared data's whole take).
+    for take in ["02_01", "02_02", "02_03"] {
+        let imported = import_fixture(&format!("mocap/cmu-asfamc/02/{take}.amc"));
+        let tilt_deg: f64 = imported
+            .warnings
+            .iter()
+            .find_map(|w| w.split("levelled a floor tilted by ").nth(1)?.split('°').next()?.parse().ok())
+            .unwrap_or_else(|| panic!("{take}: not levelled: {:?}", imported.warnings));
+        assert!((0.6..1.3).contains(&tilt_deg), "{take}: tilted by {tilt_deg}°");
+        let motion = &imported.motion;
+        let plane = mocap::floor_plane(motion.figure(), motion.frames());
+        assert!(plane.tilt_rad().to_degrees() < 0.1, "{take}: still tilted by {:.2}°", plane.tilt_rad().to_degrees());
+        // The feet on the floor at the start and at the end of the take are at one height.
+        let points = floor_points(motion);
+        let travel = points.iter().map(|&(d, _)| d).fold(0.0, f64::max);
+        let mean_height = |range: std::ops::Range<f64>| {
+            let heights: Vec<f64> = points.iter().filter(|(d, _)| range.contains(d)).map(|&(_, z)| z).collect();
+            heights.iter().sum::<f64>() / heights.len() as f64
+        };
+        let (first, last) = (mean_height(0.0..travel / 3.0), mean_height(2.0 * travel / 3.0..travel + 1.0));
+        assert!((last - first).abs() < 0.004, "{take}: the floor {:.1} mm higher at the end of {travel:.1} m", 1000.0 * (last - first));
+        assert!(mocap::floor_height_m(motion.figure(), motion.frames()).abs() < 1e-9, "{take}: the floor is at z = 0");
+    }
+    // A capture on a level floor stays nearly as it was (SNU's retargeted subject 16: 0.1-0.2°).
+    let level = import_fixture("mocap/bvh/16_15_snu.bvh");
+    let plane = mocap::floor_plane(level.motion.figure(), level.motion.frames());
+    assert!(plane.tilt_rad().to_degrees() < 0.3, "16_15: tilted by {:.2}°", plane.tilt_rad().to_degrees());
+}
+
 #[test]
 fn foreign_bvh_fixtures_detect_their_units_and_fit() {
     // A cgspeed conversion (CMU units, ZYX order, 120 Hz) and a course's retargeting of the same
