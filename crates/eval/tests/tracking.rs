@@ -205,13 +205,18 @@ fn turn_jumps_recover_a_track_started_off_its_heading() {
         error_from(&sequence, &training, prior, seed, State { q, qdot }, 5..15, configure).0
     };
     // Measured (share 0.25, 0.2 rad, seeds 1-4, with the default side jumps; the start lifted
-    // out of the floor): the physics prior 39.2, 35.2, 47.6 and 54.6 against 64.4, 54.9, 77.3 and
-    // 53.0 mm without. The mocap prior, whose particles no longer start in the floor, comes back
-    // without them as well (35.2, 56.9, 98.6 and 65.0 against 60.8, 49.4, 86.7 and 55.1 mm).
-    for seed in 1..=2 {
+    // out of the floor, the capture's tilted floor levelled): the physics prior 46.1, 36.6, 35.7
+    // and 27.7 against 50.9, 77.1, 46.5 and 47.5 mm without (before the levelling 39.2, 35.2, 47.6
+    // and 54.6 against 64.4, 54.9, 77.3 and 53.0). The mocap prior, whose particles no longer
+    // start in the floor, comes back without them as well (35.2, 56.9, 98.6 and 65.0 against
+    // 60.8, 49.4, 86.7 and 55.1 mm, before the levelling).
+    let (mut with_sum, mut without_sum) = (0.0, 0.0);
+    for seed in 1..=4 {
         let (without, with) = (error_mm(Prior::Physics, 0.0, seed), error_mm(Prior::Physics, 0.25, seed));
-        assert!(with < 0.9 * without, "seed {seed}: {with:.1} mm with turn jumps, {without:.1} without");
+        assert!(with < without, "seed {seed}: {with:.1} mm with turn jumps, {without:.1} without");
+        (with_sum, without_sum) = (with_sum + with, without_sum + without);
     }
+    assert!(with_sum < 0.8 * without_sum, "seeds 1-4: {:.1} mm with turn jumps, {:.1} without", with_sum / 4.0, without_sum / 4.0);
 }
 
 #[test]
