@@ -576,9 +576,9 @@ pub const MAX_FLOOR_SLOPE: f64 = 0.05;
 /// times over; its height is theirs on average, a few millimetres above [`floor_height_m`]'s). A capture's
 /// floor can be tilted against its vertical axis: CMU subject 2's walks and jog rise 15-20 mm
 /// per metre walked (their stance feet 5 cm higher at the end of a 3.4 m walk than at its start).
-/// The plane is level along a direction the feet move less than [`MIN_FLOOR_SPREAD_M`] in, and
-/// wholly level where fewer than [`MIN_FLOOR_SHARE`] of the frames have a foot on it, where the
-/// points on it are not flat ([`MAX_FLOOR_RESIDUAL_M`]), or where it is steeper than
+/// The plane is level along a direction the points on the floor spread less than 0.5 m in
+/// (standard deviation), and wholly level where fewer than 15 % of the frames have a foot on it,
+/// where those points lie more than 1 cm (root mean square) from it, or where it is steeper than
 /// [`MAX_FLOOR_SLOPE`] (a real slope or steps).
 pub fn floor_plane(figure: &Figure, poses: &[Q]) -> FloorPlane {
     let level = FloorPlane { slope: [0.0; 2], height_m: floor_height_m(figure, poses) };
