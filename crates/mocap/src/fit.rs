@@ -507,18 +507,29 @@ const FLOOR_QUANTILE: f64 = 0.1;
 /// The floor under poses of `figure`, m: the 10th percentile over frames of the lowest toe or
 /// heel marker (the soles), robust to jumps and to frames with a raised foot.
 pub fn floor_height_m(figure: &Figure, poses: &[Q]) -> f64 {
-    let mut lowest: Vec<f64> = poses
+    floor_quantile_m(&lowest_sole_points(figure, poses))
+}
+
+/// Each pose's lowest toe or heel marker, world m.
+fn lowest_sole_points(figure: &Figure, poses: &[Q]) -> Vec<Vector3<f64>> {
+    poses
         .iter()
         .map(|q| {
             let markers = figure.marker_positions(q);
-            body::markers::SOLES.as_flattened().iter().map(|&m| markers[m].z).fold(f64::INFINITY, f64::min)
+            body::markers::SOLES.as_flattened().iter().map(|&m| markers[m]).fold(Vector3::repeat(f64::INFINITY), |low, p| if p.z < low.z { p } else { low })
         })
-        .collect();
-    if lowest.is_empty() {
+        .collect()
+}
+
+/// The [`FLOOR_QUANTILE`] of the heights of `lowest` (each frame's lowest sole point), m; 0 for
+/// none.
+fn floor_quantile_m(lowest: &[Vector3<f64>]) -> f64 {
+    let mut heights: Vec<f64> = lowest.iter().map(|p| p.z).collect();
+    if heights.is_empty() {
         return 0.0;
     }
-    lowest.sort_by(|a, b| a.total_cmp(b));
-    lowest[((lowest.len() - 1) as f64 * FLOOR_QUANTILE).round() as usize]
+    heights.sort_by(|a, b| a.total_cmp(b));
+    heights[((heights.len() - 1) as f64 * FLOOR_QUANTILE).round() as usize]
 }
 
 /// The floor under a motion as a plane, `z = slope · (x, y) + height_m`: world metres.
@@ -568,7 +579,7 @@ const MAX_FLOOR_RESIDUAL_M: f64 = 0.01;
 
 /// A fitted tilt steeper than this (about 2.9°) is a slope or steps, not a capture's tilted floor:
 /// the floor is then level at [`floor_height_m`].
-pub const MAX_FLOOR_SLOPE: f64 = 0.05;
+const MAX_FLOOR_SLOPE: f64 = 0.05;
 
 /// The tilt of the floor under poses of `figure`, as a plane through each frame's lowest toe or
 /// heel marker where it lies on the floor (the lower envelope: starting level at
@@ -579,16 +590,10 @@ pub const MAX_FLOOR_SLOPE: f64 = 0.05;
 /// The plane is level along a direction the points on the floor spread less than 0.5 m in
 /// (standard deviation), and wholly level where fewer than 15 % of the frames have a foot on it,
 /// where those points lie more than 1 cm (root mean square) from it, or where it is steeper than
-/// [`MAX_FLOOR_SLOPE`] (a real slope or steps).
+/// 2.9° (a real slope or steps).
 pub fn floor_plane(figure: &Figure, poses: &[Q]) -> FloorPlane {
-    let level = FloorPlane { slope: [0.0; 2], height_m: floor_height_m(figure, poses) };
-    let lowest: Vec<Vector3<f64>> = poses
-        .iter()
-        .map(|q| {
-            let markers = figure.marker_positions(q);
-            body::markers::SOLES.as_flattened().iter().map(|&m| markers[m]).fold(Vector3::repeat(f64::INFINITY), |low, p| if p.z < low.z { p } else { low })
-        })
-        .collect();
+    let lowest = lowest_sole_points(figure, poses);
+    let level = FloorPlane { slope: [0.0; 2], height_m: floor_quantile_m(&lowest) };
     // The lower envelope is found with a slightly regularized fit (a direction the points on the
     // floor so far barely spread in keeps its last slope), the plane is then fitted to its points
     // along the directions they spread enough in.

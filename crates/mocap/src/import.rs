@@ -118,9 +118,9 @@ const FLOOR_TOLERANCE_M: f64 = 0.01;
 /// the capture's vertical axis (CMU subject 2's rise 15-20 mm per metre), and a few centimetres of
 /// penetration or floating would start any simulation with a jolt, leave a simulated body below a
 /// capture that rises, and give exemplars root heights that drift along the walk. A floor within
-/// 1 cm of zero whose tilt raises it by less than 1 cm under the motion is left alone (so a motion exported by dynatrack reads back
-/// unchanged), and joint tracks are taken as they are (their coordinates are the world's; see
-/// [`crate::tracks`] for their feet).
+/// 1 cm of zero whose tilt raises it by less than 1 cm under the motion is left alone (so a
+/// motion exported by dynatrack reads back unchanged), and joint tracks are taken as they are
+/// (their coordinates are the world's; see [`crate::tracks`] for their feet).
 fn on_the_floor(imported: Imported) -> Result<Imported, MocapError> {
     let motion = &imported.motion;
     let figure = motion.figure();

@@ -21,7 +21,7 @@ pub use bvh::{read_bvh, write_bvh};
 pub use c3d::{read_c3d, write_c3d};
 pub use deepmimic::read_deepmimic;
 pub use error::MocapError;
-pub use fit::{floor_height_m, floor_plane, FitError, FloorPlane, Imported, MAX_FLOOR_SLOPE};
+pub use fit::{floor_height_m, floor_plane, FitError, FloorPlane, Imported};
 pub use import::{import, load_motions, ImportOptions, CMU_AMC_FPS};
 pub use mot::{write_mot, write_mot_table};
 pub use motion::{interpolate_pose, with_learned_sole, Motion};
