@@ -148,7 +148,7 @@ impl TrackConfig {
             side_jump_share: TRACKER_SIDE_JUMP_SHARE,
             turn_jump_share: if views > 1 { TRACKER_TURN_JUMP_SHARE } else { 0.0 },
             turn_jump_rad: TRACKER_TURN_JUMP_RAD,
-            likelihood: LikelihoodConfig::default(),
+            likelihood: LikelihoodConfig { temperature: default_temperature(prior, views), ..LikelihoodConfig::default() },
             switching: SwitchingConfig::default(),
             controller: ControllerConfig::default(),
             learn_limits: true,
@@ -239,6 +239,27 @@ pub const TRACKER_SIDE_JUMP_SHARE: f64 = 0.25;
 /// the jog s16_36 160.6 → 132.7.
 pub const TRACKER_TURN_JUMP_SHARE: f64 = 0.1;
 
+/// The likelihood's temperature for `prior` on `views` views unless a file sets it: the
+/// likelihood's own (0.05, [`LikelihoodConfig::default`]) but for the physics prior with one
+/// view, whose particles it sharpened onto one depth along the camera's ray, where twice that
+/// ([`ONE_VIEW_PHYSICS_TEMPERATURE`]) keeps them spread over what one view cannot tell apart.
+pub fn default_temperature(prior: Prior, views: usize) -> f64 {
+    match prior {
+        Prior::Physics if views == 1 => ONE_VIEW_PHYSICS_TEMPERATURE,
+        _ => LikelihoodConfig::default().temperature,
+    }
+}
+
+/// The physics prior's likelihood temperature with one view. Chosen on the one-view development
+/// walks of `scripts/cross-subject.sh` (CMU 02_01 and 16_11, the physics PF, 1000 particles;
+/// mm): at 0.025 133.3 and 119.3 (seeds 1-3), at 0.05 73.1 ± 4.9 and 74.3 ± 15.0 (seeds 1-6),
+/// at 0.1 71.1 ± 2.6 and 65.2 ± 3.3 (seeds 1-6), at 0.2 83.7 and 68.9 (seeds 1-3). The other
+/// filters keep 0.05: on the same walks the mocap PF went 74.5 and 76.6 → 85.1 and 70.1 at 0.1,
+/// 113.1 and 94.4 at 0.2, and the physics APF 3 in 4 views (its annealing exponents are capped
+/// at 1) on the five development motions 4.6 % worse on average at 0.1, a seed of the turn
+/// s16_19 lost (seeds 1-3).
+pub const ONE_VIEW_PHYSICS_TEMPERATURE: f64 = 0.1;
+
 /// The tracker's [`TrackConfig::turn_jump_rad`] (see [`TRACKER_TURN_JUMP_SHARE`]).
 pub const TRACKER_TURN_JUMP_RAD: f64 = 0.2;
 
@@ -290,10 +311,12 @@ struct DependentRegression {
     posture_pull_s: Option<f64>,
 }
 
-/// The likelihood's setting whose default depends on the images' size, as a file gives it.
+/// The likelihood's settings whose defaults depend on the images' size or on the prior and the
+/// views, as a file gives them.
 #[derive(serde::Deserialize)]
 struct DependentLikelihood {
     downscale: Option<u32>,
+    temperature: Option<f64>,
 }
 
 impl TrackConfig {
@@ -301,12 +324,13 @@ impl TrackConfig {
     /// `largest_side_px` on a side: the paper's defaults for that many views
     /// ([`TrackConfig::new`]) with the downscale for that size ([`vision::downscale_for`]), then
     /// every field the TOML text `file` sets, then every override given; a filter neither gives
-    /// is the prior's ([`Filter::default_for`]); checked ([`TrackConfig::validate`]).
+    /// is the prior's ([`Filter::default_for`]), and so is a likelihood temperature the file does
+    /// not give ([`default_temperature`]); checked ([`TrackConfig::validate`]).
     pub fn resolve(file: Option<&str>, views: usize, largest_side_px: u32, overrides: Overrides) -> Result<TrackConfig, ConfigError> {
         let mut defaults = TrackConfig::new(Prior::Physics, Filter::Pf, views);
         defaults.likelihood.downscale = vision::downscale_for(largest_side_px);
-        let (mut config, file_filter) = match file {
-            None => (defaults, None),
+        let (mut config, file_filter, file_temperature) = match file {
+            None => (defaults, None, None),
             Some(text) => {
                 // Every field the file leaves out is filled from `Default` (4 views, 640×480),
                 // then the ones that depend on the views or the image size it leaves out are put
@@ -315,18 +339,21 @@ impl TrackConfig {
                 // paper's).
                 let mut from_file: TrackConfig = toml::from_str(text)?;
                 let given: Dependent = toml::from_str(text)?;
-                from_file.likelihood.downscale = given.likelihood.and_then(|l| l.downscale).unwrap_or(defaults.likelihood.downscale);
+                let likelihood = given.likelihood.as_ref();
+                from_file.likelihood.downscale = likelihood.and_then(|l| l.downscale).unwrap_or(defaults.likelihood.downscale);
+                let temperature = likelihood.and_then(|l| l.temperature);
                 let regression = given.regression.as_ref();
                 from_file.regression.unfamiliar_distance = regression.and_then(|r| r.unfamiliar_distance).unwrap_or(defaults.regression.unfamiliar_distance);
                 from_file.regression.unfamiliar_hold_share = regression.and_then(|r| r.unfamiliar_hold_share).unwrap_or(defaults.regression.unfamiliar_hold_share);
                 from_file.regression.turn_carry = regression.and_then(|r| r.turn_carry).unwrap_or(defaults.regression.turn_carry);
                 from_file.regression.posture_pull_s = regression.and_then(|r| r.posture_pull_s).unwrap_or(defaults.regression.posture_pull_s);
                 let (particles, turn_jump_share) = (given.particles.unwrap_or(defaults.particles), given.turn_jump_share.unwrap_or(defaults.turn_jump_share));
-                (TrackConfig { particles, turn_jump_share, ..from_file }, given.filter)
+                (TrackConfig { particles, turn_jump_share, ..from_file }, given.filter, temperature)
             }
         };
         config.prior = overrides.prior.unwrap_or(config.prior);
         config.filter = overrides.filter.or(file_filter).unwrap_or(Filter::default_for(config.prior, views));
+        config.likelihood.temperature = file_temperature.unwrap_or(default_temperature(config.prior, views));
         config.particles = overrides.particles.unwrap_or(config.particles);
         config.seed = overrides.seed.unwrap_or(config.seed);
         config.validate()?;
@@ -348,6 +375,21 @@ mod tests {
         let given = TrackConfig::resolve(Some("turn_jump_share = 0.3\n"), 1, 640, Overrides::default()).unwrap();
         assert_eq!(given.turn_jump_share, 0.3);
         assert_eq!(TrackConfig::resolve(None, 1, 640, Overrides::default()).unwrap().particles, 1000);
+    }
+
+    #[test]
+    fn the_physics_prior_with_one_view_gets_its_own_temperature_unless_the_file_sets_it() {
+        let temperature = |file, views, prior| TrackConfig::resolve(file, views, 640, Overrides { prior, ..Overrides::default() }).unwrap().likelihood.temperature;
+        let paper = LikelihoodConfig::default().temperature;
+        assert_eq!(temperature(None, 1, None), ONE_VIEW_PHYSICS_TEMPERATURE);
+        assert_eq!(temperature(None, 4, None), paper);
+        assert_eq!(temperature(None, 1, Some(Prior::Mocap)), paper);
+        assert_eq!(temperature(Some("rho = 0.4\n"), 1, None), ONE_VIEW_PHYSICS_TEMPERATURE);
+        assert_eq!(temperature(Some("prior = \"mocap\"\n"), 1, None), paper);
+        assert_eq!(temperature(Some("[likelihood]\ntemperature = 0.3\n"), 1, None), 0.3);
+        assert_eq!(temperature(Some("[likelihood]\ntemperature = 0.3\n"), 4, Some(Prior::Mocap)), 0.3);
+        assert_eq!(TrackConfig::new(Prior::Physics, Filter::Pf, 1).likelihood.temperature, ONE_VIEW_PHYSICS_TEMPERATURE);
+        assert_ne!(ONE_VIEW_PHYSICS_TEMPERATURE, paper);
     }
 
     #[test]

@@ -20,7 +20,7 @@ mod resampling;
 mod session;
 mod streams;
 
-pub use config::{ConfigError, Filter, Overrides, TrackConfig, LEARNED_LIMITS_MARGIN_RAD, TRACKER_SIDE_JUMP_SHARE, TRACKER_TURN_JUMP_RAD, TRACKER_TURN_JUMP_SHARE};
+pub use config::{default_temperature, ConfigError, Filter, Overrides, TrackConfig, LEARNED_LIMITS_MARGIN_RAD, ONE_VIEW_PHYSICS_TEMPERATURE, TRACKER_SIDE_JUMP_SHARE, TRACKER_TURN_JUMP_RAD, TRACKER_TURN_JUMP_SHARE};
 pub use filter::{annealing_exponent, Jumps, Timing, Track, Tracker, PARTICLES_PER_WORKER, PENETRATION_TOLERANCE_M};
 pub use initialization::{start_from_keypoints, KeypointStart, INIT_FRAMES};
 pub use motion::{MotionModel, MotionState, MotionTools, Prior, Step};
