@@ -241,8 +241,8 @@ pub const TRACKER_TURN_JUMP_SHARE: f64 = 0.1;
 
 /// The likelihood's temperature for `prior` on `views` views unless a file sets it: the
 /// likelihood's own (0.05, [`LikelihoodConfig::default`]) but for the physics prior with one
-/// view, whose particles it sharpened onto one depth along the camera's ray, where twice that
-/// ([`ONE_VIEW_PHYSICS_TEMPERATURE`]) keeps them spread over what one view cannot tell apart.
+/// view, which tracked better and with less spread over seeds at twice that
+/// ([`ONE_VIEW_PHYSICS_TEMPERATURE`]).
 pub fn default_temperature(prior: Prior, views: usize) -> f64 {
     match prior {
         Prior::Physics if views == 1 => ONE_VIEW_PHYSICS_TEMPERATURE,
