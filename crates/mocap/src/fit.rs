@@ -129,7 +129,9 @@ impl Target {
             // joint `Spine` or `Chest`; `Ab` is other BVH skeletons' lumbar joint.
             // The SNU course set's `thorax` starts 11 cm above its pelvis, at the lumbar joint.
             Target::Lumbar => ["torso", "upperback", "Spine", "Ab", "Chest", "chest", "thorax"].map(String::from).to_vec(),
-            Target::Neck => vec!["lowerneck".into(), "Neck".into(), "head".into(), "neck".into()],
+            // Daz/Poser's `neck` is the base of the neck and its `head` the skull's joint above it;
+            // the SNU course set has no neck joint and its `head` starts at the thorax's top.
+            Target::Neck => vec!["lowerneck".into(), "Neck".into(), "neck".into(), "head".into()],
             Target::HeadTop => vec!["head_end".into(), "Head_end".into(), "neck_end".into()],
         }
     }

@@ -124,6 +124,43 @@ impl SourceMotion {
         let (low, high) = self.rest.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| (l.min(p.z), h.max(p.z)));
         high - low
     }
+
+    /// Adds a `head_end` point (the top of the head) to a skeleton whose head has no end site of
+    /// its own but eyes (Daz/Poser's, as in cgspeed's Daz-friendly CMU release: `head` with
+    /// children `leftEye` and `rightEye`), when it has no `head_end` yet; returns whether it did.
+    /// The top is rigid with the head, placed by the head joint and the two eyes in every frame:
+    /// straight above the head joint in the rest pose, at twice the eyes' height above it (the
+    /// eyes halfway up the skull from the joint that carries it, the artists' canon). On CMU
+    /// 08_11 that makes the head 0.23 m from the base of the neck (de Leva's adult male: 0.24).
+    pub fn add_head_top_from_eyes(&mut self) -> bool {
+        let (Some(head), Some(left), Some(right)) = (self.index("head"), self.index("leftEye"), self.index("rightEye")) else { return false };
+        if self.index("head_end").is_some() {
+            return false;
+        }
+        // The head's frame from its three points: across the eyes, towards them, and normal to both.
+        let basis = |p: &[Vector3<f64>]| -> Option<[Vector3<f64>; 3]> {
+            let across = (p[left] - p[right]).try_normalize(1e-9)?;
+            let towards = p[left] + p[right] - 2.0 * p[head];
+            let towards = (towards - across * across.dot(&towards)).try_normalize(1e-9)?;
+            Some([across, towards, across.cross(&towards)])
+        };
+        let Some(rest_basis) = basis(&self.rest) else { return false };
+        let eye_height = 0.5 * (self.rest[left].z + self.rest[right].z) - self.rest[head].z;
+        if eye_height <= 0.0 {
+            return false;
+        }
+        let top = Vector3::z() * (2.0 * eye_height);
+        let local = rest_basis.map(|axis| axis.dot(&top));
+        let placed = |p: &[Vector3<f64>]| basis(p).map(|b| p[head] + b[0] * local[0] + b[1] * local[1] + b[2] * local[2]).unwrap_or(p[head] + top);
+        let rest_top = placed(&self.rest);
+        self.rest.push(rest_top);
+        for frame in &mut self.frames {
+            let frame_top = placed(frame);
+            frame.push(frame_top);
+        }
+        self.names.push("head_end".into());
+        true
+    }
 }
 
 /// Picks the length unit: the one asked for, or one detected from the rest height in file
@@ -148,5 +185,31 @@ pub(crate) fn nice_rate(fps: f64) -> f64 {
         fps.round()
     } else {
         fps
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Rotation3;
+
+    #[test]
+    fn a_head_with_eyes_gets_its_top_and_carries_it_as_it_turns() {
+        let names = ["neck", "head", "leftEye", "rightEye"].map(String::from).to_vec();
+        // The head joint 0.07 m above the neck; the eyes 0.08 m above it and 0.08 m in front (+y).
+        let rest = vec![Vector3::zeros(), Vector3::new(0.0, 0.0, 0.07), Vector3::new(0.04, 0.08, 0.15), Vector3::new(-0.04, 0.08, 0.15)];
+        // A frame with the head pitched 90° forward about its joint (x), all moved by 1 m in x.
+        let pitch = Rotation3::from_axis_angle(&Vector3::x_axis(), -std::f64::consts::FRAC_PI_2);
+        let moved: Vec<Vector3<f64>> = rest.iter().map(|p| Vector3::new(1.0, 0.0, 0.0) + if p.z > 0.0 { rest[1] + pitch * (p - rest[1]) } else { *p }).collect();
+        let mut source = SourceMotion { names, rest, fps: 60.0, frames: vec![moved], metres_per_unit: 1.0, warnings: Vec::new() };
+        assert!(source.add_head_top_from_eyes());
+        let top = source.index("head_end").expect("a head top");
+        assert!((source.rest[top] - Vector3::new(0.0, 0.0, 0.07 + 0.16)).norm() < 1e-12, "rest {:?}", source.rest[top]);
+        // Pitched forward, the top points along +y from the head joint.
+        assert!((source.frames[0][top] - Vector3::new(1.0, 0.16, 0.07)).norm() < 1e-12, "moved {:?}", source.frames[0][top]);
+        // Once is enough; and a skeleton without eyes gets none.
+        assert!(!source.add_head_top_from_eyes());
+        let mut no_eyes = SourceMotion { names: vec!["head".into()], rest: vec![Vector3::zeros()], fps: 60.0, frames: vec![], metres_per_unit: 1.0, warnings: Vec::new() };
+        assert!(!no_eyes.add_head_top_from_eyes());
     }
 }

@@ -142,9 +142,8 @@ fn deepmimic_fixture_imports_and_a_bad_frame_is_named() {
 fn every_shared_mocap_file_imports_and_fits() {
     let data = testdata::shared_data("mocap");
     let mut files: Vec<PathBuf> = Vec::new();
-    // Every skeleton naming the built-in names cover (the Daz-named files have no head-top point
-    // and need a mapping file).
-    let folders = ["mocap/bvh", "mocap/cmu-asfamc/01", "mocap/cmu-asfamc/02", "mocap/cmu-asfamc/03", "mocap/cmu-asfamc/135", "mocap/more-cmu/16", "mocap/more-cmu/16-snu-30fps"];
+    // Every skeleton naming of the shared data (the Daz-named files' head top comes from the eyes).
+    let folders = ["mocap/bvh", "mocap/cmu-asfamc/01", "mocap/cmu-asfamc/02", "mocap/cmu-asfamc/03", "mocap/cmu-asfamc/135", "mocap/more-cmu/06", "mocap/more-cmu/08", "mocap/more-cmu/16", "mocap/more-cmu/16-snu-30fps"];
     for sub in folders {
         for entry in std::fs::read_dir(data.join(sub)).unwrap() {
             let path = entry.unwrap().path();
@@ -154,10 +153,15 @@ fn every_shared_mocap_file_imports_and_fits() {
         }
     }
     files.sort();
-    assert!(files.len() >= 33, "found only {} files", files.len());
+    assert!(files.len() >= 35, "found only {} files", files.len());
     for path in files {
         let imported = import(&path, &ImportOptions::default(), quiet).unwrap_or_else(|e| panic!("{e}"));
         let name = path.display().to_string();
+        if name.ends_with("_daz.bvh") {
+            // The head from the base of the neck to the top placed from the eyes: an adult's.
+            let head = imported.motion.figure().dimensions().head_length_m;
+            assert!((0.20..=0.28).contains(&head), "{name}: head {head:.3} m");
+        }
         if path.ends_with("Boxing_Toes.bvh") {
             let (figure, source) = (imported.motion.figure().height_m(), imported.source_height_m);
             assert!((figure - source).abs() < 0.10, "{name}: figure {figure:.2} m, skeleton {source:.2} m");
