@@ -17,7 +17,8 @@
 # 16_11 carried onto stairs, subject 16's jog s16_35 and, in one view, 02_01 and 16_11 (which
 # also chose one view's turn jumps off); every other test motion is held out from every choice
 # but one: the fallback's hold share was chosen between the real video and the jog s16_36
-# (README, Across people).
+# (README, Across people). Subject 8's walk 08_11 is the one test whose person is new to every
+# choice.
 set -euo pipefail
 data="${1:-../shared/data}"
 out="${2:-out/cross-subject}"
@@ -33,6 +34,11 @@ snu=mocap/more-cmu/16-snu-30fps
 # development motions: trained on it too, the replay of 16_11 across people loops over its last
 # second and stalls (0.11 m of 4.34 in 4 s; without it 4.41 m), and the annealed mocap filter
 # tracks 16_11 at 82.6 mm (without it 61.8; the physics APF 3 55.5 and 55.6, seeds 1-3).
+# Subjects 6 and 8 come as cgspeed's Daz-named skeleton (one skeleton for both): subject 8's
+# walk 08_11 trains the walks and is a test held out of every choice; subject 6's 06_02 is a
+# walk while dribbling a ball, kind `dribble`, which trains and tests nothing here. Chosen on the
+# development motions (4 views, seeds 1-3, the mean ratio of the error to that without either):
+# with 08_11 the physics APF 3 1.007 and the mocap APF 5 0.982; with both 1.019 and 0.973.
 motions=(
     "2:02_01:walk:mocap/cmu-asfamc/02/02_01.amc" "2:02_02:walk:mocap/cmu-asfamc/02/02_02.amc"
     "2:02_03:jog:mocap/cmu-asfamc/02/02_03.amc"
@@ -44,6 +50,8 @@ motions=(
     "16:s16_35:jog:$snu/16_35.bvh" "16:s16_36:jog:$snu/16_36.bvh" "16:s16_41:jog:$snu/16_41.bvh" "16:s16_57:jog:$snu/16_57.bvh"
     "131:131_01:walk:mocap/bvh/131_01.bvh" "131:131_02:walk:mocap/bvh/131_02.bvh"
     "dm:dm_walk:walk:mocap/deepmimic/motions/humanoid3d_walk.txt" "dm:dm_jog:jog:mocap/deepmimic/motions/humanoid3d_jog.txt"
+    "8:08_11:walk:mocap/more-cmu/08/08_11_daz.bvh"
+    "6:06_02:dribble:mocap/more-cmu/06/06_02_daz.bvh"
 )
 for motion in "${motions[@]}"; do
     IFS=: read -r _ trial _ file <<<"$motion"
@@ -68,7 +76,7 @@ abs_mean_std() { python3 -c "import json, statistics as s, sys; v=[json.load(ope
 # kernel blend of the paper's eq. 3 (follow share 0), the tracker's mixture (0.3) or always the
 # followed exemplar (1).
 printf '| test | kind | trained on | follow share | fell | distance in 4 s (m) | capture over its length (m) | rel error (mm) |\n|---|---|---|---|---|---|---|---|\n'
-for test in 2:02_01:walk 2:02_02:walk 16:16_11:walk 16:s16_15:walk 16:s16_17:walk 16:s16_19:walk 2:02_03:jog 16:s16_36:jog; do
+for test in 2:02_01:walk 2:02_02:walk 16:16_11:walk 16:s16_15:walk 16:s16_17:walk 16:s16_19:walk 8:08_11:walk 2:02_03:jog 16:s16_36:jog; do
     IFS=: read -r subject trial kind <<<"$test"
     for split in other same; do
         mapfile -t train < <(training "$subject" "$trial" "$kind" "$split")
@@ -90,7 +98,7 @@ printf '%b\n' "${TRACK_CONFIG:-}" > "$out/track.toml"
 if [ "${LEARNED_SOLE:-0}" = 1 ]; then echo "learn_sole = true" >> "$out/track.toml"; fi
 for settings in paper tracker; do
     printf '\n| test | kind | regression | none | constant velocity | mocap (kinematic) | physics, active | physics, passive |\n|---|---|---|---|---|---|---|---|\n'
-    for test in 2:02_01:walk 2:02_02:walk 16:16_11:walk 16:s16_15:walk 16:s16_17:walk 16:s16_19:walk 2:02_03:jog 16:s16_36:jog; do
+    for test in 2:02_01:walk 2:02_02:walk 16:16_11:walk 16:s16_15:walk 16:s16_17:walk 16:s16_19:walk 8:08_11:walk 2:02_03:jog 16:s16_36:jog; do
         IFS=: read -r subject trial kind <<<"$test"
         mapfile -t train < <(training "$subject" "$trial" "$kind" other)
         config=()
@@ -112,7 +120,7 @@ methods=("physics pf 1 mean" "physics apf 3 mean" "physics apf 3 simulated" "moc
 # subject:trial:kind:seed[:scene]; with a scene (scripts/SCENE.json) the motion is carried onto it
 # (`synth --onto-scene`) and the test is named TRIAL-SCENE: 16_11 on three steps placed under its
 # footfalls.
-tests=(2:02_01:walk:5 16:16_11:walk:7 16:s16_19:walk:11 16:16_11:walk:12:stairs-16_11 16:s16_35:jog:13 16:s16_15:walk:8 16:s16_17:walk:9 2:02_03:jog:6 16:s16_36:jog:10)
+tests=(2:02_01:walk:5 16:16_11:walk:7 16:s16_19:walk:11 16:16_11:walk:12:stairs-16_11 16:s16_35:jog:13 16:s16_15:walk:8 16:s16_17:walk:9 8:08_11:walk:19 2:02_03:jog:6 16:s16_36:jog:10)
 # The motions the settings were chosen on (the rest are held out), marked in the table: the
 # side jumps' share also on 16_11 on the stairs and subject 16's jog s16_35.
 development="02_01 16_11 s16_19 16_11-stairs-16_11 s16_35"
@@ -206,7 +214,7 @@ PY
 # `in_view`): the physics prior's plain filter (the default with one view) against both mocap
 # baselines, seeds 1-3.
 printf '\n| test, one view | physics PF | mocap PF | mocap APF 5 |\n|---|---|---|---|\n'
-for test in 2:02_01:walk:15 16:16_11:walk:14 16:s16_15:walk:16 16:s16_17:walk:17 16:s16_36:jog:18; do
+for test in 2:02_01:walk:15 16:16_11:walk:14 16:s16_15:walk:16 16:s16_17:walk:17 8:08_11:walk:20 16:s16_36:jog:18; do
     IFS=: read -r subject trial kind _ <<<"$test"
     mapfile -t train < <(training "$subject" "$trial" "$kind" other)
     case "$trial" in
