@@ -212,8 +212,12 @@ pub fn mass_for_height_kg(height_m: f64) -> f64 {
 /// joint centres, hip and shoulder geometry, head height, ankle height and foot length from the
 /// toe tip; the trunk is split at the lumbar joint when the source has one, else in de Leva's
 /// proportion; widths are the default adult's scaled to the height and a mass of
-/// [`mass_for_height_kg`].
-pub fn dimensions_from_rest(source: &SourceMotion, mapping: &Mapping) -> Result<Dimensions, MocapError> {
+/// [`mass_for_height_kg`]. A head top nearer the base of the neck than [`MIN_HEAD_SHARE`] of the
+/// default adult's head, scaled to the legs and trunk, is a placeholder (the SNU course's
+/// retargeted skeleton ends its head 5 cm above its neck): the head is then the default adult's
+/// so scaled, and the source's own neck-to-top distance is returned beside the dimensions, for
+/// the fit to place that point along the figure's head ([`Target::HeadTop`]), m.
+pub fn dimensions_from_rest(source: &SourceMotion, mapping: &Mapping) -> Result<(Dimensions, Option<f64>), MocapError> {
     let rest = &source.rest;
     let need = |t: Target| mapping.point(t, rest).ok_or_else(|| MocapError::Invalid(format!("no source joint for `{}`", t.name())));
     let both = |f: &dyn Fn(Side) -> Result<f64, MocapError>| -> Result<f64, MocapError> { Ok(0.5 * (f(Side::Left)? + f(Side::Right)?)) };
@@ -234,7 +238,11 @@ pub fn dimensions_from_rest(source: &SourceMotion, mapping: &Mapping) -> Result<
     let shank = both(&|s| distance(Target::Knee(s), Target::Ankle(s)))?;
     let upper_arm = both(&|s| distance(Target::Shoulder(s), Target::Elbow(s)))?;
     let forearm = both(&|s| distance(Target::Elbow(s), Target::Wrist(s)))?;
-    let head_length = distance(Target::Neck, Target::HeadTop)?;
+    let measured_head = distance(Target::Neck, Target::HeadTop)?;
+    let below_head = (thigh + shank + pelvis_length + torso_length) / (default.thigh_length_m + default.shank_length_m + default.pelvis_length_m + default.torso_length_m);
+    let adult_head = default.head_length_m * below_head;
+    let placeholder_head = measured_head < MIN_HEAD_SHARE * adult_head;
+    let head_length = if placeholder_head { adult_head } else { measured_head };
     // Shoulders: how far below the base of the neck, and how far out.
     let shoulder = |side: Side| -> Result<(f64, f64), MocapError> {
         let offset = need(Target::Shoulder(side))? - neck;
@@ -287,8 +295,13 @@ pub fn dimensions_from_rest(source: &SourceMotion, mapping: &Mapping) -> Result<
     let mut dimensions = dimensions;
     dimensions.widths.head_half_height_m = dimensions.widths.head_half_height_m.min(0.45 * head_length);
     dimensions.validate().map_err(|e| MocapError::Invalid(format!("dimensions measured on the source skeleton: {e}")))?;
-    Ok(dimensions)
+    Ok((dimensions, placeholder_head.then_some(measured_head)))
 }
+
+/// The shortest head, from the base of the neck to its top, that a source skeleton is taken to
+/// measure, as a share of the default adult's scaled to the skeleton's legs and trunk: the low
+/// end of the range a fit to joint tracks keeps the head within (de Leva's proportions, wide).
+pub const MIN_HEAD_SHARE: f64 = 0.6;
 
 /// Settings of the inverse kinematics.
 #[derive(Clone, Copy, Debug)]

@@ -170,9 +170,22 @@ fn fit_source(mut source: SourceMotion, options: &ImportOptions, progress: &mut 
         source.warnings.push("the head has no end site: its top placed from the head joint and the eyes (twice their height above the joint)".into());
     }
     let mapping = Mapping::resolve(&source, options.mapping.as_deref())?;
-    let dimensions = dimensions_from_rest(&source, &mapping)?;
+    let (dimensions, placeholder_head) = dimensions_from_rest(&source, &mapping)?;
     let figure = Figure::new(dimensions)?;
-    let points: Vec<_> = mapping.pairs.iter().map(|(t, _)| t.figure_point(&figure)).collect();
+    let mut points: Vec<_> = mapping.pairs.iter().map(|(t, _)| t.figure_point(&figure)).collect();
+    if let Some(measured) = placeholder_head {
+        // The source's head top stands for a point that far up the figure's head.
+        for ((target, _), point) in mapping.pairs.iter().zip(&mut points) {
+            if *target == Target::HeadTop {
+                point.1 = Vector3::new(0.0, 0.0, measured);
+            }
+        }
+        source.warnings.push(format!(
+            "the head ends {:.1} cm above the base of the neck, shorter than an adult's: the figure's head is {:.1} cm, the default adult's for this body",
+            measured * 100.0,
+            figure.dimensions().head_length_m * 100.0
+        ));
+    }
     let observations: Vec<Vec<Option<Vector3<f64>>>> =
         source.frames.iter().map(|frame| mapping.pairs.iter().map(|(_, i)| Some(frame[*i])).collect()).collect();
     let problem = IkProblem::new(&figure, points);

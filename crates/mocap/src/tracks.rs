@@ -182,7 +182,7 @@ type Parameter = (fn(&Dimensions) -> f64, fn(&mut Dimensions, f64), (f64, f64));
 /// Range of a limb length (see [`Parameter`]).
 const LIMB: (f64, f64) = (0.7, 1.4);
 /// Range of the hip width and head (see [`Parameter`]).
-const VARIED: (f64, f64) = (0.6, 1.6);
+const VARIED: (f64, f64) = (crate::fit::MIN_HEAD_SHARE, 1.6);
 /// Range of the feet's dimensions (see [`Parameter`]): where a skeleton puts its ankle joint
 /// varies widely (CMU's sits at 0.45 of the default adult's height above the sole).
 const FEET: (f64, f64) = (0.3, 2.0);

@@ -27,11 +27,14 @@ const FIXTURE_FIT_MM: f64 = 15.0;
 const SHARED_FIT_MM: f64 = 25.0;
 
 /// Checks what every CMU-skeleton import must give: a close fit (the figure's joints within
-/// `bound_mm` of the skeleton's on average) and a figure as tall as the source skeleton.
+/// `bound_mm` of the skeleton's on average) and a figure as tall as the source skeleton, or, where
+/// the skeleton's head was a placeholder that the figure replaced, taller by at most an adult's head.
 fn assert_fits(name: &str, imported: &mocap::Imported, bound_mm: f64) {
     assert!(imported.fit_error.mean < bound_mm, "{name}: mean fit error {:.1} mm", imported.fit_error.mean);
     let (figure, source) = (imported.motion.figure().height_m(), imported.source_height_m);
-    assert!((figure - source).abs() < 0.10, "{name}: figure {figure:.2} m, skeleton {source:.2} m");
+    let head_replaced = imported.warnings.iter().any(|w| w.contains("shorter than an adult's"));
+    let taller = if head_replaced { 0.0..0.3 } else { -0.10..0.10 };
+    assert!(taller.contains(&(figure - source)), "{name}: figure {figure:.2} m, skeleton {source:.2} m");
 }
 
 #[test]
@@ -114,6 +117,12 @@ fn foreign_bvh_fixtures_detect_their_units_and_fit() {
         assert_fits(file, &imported, FIXTURE_FIT_MM);
         let speed = imported.motion.mean_horizontal_speed_m_s();
         assert!((0.9..=1.9).contains(&speed), "{file}: a walk at {speed:.2} m/s");
+        // Both heads are an adult's: the course's skeleton ends its head 5 cm above the neck, a
+        // placeholder that the figure replaces (and says so).
+        let head = imported.motion.figure().dimensions().head_length_m;
+        assert!((0.18..=0.30).contains(&head), "{file}: head {head:.3} m");
+        let replaced = imported.warnings.iter().any(|w| w.contains("shorter than an adult's"));
+        assert_eq!(replaced, file == "16_15_snu.bvh", "{file}: {:?}", imported.warnings);
     }
 }
 
