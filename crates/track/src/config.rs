@@ -202,12 +202,12 @@ impl TrackConfig {
 /// subject 16's turn s16_19, 16_11 carried onto three steps (`scripts/stairs-16_11.json`) and
 /// subject 16's jog s16_35 (trained on the other subjects' jogs); in one view with the PF and
 /// 1000 particles (seeds 1-3) 02_01 and 16_11. Without jumps 41.7, 49.6, 79.6, 59.0, 57.7 and
-/// 80.9, 133.7. Last round's jumps, always taken, at 0.1: 42.2, 45.3, 67.4, 54.7, 58.1 (ratio
+/// 80.9, 133.7. Session 18's jumps, always taken, at 0.1: 42.2, 45.3, 67.4, 54.7, 58.1 (ratio
 /// 0.94) and 95.2, 90.1 (0.93); they were the default with several views only (one view had
 /// none). Accepted by the likelihood ratio: at 0.1 41.7, 46.1, 69.4, 56.3, 56.8 (0.95); at 0.25
 /// 42.3, 44.7, 73.7, 47.3, 59.7 (0.94) and 87.9, 80.9 (0.85); at 0.5 42.4, 44.7, 70.7, 54.4,
-/// 53.7 (0.93) and 93.1, 88.6 (0.91). Over all seven 0.25 is the lowest (0.91; 0.5 0.93, last
-/// round's 0.94). Of the jumps proposed at 0.25, 1-9 % are accepted in 4 views and 19-24 % in
+/// 53.7 (0.93) and 93.1, 88.6 (0.91). Over all seven 0.25 is the lowest (0.91; 0.5 0.93, session
+/// 18's 0.94). Of the jumps proposed at 0.25, 1-9 % are accepted in 4 views and 19-24 % in
 /// one, where the sides are the harder to tell apart. Each proposal costs one more likelihood
 /// evaluation (in the coarse first layer of the annealed filter): about 1 ms more a frame (6 %
 /// of the likelihood's time) for the 4-view physics APF 3.
