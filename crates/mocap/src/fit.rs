@@ -98,6 +98,11 @@ impl Target {
         !matches!(self, Target::ToeTip(_) | Target::Clavicle(_) | Target::Lumbar)
     }
 
+    /// Whether `source` has a point of one of this target's built-in names.
+    pub(crate) fn found_in(self, source: &SourceMotion) -> bool {
+        self.aliases().iter().any(|name| source.index(name).is_some())
+    }
+
     /// Source names tried in order: the figure's own BVH, CMU ASF bones, CMU-derived BVH
     /// conversions (two naming schemes), common BVH names, DeepMimic's humanoid and Daz/Poser's
     /// skeleton (`lThigh`, `lShin`, `lShldr`, ..., as in cgspeed's Daz-friendly CMU release).

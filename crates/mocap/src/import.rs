@@ -166,7 +166,7 @@ fn on_the_floor(imported: Imported) -> Result<Imported, MocapError> {
 }
 
 fn fit_source(mut source: SourceMotion, options: &ImportOptions, progress: &mut dyn FnMut(usize, usize)) -> Result<Imported, MocapError> {
-    if source.add_head_top_from_eyes() {
+    if !Target::HeadTop.found_in(&source) && source.add_head_top_from_eyes() {
         source.warnings.push("the head has no end site: its top placed from the head joint and the eyes (twice their height above the joint)".into());
     }
     let mapping = Mapping::resolve(&source, options.mapping.as_deref())?;

@@ -127,7 +127,8 @@ impl SourceMotion {
 
     /// Adds a `head_end` point (the top of the head) to a skeleton whose head has no end site of
     /// its own but eyes (Daz/Poser's, as in cgspeed's Daz-friendly CMU release: `head` with
-    /// children `leftEye` and `rightEye`), when it has no `head_end` yet; returns whether it did.
+    /// children `leftEye` and `rightEye`), when it has no `head_end` yet (the importer asks only
+    /// when no built-in head-top name is there); returns whether it did.
     /// The top is rigid with the head, placed by the head joint and the two eyes in every frame:
     /// straight above the head joint in the rest pose, at twice the eyes' height above it (the
     /// eyes halfway up the skull from the joint that carries it, the artists' canon). On CMU
