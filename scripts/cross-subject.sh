@@ -72,11 +72,14 @@ training() {
 # abs_mean_std RUN.json...: the mean ± standard deviation over runs of their mean absolute error, mm.
 abs_mean_std() { python3 -c "import json, statistics as s, sys; v=[json.load(open(f))['abs_mm']['mean'] for f in sys.argv[1:]]; print('%.1f ± %.1f' % (s.mean(v), s.pstdev(v)))" "$@"; }
 
+# The motions replayed and predicted (subject:trial:kind).
+motion_tests=(2:02_01:walk 2:02_02:walk 16:16_11:walk 16:s16_15:walk 16:s16_17:walk 16:s16_19:walk 8:08_11:walk 2:02_03:jog 16:s16_36:jog)
+
 # Replay: the active policy from the capture's first state for 4 s, the desired pose always the
 # kernel blend of the paper's eq. 3 (follow share 0), the tracker's mixture (0.3) or always the
 # followed exemplar (1).
 printf '| test | kind | trained on | follow share | fell | distance in 4 s (m) | capture over its length (m) | rel error (mm) |\n|---|---|---|---|---|---|---|---|\n'
-for test in 2:02_01:walk 2:02_02:walk 16:16_11:walk 16:s16_15:walk 16:s16_17:walk 16:s16_19:walk 8:08_11:walk 2:02_03:jog 16:s16_36:jog; do
+for test in "${motion_tests[@]}"; do
     IFS=: read -r subject trial kind <<<"$test"
     for split in other same; do
         mapfile -t train < <(training "$subject" "$trial" "$kind" "$split")
@@ -98,7 +101,7 @@ printf '%b\n' "${TRACK_CONFIG:-}" > "$out/track.toml"
 if [ "${LEARNED_SOLE:-0}" = 1 ]; then echo "learn_sole = true" >> "$out/track.toml"; fi
 for settings in paper tracker; do
     printf '\n| test | kind | regression | none | constant velocity | mocap (kinematic) | physics, active | physics, passive |\n|---|---|---|---|---|---|---|---|\n'
-    for test in 2:02_01:walk 2:02_02:walk 16:16_11:walk 16:s16_15:walk 16:s16_17:walk 16:s16_19:walk 8:08_11:walk 2:02_03:jog 16:s16_36:jog; do
+    for test in "${motion_tests[@]}"; do
         IFS=: read -r subject trial kind <<<"$test"
         mapfile -t train < <(training "$subject" "$trial" "$kind" other)
         config=()

@@ -32,9 +32,13 @@ const SHARED_FIT_MM: f64 = 25.0;
 fn assert_fits(name: &str, imported: &mocap::Imported, bound_mm: f64) {
     assert!(imported.fit_error.mean < bound_mm, "{name}: mean fit error {:.1} mm", imported.fit_error.mean);
     let (figure, source) = (imported.motion.figure().height_m(), imported.source_height_m);
-    let head_replaced = imported.warnings.iter().any(|w| w.contains("shorter than an adult's"));
-    let taller = if head_replaced { 0.0..0.3 } else { -0.10..0.10 };
+    let taller = if head_replaced(imported) { 0.0..0.3 } else { -0.10..0.10 };
     assert!(taller.contains(&(figure - source)), "{name}: figure {figure:.2} m, skeleton {source:.2} m");
+}
+
+/// Whether the import replaced the source skeleton's placeholder head (and warned so).
+fn head_replaced(imported: &mocap::Imported) -> bool {
+    imported.warnings.iter().any(|w| w.contains("shorter than an adult's"))
 }
 
 #[test]
@@ -121,8 +125,7 @@ fn foreign_bvh_fixtures_detect_their_units_and_fit() {
         // placeholder that the figure replaces (and says so).
         let head = imported.motion.figure().dimensions().head_length_m;
         assert!((0.18..=0.30).contains(&head), "{file}: head {head:.3} m");
-        let replaced = imported.warnings.iter().any(|w| w.contains("shorter than an adult's"));
-        assert_eq!(replaced, file == "16_15_snu.bvh", "{file}: {:?}", imported.warnings);
+        assert_eq!(head_replaced(&imported), file == "16_15_snu.bvh", "{file}: {:?}", imported.warnings);
     }
 }
 
